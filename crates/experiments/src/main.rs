@@ -1,0 +1,2 @@
+//! The command-line runner behind `cargo xtask`: reproduce, golden, evaluate.
+fn main() {}

@@ -1,0 +1,1 @@
+//! Uniform and prioritized experience replay, stored flat.
