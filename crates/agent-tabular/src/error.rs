@@ -1,0 +1,42 @@
+//! Errors of the tabular agents: bad configurations, bad tables, failed IO.
+
+use std::path::PathBuf;
+
+/// What can go wrong in this crate.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A configuration value is outside what is allowed.
+    #[error("invalid config: `{key}` = {value}: {allowed}")]
+    Config {
+        /// The field name.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A saved table cannot be used here.
+    #[error("cannot load Q-table from {path}: {reason}")]
+    Load {
+        /// The file.
+        path: PathBuf,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{action} {path}: {source}")]
+    Io {
+        /// What was being done (`reading`, `writing`).
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The environment refused a step.
+    #[error(transparent)]
+    Env(#[from] rl_core::Error),
+}
+
+/// Result type of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

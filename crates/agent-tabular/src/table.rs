@@ -1,0 +1,231 @@
+//! The Q-table: one row of action values per state, saved as JSON with its shape and env.
+
+use std::path::Path;
+
+use ndarray::Array2;
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Result};
+
+/// Action values `Q[state, action]` for a discrete environment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QTable {
+    values: Array2<f64>,
+    env_id: String,
+}
+
+/// The JSON layout of a saved table.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Saved {
+    format: String,
+    env: String,
+    num_states: usize,
+    num_actions: usize,
+    values: Vec<Vec<f64>>,
+}
+
+const FORMAT: &str = "q-table/v1";
+
+impl QTable {
+    /// A table of zeros, as the study starts from, for the env named `env_id`.
+    pub fn zeros(num_states: usize, num_actions: usize, env_id: impl Into<String>) -> Self {
+        QTable {
+            values: Array2::zeros((num_states, num_actions)),
+            env_id: env_id.into(),
+        }
+    }
+
+    /// A table from given values.
+    pub fn from_values(values: Array2<f64>, env_id: impl Into<String>) -> Self {
+        QTable {
+            values,
+            env_id: env_id.into(),
+        }
+    }
+
+    /// Number of states (rows).
+    pub fn num_states(&self) -> usize {
+        self.values.nrows()
+    }
+    /// Number of actions (columns).
+    pub fn num_actions(&self) -> usize {
+        self.values.ncols()
+    }
+    /// The environment this table belongs to.
+    pub fn env_id(&self) -> &str {
+        &self.env_id
+    }
+    /// All values.
+    pub fn values(&self) -> &Array2<f64> {
+        &self.values
+    }
+    /// All values, mutably.
+    pub fn values_mut(&mut self) -> &mut Array2<f64> {
+        &mut self.values
+    }
+    /// The action values of one state.
+    pub fn row(&self, state: usize) -> &[f64] {
+        let n = self.num_actions();
+        &self.as_slice()[state * n..(state + 1) * n]
+    }
+
+    /// The values in row-major order.
+    pub(crate) fn as_slice(&self) -> &[f64] {
+        self.values
+            .as_slice()
+            .expect("the table is always stored in standard layout")
+    }
+    pub(crate) fn as_slice_mut(&mut self) -> &mut [f64] {
+        self.values
+            .as_slice_mut()
+            .expect("the table is always stored in standard layout")
+    }
+
+    /// The greedy action of `state`; ties go to the lowest index, as `numpy.argmax`.
+    pub fn greedy_action(&self, state: usize) -> usize {
+        argmax(self.row(state))
+    }
+
+    /// The largest action value of `state`.
+    pub fn max_value(&self, state: usize) -> f64 {
+        self.row(state)
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Writes the table as JSON, atomically (a temporary file renamed into place).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let saved = Saved {
+            format: FORMAT.into(),
+            env: self.env_id.clone(),
+            num_states: self.num_states(),
+            num_actions: self.num_actions(),
+            values: self.values.rows().into_iter().map(|r| r.to_vec()).collect(),
+        };
+        let text = serde_json::to_string(&saved).expect("a table always serialises");
+        let tmp = path.with_extension("json.tmp");
+        let io = |action, source| Error::Io {
+            action,
+            path: path.to_owned(),
+            source,
+        };
+        std::fs::write(&tmp, text).map_err(|e| io("writing", e))?;
+        std::fs::rename(&tmp, path).map_err(|e| io("writing", e))
+    }
+
+    /// Reads a table saved by [`QTable::save`] and checks it fits: it must belong to
+    /// `env_id` and have `num_states` x `num_actions` values.
+    pub fn load(path: &Path, env_id: &str, num_states: usize, num_actions: usize) -> Result<Self> {
+        let refuse = |reason: String| Error::Load {
+            path: path.to_owned(),
+            reason,
+        };
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            action: "reading",
+            path: path.to_owned(),
+            source,
+        })?;
+        let saved: Saved =
+            serde_json::from_str(&text).map_err(|e| refuse(format!("not a Q-table file: {e}")))?;
+        if saved.format != FORMAT {
+            return Err(refuse(format!(
+                "format is {:?}, expected {FORMAT:?}",
+                saved.format
+            )));
+        }
+        if saved.env != env_id {
+            return Err(refuse(format!(
+                "it belongs to {:?}, not {env_id:?}",
+                saved.env
+            )));
+        }
+        if (saved.num_states, saved.num_actions) != (num_states, num_actions) {
+            return Err(refuse(format!(
+                "its shape is {} states x {} actions, expected {num_states} x {num_actions}",
+                saved.num_states, saved.num_actions
+            )));
+        }
+        if saved.values.len() != num_states || saved.values.iter().any(|r| r.len() != num_actions) {
+            return Err(refuse(format!(
+                "the values do not form {num_states} rows of {num_actions}"
+            )));
+        }
+        let flat: Vec<f64> = saved.values.into_iter().flatten().collect();
+        if flat.iter().any(|v| !v.is_finite()) {
+            return Err(refuse("it holds a value that is not finite".into()));
+        }
+        let values = Array2::from_shape_vec((num_states, num_actions), flat)
+            .expect("the shape was checked above");
+        Ok(QTable {
+            values,
+            env_id: saved.env,
+        })
+    }
+}
+
+/// Index of the first largest value.
+pub(crate) fn argmax(values: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        if v > values[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn argmax_takes_the_first_of_ties() {
+        assert_eq!(argmax(&[0.0, 1.0, 1.0]), 1);
+        assert_eq!(argmax(&[0.0, 0.0]), 0);
+        assert_eq!(argmax(&[-3.0, -2.0, -5.0]), 1);
+    }
+
+    fn temp_path(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("agent-tabular-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("q.json")
+    }
+
+    #[test]
+    fn save_and_load_round_trip() {
+        let mut t = QTable::zeros(3, 2, "Toy");
+        t.values_mut()[[1, 1]] = -2.5;
+        t.values_mut()[[2, 0]] = 0.125;
+        let path = temp_path("round");
+        t.save(&path).unwrap();
+        let back = QTable::load(&path, "Toy", 3, 2).unwrap();
+        assert_eq!(back, t);
+    }
+
+    #[test]
+    fn load_refuses_a_wrong_shape_or_env_or_garbage() {
+        let path = temp_path("refuse");
+        QTable::zeros(3, 2, "Toy").save(&path).unwrap();
+        let err = QTable::load(&path, "Toy", 500, 6).unwrap_err().to_string();
+        assert!(
+            err.contains("its shape is 3 states x 2 actions, expected 500 x 6"),
+            "{err}"
+        );
+        let err = QTable::load(&path, "Taxi-v3", 3, 2)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("belongs to \"Toy\""), "{err}");
+        std::fs::write(&path, "{\"format\": \"q-table/v1\", \"env\"").unwrap();
+        let err = QTable::load(&path, "Toy", 3, 2).unwrap_err().to_string();
+        assert!(err.contains("not a Q-table file"), "{err}");
+        std::fs::write(
+            &path,
+            r#"{"format":"q-table/v1","env":"Toy","num_states":2,"num_actions":2,"values":[[0,0],[0]]}"#,
+        )
+        .unwrap();
+        let err = QTable::load(&path, "Toy", 2, 2).unwrap_err().to_string();
+        assert!(err.contains("do not form 2 rows of 2"), "{err}");
+    }
+}
