@@ -1,0 +1,331 @@
+//! The CartPole environment: constants, configuration, dynamics, `reset` and `step`.
+
+use std::f64::consts::PI;
+use std::fmt;
+use std::str::FromStr;
+
+use rand::RngExt;
+use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
+
+use crate::{Error, Result};
+
+// Physical constants of gymnasium/envs/classic_control/cartpole.py (Gymnasium 1.4.0).
+/// Gravitational acceleration (m/s^2).
+pub const GRAVITY: f64 = 9.8;
+/// Mass of the cart (kg).
+pub const MASS_CART: f64 = 1.0;
+/// Mass of the pole (kg).
+pub const MASS_POLE: f64 = 0.1;
+/// Cart plus pole (kg).
+pub const TOTAL_MASS: f64 = MASS_POLE + MASS_CART;
+/// Half the pole's length (m) (Gymnasium calls it `length`).
+pub const LENGTH: f64 = 0.5;
+/// Pole mass times half-length (kg m).
+pub const POLEMASS_LENGTH: f64 = MASS_POLE * LENGTH;
+/// Magnitude of the push on the cart (N).
+pub const FORCE_MAG: f64 = 10.0;
+/// Time between state updates (s).
+pub const TAU: f64 = 0.02;
+/// The episode terminates when the pole leans further than this (rad) (12 degrees).
+pub const THETA_THRESHOLD_RADIANS: f64 = 12.0 * 2.0 * PI / 360.0;
+/// The episode terminates when the cart is further than this from the centre (m).
+pub const X_THRESHOLD: f64 = 2.4;
+/// CartPole-v1's time limit (steps).
+pub const MAX_EPISODE_STEPS: usize = 500;
+/// Bounds of the uniform draw of every state component at reset.
+pub const RESET_LOW: f64 = -0.05;
+/// See [`RESET_LOW`].
+pub const RESET_HIGH: f64 = 0.05;
+
+/// Seed of the generator a fresh env holds until its first seeded reset.
+const DEFAULT_SEED: u64 = 0;
+
+/// How a step integrates the accelerations (Gymnasium's `kinematics_integrator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KinematicsIntegrator {
+    /// Explicit Euler: positions advance with the old velocities (`"euler"`, the default).
+    #[default]
+    Euler,
+    /// Semi-implicit Euler: velocities first, positions with the new velocities
+    /// (`"semi-implicit euler"`; Gymnasium takes any other name this way).
+    SemiImplicitEuler,
+}
+
+impl KinematicsIntegrator {
+    /// The name Gymnasium uses.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            KinematicsIntegrator::Euler => "euler",
+            KinematicsIntegrator::SemiImplicitEuler => "semi-implicit euler",
+        }
+    }
+}
+
+impl fmt::Display for KinematicsIntegrator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for KinematicsIntegrator {
+    type Err = Error;
+
+    /// `"euler"`, or `"semi-implicit euler"` (also spelt `semi_implicit_euler`).
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "euler" => Ok(KinematicsIntegrator::Euler),
+            "semi-implicit euler" | "semi_implicit_euler" | "semi-implicit-euler" => {
+                Ok(KinematicsIntegrator::SemiImplicitEuler)
+            }
+            other => Err(Error::UnknownIntegrator(other.to_string())),
+        }
+    }
+}
+
+/// The options of `gym.make("CartPole-v1", ...)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CartPoleConfig {
+    /// Reward 0 per step and -1 on (and after) termination, as Sutton and
+    /// Barto's original, instead of +1 per step. Default `false`.
+    pub sutton_barto_reward: bool,
+    /// Truncate after this many steps (`truncated = true`); `None` never
+    /// truncates. Default `Some(500)`, CartPole-v1's `max_episode_steps`.
+    pub max_episode_steps: Option<usize>,
+    /// How the step integrates. Default Euler.
+    pub kinematics_integrator: KinematicsIntegrator,
+}
+
+impl Default for CartPoleConfig {
+    fn default() -> Self {
+        CartPoleConfig {
+            sutton_barto_reward: false,
+            max_episode_steps: Some(MAX_EPISODE_STEPS),
+            kinematics_integrator: KinematicsIntegrator::Euler,
+        }
+    }
+}
+
+/// CartPole-v1 as Gymnasium 1.4.0 has it, with the 500-step limit built in.
+///
+/// The state is float64 `(x, x_dot, theta, theta_dot)`; the observation is
+/// that state rounded to float32. See the crate docs.
+#[derive(Debug, Clone)]
+pub struct CartPole {
+    config: CartPoleConfig,
+    state: [f64; 4],
+    /// A state exists (after a reset or `set_state`).
+    ready: bool,
+    /// Steps taken since the episode first terminated (Gymnasium's
+    /// `steps_beyond_terminated`), `None` before it does.
+    steps_beyond_terminated: Option<usize>,
+    /// Steps since the last reset.
+    elapsed: usize,
+    /// `max_episode_steps`, with `usize::MAX` for none.
+    limit: usize,
+    rng: Rng,
+    observation_space: BoxSpace<[f32; 4]>,
+    action_space: Discrete,
+}
+
+impl Default for CartPole {
+    fn default() -> Self {
+        CartPole::new(CartPoleConfig::default())
+    }
+}
+
+/// Gymnasium's observation bounds: `x` within twice its threshold, `theta`
+/// within twice its threshold (so a failing observation still lies inside),
+/// velocities unbounded (`np.inf` in Gymnasium 1.4.0), all as float32.
+pub fn observation_space() -> BoxSpace<[f32; 4]> {
+    let high = [
+        (X_THRESHOLD * 2.0) as f32,
+        f32::INFINITY,
+        (THETA_THRESHOLD_RADIANS * 2.0) as f32,
+        f32::INFINITY,
+    ];
+    BoxSpace::new(high.map(|h| -h).to_vec(), high.to_vec(), vec![4])
+}
+
+#[cold]
+#[inline(never)]
+fn step_error(ready: bool, action: usize) -> rl_core::Error {
+    if action > 1 {
+        rl_core::Error::InvalidAction {
+            action: action.to_string(),
+            space: Discrete::new(2).to_string(),
+        }
+    } else {
+        debug_assert!(!ready);
+        rl_core::Error::NotReset
+    }
+}
+
+/// The float32 observation of a float64 state (round to nearest, as numpy's cast).
+#[inline]
+fn observe(state: &[f64; 4]) -> [f32; 4] {
+    state.map(|v| v as f32)
+}
+
+/// One step of the dynamics from `state` under `force` (N)
+/// (Florian, "Correct equations for the dynamics of the cart-pole system", 2007,
+/// as Gymnasium writes them; the operation order is kept so that float64 results agree).
+#[inline(always)]
+fn dynamics(state: [f64; 4], force: f64, integrator: KinematicsIntegrator) -> [f64; 4] {
+    let [x, x_dot, theta, theta_dot] = state;
+    let (sintheta, costheta) = (theta.sin(), theta.cos());
+    let temp = (force + POLEMASS_LENGTH * (theta_dot * theta_dot) * sintheta) / TOTAL_MASS;
+    let thetaacc = (GRAVITY * sintheta - costheta * temp)
+        / (LENGTH * (4.0 / 3.0 - MASS_POLE * (costheta * costheta) / TOTAL_MASS));
+    let xacc = temp - POLEMASS_LENGTH * thetaacc * costheta / TOTAL_MASS;
+    match integrator {
+        KinematicsIntegrator::Euler => [
+            x + TAU * x_dot,
+            x_dot + TAU * xacc,
+            theta + TAU * theta_dot,
+            theta_dot + TAU * thetaacc,
+        ],
+        KinematicsIntegrator::SemiImplicitEuler => {
+            let x_dot = x_dot + TAU * xacc;
+            let theta_dot = theta_dot + TAU * thetaacc;
+            [x + TAU * x_dot, x_dot, theta + TAU * theta_dot, theta_dot]
+        }
+    }
+}
+
+impl CartPole {
+    /// A new env; call [`Env::reset`] (or [`CartPole::set_state`]) before stepping.
+    pub fn new(config: CartPoleConfig) -> Self {
+        CartPole {
+            config,
+            state: [0.0; 4],
+            ready: false,
+            steps_beyond_terminated: None,
+            elapsed: 0,
+            limit: config.max_episode_steps.unwrap_or(usize::MAX),
+            rng: rng_from_seed(DEFAULT_SEED),
+            observation_space: observation_space(),
+            action_space: Discrete::new(2),
+        }
+    }
+
+    /// The configuration the env was built with.
+    pub fn config(&self) -> CartPoleConfig {
+        self.config
+    }
+
+    /// The float64 state `(x, x_dot, theta, theta_dot)`; `None` before the first reset.
+    pub fn state(&self) -> Option<[f64; 4]> {
+        self.ready.then_some(self.state)
+    }
+
+    /// Overwrite the float64 state, as `env.unwrapped.state = ...` in Gymnasium.
+    ///
+    /// The step count and the termination bookkeeping of the episode are left
+    /// as they are: call [`Env::reset`] first to start a fresh episode from
+    /// the given state.
+    pub fn set_state(&mut self, state: [f64; 4]) {
+        self.state = state;
+        self.ready = true;
+    }
+
+    /// The current observation (the state as float32); `None` before the first reset.
+    pub fn observation(&self) -> Option<[f32; 4]> {
+        self.ready.then(|| observe(&self.state))
+    }
+
+    /// Steps taken since the last reset.
+    pub fn elapsed_steps(&self) -> usize {
+        self.elapsed
+    }
+
+    /// Reset with every state component drawn uniformly from `[low, high)`,
+    /// as Gymnasium's `reset(options={"low": ..., "high": ...})`.
+    pub fn reset_with_bounds(
+        &mut self,
+        seed: Option<u64>,
+        low: f64,
+        high: f64,
+    ) -> Result<[f32; 4]> {
+        if !(low.is_finite() && high.is_finite() && low <= high) {
+            return Err(Error::InvalidBounds { low, high });
+        }
+        Ok(self.reset_unchecked(seed, low, high))
+    }
+
+    /// `reset_with_bounds` for bounds known to be valid.
+    fn reset_unchecked(&mut self, seed: Option<u64>, low: f64, high: f64) -> [f32; 4] {
+        if let Some(seed) = seed {
+            self.rng = rng_from_seed(seed);
+        }
+        let span = high - low;
+        for v in &mut self.state {
+            *v = low + span * self.rng.random::<f64>();
+        }
+        self.ready = true;
+        self.steps_beyond_terminated = None;
+        self.elapsed = 0;
+        observe(&self.state)
+    }
+
+    /// The reward of a step, keeping Gymnasium's bookkeeping of steps taken
+    /// after termination (+1, or 0 once past the terminating step; with the
+    /// Sutton-Barto reward 0, and -1 from the terminating step on).
+    #[inline]
+    fn reward(&mut self, terminated: bool) -> f64 {
+        let sutton_barto = self.config.sutton_barto_reward;
+        if !terminated {
+            return if sutton_barto { 0.0 } else { 1.0 };
+        }
+        match &mut self.steps_beyond_terminated {
+            None => {
+                self.steps_beyond_terminated = Some(0);
+                if sutton_barto { -1.0 } else { 1.0 }
+            }
+            Some(beyond) => {
+                // Gymnasium warns here that the episode is over; the numbers are what matter.
+                *beyond += 1;
+                if sutton_barto { -1.0 } else { 0.0 }
+            }
+        }
+    }
+}
+
+impl Env for CartPole {
+    type Obs = [f32; 4];
+    type Action = usize;
+    type ObsSpace = BoxSpace<[f32; 4]>;
+    type ActSpace = Discrete;
+
+    fn observation_space(&self) -> &BoxSpace<[f32; 4]> {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &Discrete {
+        &self.action_space
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> [f32; 4] {
+        self.reset_unchecked(seed, RESET_LOW, RESET_HIGH)
+    }
+
+    /// Push left (0) or right (1) for one step of 0.02 s.
+    #[inline]
+    fn step(&mut self, action: usize) -> rl_core::Result<Step<[f32; 4]>> {
+        if action > 1 || !self.ready {
+            return Err(step_error(self.ready, action));
+        }
+        let force = if action == 1 { FORCE_MAG } else { -FORCE_MAG };
+        self.state = dynamics(self.state, force, self.config.kinematics_integrator);
+        let [x, _, theta, _] = self.state;
+        // |v| > t is exactly v < -t or v > t, NaN included (false), without branches.
+        let terminated = (x.abs() > X_THRESHOLD) | (theta.abs() > THETA_THRESHOLD_RADIANS);
+        let reward = self.reward(terminated);
+        self.elapsed += 1;
+        Ok(Step {
+            obs: observe(&self.state),
+            reward,
+            terminated,
+            truncated: self.elapsed >= self.limit,
+        })
+    }
+}

@@ -1,0 +1,26 @@
+//! Errors of the CartPole crate: bad configuration or reset bounds, malformed golden files.
+
+/// What went wrong in the CartPole environment or its golden replay.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A `kinematics_integrator` name that is neither `euler` nor `semi-implicit euler`.
+    #[error("unknown kinematics_integrator {0:?}: expected \"euler\" or \"semi-implicit euler\"")]
+    UnknownIntegrator(String),
+    /// Reset bounds that are not finite or not ordered.
+    #[error("invalid reset bounds: low {low} must be finite and not above high {high}")]
+    InvalidBounds {
+        /// The lower bound as given.
+        low: f64,
+        /// The upper bound as given.
+        high: f64,
+    },
+    /// A golden file does not have the expected shape.
+    #[error("malformed CartPole golden file: {0}")]
+    Golden(String),
+    /// The environment contract reported an error.
+    #[error(transparent)]
+    Env(#[from] rl_core::Error),
+}
+
+/// Result type of this crate.
+pub type Result<T> = std::result::Result<T, Error>;
