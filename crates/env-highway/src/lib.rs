@@ -1,1 +1,80 @@
 //! A faithful, fast Rust port of highway-env 1.12.1's highway-v0 and highway-fast-v0.
+//!
+//! # Description
+//! The ego vehicle drives on a straight multi-lane highway among traffic driven
+//! by the Intelligent Driver Model (longitudinal) and MOBIL (lane changes). It is
+//! rewarded for driving fast, on the rightmost lanes, and without collisions.
+//! The code follows the reference's split: [`road`] (lanes, network), [`vehicle`]
+//! (kinematics and controllers), [`behavior`] (IDM, MOBIL), [`traffic`] (the road
+//! with its vehicles: one simulation frame, neighbour search, collisions) and
+//! [`mod@env`] (scene creation, observation, action, reward, episode ends).
+//!
+//! # Action Space
+//! `Discrete(5)`, `DiscreteMetaAction`: 0 LANE_LEFT, 1 IDLE, 2 LANE_RIGHT, 3 FASTER,
+//! 4 SLOWER. A lane change off the road keeps the lane; FASTER and SLOWER move
+//! from the index of the current speed among `target_speeds` (20, 25, 30 m/s)
+//! and saturate. [`HighwayEnv::get_available_actions`] lists the useful ones.
+//!
+//! # Observation Space
+//! Kinematics (default): `vehicles_count` (5) rows of `[presence, x, y, vx, vy]`,
+//! flat row-major `Vec<f32>`; the ego row is absolute, the others relative to
+//! the ego, sorted by distance; vehicles more than 10 m behind are not seen;
+//! x, y, vx, vy are mapped from +-200 m, +-4 lanes_count m, +-80 m/s to [-1, 1]
+//! and clipped. OccupancyGrid: presence/vx/vy/on_road layers on an 11 x 11 grid
+//! of 5 m cells around the ego.
+//!
+//! # Rewards
+//! `collision_reward * crashed + right_lane_reward * lane / (lanes - 1) +
+//! high_speed_reward * clip(lmap(v cos(heading), reward_speed_range, [0, 1]))`,
+//! mapped from `[collision_reward, high_speed_reward + right_lane_reward]` to
+//! [0, 1] when `normalize_reward`, times on_road.
+//!
+//! # Starting State
+//! The ego at 25 m/s on a random (or `initial_lane_id`) lane, then
+//! `vehicles_count` IDM vehicles placed one after the other at gaps
+//! `spacing * (12 + v) * exp(-5/40 lanes) * U(0.9, 1.1)`, speeds U(21, 24) m/s,
+//! IDM exponents U(3.5, 4.5). Drawn from the env's ChaCha8 generator: the same
+//! distribution as the reference, not the same numbers.
+//!
+//! # Episode End
+//! Terminated when the ego crashes (or leaves the road with `offroad_terminal`);
+//! truncated when the time reaches `duration` seconds.
+//!
+//! # Arguments
+//! [`HighwayConfig`], readable from a highway-env config dict in JSON
+//! ([`HighwayConfig::from_json`]); presets [`HighwayConfig::highway_v0`] and
+//! [`HighwayConfig::highway_fast_v0`].
+//!
+//! # Version History
+//! - v0 (highway-env 1.12.1): the version ported here.
+//!
+//! ```
+//! use env_highway::{HighwayConfig, HighwayEnv};
+//! use rl_core::{Env, Space};
+//! let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
+//! let obs = env.reset(Some(3));
+//! assert_eq!(obs.len(), 25);
+//! let step = env.step(1).unwrap();
+//! assert!(env.observation_space().contains(&step.obs));
+//! ```
+
+pub mod behavior;
+pub mod collision;
+pub mod config;
+pub mod env;
+mod error;
+pub mod golden;
+pub mod observation;
+pub mod road;
+pub mod scene;
+pub mod traffic;
+pub mod vehicle;
+
+pub use config::{
+    ActionConfig, Feature, HighwayConfig, KinematicsConfig, ObservationConfig, OccupancyGridConfig,
+};
+pub use env::{HighwayEnv, Info, RewardComponents, Rollout};
+pub use error::{Error, Result};
+pub use road::{LaneIndex, RoadNetwork};
+pub use traffic::Road;
+pub use vehicle::{MetaAction, Vehicle, VehicleKind};

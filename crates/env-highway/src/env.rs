@@ -1,0 +1,430 @@
+//! The environment: scene creation, the frame loop, rewards and episode ends
+//! (`envs/highway_env.py`, `envs/common/abstract.py`, `envs/common/action.py`).
+
+use rl_core::rand::RngExt;
+use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
+
+use crate::behavior::DELTA_RANGE;
+use crate::config::{HighwayConfig, ObservationConfig};
+use crate::error::{Error, Result};
+use crate::observation;
+use crate::road::{LaneIndex, RoadNetwork};
+use crate::traffic::Road;
+use crate::vehicle::{MetaAction, Vehicle, VehicleKind};
+
+/// Speed of the ego at reset \[m/s\] (`HighwayEnv._create_vehicles`).
+pub const EGO_INITIAL_SPEED: f64 = 25.0;
+/// Traffic speeds at reset are uniform in these fractions of the lane's speed limit (`Vehicle.create_random`).
+pub const TRAFFIC_SPEED_FRACTIONS: [f64; 2] = [0.7, 0.8];
+/// Base spawn gap \[m\] and its growth with speed \[s\] (`default_spacing = 12 + 1.0 * speed`).
+pub const SPAWN_GAP: [f64; 2] = [12.0, 1.0];
+/// Decay of the spawn gap with the number of lanes \[1/lane\] (`exp(-5/40 * lanes)`).
+pub const SPAWN_LANE_DECAY: f64 = -5.0 / 40.0;
+/// Random factor range of each spawn gap (`uniform(0.9, 1.1)`).
+pub const SPAWN_JITTER: [f64; 2] = [0.9, 1.1];
+
+/// The reward terms of the last step (`HighwayEnv._rewards`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RewardComponents {
+    /// 1 when the ego has crashed.
+    pub collision_reward: f64,
+    /// Target lane id over `lanes_count - 1`: 1 on the rightmost lane.
+    pub right_lane_reward: f64,
+    /// Forward speed mapped from `reward_speed_range` to [0, 1], clipped.
+    pub high_speed_reward: f64,
+    /// 1 when the ego is on its lane.
+    pub on_road_reward: f64,
+}
+
+/// What the reference returns in `info`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Info {
+    /// Ego speed \[m/s\].
+    pub speed: f64,
+    /// Ego crashed.
+    pub crashed: bool,
+    /// The action of the step (`None` after a reset).
+    pub action: Option<usize>,
+    /// The reward terms.
+    pub rewards: RewardComponents,
+}
+
+/// What [`HighwayEnv::simulate_action`] reports about a look-ahead.
+#[derive(Debug, Clone)]
+pub struct Rollout {
+    /// The environment at the end of the look-ahead.
+    pub env: HighwayEnv,
+    /// Policy steps simulated.
+    pub steps: usize,
+    /// The ego crashed during the look-ahead.
+    pub crashed: bool,
+    /// Sum of the rewards.
+    pub total_reward: f64,
+}
+
+/// highway-v0 / highway-fast-v0.
+#[derive(Debug, Clone)]
+pub struct HighwayEnv {
+    config: HighwayConfig,
+    road: Road,
+    ego: usize,
+    rng: Rng,
+    time: f64,
+    steps: u64,
+    observation_space: BoxSpace<Vec<f32>>,
+    action_space: Discrete,
+    actions: Vec<MetaAction>,
+    info: Info,
+}
+
+impl HighwayEnv {
+    /// A new environment with a scene drawn from seed 0 (call `reset` to choose the seed).
+    pub fn new(config: HighwayConfig) -> Result<Self> {
+        config.validate()?;
+        let mut rng = rng_from_seed(0);
+        let road = create_road(&config, &mut rng);
+        Ok(Self::assemble(config, road, 0, rng))
+    }
+
+    /// An environment starting from a given scene (for example a reference scene loaded
+    /// with [`crate::scene::vehicles_from_json`]). The ego is the scene's `MDPVehicle`.
+    pub fn from_scene(config: HighwayConfig, vehicles: Vec<Vehicle>) -> Result<Self> {
+        config.validate()?;
+        let mut egos = vehicles
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.kind == VehicleKind::Mdp)
+            .map(|(i, _)| i);
+        let ego = egos
+            .next()
+            .ok_or_else(|| Error::Scene("the scene has no MDPVehicle (ego)".into()))?;
+        if egos.next().is_some() {
+            return Err(Error::Scene(
+                "the scene has more than one MDPVehicle".into(),
+            ));
+        }
+        for (i, v) in vehicles.iter().enumerate() {
+            if v.lane_index.0 >= config.lanes_count || v.target_lane_index.0 >= config.lanes_count {
+                return Err(Error::Scene(format!(
+                    "vehicle {i} is on a lane beyond lanes_count = {}",
+                    config.lanes_count
+                )));
+            }
+        }
+        let road = Road::new(RoadNetwork::highway(config.lanes_count), vehicles);
+        Ok(Self::assemble(config, road, ego, rng_from_seed(0)))
+    }
+
+    fn assemble(config: HighwayConfig, road: Road, ego: usize, rng: Rng) -> Self {
+        let observation_space = observation::space(&config.observation, config.lanes_count);
+        let actions = action_table(&config);
+        let action_space = Discrete::new(actions.len());
+        let mut env = HighwayEnv {
+            config,
+            road,
+            ego,
+            rng,
+            time: 0.0,
+            steps: 0,
+            observation_space,
+            action_space,
+            actions,
+            info: Info::default(),
+        };
+        env.info = env.make_info(None);
+        env
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &HighwayConfig {
+        &self.config
+    }
+    /// The road and its vehicles.
+    pub fn road(&self) -> &Road {
+        &self.road
+    }
+    /// The road, mutably (call [`Road::reindex`] after moving vehicles).
+    pub fn road_mut(&mut self) -> &mut Road {
+        &mut self.road
+    }
+    /// The index of the ego in `road().vehicles`.
+    pub fn ego_index(&self) -> usize {
+        self.ego
+    }
+    /// The ego vehicle.
+    pub fn ego(&self) -> &Vehicle {
+        &self.road.vehicles[self.ego]
+    }
+    /// Simulated time since the reset \[s\].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// The info of the last step or reset.
+    pub fn info(&self) -> &Info {
+        &self.info
+    }
+    /// The meta-action of an action index.
+    pub fn meta_action(&self, action: usize) -> Option<MetaAction> {
+        self.actions.get(action).copied()
+    }
+    /// The action index of a meta-action, if the action space has it.
+    pub fn action_index(&self, action: MetaAction) -> Option<usize> {
+        self.actions.iter().position(|&a| a == action)
+    }
+
+    /// The actions that change something now (`DiscreteMetaAction.get_available_actions`):
+    /// IDLE, lane changes to existing reachable lanes, FASTER below the top speed index,
+    /// SLOWER above the lowest; in the reference's order.
+    pub fn get_available_actions(&self) -> Vec<usize> {
+        let v = self.ego();
+        let net = &self.road.network;
+        let mut out = Vec::new();
+        let idx = |a| self.action_index(a);
+        out.extend(idx(MetaAction::Idle));
+        for lane in net.side_lanes(v.lane_index) {
+            let reachable = net.lane(lane).is_reachable_from(v.position);
+            if lane.0 < v.lane_index.0 && reachable {
+                out.extend(idx(MetaAction::LaneLeft));
+            }
+            if lane.0 > v.lane_index.0 && reachable {
+                out.extend(idx(MetaAction::LaneRight));
+            }
+        }
+        if v.speed_index + 1 < v.target_speeds.len() {
+            out.extend(idx(MetaAction::Faster));
+        }
+        if v.speed_index > 0 {
+            out.extend(idx(MetaAction::Slower));
+        }
+        out
+    }
+
+    /// The observation of the current state.
+    pub fn observe(&mut self) -> Vec<f32> {
+        match &self.config.observation {
+            ObservationConfig::Kinematics(k) => {
+                observation::kinematics(&self.road, self.ego, k, &mut self.rng)
+            }
+            ObservationConfig::OccupancyGrid(g) => {
+                observation::occupancy_grid(&self.road, self.ego, g)
+            }
+        }
+    }
+
+    /// The reward terms of the current state.
+    pub fn rewards(&self) -> RewardComponents {
+        let v = self.ego();
+        let c = &self.config;
+        let lanes = self.road.network.lanes_count();
+        let forward_speed = v.speed * v.heading.cos();
+        let scaled = observation::lmap(forward_speed, c.reward_speed_range, [0.0, 1.0]);
+        RewardComponents {
+            collision_reward: if v.crashed { 1.0 } else { 0.0 },
+            right_lane_reward: v.target_lane_index.0 as f64
+                / (lanes.saturating_sub(1).max(1)) as f64,
+            high_speed_reward: crate::vehicle::clip(scaled, 0.0, 1.0),
+            on_road_reward: if v.on_road(&self.road.network) {
+                1.0
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The scalar reward of the current state (`HighwayEnv._reward`).
+    pub fn reward(&self) -> f64 {
+        let r = self.rewards();
+        let c = &self.config;
+        let mut reward = c.collision_reward * r.collision_reward
+            + c.right_lane_reward * r.right_lane_reward
+            + c.high_speed_reward * r.high_speed_reward;
+        if c.normalize_reward {
+            reward = observation::lmap(
+                reward,
+                [
+                    c.collision_reward,
+                    c.high_speed_reward + c.right_lane_reward,
+                ],
+                [0.0, 1.0],
+            );
+        }
+        reward * r.on_road_reward
+    }
+
+    fn make_info(&self, action: Option<usize>) -> Info {
+        let v = self.ego();
+        Info {
+            speed: v.speed,
+            crashed: v.crashed,
+            action,
+            rewards: self.rewards(),
+        }
+    }
+
+    /// Whether the episode reached a terminal state (crash, or off-road when `offroad_terminal`).
+    pub fn is_terminated(&self) -> bool {
+        let v = self.ego();
+        v.crashed || (self.config.offroad_terminal && !v.on_road(&self.road.network))
+    }
+
+    /// Whether the time limit is reached.
+    pub fn is_truncated(&self) -> bool {
+        self.time >= self.config.duration
+    }
+
+    /// Run one policy step of `simulation_frequency / policy_frequency` frames, the
+    /// action applied on the first (`AbstractEnv._simulate`).
+    fn simulate(&mut self, action: MetaAction) {
+        let frames = self.config.frames_per_action() as u64;
+        let dt = 1.0 / self.config.simulation_frequency as f64;
+        for _ in 0..frames {
+            if self.steps % frames == 0 {
+                self.road.apply_meta_action(self.ego, action);
+            }
+            self.road.act();
+            self.road.step(dt);
+            self.steps += 1;
+        }
+    }
+
+    /// Look ahead from a copy of the current state: `action` for one policy step,
+    /// then IDLE (or the first action when IDLE is not in the space) for the rest
+    /// of `policy_steps`, stopping at the end of the episode. The env itself is untouched.
+    pub fn simulate_action(&self, action: usize, policy_steps: usize) -> Result<Rollout> {
+        let mut env = self.clone();
+        let follow_up = self.action_index(MetaAction::Idle).unwrap_or(0);
+        let mut rollout_crashed = false;
+        let mut total_reward = 0.0;
+        let mut steps = 0;
+        for k in 0..policy_steps {
+            let s = env.step(if k == 0 { action } else { follow_up })?;
+            steps += 1;
+            total_reward += s.reward;
+            rollout_crashed |= env.ego().crashed;
+            if s.done() {
+                break;
+            }
+        }
+        Ok(Rollout {
+            env,
+            steps,
+            crashed: rollout_crashed,
+            total_reward,
+        })
+    }
+
+    fn check_action(&self, action: usize) -> rl_core::Result<MetaAction> {
+        self.meta_action(action)
+            .ok_or_else(|| rl_core::Error::InvalidAction {
+                action: action.to_string(),
+                space: self.action_space.to_string(),
+            })
+    }
+}
+
+/// The action index table of `DiscreteMetaAction`.
+fn action_table(config: &HighwayConfig) -> Vec<MetaAction> {
+    use MetaAction::*;
+    match (config.action.longitudinal, config.action.lateral) {
+        (true, true) => vec![LaneLeft, Idle, LaneRight, Faster, Slower],
+        (true, false) => vec![Slower, Idle, Faster],
+        _ => vec![LaneLeft, Idle, LaneRight],
+    }
+}
+
+/// `create_random`'s longitudinal placement: past the furthest vehicle by
+/// `spacing * (12 + speed) * exp(-5/40 * lanes) * U(0.9, 1.1)`, or three gaps from the start.
+fn spawn_x(vehicles: &[Vehicle], spacing: f64, speed: f64, lanes: usize, rng: &mut Rng) -> f64 {
+    let default_spacing = SPAWN_GAP[0] + SPAWN_GAP[1] * speed;
+    let offset = spacing * default_spacing * (SPAWN_LANE_DECAY * lanes as f64).exp();
+    let mut x0 = if vehicles.is_empty() {
+        3.0 * offset
+    } else {
+        vehicles
+            .iter()
+            .map(|v| v.position[0])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    x0 += offset * rng.random_range(SPAWN_JITTER[0]..SPAWN_JITTER[1]);
+    x0
+}
+
+/// A new scene (`HighwayEnv._create_road` and `_create_vehicles`): the ego first, at
+/// 25 m/s, then the traffic behind one another, each on a uniformly drawn lane
+/// with a uniform speed in [0.7, 0.8] of the speed limit and a random IDM exponent.
+fn create_road(config: &HighwayConfig, rng: &mut Rng) -> Road {
+    let network = RoadNetwork::highway(config.lanes_count);
+    let lanes = config.lanes_count;
+    let mut vehicles: Vec<Vehicle> = Vec::with_capacity(config.vehicles_count + 1);
+    let lane_id = config
+        .initial_lane_id
+        .unwrap_or_else(|| rng.random_range(0..lanes));
+    let lane = network.lane(LaneIndex(lane_id));
+    let x0 = spawn_x(&vehicles, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
+    let ego = Vehicle::new_mdp(
+        &network,
+        lane.position(x0, 0.0),
+        lane.heading_at(x0),
+        EGO_INITIAL_SPEED,
+        &config.action.target_speeds,
+    );
+    vehicles.push(ego);
+    let spacing = 1.0 / config.vehicles_density;
+    for _ in 0..config.vehicles_count {
+        let lane = network.lane(LaneIndex(rng.random_range(0..lanes)));
+        let speed = rng.random_range(
+            TRAFFIC_SPEED_FRACTIONS[0] * lane.speed_limit
+                ..TRAFFIC_SPEED_FRACTIONS[1] * lane.speed_limit,
+        );
+        let x0 = spawn_x(&vehicles, spacing, speed, lanes, rng);
+        let mut v = Vehicle::new_idm(&network, lane.position(x0, 0.0), lane.heading_at(x0), speed);
+        v.delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
+        v.check_collisions = config.traffic_check_collisions;
+        vehicles.push(v);
+    }
+    Road::new(network, vehicles)
+}
+
+impl Env for HighwayEnv {
+    type Obs = Vec<f32>;
+    type Action = usize;
+    type ObsSpace = BoxSpace<Vec<f32>>;
+    type ActSpace = Discrete;
+
+    fn observation_space(&self) -> &Self::ObsSpace {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &Self::ActSpace {
+        &self.action_space
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        if let Some(seed) = seed {
+            self.rng = rng_from_seed(seed);
+        }
+        self.time = 0.0;
+        self.steps = 0;
+        self.road = create_road(&self.config, &mut self.rng);
+        self.ego = 0;
+        self.info = self.make_info(None);
+        self.observe()
+    }
+
+    fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
+        let meta = self.check_action(action)?;
+        self.time += 1.0 / self.config.policy_frequency as f64;
+        self.simulate(meta);
+        let obs = self.observe();
+        let reward = self.reward();
+        let terminated = self.is_terminated();
+        let truncated = self.is_truncated();
+        self.info = self.make_info(Some(action));
+        Ok(Step {
+            obs,
+            reward,
+            terminated,
+            truncated,
+        })
+    }
+}

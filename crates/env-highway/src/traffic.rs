@@ -1,0 +1,315 @@
+//! The road with its vehicles (`road/road.py`'s `Road`): one simulation frame
+//! (every vehicle acts, every vehicle steps, pairwise collisions), neighbour search
+//! and the close-vehicles query of the observation.
+//!
+//! Vehicles keep the reference's road order (it decides tie-breaks and the order of
+//! collision pairs); a second array keeps their indices sorted by longitudinal
+//! position so that neighbour and collision queries look only at nearby vehicles.
+//! Every lane of the highway starts at x = 0 and points along +x, so a vehicle's
+//! longitudinal coordinate on any lane is exactly its x.
+
+use crate::collision::is_colliding;
+use crate::road::{LaneIndex, RoadNetwork};
+use crate::vehicle::{MetaAction, Vehicle, VehicleKind, diagonal};
+
+/// Extra distance kept by the broad phases so that rounding can never hide a candidate \[m\].
+const BROAD_PHASE_MARGIN: f64 = 1.0;
+
+/// A road network and the vehicles driving on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Road {
+    /// The lanes.
+    pub network: RoadNetwork,
+    /// The vehicles, in road order.
+    pub vehicles: Vec<Vehicle>,
+    /// Vehicle indices sorted by (x, road index).
+    order: Vec<usize>,
+}
+
+impl Road {
+    /// A road with the given vehicles, in road order.
+    pub fn new(network: RoadNetwork, vehicles: Vec<Vehicle>) -> Self {
+        let mut road = Road {
+            network,
+            vehicles,
+            order: Vec::new(),
+        };
+        road.reindex();
+        road
+    }
+
+    /// Rebuild the longitudinal index; call after moving vehicles from outside.
+    pub fn reindex(&mut self) {
+        if self.order.len() != self.vehicles.len() {
+            self.order = (0..self.vehicles.len()).collect();
+        }
+        // Insertion sort: the order barely changes between frames.
+        let vehicles = &self.vehicles;
+        let key = |k: usize| (vehicles[k].position[0], k);
+        let less = |a: usize, b: usize| {
+            let (xa, ia) = key(a);
+            let (xb, ib) = key(b);
+            xa < xb || (xa == xb && ia < ib) || (xa.is_nan() && !xb.is_nan())
+        };
+        for i in 1..self.order.len() {
+            let mut j = i;
+            while j > 0 && less(self.order[j], self.order[j - 1]) {
+                self.order.swap(j, j - 1);
+                j -= 1;
+            }
+        }
+    }
+
+    /// Vehicle indices sorted by longitudinal position.
+    pub fn longitudinal_order(&self) -> &[usize] {
+        &self.order
+    }
+
+    #[inline]
+    fn x(&self, k: usize) -> f64 {
+        self.vehicles[k].position[0]
+    }
+
+    /// The vehicles ahead of and behind vehicle `i` on `lane_index`
+    /// (`Road.neighbour_vehicles`): a vehicle counts as on the lane within 1 m
+    /// beyond the lane's half-width; among equal positions the front is the last
+    /// in road order and the rear the first.
+    pub fn neighbour_vehicles(
+        &self,
+        i: usize,
+        lane_index: LaneIndex,
+    ) -> (Option<usize>, Option<usize>) {
+        let lane = self.network.lane(lane_index);
+        let s = lane.local_coordinates(self.vehicles[i].position).0;
+        let on = |k: usize| {
+            let (sv, rv) = lane.local_coordinates(self.vehicles[k].position);
+            lane.on_lane_local(sv, rv, 1.0)
+        };
+        let start = self.order.partition_point(|&k| self.x(k) < s);
+        let mut front: Option<usize> = None;
+        for &k in &self.order[start..] {
+            if let Some(f) = front {
+                if self.x(k) != self.x(f) {
+                    break;
+                }
+            }
+            if k != i && on(k) {
+                front = Some(k);
+            }
+        }
+        let mut rear: Option<usize> = None;
+        for &k in self.order[..start].iter().rev() {
+            if let Some(r) = rear {
+                if self.x(k) != self.x(r) {
+                    break;
+                }
+            }
+            if k != i && on(k) {
+                rear = Some(k);
+            }
+        }
+        (front, rear)
+    }
+
+    /// The vehicles within `distance` of vehicle `i` (`Road.close_objects_to`), at most
+    /// `count`, sorted by longitudinal distance (ties in road order) when `sort`;
+    /// vehicles more than two lengths behind are left out unless `see_behind`.
+    pub fn close_vehicles_to(
+        &self,
+        i: usize,
+        distance: f64,
+        count: Option<usize>,
+        see_behind: bool,
+        sort: bool,
+    ) -> Vec<usize> {
+        let me = &self.vehicles[i];
+        let lo = me.position[0] - distance - BROAD_PHASE_MARGIN;
+        let hi = me.position[0] + distance + BROAD_PHASE_MARGIN;
+        let start = self.order.partition_point(|&k| self.x(k) < lo);
+        let mut found: Vec<(f64, usize)> = Vec::new();
+        for &k in &self.order[start..] {
+            let v = &self.vehicles[k];
+            if v.position[0] > hi {
+                break;
+            }
+            let dx = v.position[0] - me.position[0];
+            let dy = v.position[1] - me.position[1];
+            let within = (dx * dx + dy * dy).sqrt() < distance;
+            if !within || k == i {
+                continue;
+            }
+            let lane_distance = me.lane_distance_to(v, &self.network);
+            if see_behind || -2.0 * crate::vehicle::LENGTH < lane_distance {
+                found.push((lane_distance.abs(), k));
+            }
+        }
+        if sort {
+            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        } else {
+            found.sort_by_key(|f| f.1);
+        }
+        let mut out: Vec<usize> = found.into_iter().map(|f| f.1).collect();
+        if let Some(count) = count {
+            if count > 0 {
+                out.truncate(count);
+            }
+        }
+        out
+    }
+
+    /// Apply a high-level action to the controlled vehicle `i`.
+    pub fn apply_meta_action(&mut self, i: usize, action: MetaAction) {
+        let network = &self.network;
+        self.vehicles[i].apply_meta_action(network, action);
+    }
+
+    /// Every vehicle decides its command, in road order (`Road.act`).
+    pub fn act(&mut self) {
+        self.reindex();
+        for i in 0..self.vehicles.len() {
+            match self.vehicles[i].kind {
+                VehicleKind::Mdp => {
+                    let network = &self.network;
+                    self.vehicles[i].controlled_act(network);
+                }
+                VehicleKind::Idm => self.idm_act(i),
+            }
+        }
+    }
+
+    /// Every vehicle moves by `dt`, then all pairs are checked for collisions in
+    /// road order (`Road.step`).
+    pub fn step(&mut self, dt: f64) {
+        for v in &mut self.vehicles {
+            v.step(dt, &self.network);
+        }
+        self.reindex();
+        self.handle_collisions(dt);
+    }
+
+    /// The pairs `(i, j)`, `i < j` in road order, that the reference would test and
+    /// that can possibly touch, in the reference's order.
+    fn collision_candidates(&self, dt: f64) -> Vec<(usize, usize)> {
+        let max_reach = self
+            .vehicles
+            .iter()
+            .map(|v| v.speed * dt)
+            .fold(0.0_f64, |a, b| if b > a { b } else { a });
+        let reach = diagonal() + max_reach + BROAD_PHASE_MARGIN;
+        let mut pairs = Vec::new();
+        for (p, &a) in self.order.iter().enumerate() {
+            let xa = self.x(a);
+            for &b in &self.order[p + 1..] {
+                if self.x(b) - xa > reach {
+                    break;
+                }
+                let (i, j) = if a < b { (a, b) } else { (b, a) };
+                if self.vehicles[i].check_collisions || self.vehicles[j].check_collisions {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        pairs.sort_unstable();
+        pairs
+    }
+
+    fn handle_collisions(&mut self, dt: f64) {
+        for (i, j) in self.collision_candidates(dt) {
+            let test = is_colliding(&self.vehicles[i], &self.vehicles[j], dt);
+            if test.will_intersect {
+                if let Some(t) = test.translation {
+                    self.vehicles[i].impact = Some([t[0] / 2.0, t[1] / 2.0]);
+                    self.vehicles[j].impact = Some([-t[0] / 2.0, -t[1] / 2.0]);
+                }
+            }
+            if test.intersecting {
+                self.vehicles[i].crashed = true;
+                self.vehicles[j].crashed = true;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn road(positions: &[[f64; 2]]) -> Road {
+        let net = RoadNetwork::highway(3);
+        let vehicles = positions
+            .iter()
+            .map(|&p| Vehicle::new_idm(&net, p, 0.0, 20.0))
+            .collect();
+        Road::new(net, vehicles)
+    }
+
+    fn brute_neighbours(road: &Road, i: usize, lane: LaneIndex) -> (Option<usize>, Option<usize>) {
+        let l = road.network.lane(lane);
+        let s = road.vehicles[i].position[0];
+        let mut f: Option<(f64, usize)> = None;
+        let mut r: Option<(f64, usize)> = None;
+        for (k, v) in road.vehicles.iter().enumerate() {
+            if k == i {
+                continue;
+            }
+            let (sv, rv) = l.local_coordinates(v.position);
+            if !l.on_lane_local(sv, rv, 1.0) {
+                continue;
+            }
+            if s <= sv && f.is_none_or(|(fs, _)| sv <= fs) {
+                f = Some((sv, k));
+            }
+            if sv < s && r.is_none_or(|(rs, _)| sv > rs) {
+                r = Some((sv, k));
+            }
+        }
+        (f.map(|x| x.1), r.map(|x| x.1))
+    }
+
+    #[test]
+    fn indexed_neighbour_search_matches_the_all_pairs_scan() {
+        let mut positions = Vec::new();
+        let mut rng = rl_core::rng_from_seed(5);
+        use rl_core::rand::RngExt;
+        for _ in 0..60 {
+            // Coarse positions make ties and lane-straddling vehicles common.
+            let x = (rng.random_range(0..40) as f64) * 2.5;
+            let y = (rng.random_range(0..17) as f64) * 0.5;
+            positions.push([x, y]);
+        }
+        let road = road(&positions);
+        for i in 0..positions.len() {
+            for lane in 0..3 {
+                assert_eq!(
+                    road.neighbour_vehicles(i, LaneIndex(lane)),
+                    brute_neighbours(&road, i, LaneIndex(lane)),
+                    "vehicle {i} lane {lane}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn close_vehicles_are_sorted_and_hide_what_is_behind() {
+        let road = road(&[
+            [100.0, 0.0],
+            [90.0, 4.0],
+            [95.0, 0.0],
+            [130.0, 8.0],
+            [101.0, 4.0],
+            [400.0, 0.0],
+        ]);
+        assert_eq!(
+            road.close_vehicles_to(0, 200.0, Some(4), false, true),
+            vec![4, 2, 3]
+        );
+        assert_eq!(
+            road.close_vehicles_to(0, 200.0, Some(2), true, true),
+            vec![4, 2]
+        );
+        assert_eq!(
+            road.close_vehicles_to(0, 200.0, None, true, true),
+            vec![4, 2, 1, 3]
+        );
+    }
+}

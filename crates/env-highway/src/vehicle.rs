@@ -1,0 +1,465 @@
+//! Vehicles: the kinematic bicycle model (`vehicle/kinematics.py`), the lane and speed
+//! controllers of `ControlledVehicle` and the discrete speeds of `MDPVehicle` (`vehicle/controller.py`).
+
+use std::f64::consts::PI;
+
+use crate::road::{LaneIndex, RoadNetwork, wrap_to_pi};
+
+/// Vehicle length \[m\] (`Vehicle.LENGTH`).
+pub const LENGTH: f64 = 5.0;
+/// Vehicle width \[m\] (`Vehicle.WIDTH`).
+pub const WIDTH: f64 = 2.0;
+/// Maximum reachable speed \[m/s\] (`Vehicle.MAX_SPEED`).
+pub const MAX_SPEED: f64 = 40.0;
+/// Minimum reachable speed \[m/s\] (`Vehicle.MIN_SPEED`).
+pub const MIN_SPEED: f64 = -40.0;
+
+/// Speed controller time constant \[s\] (`ControlledVehicle.TAU_ACC`).
+pub const TAU_ACC: f64 = 0.6;
+/// Heading controller time constant \[s\] (`ControlledVehicle.TAU_HEADING`).
+pub const TAU_HEADING: f64 = 0.2;
+/// Lateral position controller time constant \[s\] (`ControlledVehicle.TAU_LATERAL`).
+pub const TAU_LATERAL: f64 = 0.6;
+/// Pursuit look-ahead time \[s\]: half of `TAU_HEADING` (`ControlledVehicle.TAU_PURSUIT`).
+pub const TAU_PURSUIT: f64 = 0.5 * TAU_HEADING;
+/// Speed controller gain \[1/s\] (`ControlledVehicle.KP_A`).
+pub const KP_A: f64 = 1.0 / TAU_ACC;
+/// Heading controller gain \[1/s\] (`ControlledVehicle.KP_HEADING`).
+pub const KP_HEADING: f64 = 1.0 / TAU_HEADING;
+/// Lateral position controller gain \[1/s\] (`ControlledVehicle.KP_LATERAL`).
+pub const KP_LATERAL: f64 = 1.0 / TAU_LATERAL;
+/// Steering limit \[rad\] (`ControlledVehicle.MAX_STEERING_ANGLE`).
+pub const MAX_STEERING_ANGLE: f64 = PI / 3.0;
+/// Target speed step of a plain `ControlledVehicle` \[m/s\] (`ControlledVehicle.DELTA_SPEED`).
+pub const DELTA_SPEED: f64 = 5.0;
+/// The ego's default target speeds \[m/s\] (`MDPVehicle.DEFAULT_TARGET_SPEEDS = linspace(20, 30, 3)`).
+pub const DEFAULT_TARGET_SPEEDS: [f64; 3] = [20.0, 25.0, 30.0];
+
+/// The low-level command a vehicle applies until it acts again.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Control {
+    /// Front wheel angle \[rad\].
+    pub steering: f64,
+    /// Acceleration \[m/s^2\].
+    pub acceleration: f64,
+}
+
+/// The behaviour class of a vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VehicleKind {
+    /// The controlled ego vehicle (`MDPVehicle`).
+    Mdp,
+    /// Traffic driven by IDM and MOBIL (`IDMVehicle`).
+    Idm,
+}
+
+impl VehicleKind {
+    /// The reference's class name.
+    pub fn name(self) -> &'static str {
+        match self {
+            VehicleKind::Mdp => "MDPVehicle",
+            VehicleKind::Idm => "IDMVehicle",
+        }
+    }
+}
+
+/// One vehicle on the highway: the union of the reference's `Vehicle`,
+/// `ControlledVehicle`, `MDPVehicle` and `IDMVehicle` state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    /// Behaviour class.
+    pub kind: VehicleKind,
+    /// Centre position \[m\].
+    pub position: [f64; 2],
+    /// Heading \[rad\].
+    pub heading: f64,
+    /// Speed \[m/s\].
+    pub speed: f64,
+    /// The lane the vehicle is on (closest lane, updated after every step).
+    pub lane_index: LaneIndex,
+    /// The lane the vehicle is steering to.
+    pub target_lane_index: LaneIndex,
+    /// The speed the vehicle is tracking \[m/s\].
+    pub target_speed: f64,
+    /// Crashed vehicles brake to a stop with zero steering.
+    pub crashed: bool,
+    /// Whether this vehicle checks its own collisions.
+    pub check_collisions: bool,
+    /// The command applied at the next step.
+    pub action: Control,
+    /// A collision displacement applied (and turned into a crash) at the next step.
+    pub impact: Option<[f64; 2]>,
+    /// IDM: time since the last lane change decision \[s\].
+    pub timer: f64,
+    /// IDM: exponent of the velocity term (`DELTA`, randomised per vehicle).
+    pub delta: f64,
+    /// IDM: whether MOBIL lane changes are enabled.
+    pub enable_lane_change: bool,
+    /// Ego: index of the current target speed in `target_speeds`.
+    pub speed_index: usize,
+    /// Ego: the discrete target speeds \[m/s\].
+    pub target_speeds: Vec<f64>,
+}
+
+/// `utils.not_zero` with eps 1e-2.
+#[inline]
+pub(crate) fn not_zero(x: f64) -> f64 {
+    const EPS: f64 = 1e-2;
+    if x.abs() > EPS {
+        x
+    } else if x >= 0.0 {
+        EPS
+    } else {
+        -EPS
+    }
+}
+
+/// `np.clip` on a scalar.
+#[inline]
+pub(crate) fn clip(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
+/// Diagonal of a vehicle's rectangle \[m\].
+pub fn diagonal() -> f64 {
+    (LENGTH * LENGTH + WIDTH * WIDTH).sqrt()
+}
+
+impl Vehicle {
+    /// A vehicle of `kind` at rest in its closest lane, with the reference's defaults
+    /// (target lane = current lane, target speed = speed).
+    pub fn new(
+        kind: VehicleKind,
+        network: &RoadNetwork,
+        position: [f64; 2],
+        heading: f64,
+        speed: f64,
+    ) -> Self {
+        let lane_index = network.closest_lane_index(position, heading);
+        Vehicle {
+            kind,
+            position,
+            heading,
+            speed,
+            lane_index,
+            target_lane_index: lane_index,
+            // `target_speed or speed`
+            target_speed: speed,
+            crashed: false,
+            check_collisions: true,
+            action: Control::default(),
+            impact: None,
+            timer: 0.0,
+            delta: crate::behavior::DELTA,
+            enable_lane_change: true,
+            speed_index: 0,
+            target_speeds: Vec::new(),
+        }
+    }
+
+    /// The ego vehicle (`MDPVehicle`): its target speed snaps to the closest of `target_speeds`.
+    pub fn new_mdp(
+        network: &RoadNetwork,
+        position: [f64; 2],
+        heading: f64,
+        speed: f64,
+        target_speeds: &[f64],
+    ) -> Self {
+        let mut v = Vehicle::new(VehicleKind::Mdp, network, position, heading, speed);
+        v.target_speeds = target_speeds.to_vec();
+        v.speed_index = v.speed_to_index(v.target_speed);
+        v.target_speed = v.target_speeds[v.speed_index];
+        v
+    }
+
+    /// A traffic vehicle (`IDMVehicle`) with its lane-change timer started at
+    /// `(sum(position) * pi) mod LANE_CHANGE_DELAY`.
+    pub fn new_idm(network: &RoadNetwork, position: [f64; 2], heading: f64, speed: f64) -> Self {
+        let mut v = Vehicle::new(VehicleKind::Idm, network, position, heading, speed);
+        v.timer = crate::behavior::initial_timer(position);
+        v
+    }
+
+    /// Unit vector of the heading.
+    #[inline]
+    pub fn direction(&self) -> [f64; 2] {
+        [self.heading.cos(), self.heading.sin()]
+    }
+
+    /// Velocity `speed * direction` \[m/s\] (without the slip angle, as the reference).
+    #[inline]
+    pub fn velocity(&self) -> [f64; 2] {
+        let d = self.direction();
+        [self.speed * d[0], self.speed * d[1]]
+    }
+
+    /// Whether the vehicle is on its current lane.
+    pub fn on_road(&self, network: &RoadNetwork) -> bool {
+        network.lane(self.lane_index).on_lane(self.position)
+    }
+
+    /// Signed longitudinal distance to `other` along this vehicle's lane \[m\].
+    #[inline]
+    pub fn lane_distance_to(&self, other: &Vehicle, network: &RoadNetwork) -> f64 {
+        let lane = network.lane(self.lane_index);
+        lane.local_coordinates(other.position).0 - lane.local_coordinates(self.position).0
+    }
+
+    /// Index of the target speed closest to `speed`, assuming uniform target speeds
+    /// (`MDPVehicle.speed_to_index`; numpy rounds half to even).
+    pub fn speed_to_index(&self, speed: f64) -> usize {
+        let ts = &self.target_speeds;
+        let n = ts.len();
+        let x = (speed - ts[0]) / (ts[n - 1] - ts[0]);
+        let r = (x * (n as f64 - 1.0)).round_ties_even();
+        clip(r, 0.0, n as f64 - 1.0) as usize
+    }
+
+    /// Apply the crash override and the speed limits to the stored command (`clip_actions`).
+    fn clip_actions(&mut self) {
+        if self.crashed {
+            self.action.steering = 0.0;
+            self.action.acceleration = -self.speed;
+        }
+        if self.speed > MAX_SPEED {
+            let cap = 1.0 * (MAX_SPEED - self.speed);
+            if cap < self.action.acceleration {
+                self.action.acceleration = cap;
+            }
+        } else if self.speed < MIN_SPEED {
+            let floor = 1.0 * (MIN_SPEED - self.speed);
+            if floor > self.action.acceleration {
+                self.action.acceleration = floor;
+            }
+        }
+    }
+
+    /// Integrate the kinematic bicycle model over `dt` seconds (`Vehicle.step`),
+    /// then update the current lane. IDM vehicles advance their timer first.
+    pub fn step(&mut self, dt: f64, network: &RoadNetwork) {
+        if self.kind == VehicleKind::Idm {
+            self.timer += dt;
+        }
+        self.clip_actions();
+        let delta_f = self.action.steering;
+        let beta = (0.5 * delta_f.tan()).atan();
+        let vx = self.speed * (self.heading + beta).cos();
+        let vy = self.speed * (self.heading + beta).sin();
+        self.position[0] += vx * dt;
+        self.position[1] += vy * dt;
+        if let Some(impact) = self.impact.take() {
+            self.position[0] += impact[0];
+            self.position[1] += impact[1];
+            self.crashed = true;
+        }
+        self.heading += self.speed * beta.sin() / (LENGTH / 2.0) * dt;
+        self.speed += self.action.acceleration * dt;
+        self.lane_index = network.closest_lane_index(self.position, self.heading);
+    }
+
+    /// Steering command to follow the centre of `target_lane_index` (`steering_control`).
+    pub fn steering_control(&self, network: &RoadNetwork, target_lane_index: LaneIndex) -> f64 {
+        let target_lane = network.lane(target_lane_index);
+        let (s, r) = target_lane.local_coordinates(self.position);
+        let lane_next_coords = s + self.speed * TAU_PURSUIT;
+        let lane_future_heading = target_lane.heading_at(lane_next_coords);
+        let lateral_speed_command = -KP_LATERAL * r;
+        let heading_command = clip(lateral_speed_command / not_zero(self.speed), -1.0, 1.0).asin();
+        let heading_ref = lane_future_heading + clip(heading_command, -PI / 4.0, PI / 4.0);
+        let heading_rate_command = KP_HEADING * wrap_to_pi(heading_ref - self.heading);
+        let slip_angle = clip(
+            LENGTH / 2.0 / not_zero(self.speed) * heading_rate_command,
+            -1.0,
+            1.0,
+        )
+        .asin();
+        let steering_angle = (2.0 * slip_angle.tan()).atan();
+        clip(steering_angle, -MAX_STEERING_ANGLE, MAX_STEERING_ANGLE)
+    }
+
+    /// Acceleration command to track `target_speed` (`speed_control`).
+    #[inline]
+    pub fn speed_control(&self, target_speed: f64) -> f64 {
+        KP_A * (target_speed - self.speed)
+    }
+
+    /// The ego's low-level control (`ControlledVehicle.act` without a high-level action).
+    pub fn controlled_act(&mut self, network: &RoadNetwork) {
+        self.follow_road(network);
+        let steering = clip(
+            self.steering_control(network, self.target_lane_index),
+            -MAX_STEERING_ANGLE,
+            MAX_STEERING_ANGLE,
+        );
+        let acceleration = self.speed_control(self.target_speed);
+        self.action = Control {
+            steering,
+            acceleration,
+        };
+    }
+
+    /// At the end of the target lane, switch to the next one (`follow_road`).
+    pub fn follow_road(&mut self, network: &RoadNetwork) {
+        if network
+            .lane(self.target_lane_index)
+            .after_end(self.position)
+        {
+            self.target_lane_index = network.next_lane(self.target_lane_index);
+        }
+    }
+
+    /// The rectangle's corners, closed (first corner repeated), as `RoadObject.polygon`.
+    pub fn polygon(&self) -> [[f64; 2]; 5] {
+        let (c, s) = (self.heading.cos(), self.heading.sin());
+        let pts = [
+            [-LENGTH / 2.0, -WIDTH / 2.0],
+            [-LENGTH / 2.0, WIDTH / 2.0],
+            [LENGTH / 2.0, WIDTH / 2.0],
+            [LENGTH / 2.0, -WIDTH / 2.0],
+        ];
+        let mut out = [[0.0; 2]; 5];
+        for (o, p) in out.iter_mut().zip(pts.iter()) {
+            o[0] = c * p[0] + -s * p[1] + self.position[0];
+            o[1] = s * p[0] + c * p[1] + self.position[1];
+        }
+        out[4] = out[0];
+        out
+    }
+}
+
+/// A high-level action of the ego (`DiscreteMetaAction`'s labels).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MetaAction {
+    /// Change to the lane of lower id.
+    LaneLeft,
+    /// Keep lane and target speed.
+    Idle,
+    /// Change to the lane of higher id.
+    LaneRight,
+    /// Target the next higher discrete speed.
+    Faster,
+    /// Target the next lower discrete speed.
+    Slower,
+}
+
+impl MetaAction {
+    /// The reference's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            MetaAction::LaneLeft => "LANE_LEFT",
+            MetaAction::Idle => "IDLE",
+            MetaAction::LaneRight => "LANE_RIGHT",
+            MetaAction::Faster => "FASTER",
+            MetaAction::Slower => "SLOWER",
+        }
+    }
+}
+
+impl Vehicle {
+    /// Apply a high-level action to the ego's targets (`MDPVehicle.act` and
+    /// `ControlledVehicle.act`), then compute its low-level command.
+    ///
+    /// FASTER and SLOWER move from the index of the *current* speed; a lane
+    /// change is relative to the target lane and is ignored when the lane is
+    /// not reachable; both saturate at the ends.
+    pub fn apply_meta_action(&mut self, network: &RoadNetwork, action: MetaAction) {
+        match action {
+            MetaAction::Faster | MetaAction::Slower => {
+                let step: i64 = if action == MetaAction::Faster { 1 } else { -1 };
+                let idx = self.speed_to_index(self.speed) as i64 + step;
+                let idx = idx.clamp(0, self.target_speeds.len() as i64 - 1) as usize;
+                self.speed_index = idx;
+                self.target_speed = self.target_speeds[idx];
+            }
+            MetaAction::LaneLeft | MetaAction::LaneRight => {
+                // follow_road comes first in ControlledVehicle.act.
+                self.follow_road(network);
+                let step: i64 = if action == MetaAction::LaneRight {
+                    1
+                } else {
+                    -1
+                };
+                let id = (self.target_lane_index.0 as i64 + step)
+                    .clamp(0, network.lanes_count() as i64 - 1) as usize;
+                let candidate = LaneIndex(id);
+                if network.lane(candidate).is_reachable_from(self.position) {
+                    self.target_lane_index = candidate;
+                }
+            }
+            MetaAction::Idle => {}
+        }
+        self.controlled_act(network);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constants_follow_the_reference() {
+        assert_eq!(TAU_PURSUIT, 0.1);
+        assert!((KP_A - 1.0 / 0.6).abs() < 1e-15);
+        assert_eq!(KP_HEADING, 5.0);
+        assert!((diagonal() - 29f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn speed_index_rounds_half_to_even() {
+        let net = RoadNetwork::highway(3);
+        let v = Vehicle::new_mdp(&net, [10.0, 0.0], 0.0, 25.0, &DEFAULT_TARGET_SPEEDS);
+        assert_eq!(v.speed_index, 1);
+        assert_eq!(v.speed_to_index(22.5), 0);
+        assert_eq!(v.speed_to_index(27.5), 2);
+        assert_eq!(v.speed_to_index(27.4), 1);
+        assert_eq!(v.speed_to_index(-5.0), 0);
+        assert_eq!(v.speed_to_index(90.0), 2);
+        let v = Vehicle::new_mdp(&net, [10.0, 0.0], 0.0, 25.0, &[10.0, 20.0, 30.0]);
+        assert_eq!(v.target_speed, 30.0);
+    }
+
+    #[test]
+    fn a_crashed_vehicle_brakes_to_a_stop_without_steering() {
+        let net = RoadNetwork::highway(3);
+        let mut v = Vehicle::new_idm(&net, [10.0, 4.0], 0.0, 20.0);
+        v.crashed = true;
+        v.action = Control {
+            steering: 0.3,
+            acceleration: 3.0,
+        };
+        v.step(0.1, &net);
+        assert_eq!(v.heading, 0.0);
+        assert!((v.speed - 18.0).abs() < 1e-12);
+        assert!((v.position[0] - 12.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lane_changes_saturate_and_speeds_move_from_the_current_speed() {
+        let net = RoadNetwork::highway(3);
+        let mut v = Vehicle::new_mdp(&net, [100.0, 0.0], 0.0, 25.0, &DEFAULT_TARGET_SPEEDS);
+        v.apply_meta_action(&net, MetaAction::LaneLeft);
+        assert_eq!(v.target_lane_index, LaneIndex(0));
+        v.apply_meta_action(&net, MetaAction::LaneRight);
+        v.apply_meta_action(&net, MetaAction::LaneRight);
+        assert_eq!(v.target_lane_index, LaneIndex(2));
+        v.apply_meta_action(&net, MetaAction::LaneRight);
+        assert_eq!(v.target_lane_index, LaneIndex(2));
+        v.speed = 21.0;
+        v.apply_meta_action(&net, MetaAction::Faster);
+        assert_eq!((v.speed_index, v.target_speed), (1, 25.0));
+        v.apply_meta_action(&net, MetaAction::Slower);
+        v.apply_meta_action(&net, MetaAction::Slower);
+        assert_eq!((v.speed_index, v.target_speed), (0, 20.0));
+        assert!(
+            v.action.acceleration < 0.0,
+            "21 m/s above the 20 m/s target"
+        );
+        assert!(v.action.steering.abs() <= MAX_STEERING_ANGLE);
+    }
+}
