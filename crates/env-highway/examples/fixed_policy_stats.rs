@@ -1,0 +1,70 @@
+//! Mean return, crash rate and episode length of fixed policies (random, always IDLE)
+//! on highway-fast-v0 and highway-v0, to compare with the reference's.
+//!
+//! `cargo run --release -p env-highway --example fixed_policy_stats -- [episodes] [seed]`
+
+use env_highway::{HighwayConfig, HighwayEnv};
+use rl_core::rand::RngExt;
+use rl_core::{Env, rng_from_seed};
+
+struct Stats {
+    returns: Vec<f64>,
+    lengths: Vec<f64>,
+    crashes: Vec<f64>,
+}
+
+fn mean_se(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+fn run(config: HighwayConfig, random: bool, episodes: usize, seed: u64) -> Stats {
+    let mut env = HighwayEnv::new(config).expect("a valid preset");
+    let mut rng = rng_from_seed(seed ^ 0x5EED);
+    let mut s = Stats {
+        returns: Vec::new(),
+        lengths: Vec::new(),
+        crashes: Vec::new(),
+    };
+    for ep in 0..episodes {
+        env.reset(Some(seed + ep as u64));
+        let (mut ret, mut len) = (0.0, 0);
+        loop {
+            let action = if random { rng.random_range(0..5) } else { 1 };
+            let step = env.step(action).expect("a valid action");
+            ret += step.reward;
+            len += 1;
+            if step.done() {
+                break;
+            }
+        }
+        s.returns.push(ret);
+        s.lengths.push(len as f64);
+        s.crashes.push(if env.info().crashed { 1.0 } else { 0.0 });
+    }
+    s
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let episodes: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(2000);
+    let seed: u64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0);
+    println!("| env | policy | episodes | mean return | crash rate | mean length |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for (name, config) in [
+        ("highway-fast-v0", HighwayConfig::highway_fast_v0()),
+        ("highway-v0", HighwayConfig::highway_v0()),
+    ] {
+        for (policy, random) in [("idle", false), ("random", true)] {
+            let s = run(config.clone(), random, episodes, seed);
+            let (r, rse) = mean_se(&s.returns);
+            let (c, cse) = mean_se(&s.crashes);
+            let (l, lse) = mean_se(&s.lengths);
+            println!(
+                "| {name} | {policy} | {episodes} | {r:.3} ± {rse:.3} | {c:.3} ± {cse:.3} | {l:.2} ± {lse:.2} |"
+            );
+        }
+    }
+}
