@@ -258,3 +258,60 @@ fn same_seed_same_trajectory_value_stability() {
         assert_eq!(env.step(action).unwrap(), again.step(action).unwrap());
     }
 }
+
+#[test]
+fn semi_implicit_steps_match_values_printed_from_gymnasium() {
+    // Gymnasium 1.4.0: CartPoleEnv(sutton_barto_reward=True) with
+    // kinematics_integrator = "semi-implicit euler", state set to
+    // [0.01, -0.02, 0.03, -0.04], then actions 1, 0, 1, 1, 0.
+    let expected = [
+        [
+            0.013493583914951104,
+            0.17467919574755525,
+            0.023538625640799837,
+            -0.3230687179600081,
+        ],
+        [
+            0.013078186112242223,
+            -0.020769890135444086,
+            0.0230774938930494,
+            -0.023056587387521865,
+        ],
+        [
+            0.016558458840668446,
+            0.1740136364213111,
+            0.0169100959394188,
+            -0.30836989768153006,
+        ],
+        [
+            0.023936271040529655,
+            0.3688906099930604,
+            0.004996651264143247,
+            -0.5956722337637776,
+        ],
+        [
+            0.027410252779345057,
+            0.17369908694077005,
+            -0.0010317406310394774,
+            -0.3014195947591362,
+        ],
+    ];
+    let mut env = CartPole::new(CartPoleConfig {
+        sutton_barto_reward: true,
+        kinematics_integrator: KinematicsIntegrator::SemiImplicitEuler,
+        ..CartPoleConfig::default()
+    });
+    env.reset(Some(0));
+    env.set_state([0.01, -0.02, 0.03, -0.04]);
+    for (action, want) in [1, 0, 1, 1, 0].into_iter().zip(expected) {
+        let step = env.step(action).unwrap();
+        assert_eq!(step.reward, 0.0);
+        let got = env.state().unwrap();
+        for k in 0..4 {
+            assert!(
+                (got[k] - want[k]).abs() <= 1e-15 * want[k].abs(),
+                "{got:?} vs {want:?}"
+            );
+        }
+    }
+}
