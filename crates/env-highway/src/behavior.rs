@@ -52,16 +52,50 @@ pub fn acceleration(
     let Some(ego) = ego else {
         return 0.0;
     };
+    with_front(
+        network,
+        free_road_acceleration(network, delta, ego),
+        ego,
+        front,
+    )
+}
+
+/// The free-road term of the IDM: `COMFORT_ACC_MAX (1 - (v / v0)^delta)`.
+#[inline]
+fn free_road_acceleration(network: &RoadNetwork, delta: f64, ego: &Vehicle) -> f64 {
     let speed_limit = network.lane(ego.lane_index).speed_limit;
     let ego_target_speed = clip(ego.target_speed, 0.0, speed_limit);
     let speed = if 0.0 > ego.speed { 0.0 } else { ego.speed };
-    let mut acc = COMFORT_ACC_MAX * (1.0 - (speed / not_zero(ego_target_speed).abs()).powf(delta));
+    COMFORT_ACC_MAX * (1.0 - (speed / not_zero(ego_target_speed).abs()).powf(delta))
+}
+
+/// The IDM acceleration from its free-road term, minus the interaction with `front`.
+#[inline]
+fn with_front(network: &RoadNetwork, free: f64, ego: &Vehicle, front: Option<&Vehicle>) -> f64 {
+    let mut acc = free;
     if let Some(front) = front {
         let d = ego.lane_distance_to(front, network);
         let ratio = desired_gap(ego, front) / not_zero(d);
         acc -= COMFORT_ACC_MAX * (ratio * ratio);
     }
     acc
+}
+
+/// [`acceleration`] for several fronts of one ego, sharing the free-road term.
+#[inline]
+fn accelerations<const N: usize>(
+    network: &RoadNetwork,
+    delta: f64,
+    ego: Option<&Vehicle>,
+    fronts: [Option<&Vehicle>; N],
+) -> [f64; N] {
+    match ego {
+        None => [0.0; N],
+        Some(ego) => {
+            let free = free_road_acceleration(network, delta, ego);
+            fronts.map(|f| with_front(network, free, ego, f))
+        }
+    }
 }
 
 /// Desired gap between `ego` and the vehicle ahead, with projected velocities (`desired_gap`).
@@ -91,26 +125,21 @@ impl Road {
             -MAX_STEERING_ANGLE,
             MAX_STEERING_ANGLE,
         );
+        let get = |k: Option<usize>| k.map(|k| &self.vehicles[k]);
         let (front, _rear) = self.neighbour_vehicles(i, v.lane_index);
-        let mut acc = acceleration(
-            &self.network,
-            v.delta,
-            Some(v),
-            front.map(|f| &self.vehicles[f]),
-        );
-        if v.lane_index != v.target_lane_index {
-            let (front, _rear) = self.neighbour_vehicles(i, v.target_lane_index);
-            let target_acc = acceleration(
+        let mut acc = if v.lane_index != v.target_lane_index {
+            let (target_front, _rear) = self.neighbour_vehicles(i, v.target_lane_index);
+            let [acc, target_acc] = accelerations(
                 &self.network,
                 v.delta,
                 Some(v),
-                front.map(|f| &self.vehicles[f]),
+                [get(front), get(target_front)],
             );
             // Python's min(a, b) keeps a unless b < a.
-            if target_acc < acc {
-                acc = target_acc;
-            }
-        }
+            if target_acc < acc { target_acc } else { acc }
+        } else {
+            acceleration(&self.network, v.delta, Some(v), get(front))
+        };
         let acc = clip(acc, -ACC_MAX, ACC_MAX);
         let v = &mut self.vehicles[i];
         v.action.steering = steering;
@@ -165,17 +194,17 @@ impl Road {
         let get = |k: Option<usize>| k.map(|k| &self.vehicles[k]);
         let (new_preceding, new_following) = self.neighbour_vehicles(i, lane_index);
         let (new_preceding, new_following) = (get(new_preceding), get(new_following));
-        let new_following_a = acceleration(net, delta, new_following, new_preceding);
-        let new_following_pred_a = acceleration(net, delta, new_following, Some(me));
+        let [new_following_a, new_following_pred_a] =
+            accelerations(net, delta, new_following, [new_preceding, Some(me)]);
         if new_following_pred_a < -LANE_CHANGE_MAX_BRAKING_IMPOSED {
             return false;
         }
         let (old_preceding, old_following) = self.neighbour_vehicles(i, me.lane_index);
         let (old_preceding, old_following) = (get(old_preceding), get(old_following));
-        let self_pred_a = acceleration(net, delta, Some(me), new_preceding);
-        let self_a = acceleration(net, delta, Some(me), old_preceding);
-        let old_following_a = acceleration(net, delta, old_following, Some(me));
-        let old_following_pred_a = acceleration(net, delta, old_following, old_preceding);
+        let [self_pred_a, self_a] =
+            accelerations(net, delta, Some(me), [new_preceding, old_preceding]);
+        let [old_following_a, old_following_pred_a] =
+            accelerations(net, delta, old_following, [Some(me), old_preceding]);
         let jerk = self_pred_a - self_a
             + POLITENESS
                 * (new_following_pred_a - new_following_a + old_following_pred_a - old_following_a);

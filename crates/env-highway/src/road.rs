@@ -200,10 +200,14 @@ impl RoadNetwork {
     /// The lane closest to a position and heading (`get_closest_lane_index`):
     /// the first lane of smallest `distance_with_heading`.
     pub fn closest_lane_index(&self, position: [f64; 2], heading: f64) -> LaneIndex {
+        // Every lane of the highway has heading 0: the angle term is common to all
+        // lanes, computed once and added last, as `distance_with_heading` does.
+        let angle = wrap_to_pi(heading - 0.0).abs();
         let mut best = 0;
         let mut best_distance = f64::INFINITY;
         for (i, lane) in self.lanes.iter().enumerate() {
-            let d = lane.distance_with_heading(position, heading);
+            let (s, r) = lane.local_coordinates(position);
+            let d = r.abs() + py_max0(s - lane.length) + py_max0(0.0 - s) + angle;
             // numpy's argmin keeps the first minimum (and a NaN wins).
             if d < best_distance || (d.is_nan() && !best_distance.is_nan()) {
                 best = i;

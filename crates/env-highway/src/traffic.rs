@@ -12,6 +12,9 @@ use crate::collision::is_colliding;
 use crate::road::{LaneIndex, RoadNetwork};
 use crate::vehicle::{MetaAction, Vehicle, VehicleKind, diagonal};
 
+/// Lateral margin beyond a lane's half-width within which a vehicle counts as on the
+/// lane for the neighbour search [m] (`Road.neighbour_vehicles`: `on_lane(..., margin=1)`).
+const NEIGHBOUR_LANE_MARGIN: f64 = 1.0;
 /// Extra distance kept by the broad phases so that rounding can never hide a candidate \[m\].
 const BROAD_PHASE_MARGIN: f64 = 1.0;
 
@@ -24,6 +27,9 @@ pub struct Road {
     pub vehicles: Vec<Vehicle>,
     /// Vehicle indices sorted by (x, road index).
     order: Vec<usize>,
+    /// Per lane, the vehicles that count as on it for the neighbour search
+    /// (within 1 m beyond the half-width), sorted as `order`.
+    lane_members: Vec<Vec<usize>>,
 }
 
 impl Road {
@@ -33,6 +39,7 @@ impl Road {
             network,
             vehicles,
             order: Vec::new(),
+            lane_members: Vec::new(),
         };
         road.reindex();
         road
@@ -58,6 +65,20 @@ impl Road {
                 j -= 1;
             }
         }
+        let lanes = self.network.lanes();
+        self.lane_members.resize_with(lanes.len(), Vec::new);
+        for members in &mut self.lane_members {
+            members.clear();
+        }
+        for &k in &self.order {
+            let p = self.vehicles[k].position;
+            for (lane, members) in lanes.iter().zip(&mut self.lane_members) {
+                let (s, r) = lane.local_coordinates(p);
+                if lane.on_lane_local(s, r, NEIGHBOUR_LANE_MARGIN) {
+                    members.push(k);
+                }
+            }
+        }
     }
 
     /// Vehicle indices sorted by longitudinal position.
@@ -81,32 +102,28 @@ impl Road {
     ) -> (Option<usize>, Option<usize>) {
         let lane = self.network.lane(lane_index);
         let s = lane.local_coordinates(self.vehicles[i].position).0;
-        let on = |k: usize| {
-            let (sv, rv) = lane.local_coordinates(self.vehicles[k].position);
-            lane.on_lane_local(sv, rv, 1.0)
-        };
-        let start = self.order.partition_point(|&k| self.x(k) < s);
+        // Only the lane's members; the longitudinal coordinate on every lane is x.
+        let members = &self.lane_members[lane_index.0];
+        let start = members.partition_point(|&k| self.x(k) < s);
         let mut front: Option<usize> = None;
-        for &k in &self.order[start..] {
+        for &k in &members[start..] {
             if let Some(f) = front {
                 if self.x(k) != self.x(f) {
                     break;
                 }
             }
-            if k != i && on(k) {
+            if k != i {
                 front = Some(k);
             }
         }
         let mut rear: Option<usize> = None;
-        for &k in self.order[..start].iter().rev() {
+        for &k in members[..start].iter().rev() {
             if let Some(r) = rear {
                 if self.x(k) != self.x(r) {
                     break;
                 }
             }
-            if k != i && on(k) {
-                rear = Some(k);
-            }
+            rear = Some(k);
         }
         (front, rear)
     }
