@@ -127,7 +127,7 @@ impl Road {
         );
         let get = |k: Option<usize>| k.map(|k| &self.vehicles[k]);
         let (front, _rear) = self.neighbour_vehicles(i, v.lane_index);
-        let mut acc = if v.lane_index != v.target_lane_index {
+        let acc = if v.lane_index != v.target_lane_index {
             let (target_front, _rear) = self.neighbour_vehicles(i, v.target_lane_index);
             let [acc, target_acc] = accelerations(
                 &self.network,

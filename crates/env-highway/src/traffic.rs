@@ -25,11 +25,11 @@ pub struct Road {
     pub network: RoadNetwork,
     /// The vehicles, in road order.
     pub vehicles: Vec<Vehicle>,
-    /// Vehicle indices sorted by (x, road index).
-    order: Vec<usize>,
+    /// (x, road index) of every vehicle, sorted.
+    order: Vec<(f64, usize)>,
     /// Per lane, the vehicles that count as on it for the neighbour search
     /// (within 1 m beyond the half-width), sorted as `order`.
-    lane_members: Vec<Vec<usize>>,
+    lane_members: Vec<Vec<(f64, usize)>>,
 }
 
 impl Road {
@@ -48,47 +48,43 @@ impl Road {
     /// Rebuild the longitudinal index; call after moving vehicles from outside.
     pub fn reindex(&mut self) {
         if self.order.len() != self.vehicles.len() {
-            self.order = (0..self.vehicles.len()).collect();
+            self.order = (0..self.vehicles.len()).map(|k| (0.0, k)).collect();
+        }
+        for key in &mut self.order {
+            key.0 = self.vehicles[key.1].position[0];
         }
         // Insertion sort: the order barely changes between frames.
-        let vehicles = &self.vehicles;
-        let key = |k: usize| (vehicles[k].position[0], k);
-        let less = |a: usize, b: usize| {
-            let (xa, ia) = key(a);
-            let (xb, ib) = key(b);
-            xa < xb || (xa == xb && ia < ib) || (xa.is_nan() && !xb.is_nan())
+        let less = |a: (f64, usize), b: (f64, usize)| {
+            a.0 < b.0 || (a.0 == b.0 && a.1 < b.1) || (a.0.is_nan() && !b.0.is_nan())
         };
         for i in 1..self.order.len() {
+            let key = self.order[i];
             let mut j = i;
-            while j > 0 && less(self.order[j], self.order[j - 1]) {
-                self.order.swap(j, j - 1);
+            while j > 0 && less(key, self.order[j - 1]) {
+                self.order[j] = self.order[j - 1];
                 j -= 1;
             }
+            self.order[j] = key;
         }
         let lanes = self.network.lanes();
         self.lane_members.resize_with(lanes.len(), Vec::new);
         for members in &mut self.lane_members {
             members.clear();
         }
-        for &k in &self.order {
-            let p = self.vehicles[k].position;
+        for &key in &self.order {
+            let p = self.vehicles[key.1].position;
             for (lane, members) in lanes.iter().zip(&mut self.lane_members) {
                 let (s, r) = lane.local_coordinates(p);
                 if lane.on_lane_local(s, r, NEIGHBOUR_LANE_MARGIN) {
-                    members.push(k);
+                    members.push(key);
                 }
             }
         }
     }
 
     /// Vehicle indices sorted by longitudinal position.
-    pub fn longitudinal_order(&self) -> &[usize] {
-        &self.order
-    }
-
-    #[inline]
-    fn x(&self, k: usize) -> f64 {
-        self.vehicles[k].position[0]
+    pub fn longitudinal_order(&self) -> impl Iterator<Item = usize> + '_ {
+        self.order.iter().map(|key| key.1)
     }
 
     /// The vehicles ahead of and behind vehicle `i` on `lane_index`
@@ -104,27 +100,28 @@ impl Road {
         let s = lane.local_coordinates(self.vehicles[i].position).0;
         // Only the lane's members; the longitudinal coordinate on every lane is x.
         let members = &self.lane_members[lane_index.0];
-        let start = members.partition_point(|&k| self.x(k) < s);
-        let mut front: Option<usize> = None;
-        for &k in &members[start..] {
+        let start = members.partition_point(|key| key.0 < s);
+        let mut front: Option<(f64, usize)> = None;
+        for &key in &members[start..] {
             if let Some(f) = front {
-                if self.x(k) != self.x(f) {
+                if key.0 != f.0 {
                     break;
                 }
             }
-            if k != i {
-                front = Some(k);
+            if key.1 != i {
+                front = Some(key);
             }
         }
-        let mut rear: Option<usize> = None;
-        for &k in members[..start].iter().rev() {
+        let mut rear: Option<(f64, usize)> = None;
+        for &key in members[..start].iter().rev() {
             if let Some(r) = rear {
-                if self.x(k) != self.x(r) {
+                if key.0 != r.0 {
                     break;
                 }
             }
-            rear = Some(k);
+            rear = Some(key);
         }
+        let (front, rear) = (front.map(|f| f.1), rear.map(|r| r.1));
         (front, rear)
     }
 
@@ -142,9 +139,9 @@ impl Road {
         let me = &self.vehicles[i];
         let lo = me.position[0] - distance - BROAD_PHASE_MARGIN;
         let hi = me.position[0] + distance + BROAD_PHASE_MARGIN;
-        let start = self.order.partition_point(|&k| self.x(k) < lo);
+        let start = self.order.partition_point(|key| key.0 < lo);
         let mut found: Vec<(f64, usize)> = Vec::new();
-        for &k in &self.order[start..] {
+        for &(_, k) in &self.order[start..] {
             let v = &self.vehicles[k];
             if v.position[0] > hi {
                 break;
@@ -214,10 +211,9 @@ impl Road {
             .fold(0.0_f64, |a, b| if b > a { b } else { a });
         let reach = diagonal() + max_reach + BROAD_PHASE_MARGIN;
         let mut pairs = Vec::new();
-        for (p, &a) in self.order.iter().enumerate() {
-            let xa = self.x(a);
-            for &b in &self.order[p + 1..] {
-                if self.x(b) - xa > reach {
+        for (p, &(xa, a)) in self.order.iter().enumerate() {
+            for &(xb, b) in &self.order[p + 1..] {
+                if xb - xa > reach {
                     break;
                 }
                 let (i, j) = if a < b { (a, b) } else { (b, a) };
