@@ -47,12 +47,60 @@ fn run(config: HighwayConfig, random: bool, episodes: usize, seed: u64) -> Stats
     s
 }
 
+/// Means (and standard errors) of scene features at reset, over `n` seeds.
+fn scene_stats(config: HighwayConfig, n: usize, seed: u64) {
+    let mut env = HighwayEnv::new(config).expect("a valid preset");
+    let names = [
+        "ego_x",
+        "ego_lane",
+        "last_x",
+        "gap_front",
+        "speed",
+        "delta",
+        "timer",
+    ];
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for k in 0..n {
+        env.reset(Some(seed + k as u64));
+        let vs = &env.road().vehicles;
+        let traffic = &vs[1..];
+        let mean = |f: &dyn Fn(&env_highway::Vehicle) -> f64| {
+            traffic.iter().map(f).sum::<f64>() / traffic.len() as f64
+        };
+        let row = [
+            vs[0].position[0],
+            vs[0].lane_index.0 as f64,
+            vs[vs.len() - 1].position[0],
+            vs[1].position[0] - vs[0].position[0],
+            mean(&|v| v.speed),
+            mean(&|v| v.delta),
+            mean(&|v| v.timer),
+        ];
+        for (c, x) in cols.iter_mut().zip(row) {
+            c.push(x);
+        }
+    }
+    for (name, c) in names.iter().zip(&cols) {
+        let (m, se) = mean_se(c);
+        println!("  {name}: {m:.4} ± {se:.4}");
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let episodes: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(2000);
     let seed: u64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0);
-    println!("| env | policy | episodes | mean return | crash rate | mean length |");
-    println!("| --- | --- | --- | --- | --- | --- |");
+    for (name, config) in [
+        ("highway-v0", HighwayConfig::highway_v0()),
+        ("highway-fast-v0", HighwayConfig::highway_fast_v0()),
+    ] {
+        println!("scene at reset, {name}, {episodes} seeds:");
+        scene_stats(config, episodes, seed);
+    }
+    println!(
+        "| env | policy | episodes | mean return | crash rate | mean length | share of episodes <= 7 steps |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- |");
     for (name, config) in [
         ("highway-fast-v0", HighwayConfig::highway_fast_v0()),
         ("highway-v0", HighwayConfig::highway_v0()),
@@ -62,8 +110,9 @@ fn main() {
             let (r, rse) = mean_se(&s.returns);
             let (c, cse) = mean_se(&s.crashes);
             let (l, lse) = mean_se(&s.lengths);
+            let short = s.lengths.iter().filter(|&&l| l <= 7.0).count() as f64 / episodes as f64;
             println!(
-                "| {name} | {policy} | {episodes} | {r:.3} ± {rse:.3} | {c:.3} ± {cse:.3} | {l:.2} ± {lse:.2} |"
+                "| {name} | {policy} | {episodes} | {r:.3} ± {rse:.3} | {c:.3} ± {cse:.3} | {l:.2} ± {lse:.2} | {short:.3} |"
             );
         }
     }

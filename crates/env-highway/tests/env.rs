@@ -200,3 +200,28 @@ fn malformed_traces_are_errors_not_panics() {
     );
     assert!(replay(&json!({"vehicles": []})).is_err());
 }
+
+#[test]
+fn seeded_scenes_are_stable_across_versions() {
+    let mut env = HighwayEnv::new(HighwayConfig::highway_v0()).unwrap();
+    env.reset(Some(0));
+    let v = &env.road().vehicles;
+    let pinned = [
+        v[0].position[0],
+        v[0].position[1],
+        v[1].speed,
+        v[1].delta,
+        v[50].position[0],
+    ];
+    // A change here changes every seeded experiment: make it a visible decision.
+    assert_eq!(
+        pinned,
+        [
+            181.59653737848623,
+            8.0,
+            23.097429728024196,
+            4.379110717958619,
+            1229.775732974565
+        ]
+    );
+}
