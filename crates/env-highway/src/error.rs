@@ -17,6 +17,9 @@ pub enum Error {
     /// A golden file is malformed.
     #[error("golden file: {0}")]
     Golden(String),
+    /// Writing a picture or a file failed.
+    #[error("io: {0}")]
+    Io(String),
     /// An error from the shared environment contract.
     #[error(transparent)]
     Core(#[from] rl_core::Error),

@@ -65,6 +65,8 @@ pub mod env;
 mod error;
 pub mod golden;
 pub mod observation;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod road;
 pub mod scene;
 pub mod traffic;

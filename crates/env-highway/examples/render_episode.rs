@@ -1,0 +1,30 @@
+//! Writes a PNG of the first frame and an animated GIF of one IDLE episode of highway-v0.
+//!
+//! `cargo run --release -p env-highway --example render_episode -- [out_dir] [seed]`
+
+use env_highway::render::{GifRecorder, render};
+use env_highway::{HighwayConfig, HighwayEnv};
+use rl_core::Env;
+
+fn main() -> env_highway::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let out =
+        std::path::PathBuf::from(args.get(1).map(String::as_str).unwrap_or("results/highway"));
+    let seed: u64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0);
+    std::fs::create_dir_all(&out).map_err(|e| env_highway::Error::Io(e.to_string()))?;
+    let mut env = HighwayEnv::new(HighwayConfig::highway_v0())?;
+    env.reset(Some(seed));
+    render(&env).save_png(out.join("highway_frame.png"))?;
+    let mut gif = GifRecorder::new();
+    gif.capture(&env);
+    loop {
+        let step = env.step(1)?;
+        gif.capture(&env);
+        if step.done() {
+            break;
+        }
+    }
+    gif.save_gif(out.join("highway_episode.gif"), 2.0)?;
+    println!("wrote {} frames to {}", gif.len(), out.display());
+    Ok(())
+}
