@@ -1,1 +1,254 @@
-//! End-to-end tests of the experiment runner, from the workspace's top-level `tests/` folder.
+//! End-to-end tests of the experiment runner, from the workspace's top-level `tests/` folder:
+//! short smoke versions of each experiment, the golden replay over `data/golden/`, and the
+//! runner's answers to bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn runner() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_experiments"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rl-e2e-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn read_json(path: &Path) -> Value {
+    let text =
+        std::fs::read_to_string(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn taxi_smoke_run_writes_the_run_folder_and_passes() {
+    let out = scratch("taxi");
+    let status = runner()
+        .args([
+            "reproduce",
+            "taxi",
+            "--episodes",
+            "2500",
+            "--eval-episodes",
+            "30",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&status.stdout);
+    assert!(
+        status.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    assert!(
+        stdout.contains("Table 1.2") && stdout.contains("Table 1.3"),
+        "{stdout}"
+    );
+
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(summary["experiment"], "taxi");
+    assert_eq!(summary["passed"], true);
+    assert_eq!(summary["episodes_trained"], 2500);
+    let m = &summary["metrics"];
+    for agent in ["q_agent", "random_agent"] {
+        for key in [
+            "penalties_per_episode",
+            "timesteps_per_trip",
+            "rewards_per_move",
+        ] {
+            assert!(m[agent][key].is_f64(), "{agent}.{key} missing");
+        }
+    }
+    assert_eq!(m["q_values_state_328"].as_array().unwrap().len(), 6);
+    assert_eq!(m["optimal_q_values_state_328"].as_array().unwrap().len(), 6);
+    // The exact optimum of state 328 for gamma 0.95 (REFERENCE.md): north is worth 5.21.
+    assert!((m["optimal_q_values_state_328"][1].as_f64().unwrap() - 5.21).abs() < 0.005);
+    assert!(m["train_steps_per_second"].as_f64().unwrap() > 0.0);
+    assert!(
+        summary["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c["ok"] == true)
+    );
+
+    let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
+    assert_eq!(lines.lines().count(), 25, "one line per 100 episodes");
+    let table = read_json(&out.join("q_table.json"));
+    assert_eq!(table["num_states"], 500);
+    assert!(
+        std::fs::read_to_string(out.join("reward_curve.svg"))
+            .unwrap()
+            .starts_with("<svg")
+    );
+    assert_eq!(
+        read_json(&out.join("config.json"))["q_learning"]["gamma"],
+        0.95
+    );
+}
+
+#[test]
+fn same_seed_same_taxi_run() {
+    let run = |name: &str| {
+        let out = scratch(name);
+        let status = runner()
+            .args([
+                "reproduce",
+                "taxi",
+                "--episodes",
+                "300",
+                "--eval-episodes",
+                "5",
+                "--seed",
+                "9",
+                "--out",
+            ])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.code().is_some());
+        (
+            std::fs::read_to_string(out.join("metrics.jsonl")).unwrap(),
+            std::fs::read_to_string(out.join("q_table.json")).unwrap(),
+        )
+    };
+    assert_eq!(run("seed-a"), run("seed-b"));
+}
+
+#[test]
+fn unknown_experiment_lists_the_known_ones() {
+    let out = runner().args(["reproduce", "taxy"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("unknown experiment `taxy`") && err.contains("taxi"),
+        "{err}"
+    );
+}
+
+#[test]
+fn golden_replay_passes_on_every_file_in_data_golden() {
+    let dir = workspace().join("data/golden");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .filter(|p| experiments::golden::replay_file(p).is_ok())
+        .collect();
+    files.sort();
+    assert!(!files.is_empty());
+    let emit = scratch("emit");
+    let out = runner()
+        .arg("golden")
+        .args(&files)
+        .arg("--emit")
+        .arg(&emit)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(
+        stdout
+            .trim_end()
+            .ends_with(&format!("{} passed, 0 failed", files.len())),
+        "{stdout}"
+    );
+    for file in &files {
+        let emitted = read_json(&emit.join(file.file_name().unwrap()));
+        let original = read_json(file);
+        let keys = |v: &Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(&emitted), keys(&original), "{}", file.display());
+    }
+}
+
+#[test]
+fn golden_replay_reports_a_tampered_file() {
+    let original = read_json(&workspace().join("data/golden/taxi_v3_table.json"));
+    let mut tampered = original.clone();
+    tampered["transitions"][328][1][0] = Value::from(999);
+    let dir = scratch("tampered");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("taxi.json");
+    std::fs::write(&path, serde_json::to_string(&tampered).unwrap()).unwrap();
+    std::fs::write(dir.join("junk.json"), "{\"hello\": 1}").unwrap();
+    let out = runner()
+        .arg("golden")
+        .arg(&path)
+        .arg(dir.join("junk.json"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("FAILED") && stdout.contains("328"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("not a golden file of a known kind"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.trim_end().ends_with("0 passed, 2 failed"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn evaluate_writes_the_summary_and_refuses_bad_input() {
+    let path = scratch("eval").with_extension("json");
+    let out = runner()
+        .args([
+            "evaluate",
+            "--env",
+            "taxi",
+            "--policy",
+            "random",
+            "--episodes",
+            "20",
+            "--seed",
+            "5",
+            "--out",
+        ])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = read_json(&path);
+    assert_eq!(summary["episodes"], 20);
+    // gym.make's 200-step limit: random trips are mostly cut there.
+    let length = summary["mean_length"].as_f64().unwrap();
+    assert!(length > 100.0 && length <= 200.0, "{length}");
+    for key in ["mean_return", "std_return", "steps_per_second"] {
+        assert!(summary[key].is_f64(), "{key}");
+    }
+
+    let bad = runner()
+        .args(["evaluate", "--env", "taxi", "--policy", "actions:1,9"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("invalid action 9"));
+    let bad = runner()
+        .args(["evaluate", "--env", "tax", "--policy", "random"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("the envs are: taxi"));
+    let bad = runner()
+        .args(["evaluate", "--env", "taxi", "--policy", "idle"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("not defined for taxi"));
+}

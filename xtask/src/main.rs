@@ -1,2 +1,79 @@
-//! placeholder
-fn main() {}
+//! The workspace's task runner: `cargo xtask <task> [args]`.
+//!
+//! It stays light on purpose: it compiles nothing heavy itself, it asks cargo
+//! to build the experiment runner in release mode and hands the arguments over.
+//!
+//! Tasks:
+//! - `reproduce <experiment>`: reproduce one of the study's experiments and check it.
+//! - `golden <file>...`: replay golden traces through the Rust environments.
+//! - `evaluate --env <env> --policy <policy> ...`: run a fixed policy and summarise it.
+
+use std::process::{Command, ExitCode};
+
+const TASKS: &[(&str, &str)] = &[
+    (
+        "reproduce",
+        "reproduce one of the study's experiments and check it against data/expected/",
+    ),
+    (
+        "golden",
+        "replay golden trace files through the Rust environments",
+    ),
+    (
+        "evaluate",
+        "run a fixed policy or a saved agent on an environment and summarise it",
+    ),
+];
+
+fn usage() -> String {
+    let mut text = String::from("usage: cargo xtask <task> [args...]\n\ntasks:\n");
+    for (name, about) in TASKS {
+        text.push_str(&format!("  {name:<10} {about}\n"));
+    }
+    text.push_str("\n`cargo xtask <task> --help` shows the task's own options.");
+    text
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(task) = args.first() else {
+        eprintln!("{}", usage());
+        return ExitCode::from(2);
+    };
+    if matches!(task.as_str(), "-h" | "--help" | "help") {
+        println!("{}", usage());
+        return ExitCode::SUCCESS;
+    }
+    if !TASKS.iter().any(|(name, _)| name == task) {
+        let known: Vec<&str> = TASKS.iter().map(|(name, _)| *name).collect();
+        eprintln!(
+            "error: unknown task `{task}`; the tasks are: {}\n\n{}",
+            known.join(", "),
+            usage()
+        );
+        return ExitCode::from(2);
+    }
+
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args([
+            "run",
+            "--release",
+            "--quiet",
+            "--package",
+            "experiments",
+            "--bin",
+            "experiments",
+            "--",
+        ])
+        .args(&args)
+        .status();
+    match status {
+        Ok(status) if status.success() => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(status.code().map_or(1, |c| c.clamp(1, 255) as u8)),
+        Err(err) => {
+            eprintln!("error: could not run cargo: {err}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,1 +1,17 @@
 //! The study's experiments as library functions, shared by the runner binary and the end-to-end tests.
+//!
+//! Only this crate knows both the environments and the agents: it composes
+//! them into experiments, replays golden files and evaluates fixed policies.
+
+pub mod evaluate;
+pub mod golden;
+pub mod plot;
+pub mod progress;
+pub mod report;
+pub mod taxi;
+
+/// The experiments `reproduce` knows, with what each reproduces.
+pub const EXPERIMENTS: &[(&str, &str)] = &[(
+    "taxi",
+    "tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3)",
+)];

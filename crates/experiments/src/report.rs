@@ -1,0 +1,286 @@
+//! What every experiment writes: the run folder, atomic files, JSON lines, checks and the summary.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// Writes `contents` to `path` atomically: a temporary file beside it, then a rename,
+/// so an interrupted run never leaves a half-written file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let tmp = tmp_path(path);
+    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+}
+
+/// Writes `value` as pretty JSON, atomically.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value).context("serialising JSON")?;
+    text.push('\n');
+    write_atomic(path, text.as_bytes())
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".tmp");
+    path.with_file_name(name)
+}
+
+/// A JSON-lines file written through a temporary name and renamed into place on `finish`.
+#[derive(Debug)]
+pub struct JsonLines {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl JsonLines {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> Result<Self> {
+        let tmp = tmp_path(path);
+        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        Ok(JsonLines {
+            path: path.to_owned(),
+            tmp,
+            out: BufWriter::new(file),
+        })
+    }
+
+    /// Appends one record.
+    pub fn write(&mut self, record: &impl Serialize) -> Result<()> {
+        serde_json::to_writer(&mut self.out, record).context("serialising a metrics record")?;
+        self.out
+            .write_all(b"\n")
+            .with_context(|| format!("writing {}", self.tmp.display()))
+    }
+
+    /// Flushes and moves the file into place.
+    pub fn finish(mut self) -> Result<()> {
+        self.out
+            .flush()
+            .with_context(|| format!("writing {}", self.tmp.display()))?;
+        drop(self.out);
+        std::fs::rename(&self.tmp, &self.path)
+            .with_context(|| format!("renaming {} to {}", self.tmp.display(), self.path.display()))
+    }
+}
+
+/// One threshold of `data/expected/<experiment>.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Threshold {
+    /// A dotted path into the summary's `metrics` (array elements by index).
+    pub metric: String,
+    /// The value must be at least this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    /// The value must be at most this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+    /// Why the bound is what it is.
+    pub reason: String,
+}
+
+/// The thresholds an experiment is checked against.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expected {
+    /// The experiment the file is for.
+    pub experiment: String,
+    /// Where the figures compared against come from.
+    #[serde(default)]
+    pub source: String,
+    /// The checks.
+    pub checks: Vec<Threshold>,
+}
+
+impl Expected {
+    /// Parses an expected-thresholds document and checks it is for `experiment`.
+    pub fn parse(text: &str, experiment: &str) -> Result<Self> {
+        let expected: Expected =
+            serde_json::from_str(text).context("parsing the expected thresholds")?;
+        if expected.experiment != experiment {
+            bail!(
+                "the expected thresholds are for `{}`, not `{experiment}`",
+                expected.experiment
+            );
+        }
+        for t in &expected.checks {
+            if t.min.is_none() && t.max.is_none() {
+                bail!("threshold `{}` has neither `min` nor `max`", t.metric);
+            }
+        }
+        Ok(expected)
+    }
+
+    /// Evaluates every threshold against `metrics`. A metric that is missing or not a number fails its check.
+    pub fn evaluate(&self, metrics: &Value) -> Vec<Check> {
+        self.checks.iter().map(|t| t.evaluate(metrics)).collect()
+    }
+}
+
+impl Threshold {
+    fn evaluate(&self, metrics: &Value) -> Check {
+        let value = lookup(metrics, &self.metric).and_then(Value::as_f64);
+        let ok = value
+            .is_some_and(|v| self.min.is_none_or(|m| v >= m) && self.max.is_none_or(|m| v <= m));
+        let threshold = match (self.min, self.max) {
+            (Some(lo), Some(hi)) => format!("in [{lo}, {hi}]"),
+            (Some(lo), None) => format!(">= {lo}"),
+            (None, Some(hi)) => format!("<= {hi}"),
+            (None, None) => unreachable!("checked when parsed"),
+        };
+        Check {
+            name: self.metric.clone(),
+            value,
+            threshold,
+            ok,
+            reason: self.reason.clone(),
+        }
+    }
+}
+
+/// Follows a dotted path (`a.b.3.c`) into a JSON value.
+pub fn lookup<'a>(value: &'a Value, path: &str) -> Option<&'a Value> {
+    path.split('.').try_fold(value, |v, key| match v {
+        Value::Object(map) => map.get(key),
+        Value::Array(items) => key.parse::<usize>().ok().and_then(|i| items.get(i)),
+        _ => None,
+    })
+}
+
+/// The outcome of one threshold.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Check {
+    /// The metric checked.
+    pub name: String,
+    /// Its value (`null` when missing).
+    pub value: Option<f64>,
+    /// The bound, readable: `<= 0`, `>= 0.6`, `in [12, 14]`.
+    pub threshold: String,
+    /// Whether it held.
+    pub ok: bool,
+    /// Why the bound is what it is.
+    pub reason: String,
+}
+
+/// `summary.json` of a run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Summary {
+    /// The experiment's name.
+    pub experiment: String,
+    /// Whether every check held.
+    pub passed: bool,
+    /// Every check.
+    pub checks: Vec<Check>,
+    /// Wall time of the whole run.
+    pub wall_seconds: f64,
+    /// The measured figures.
+    pub metrics: Value,
+    /// Experiment-specific top-level fields (for example `episodes_trained`).
+    #[serde(flatten)]
+    pub extra: serde_json::Map<String, Value>,
+}
+
+impl Summary {
+    /// Builds the summary of a run from its metrics and thresholds.
+    pub fn new(experiment: &str, expected: &Expected, metrics: Value, wall_seconds: f64) -> Self {
+        let checks = expected.evaluate(&metrics);
+        Summary {
+            experiment: experiment.into(),
+            passed: checks.iter().all(|c| c.ok),
+            checks,
+            wall_seconds,
+            metrics,
+            extra: Default::default(),
+        }
+    }
+
+    /// Prints the checks as a table.
+    pub fn print_checks(&self) {
+        println!("\nchecks against data/expected/{}.json:", self.experiment);
+        for c in &self.checks {
+            let value = c.value.map_or("missing".to_string(), |v| format!("{v:.4}"));
+            println!(
+                "  [{}] {:<44} {:>12}  {}",
+                if c.ok { " ok " } else { "FAIL" },
+                c.name,
+                value,
+                c.threshold
+            );
+        }
+        println!(
+            "{}: {} of {} checks held",
+            if self.passed { "PASSED" } else { "FAILED" },
+            self.checks.iter().filter(|c| c.ok).count(),
+            self.checks.len()
+        );
+    }
+}
+
+/// Creates the run folder (and its parents).
+pub fn create_run_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("creating the run folder {}", dir.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn thresholds_check_bounds_and_missing_metrics() {
+        let expected = Expected::parse(
+            r#"{"experiment":"toy","checks":[
+                {"metric":"a.b","max":0,"reason":"r"},
+                {"metric":"c.1","min":2,"max":3,"reason":"r"},
+                {"metric":"missing","min":1,"reason":"r"}]}"#,
+            "toy",
+        )
+        .unwrap();
+        let checks = expected.evaluate(&json!({"a": {"b": 0.0}, "c": [0, 3.5]}));
+        assert!(checks[0].ok);
+        assert!(!checks[1].ok && checks[1].threshold == "in [2, 3]");
+        assert!(!checks[2].ok && checks[2].value.is_none());
+    }
+
+    #[test]
+    fn expected_files_must_match_their_experiment_and_have_a_bound() {
+        let err = Expected::parse(r#"{"experiment":"a","checks":[]}"#, "b").unwrap_err();
+        assert!(err.to_string().contains("not `b`"));
+        let err = Expected::parse(
+            r#"{"experiment":"a","checks":[{"metric":"x","reason":"r"}]}"#,
+            "a",
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("neither"));
+        let err = Expected::parse(r#"{"experiment":"a","checks":[],"extra":1}"#, "a").unwrap_err();
+        assert!(format!("{err:#}").contains("unknown field"));
+    }
+
+    #[test]
+    fn atomic_writes_leave_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("experiments-report-{}", std::process::id()));
+        create_run_dir(&dir).unwrap();
+        let path = dir.join("x.json");
+        write_json(&path, &json!({"k": 1})).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "{\n  \"k\": 1\n}\n"
+        );
+        assert!(!dir.join("x.json.tmp").exists());
+        let mut lines = JsonLines::create(&dir.join("m.jsonl")).unwrap();
+        lines.write(&json!({"e": 1})).unwrap();
+        lines.write(&json!({"e": 2})).unwrap();
+        lines.finish().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.join("m.jsonl")).unwrap(),
+            "{\"e\":1}\n{\"e\":2}\n"
+        );
+    }
+}

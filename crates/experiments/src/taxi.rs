@@ -1,0 +1,405 @@
+//! Experiment 1 of the study: tabular Q-learning on Taxi-v3 against a random agent
+//! (its Tables 1.1 to 1.3 and Figure 1.3.1).
+//!
+//! Reads top to bottom: config, seeding, env, agent, training loop, evaluation, output.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use agent_tabular::{GreedyPolicy, QLearning, QLearningConfig, QTable, value_iteration};
+use anyhow::{Context, Result};
+use env_taxi::{Taxi, TaxiConfig};
+use rl_core::{Discrete, Env, Policy, RandomPolicy, Rng, rng_from_seed};
+use serde::Serialize;
+use serde_json::json;
+
+use crate::plot::{Series, line_chart, moving_average};
+use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
+
+/// The study's Table 1.2: Q-values of state 328 after its training.
+pub const STUDY_Q_VALUES_STATE_328: [f64; 6] = [-2.30, -1.97, -2.30, -2.20, -10.36, -8.56];
+/// The state of Table 1.2: `encode(3, 1, 2, 0)`, the taxi at row 3, column 1, the passenger
+/// waiting at Y (location 2), the destination R (location 0).
+pub const STATE_328: usize = 328;
+/// The study's Table 1.3, Q-learning agent: penalties per episode, timesteps per trip, reward per move.
+pub const STUDY_Q_AGENT: [f64; 3] = [0.0, 12.38, 0.69];
+/// The study's Table 1.3, random agent.
+pub const STUDY_RANDOM_AGENT: [f64; 3] = [920.45, 2848.14, -3.91];
+/// The reward Taxi gives for an illegal pickup or dropoff: what the study counts as a penalty.
+const PENALTY_REWARD: f64 = -10.0;
+/// Greedy evaluation episodes are cut here (the env has no time limit, as in the study);
+/// an optimal trip takes at most 20 steps, so a cut means the policy loops.
+const GREEDY_STEP_CAP: usize = 10_000;
+/// Random-agent episodes are cut here; the mean trip is about 2,400 steps.
+const RANDOM_STEP_CAP: usize = 1_000_000;
+/// Episodes per aggregate line of the reward curve and of `metrics.jsonl`.
+const BLOCK: usize = 100;
+
+const EXPECTED: &str = include_str!("../../../data/expected/taxi.json");
+
+/// Options of `reproduce taxi`.
+#[derive(Debug, Clone)]
+pub struct TaxiArgs {
+    /// The run folder.
+    pub out: PathBuf,
+    /// Seed of the training run; evaluation uses seeds derived from it.
+    pub seed: u64,
+    /// Training episodes (the study's 100,000 unless changed, for smoke runs).
+    pub episodes: Option<usize>,
+    /// Evaluation episodes per agent (the study's 100).
+    pub eval_episodes: usize,
+}
+
+/// One evaluation episode.
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Trip {
+    episode_return: f64,
+    length: usize,
+    penalties: usize,
+    delivered: bool,
+}
+
+/// The study's three measures (Table 1.3) over a set of trips.
+#[derive(Debug, Clone, Serialize)]
+pub struct TripMeasures {
+    /// Mean number of -10 rewards (illegal pickup or dropoff) per episode.
+    pub penalties_per_episode: f64,
+    /// Mean episode length.
+    pub timesteps_per_trip: f64,
+    /// Mean over episodes of return / length.
+    pub rewards_per_move: f64,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Episodes measured.
+    pub episodes: usize,
+    /// Episodes cut at the step cap without a delivery.
+    pub undelivered: usize,
+}
+
+fn measures(trips: &[Trip]) -> TripMeasures {
+    let n = trips.len() as f64;
+    let mean = |f: &dyn Fn(&Trip) -> f64| trips.iter().map(f).sum::<f64>() / n;
+    TripMeasures {
+        penalties_per_episode: mean(&|t| t.penalties as f64),
+        timesteps_per_trip: mean(&|t| t.length as f64),
+        rewards_per_move: mean(&|t| t.episode_return / t.length as f64),
+        mean_return: mean(&|t| t.episode_return),
+        episodes: trips.len(),
+        undelivered: trips.iter().filter(|t| !t.delivered).count(),
+    }
+}
+
+/// Plays one episode from the env's current state (already reset or set).
+fn play(
+    env: &mut Taxi,
+    first: usize,
+    policy: &mut impl Policy<usize, usize>,
+    rng: &mut Rng,
+    cap: usize,
+) -> Result<Trip> {
+    let mut trip = Trip {
+        episode_return: 0.0,
+        length: 0,
+        penalties: 0,
+        delivered: false,
+    };
+    let mut obs = first;
+    while trip.length < cap {
+        let step = env.step(policy.act(&obs, rng))?;
+        trip.episode_return += step.reward;
+        trip.length += 1;
+        trip.penalties += usize::from(step.reward == PENALTY_REWARD);
+        obs = step.obs;
+        if step.terminated {
+            trip.delivered = true;
+            break;
+        }
+    }
+    Ok(trip)
+}
+
+/// Evaluates `policy` over `episodes` episodes, each reset with its own seed.
+fn evaluate(
+    policy: &mut impl Policy<usize, usize>,
+    seeds: std::ops::Range<u64>,
+    rng: &mut Rng,
+    cap: usize,
+) -> Result<Vec<Trip>> {
+    let mut env = Taxi::new(TaxiConfig::default());
+    seeds
+        .map(|seed| {
+            let first = env.reset(Some(seed));
+            play(&mut env, first, policy, rng, cap)
+        })
+        .collect()
+}
+
+/// Evaluates `policy` once from every one of the 300 start states.
+fn evaluate_all_starts(policy: &mut impl Policy<usize, usize>, rng: &mut Rng) -> Result<Vec<Trip>> {
+    let mut env = Taxi::new(TaxiConfig::default());
+    let starts = env.initial_states().to_vec();
+    starts
+        .into_iter()
+        .map(|s| {
+            env.set_state(s).context("setting a start state")?;
+            play(&mut env, s, policy, rng, GREEDY_STEP_CAP)
+        })
+        .collect()
+}
+
+/// Trains, evaluates, compares with the study and writes the run folder.
+pub fn run(args: &TaxiArgs) -> Result<Summary> {
+    let started = Instant::now();
+    let expected = Expected::parse(EXPECTED, "taxi")?;
+
+    // Config and seeding.
+    let mut config = QLearningConfig::study_taxi();
+    if let Some(episodes) = args.episodes {
+        config.episodes = episodes;
+    }
+    config.validate()?;
+    create_run_dir(&args.out)?;
+    write_json(
+        &args.out.join("config.json"),
+        &json!({"experiment": "taxi", "seed": args.seed, "eval_episodes": args.eval_episodes,
+                "env": {"id": "Taxi-v3", "time_limit": null}, "q_learning": config}),
+    )?;
+    let mut agent_rng = rng_from_seed(args.seed);
+    let mut eval_rng = rng_from_seed(args.seed.wrapping_add(1));
+
+    // Env (unwrapped: no 200-step limit, as the study's code) and agent.
+    let mut env = Taxi::new(TaxiConfig::default());
+    let mut learner = QLearning::new(config.clone(), QTable::zeros(500, 6, "Taxi-v3"));
+
+    // Training loop.
+    println!(
+        "Taxi-v3: training Q-learning for {} episodes (study: Table 1.1)",
+        config.episodes
+    );
+    let bar = crate::progress::bar(config.episodes as u64, "episodes");
+    let mut returns = Vec::with_capacity(config.episodes);
+    let mut metrics = JsonLines::create(&args.out.join("metrics.jsonl"))?;
+    let (mut block_return, mut block_length, mut block_delta) = (0.0, 0usize, 0f64);
+    let train_started = Instant::now();
+    for episode in 0..config.episodes {
+        let seed = (episode == 0).then_some(args.seed);
+        let s = learner.train_episode(&mut env, seed, &mut agent_rng)?;
+        returns.push(s.episode_return);
+        block_return += s.episode_return;
+        block_length += s.length;
+        block_delta = block_delta.max(s.max_delta);
+        if (episode + 1) % BLOCK == 0 || episode + 1 == config.episodes {
+            let n = (episode % BLOCK + 1) as f64;
+            metrics.write(&json!({
+                "episode": episode + 1, "mean_return": block_return / n, "mean_length": block_length as f64 / n,
+                "epsilon": s.epsilon, "max_delta": block_delta, "steps": learner.steps_done()}))?;
+            (block_return, block_length, block_delta) = (0.0, 0, 0.0);
+            bar.set_position(episode as u64 + 1);
+        }
+    }
+    let train_seconds = train_started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    metrics.finish()?;
+    let train_steps = learner.steps_done();
+    let steps_per_second = train_steps as f64 / train_seconds;
+    println!(
+        "trained {} episodes, {train_steps} steps in {train_seconds:.3} s ({:.1} M steps/s)",
+        config.episodes,
+        steps_per_second / 1e6
+    );
+
+    // Evaluation: the study's 100 episodes per agent, on fresh seeds, then all 300 starts.
+    let table = learner.into_table();
+    table.save(&args.out.join("q_table.json"))?;
+    let base = args.seed.wrapping_mul(1_000_003).wrapping_add(1_000_000);
+    let seeds = base..base + args.eval_episodes as u64;
+    let q_agent = measures(&evaluate(
+        &mut GreedyPolicy::new(&table),
+        seeds.clone(),
+        &mut eval_rng,
+        GREEDY_STEP_CAP,
+    )?);
+    let mut random = RandomPolicy::new(Discrete::new(6));
+    let random_agent = measures(&evaluate(
+        &mut random,
+        seeds,
+        &mut eval_rng,
+        RANDOM_STEP_CAP,
+    )?);
+    let greedy_all = measures(&evaluate_all_starts(
+        &mut GreedyPolicy::new(&table),
+        &mut eval_rng,
+    )?);
+
+    let optimum = value_iteration(
+        &Taxi::new(TaxiConfig::default()),
+        config.gamma,
+        1e-12,
+        100_000,
+        "Taxi-v3",
+    )
+    .q;
+    let optimal_all = measures(&evaluate_all_starts(
+        &mut GreedyPolicy::new(&optimum),
+        &mut eval_rng,
+    )?);
+
+    let plateau = plateau_episode(&returns);
+    let q328 = table.row(STATE_328).to_vec();
+    let opt328 = optimum.row(STATE_328).to_vec();
+    let metrics = json!({
+        "q_agent": q_agent,
+        "random_agent": random_agent,
+        "greedy_all_starts": greedy_all,
+        "optimal_all_starts": optimal_all,
+        "q_values_state_328": q328,
+        "optimal_q_values_state_328": opt328,
+        "study_q_values_state_328": STUDY_Q_VALUES_STATE_328,
+        "greedy_action_state_328": table.greedy_action(STATE_328),
+        "optimal_greedy_action_state_328": optimum.greedy_action(STATE_328),
+        "max_abs_error_state_328": q328.iter().zip(&opt328).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max),
+        "greedy_return_gap_to_optimum": optimal_all.mean_return - greedy_all.mean_return,
+        "plateau_episode": plateau,
+        "train_steps": train_steps,
+        "train_seconds": train_seconds,
+        "train_steps_per_second": steps_per_second,
+    });
+
+    // Output.
+    let shown = returns.len().min(2_000);
+    let raw: Vec<(f64, f64)> = returns[..shown]
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| (i as f64 + 1.0, r))
+        .collect();
+    let smooth = moving_average(&returns[..shown], 50);
+    let mut faint = Series::line("return per episode", raw, 0);
+    faint.faint = true;
+    line_chart(
+        &args.out.join("reward_curve.svg"),
+        &format!(
+            "Taxi-v3 Q-learning: return per episode (first {shown} of {} episodes)",
+            returns.len()
+        ),
+        "episode",
+        "return",
+        &[
+            faint,
+            Series::line(
+                "50-episode mean",
+                smooth
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, r)| (i as f64 + 1.0, r))
+                    .collect(),
+                0,
+            ),
+        ],
+    )?;
+
+    let mut summary = Summary::new("taxi", &expected, metrics, started.elapsed().as_secs_f64());
+    summary
+        .extra
+        .insert("episodes_trained".into(), json!(config.episodes));
+    write_json(&args.out.join("summary.json"), &summary)?;
+    print_tables(
+        &q_agent,
+        &random_agent,
+        &greedy_all,
+        &optimal_all,
+        &q328,
+        &opt328,
+        plateau,
+    );
+    summary.print_checks();
+    println!("results in {}", args.out.display());
+    Ok(summary)
+}
+
+/// The first episode whose 100-episode mean return is within 0.5 of the mean of the
+/// last 1,000 episodes: where the curve reaches its top.
+fn plateau_episode(returns: &[f64]) -> usize {
+    let tail = &returns[returns.len().saturating_sub(1_000)..];
+    let top = tail.iter().sum::<f64>() / tail.len() as f64;
+    moving_average(returns, 100)
+        .iter()
+        .enumerate()
+        .skip(99)
+        .find(|&(_, &m)| m >= top - 0.5)
+        .map_or(returns.len(), |(i, _)| i + 1)
+}
+
+fn print_tables(
+    q: &TripMeasures,
+    random: &TripMeasures,
+    greedy_all: &TripMeasures,
+    optimal_all: &TripMeasures,
+    q328: &[f64],
+    opt328: &[f64],
+    plateau: usize,
+) {
+    let fmt6 = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:>7.2}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!(
+        "\nTable 1.2: Q-values of state {STATE_328}   [south   north    east    west  pickup dropoff]"
+    );
+    println!(
+        "  study                           {}",
+        fmt6(&STUDY_Q_VALUES_STATE_328)
+    );
+    println!("  ours                            {}", fmt6(q328));
+    println!("  exact optimum (gamma 0.95)      {}", fmt6(opt328));
+
+    println!(
+        "\nTable 1.3: over {} episodes           penalties/ep  timesteps/trip  reward/move",
+        q.episodes
+    );
+    let row =
+        |name: &str, p: f64, t: f64, r: f64| println!("  {name:<34} {p:>12.2} {t:>15.2} {r:>12.3}");
+    row(
+        "study, Q-learning agent",
+        STUDY_Q_AGENT[0],
+        STUDY_Q_AGENT[1],
+        STUDY_Q_AGENT[2],
+    );
+    row(
+        "ours, Q-learning agent",
+        q.penalties_per_episode,
+        q.timesteps_per_trip,
+        q.rewards_per_move,
+    );
+    row(
+        "study, random agent",
+        STUDY_RANDOM_AGENT[0],
+        STUDY_RANDOM_AGENT[1],
+        STUDY_RANDOM_AGENT[2],
+    );
+    row(
+        "ours, random agent",
+        random.penalties_per_episode,
+        random.timesteps_per_trip,
+        random.rewards_per_move,
+    );
+    println!("  over all {} start states:", greedy_all.episodes);
+    row(
+        "ours, Q-learning agent",
+        greedy_all.penalties_per_episode,
+        greedy_all.timesteps_per_trip,
+        greedy_all.rewards_per_move,
+    );
+    row(
+        "exact optimum",
+        optimal_all.penalties_per_episode,
+        optimal_all.timesteps_per_trip,
+        optimal_all.rewards_per_move,
+    );
+    println!(
+        "  mean return over all starts: ours {:.3}, optimum {:.3}",
+        greedy_all.mean_return, optimal_all.mean_return
+    );
+    println!("\nreward curve reaches its top at episode {plateau} (study: about 600)");
+}
