@@ -29,8 +29,8 @@ fn raw_feature(road: &Road, v: &Vehicle, f: Feature) -> f64 {
         Feature::Vx => v.velocity()[0],
         Feature::Vy => v.velocity()[1],
         Feature::Heading => v.heading,
-        Feature::CosH => v.heading.cos(),
-        Feature::SinH => v.heading.sin(),
+        Feature::CosH => v.direction()[0],
+        Feature::SinH => v.direction()[1],
         // No vehicle has a route on the highway: the destination is the position itself.
         Feature::CosD | Feature::SinD => 0.0,
         Feature::LongOff | Feature::LatOff | Feature::AngOff => {

@@ -50,6 +50,9 @@ impl Road {
         if self.order.len() != self.vehicles.len() {
             self.order = (0..self.vehicles.len()).map(|k| (0.0, k)).collect();
         }
+        for v in &mut self.vehicles {
+            v.refresh_direction();
+        }
         for key in &mut self.order {
             key.0 = self.vehicles[key.1].position[0];
         }

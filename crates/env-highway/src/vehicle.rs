@@ -99,6 +99,31 @@ pub struct Vehicle {
     pub speed_index: usize,
     /// Ego: the discrete target speeds \[m/s\].
     pub target_speeds: Vec<f64>,
+    /// `(cos, sin)` of the heading it was computed for: saves the trigonometry in
+    /// the hot paths, and is ignored whenever `heading` has changed since.
+    dir_cache: DirectionCache,
+}
+
+/// A heading and its unit vector. Never part of a vehicle's identity.
+#[derive(Debug, Clone, Copy, Default)]
+struct DirectionCache {
+    heading: f64,
+    dir: [f64; 2],
+}
+
+impl PartialEq for DirectionCache {
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
+}
+
+impl DirectionCache {
+    fn of(heading: f64) -> Self {
+        DirectionCache {
+            heading,
+            dir: [heading.cos(), heading.sin()],
+        }
+    }
 }
 
 /// `utils.not_zero` with eps 1e-2.
@@ -160,6 +185,7 @@ impl Vehicle {
             enable_lane_change: true,
             speed_index: 0,
             target_speeds: Vec::new(),
+            dir_cache: DirectionCache::of(heading),
         }
     }
 
@@ -189,7 +215,19 @@ impl Vehicle {
     /// Unit vector of the heading.
     #[inline]
     pub fn direction(&self) -> [f64; 2] {
-        [self.heading.cos(), self.heading.sin()]
+        if self.dir_cache.heading.to_bits() == self.heading.to_bits() {
+            self.dir_cache.dir
+        } else {
+            [self.heading.cos(), self.heading.sin()]
+        }
+    }
+
+    /// Bring the cached unit vector of the heading up to date.
+    #[inline]
+    pub(crate) fn refresh_direction(&mut self) {
+        if self.dir_cache.heading.to_bits() != self.heading.to_bits() {
+            self.dir_cache = DirectionCache::of(self.heading);
+        }
     }
 
     /// Velocity `speed * direction` \[m/s\] (without the slip angle, as the reference).
@@ -261,6 +299,7 @@ impl Vehicle {
         self.heading += self.speed * beta.sin() / (LENGTH / 2.0) * dt;
         self.speed += self.action.acceleration * dt;
         self.lane_index = network.closest_lane_index(self.position, self.heading);
+        self.refresh_direction();
     }
 
     /// Steering command to follow the centre of `target_lane_index` (`steering_control`).
@@ -316,7 +355,7 @@ impl Vehicle {
 
     /// The rectangle's corners, closed (first corner repeated), as `RoadObject.polygon`.
     pub fn polygon(&self) -> [[f64; 2]; 5] {
-        let (c, s) = (self.heading.cos(), self.heading.sin());
+        let [c, s] = self.direction();
         let pts = [
             [-LENGTH / 2.0, -WIDTH / 2.0],
             [-LENGTH / 2.0, WIDTH / 2.0],
