@@ -437,6 +437,80 @@ impl HighwayConfig {
         Ok(self)
     }
 
+    /// The configuration as a highway-env config dict (reads back with [`HighwayConfig::updated`]).
+    pub fn to_json(&self) -> Value {
+        let ranges = |r: &Option<FeatureRanges>| match r {
+            None => Value::Null,
+            Some(r) => Value::Object(
+                r.iter()
+                    .map(|(f, range)| (f.name().to_string(), serde_json::json!(range)))
+                    .collect(),
+            ),
+        };
+        let names = |fs: &[Feature]| fs.iter().map(|f| f.name()).collect::<Vec<_>>();
+        let observation = match &self.observation {
+            ObservationConfig::Kinematics(k) => serde_json::json!({
+                "type": "Kinematics",
+                "features": names(&k.features),
+                "vehicles_count": k.vehicles_count,
+                "features_range": ranges(&k.features_range),
+                "absolute": k.absolute,
+                "order": match k.order { VehicleOrder::Sorted => "sorted", VehicleOrder::Shuffled => "shuffled" },
+                "normalize": k.normalize,
+                "clip": k.clip,
+                "see_behind": k.see_behind,
+                "observe_intentions": k.observe_intentions,
+                "include_obstacles": k.include_obstacles,
+            }),
+            ObservationConfig::OccupancyGrid(g) => serde_json::json!({
+                "type": "OccupancyGrid",
+                "features": names(&g.features),
+                "grid_size": g.grid_size,
+                "grid_step": g.grid_step,
+                "features_range": ranges(&g.features_range),
+                "align_to_vehicle_axes": g.align_to_vehicle_axes,
+                "clip": g.clip,
+                "as_image": g.as_image,
+            }),
+        };
+        serde_json::json!({
+            "observation": observation,
+            "action": {
+                "type": "DiscreteMetaAction",
+                "longitudinal": self.action.longitudinal,
+                "lateral": self.action.lateral,
+                "target_speeds": self.action.target_speeds,
+            },
+            "lanes_count": self.lanes_count,
+            "vehicles_count": self.vehicles_count,
+            "controlled_vehicles": self.controlled_vehicles,
+            "initial_lane_id": self.initial_lane_id,
+            "duration": self.duration,
+            "ego_spacing": self.ego_spacing,
+            "vehicles_density": self.vehicles_density,
+            "collision_reward": self.collision_reward,
+            "right_lane_reward": self.right_lane_reward,
+            "high_speed_reward": self.high_speed_reward,
+            "lane_change_reward": self.lane_change_reward,
+            "reward_speed_range": self.reward_speed_range,
+            "normalize_reward": self.normalize_reward,
+            "offroad_terminal": self.offroad_terminal,
+            "simulation_frequency": self.simulation_frequency,
+            "policy_frequency": self.policy_frequency,
+            "other_vehicles_type": self.other_vehicles_type,
+            "neighbour_vehicles_connected_lanes": self.neighbour_vehicles_connected_lanes,
+            "screen_width": self.screen_width,
+            "screen_height": self.screen_height,
+            "centering_position": self.centering_position,
+            "scaling": self.scaling,
+            "show_trajectories": self.show_trajectories,
+            "render_agent": self.render_agent,
+            "offscreen_rendering": self.offscreen_rendering,
+            "manual_control": self.manual_control,
+            "real_time_rendering": self.real_time_rendering,
+        })
+    }
+
     /// Check every value against what the environment supports.
     pub fn validate(&self) -> Result<()> {
         let bad = |key: &str, msg: &str| Err(Error::config(key, msg));
@@ -901,6 +975,25 @@ mod tests {
             panic!()
         };
         assert_eq!(g.grid_shape(), [11, 11]);
+    }
+
+    #[test]
+    fn the_json_form_reads_back_unchanged() {
+        let mut c = HighwayConfig::highway_fast_v0();
+        c.initial_lane_id = Some(1);
+        c.observation = ObservationConfig::OccupancyGrid(OccupancyGridConfig::default());
+        let back = HighwayConfig::highway_fast_v0()
+            .updated(&c.to_json())
+            .unwrap();
+        assert_eq!(back, c);
+        let mut k = KinematicsConfig::default();
+        k.features_range = Some(vec![(Feature::Vx, [-10.0, 10.0])]);
+        k.order = VehicleOrder::Shuffled;
+        let c = HighwayConfig {
+            observation: ObservationConfig::Kinematics(k),
+            ..HighwayConfig::highway_v0()
+        };
+        assert_eq!(HighwayConfig::from_json(&c.to_json()).unwrap(), c);
     }
 
     #[test]
