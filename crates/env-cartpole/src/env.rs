@@ -113,6 +113,9 @@ impl Default for CartPoleConfig {
 pub struct CartPole {
     config: CartPoleConfig,
     state: [f64; 4],
+    /// `(sin, cos)` of `state[2]`, kept with the state so that a step can
+    /// start the next angle's pair early.
+    trig: (f64, f64),
     /// A state exists (after a reset or `set_state`).
     ready: bool,
     /// Steps taken since the episode first terminated (Gymnasium's
@@ -166,28 +169,58 @@ fn observe(state: &[f64; 4]) -> [f32; 4] {
     state.map(|v| v as f32)
 }
 
-/// One step of the dynamics from `state` under `force` (N)
-/// (Florian, "Correct equations for the dynamics of the cart-pole system", 2007,
-/// as Gymnasium writes them; the operation order is kept so that float64 results agree).
+/// `(sin theta, cos theta)` as two separate calls. Left alone, LLVM fuses
+/// them into one `sincos` call whose long latency cannot overlap the rest of
+/// a step; the values are the same either way (the golden traces agree to
+/// the bit), so the fusion is blocked with an opaque copy of the argument.
 #[inline(always)]
-fn dynamics(state: [f64; 4], force: f64, integrator: KinematicsIntegrator) -> [f64; 4] {
+fn sin_cos(theta: f64) -> (f64, f64) {
+    (theta.sin(), std::hint::black_box(theta).cos())
+}
+
+/// One step of the dynamics from `state` under `force` (N), given
+/// `(sin, cos)` of the state's angle; returns the new state and the sine and
+/// cosine of its angle (Florian, "Correct equations for the dynamics of the
+/// cart-pole system", 2007, as Gymnasium writes them; the operation order is
+/// kept so that the float64 results agree bit for bit).
+#[inline(always)]
+fn dynamics(
+    state: [f64; 4],
+    (sintheta, costheta): (f64, f64),
+    force: f64,
+    integrator: KinematicsIntegrator,
+) -> ([f64; 4], (f64, f64)) {
     let [x, x_dot, theta, theta_dot] = state;
-    let (sintheta, costheta) = (theta.sin(), theta.cos());
-    let temp = (force + POLEMASS_LENGTH * (theta_dot * theta_dot) * sintheta) / TOTAL_MASS;
-    let thetaacc = (GRAVITY * sintheta - costheta * temp)
-        / (LENGTH * (4.0 / 3.0 - MASS_POLE * (costheta * costheta) / TOTAL_MASS));
-    let xacc = temp - POLEMASS_LENGTH * thetaacc * costheta / TOTAL_MASS;
+    let accelerations = || {
+        let temp = (force + POLEMASS_LENGTH * (theta_dot * theta_dot) * sintheta) / TOTAL_MASS;
+        let thetaacc = (GRAVITY * sintheta - costheta * temp)
+            / (LENGTH * (4.0 / 3.0 - MASS_POLE * (costheta * costheta) / TOTAL_MASS));
+        let xacc = temp - POLEMASS_LENGTH * thetaacc * costheta / TOTAL_MASS;
+        (xacc, thetaacc)
+    };
     match integrator {
-        KinematicsIntegrator::Euler => [
-            x + TAU * x_dot,
-            x_dot + TAU * xacc,
-            theta + TAU * theta_dot,
-            theta_dot + TAU * thetaacc,
-        ],
+        KinematicsIntegrator::Euler => {
+            // The new angle needs only the old velocity: its sine and cosine
+            // are started first, so they run alongside the accelerations.
+            let theta = theta + TAU * theta_dot;
+            let trig = sin_cos(theta);
+            let (xacc, thetaacc) = accelerations();
+            (
+                [
+                    x + TAU * x_dot,
+                    x_dot + TAU * xacc,
+                    theta,
+                    theta_dot + TAU * thetaacc,
+                ],
+                trig,
+            )
+        }
         KinematicsIntegrator::SemiImplicitEuler => {
+            let (xacc, thetaacc) = accelerations();
             let x_dot = x_dot + TAU * xacc;
             let theta_dot = theta_dot + TAU * thetaacc;
-            [x + TAU * x_dot, x_dot, theta + TAU * theta_dot, theta_dot]
+            let theta = theta + TAU * theta_dot;
+            ([x + TAU * x_dot, x_dot, theta, theta_dot], sin_cos(theta))
         }
     }
 }
@@ -198,6 +231,7 @@ impl CartPole {
         CartPole {
             config,
             state: [0.0; 4],
+            trig: (0.0, 1.0),
             ready: false,
             steps_beyond_terminated: None,
             elapsed: 0,
@@ -225,6 +259,7 @@ impl CartPole {
     /// the given state.
     pub fn set_state(&mut self, state: [f64; 4]) {
         self.state = state;
+        self.trig = sin_cos(state[2]);
         self.ready = true;
     }
 
@@ -261,6 +296,7 @@ impl CartPole {
         for v in &mut self.state {
             *v = low + span * self.rng.random::<f64>();
         }
+        self.trig = sin_cos(self.state[2]);
         self.ready = true;
         self.steps_beyond_terminated = None;
         self.elapsed = 0;
@@ -315,7 +351,12 @@ impl Env for CartPole {
             return Err(step_error(self.ready, action));
         }
         let force = if action == 1 { FORCE_MAG } else { -FORCE_MAG };
-        self.state = dynamics(self.state, force, self.config.kinematics_integrator);
+        (self.state, self.trig) = dynamics(
+            self.state,
+            self.trig,
+            force,
+            self.config.kinematics_integrator,
+        );
         let [x, _, theta, _] = self.state;
         // |v| > t is exactly v < -t or v > t, NaN included (false), without branches.
         let terminated = (x.abs() > X_THRESHOLD) | (theta.abs() > THETA_THRESHOLD_RADIANS);
