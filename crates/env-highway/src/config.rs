@@ -986,9 +986,11 @@ mod tests {
             .updated(&c.to_json())
             .unwrap();
         assert_eq!(back, c);
-        let mut k = KinematicsConfig::default();
-        k.features_range = Some(vec![(Feature::Vx, [-10.0, 10.0])]);
-        k.order = VehicleOrder::Shuffled;
+        let k = KinematicsConfig {
+            features_range: Some(vec![(Feature::Vx, [-10.0, 10.0])]),
+            order: VehicleOrder::Shuffled,
+            ..KinematicsConfig::default()
+        };
         let c = HighwayConfig {
             observation: ObservationConfig::Kinematics(k),
             ..HighwayConfig::highway_v0()
