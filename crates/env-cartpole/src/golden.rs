@@ -13,8 +13,14 @@
 //! dynamics (not re-synchronised to the recorded states), so a difference
 //! shows where it first arises.
 //!
-//! The crate turns on serde_json's `float_roundtrip`: the default parser may
-//! be one unit in the last place off, which is enough to move a float64 state.
+//! Open-loop replay of the upright pole is chaotic: a difference of one unit
+//! in the last place at the start grows to order one within 500 steps (it
+//! does for three of the four long recorded episodes). The replay therefore
+//! only passes when the float64 arithmetic is the reference's to the bit,
+//! which it is: same operations in the same order, and the platform's
+//! `sin`/`cos`, which agree with numpy's here. For the same reason the crate
+//! turns on serde_json's `float_roundtrip`: the default parser may be one
+//! unit in the last place off.
 
 use std::fmt::Display;
 
