@@ -30,6 +30,8 @@ pub struct Road {
     /// Per lane, the vehicles that count as on it for the neighbour search
     /// (within 1 m beyond the half-width), sorted as `order`.
     lane_members: Vec<Vec<(f64, usize)>>,
+    /// The positions the index was built from.
+    indexed_positions: Vec<[f64; 2]>,
 }
 
 impl Road {
@@ -40,6 +42,7 @@ impl Road {
             vehicles,
             order: Vec::new(),
             lane_members: Vec::new(),
+            indexed_positions: Vec::new(),
         };
         road.reindex();
         road
@@ -47,11 +50,26 @@ impl Road {
 
     /// Rebuild the longitudinal index; call after moving vehicles from outside.
     pub fn reindex(&mut self) {
-        if self.order.len() != self.vehicles.len() {
-            self.order = (0..self.vehicles.len()).map(|k| (0.0, k)).collect();
-        }
         for v in &mut self.vehicles {
             v.refresh_direction();
+        }
+        let unchanged = self.indexed_positions.len() == self.vehicles.len()
+            && self
+                .indexed_positions
+                .iter()
+                .zip(&self.vehicles)
+                .all(|(p, v)| {
+                    p[0].to_bits() == v.position[0].to_bits()
+                        && p[1].to_bits() == v.position[1].to_bits()
+                });
+        if unchanged {
+            return;
+        }
+        self.indexed_positions.clear();
+        self.indexed_positions
+            .extend(self.vehicles.iter().map(|v| v.position));
+        if self.order.len() != self.vehicles.len() {
+            self.order = (0..self.vehicles.len()).map(|k| (0.0, k)).collect();
         }
         for key in &mut self.order {
             key.0 = self.vehicles[key.1].position[0];
