@@ -3,7 +3,7 @@
 use rl_core::rand::RngExt;
 use rl_core::{Env, Rng};
 
-use crate::table::argmax;
+use crate::table::{argmax, max_of};
 use crate::{QLearningConfig, QTable, Result};
 
 /// What one training episode did.
@@ -115,7 +115,10 @@ impl QLearning {
             let old = q[row + action];
             let new = (1.0 - alpha) * old + alpha * (step.reward + gamma * future);
             q[row + action] = new;
-            summary.max_delta = summary.max_delta.max((new - old).abs());
+            let delta = (new - old).abs();
+            if delta > summary.max_delta {
+                summary.max_delta = delta;
+            }
             summary.episode_return += step.reward;
             summary.length += 1;
             state = step.obs;

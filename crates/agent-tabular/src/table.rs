@@ -89,10 +89,7 @@ impl QTable {
 
     /// The largest action value of `state`.
     pub fn max_value(&self, state: usize) -> f64 {
-        self.row(state)
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max)
+        max_of(self.row(state))
     }
 
     /// Writes the table as JSON, atomically (a temporary file renamed into place).
@@ -165,7 +162,20 @@ impl QTable {
     }
 }
 
+/// The largest value (the table holds no NaN: every entry is a finite update).
+#[inline]
+pub(crate) fn max_of(values: &[f64]) -> f64 {
+    let mut best = values[0];
+    for &v in &values[1..] {
+        if v > best {
+            best = v;
+        }
+    }
+    best
+}
+
 /// Index of the first largest value.
+#[inline]
 pub(crate) fn argmax(values: &[f64]) -> usize {
     let mut best = 0;
     for (i, &v) in values.iter().enumerate().skip(1) {
