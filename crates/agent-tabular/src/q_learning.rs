@@ -107,10 +107,7 @@ impl QLearning {
             let future = if step.terminated {
                 0.0
             } else {
-                q[next..next + n]
-                    .iter()
-                    .copied()
-                    .fold(f64::NEG_INFINITY, f64::max)
+                max_of(&q[next..next + n])
             };
             let old = q[row + action];
             let new = (1.0 - alpha) * old + alpha * (step.reward + gamma * future);
