@@ -1,1 +1,59 @@
 //! DQN, Double DQN and dueling networks on candle, with the study's and stable-baselines' presets.
+//!
+//! - [`DqnConfig`]: every hyperparameter, with presets
+//!   [`DqnConfig::study_cartpole`], [`DqnConfig::stable_baselines2`] and
+//!   [`DqnConfig::stable_baselines3`], and [`DqnConfig::validate`].
+//! - [`Dqn`]: the agent of Mnih et al. (2015, Algorithm 1): epsilon-greedy
+//!   [`Dqn::act`], [`Dqn::observe`] (store a transition and train on
+//!   schedule), [`Dqn::update`] (one gradient step), a target network copied
+//!   or Polyak-averaged, Double DQN targets, a dueling head, prioritized
+//!   replay from the `replay-buffer` crate; [`Dqn::save`] / [`Dqn::load`].
+//! - [`QNetwork`]: the MLP, with an explicit backward pass; [`GreedyPolicy`]
+//!   wraps one as an `rl_core::Policy` for evaluation.
+//!
+//! The agent knows no environment: observations are `&[f32]`, actions are
+//! `usize` in `0..n_actions`, and every random draw comes from the
+//! `rl_core::Rng` passed in.
+//!
+//! # How an update is computed
+//! Parameters live in one flat `f32` buffer per network. The forward and
+//! backward passes are written out layer by layer (`x W + b`, ReLU, and
+//! their transposed products) on the `gemm` kernels that candle's CPU
+//! backend uses, with no autograd graph and no allocation per update; Adam
+//! is one fused in-place pass. candle tensors are the interchange format:
+//! [`QNetwork::to_tensors`] gives the weights in PyTorch's layout, the
+//! safetensors file is written through candle, and the tests check the
+//! backward pass against candle's autograd.
+//!
+//! ```
+//! use agent_dqn::{Dqn, DqnConfig};
+//! let mut config = DqnConfig::study_cartpole();
+//! config.hidden_layers = vec![16];
+//! config.learning_starts = 8;
+//! config.batch_size = 8;
+//! let mut agent = Dqn::new(config, 4, 2).unwrap();
+//! let mut rng = rl_core::rng_from_seed(0);
+//! let obs = [0.0f32; 4];
+//! for _ in 0..16 {
+//!     let action = agent.act(&obs, &mut rng).unwrap();
+//!     agent.observe(&obs, action, 1.0, &obs, false, false, &mut rng).unwrap();
+//! }
+//! assert!(agent.updates() > 0);
+//! ```
+
+mod adam;
+mod agent;
+mod config;
+mod error;
+mod io;
+mod linalg;
+mod network;
+mod policy;
+
+pub use adam::Adam;
+pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
+pub use config::{ClipScope, DqnConfig, Exploration, Init, Loss};
+pub use error::{Error, Result};
+pub use io::{CONFIG_FILE, WEIGHTS_FILE, load_network, read_config};
+pub use network::{NetworkShape, QNetwork};
+pub use policy::GreedyPolicy;

@@ -1,0 +1,68 @@
+//! Cost of one DQN gradient step and of one greedy action, for the study's CartPole net and the SB2 highway net.
+//!
+//! Stable-Baselines3 with torch on one thread does about 277 updates per
+//! second on the study's 4-512-256-64-2 network at batch 64 (3.6 ms each).
+
+use agent_dqn::{Dqn, DqnConfig};
+use criterion::{Criterion, criterion_group, criterion_main};
+use rl_core::rng_from_seed;
+use std::hint::black_box;
+
+/// An agent of `config` whose replay memory holds `fill` pseudo-random transitions.
+fn filled_agent(config: DqnConfig, obs_dim: usize, n_actions: usize, fill: usize) -> Dqn {
+    let config = DqnConfig {
+        learning_starts: u64::MAX - 1,
+        ..config
+    };
+    let mut agent = Dqn::new(config, obs_dim, n_actions).unwrap();
+    let mut rng = rng_from_seed(0);
+    for k in 0..fill {
+        let obs: Vec<f32> = (0..obs_dim)
+            .map(|j| ((k * 31 + j * 7) % 19) as f32 / 19.0 - 0.5)
+            .collect();
+        let next: Vec<f32> = obs.iter().map(|v| v + 0.01).collect();
+        agent
+            .observe(
+                &obs,
+                k % n_actions,
+                1.0,
+                &next,
+                k % 50 == 49,
+                false,
+                &mut rng,
+            )
+            .unwrap();
+    }
+    agent
+}
+
+fn benches(c: &mut Criterion) {
+    let cases = [
+        (
+            "study_cartpole 4-512-256-64-2 batch 64",
+            DqnConfig::study_cartpole(),
+            4,
+            2,
+        ),
+        (
+            "stable_baselines2 25-[64,64]x2 dueling double batch 32",
+            DqnConfig::stable_baselines2(),
+            25,
+            5,
+        ),
+    ];
+    for (name, config, obs_dim, n_actions) in cases {
+        let mut agent = filled_agent(config, obs_dim, n_actions, 2000);
+        let mut rng = rng_from_seed(1);
+        c.bench_function(&format!("update {name}"), |b| {
+            b.iter(|| agent.update(&mut rng).unwrap())
+        });
+        let obs = vec![0.1f32; obs_dim];
+        c.bench_function(&format!("greedy batch 1 {name}"), |b| {
+            b.iter(|| agent.greedy(black_box(&obs)).unwrap())
+        });
+    }
+}
+
+criterion_group!(name = group; config = Criterion::default().sample_size(30); targets = benches);
+criterion_main!(group);

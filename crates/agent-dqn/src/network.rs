@@ -1,0 +1,497 @@
+//! The Q-network: an MLP (ReLU hidden layers, linear output) with an optional dueling head,
+//! its parameters in one flat buffer, and an explicit backward pass.
+
+use crate::linalg::{View, matmul};
+use crate::{Error, Init, Result};
+use rand::RngExt;
+use rl_core::Rng;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The shape of a Q-network: what a saved model must match to be loaded.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct NetworkShape {
+    /// Length of an observation.
+    pub obs_dim: usize,
+    /// Number of discrete actions.
+    pub n_actions: usize,
+    /// Widths of the hidden layers (each stream's, with dueling).
+    pub hidden_layers: Vec<usize>,
+    /// Separate value and advantage streams.
+    pub dueling: bool,
+}
+
+impl fmt::Display for NetworkShape {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.obs_dim)?;
+        for h in &self.hidden_layers {
+            write!(f, "-{h}")?;
+        }
+        write!(f, "-{}", self.n_actions)?;
+        if self.dueling {
+            write!(f, " (dueling)")?;
+        }
+        Ok(())
+    }
+}
+
+/// One fully connected layer: where its weight and bias live in the parameter buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Dense {
+    pub(crate) fan_in: usize,
+    pub(crate) fan_out: usize,
+    /// Offset of the weight, stored `[fan_in, fan_out]` row-major (`x * W`,
+    /// the layout the forward product reads fastest).
+    pub(crate) weight: usize,
+    /// Offset of the bias, `fan_out` floats.
+    pub(crate) bias: usize,
+}
+
+/// A stack of layers from the observation to an output: hidden layers with ReLU, then linear.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Tower {
+    /// Tensor-name prefix in saved files (`q`, `advantage` or `value`).
+    pub(crate) name: &'static str,
+    pub(crate) layers: Vec<Dense>,
+}
+
+/// An MLP Q-network with its parameters in one contiguous `f32` buffer.
+///
+/// Without `dueling` there is one tower `obs -> hidden... -> n_actions`.
+/// With `dueling`, as Stable-Baselines 2's `FeedForwardPolicy` builds it for
+/// DQN, the observation feeds two towers with the same hidden widths: the
+/// advantage stream ends in `n_actions` outputs, the value stream in one, and
+/// `Q = V + A - mean(A)`. There is no shared trunk for MLP features.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QNetwork {
+    shape: NetworkShape,
+    towers: Vec<Tower>,
+    params: Vec<f32>,
+}
+
+/// Reusable buffers of one forward pass: every layer's output for every row.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Activations {
+    pub(crate) rows: usize,
+    /// `outputs[tower][layer]`: `[rows, fan_out]`, after ReLU for hidden layers.
+    pub(crate) outputs: Vec<Vec<Vec<f32>>>,
+    /// Q-values, `[rows, n_actions]`.
+    pub(crate) q: Vec<f32>,
+}
+
+/// Reusable buffers of one backward pass.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BackwardScratch {
+    upstream: Vec<f32>,
+    downstream: Vec<f32>,
+    tower_grad: Vec<f32>,
+}
+
+impl QNetwork {
+    /// A freshly initialised network of `shape`.
+    pub fn new(shape: NetworkShape, init: Init, rng: &mut Rng) -> Result<Self> {
+        if shape.obs_dim == 0 || shape.n_actions == 0 {
+            return Err(Error::Config {
+                field: "network shape",
+                value: shape.to_string(),
+                allowed: "obs_dim >= 1 and n_actions >= 1".into(),
+            });
+        }
+        let mut offset = 0;
+        let mut tower = |name: &'static str, outputs: usize| {
+            let mut widths = vec![shape.obs_dim];
+            widths.extend(&shape.hidden_layers);
+            widths.push(outputs);
+            let layers = widths
+                .windows(2)
+                .map(|w| {
+                    let layer = Dense {
+                        fan_in: w[0],
+                        fan_out: w[1],
+                        weight: offset,
+                        bias: offset + w[0] * w[1],
+                    };
+                    offset += w[0] * w[1] + w[1];
+                    layer
+                })
+                .collect();
+            Tower { name, layers }
+        };
+        let towers = if shape.dueling {
+            vec![tower("advantage", shape.n_actions), tower("value", 1)]
+        } else {
+            vec![tower("q", shape.n_actions)]
+        };
+        let mut params = vec![0.0; offset];
+        for layer in towers.iter().flat_map(|t| &t.layers) {
+            let (fan_in, fan_out) = (layer.fan_in as f32, layer.fan_out as f32);
+            let (w_bound, b_bound) = match init {
+                Init::TorchDefault => (1.0 / fan_in.sqrt(), 1.0 / fan_in.sqrt()),
+                Init::GlorotUniform => ((6.0 / (fan_in + fan_out)).sqrt(), 0.0),
+            };
+            let weight = layer.weight..layer.weight + layer.fan_in * layer.fan_out;
+            for p in &mut params[weight] {
+                *p = rng.random_range(-w_bound..=w_bound);
+            }
+            if b_bound > 0.0 {
+                for p in &mut params[layer.bias..layer.bias + layer.fan_out] {
+                    *p = rng.random_range(-b_bound..=b_bound);
+                }
+            }
+        }
+        Ok(QNetwork {
+            shape,
+            towers,
+            params,
+        })
+    }
+
+    /// The network's shape.
+    pub fn shape(&self) -> &NetworkShape {
+        &self.shape
+    }
+
+    /// Number of scalar parameters.
+    pub fn num_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// All parameters, flat.
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    pub(crate) fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    pub(crate) fn towers(&self) -> &[Tower] {
+        &self.towers
+    }
+
+    /// Every weight and bias as `(name, shape, ranges)`: weights are reported in
+    /// PyTorch's `[out, in]` layout (`q.0.weight`, `q.0.bias`, ...).
+    pub(crate) fn tensor_specs(&self) -> Vec<TensorSpec> {
+        let mut specs = Vec::new();
+        for tower in &self.towers {
+            for (i, layer) in tower.layers.iter().enumerate() {
+                specs.push(TensorSpec {
+                    name: format!("{}.{i}.weight", tower.name),
+                    layer: *layer,
+                    is_weight: true,
+                });
+                specs.push(TensorSpec {
+                    name: format!("{}.{i}.bias", tower.name),
+                    layer: *layer,
+                    is_weight: false,
+                });
+            }
+        }
+        specs
+    }
+
+    /// Q-values of one observation.
+    pub fn q_values(&self, obs: &[f32]) -> Result<Vec<f32>> {
+        self.check_obs(obs)?;
+        let mut acts = Activations::default();
+        self.forward(obs, 1, &mut acts);
+        Ok(acts.q)
+    }
+
+    /// Q-values of `rows` observations stored row after row, `[rows, n_actions]`.
+    pub fn q_values_batch(&self, obs: &[f32], rows: usize) -> Result<Vec<f32>> {
+        if obs.len() != rows * self.shape.obs_dim {
+            return Err(Error::ObsLength {
+                expected: rows * self.shape.obs_dim,
+                got: obs.len(),
+            });
+        }
+        let mut acts = Activations::default();
+        self.forward(obs, rows, &mut acts);
+        Ok(acts.q)
+    }
+
+    /// The greedy action of one observation (the first of tied maxima).
+    pub fn greedy(&self, obs: &[f32]) -> Result<usize> {
+        Ok(argmax(&self.q_values(obs)?))
+    }
+
+    pub(crate) fn check_obs(&self, obs: &[f32]) -> Result<()> {
+        if obs.len() == self.shape.obs_dim {
+            Ok(())
+        } else {
+            Err(Error::ObsLength {
+                expected: self.shape.obs_dim,
+                got: obs.len(),
+            })
+        }
+    }
+
+    /// Forward pass of `rows` observations (`x` is `[rows, obs_dim]`), keeping every layer's output.
+    pub(crate) fn forward(&self, x: &[f32], rows: usize, acts: &mut Activations) {
+        acts.rows = rows;
+        acts.outputs.resize_with(self.towers.len(), Vec::new);
+        for (tower, outputs) in self.towers.iter().zip(&mut acts.outputs) {
+            outputs.resize_with(tower.layers.len(), Vec::new);
+            let last = tower.layers.len() - 1;
+            for (l, layer) in tower.layers.iter().enumerate() {
+                let (done, rest) = outputs.split_at_mut(l);
+                let input: &[f32] = if l == 0 { x } else { &done[l - 1] };
+                let out = &mut rest[0];
+                out.resize(rows * layer.fan_out, 0.0);
+                let bias = &self.params[layer.bias..layer.bias + layer.fan_out];
+                for row in out.chunks_exact_mut(layer.fan_out) {
+                    row.copy_from_slice(bias);
+                }
+                let weight =
+                    &self.params[layer.weight..layer.weight + layer.fan_in * layer.fan_out];
+                matmul(
+                    out,
+                    true,
+                    View::row_major(input, rows, layer.fan_in),
+                    View::row_major(weight, layer.fan_in, layer.fan_out),
+                );
+                if l < last {
+                    for v in out.iter_mut() {
+                        *v = v.max(0.0);
+                    }
+                }
+            }
+        }
+        let n = self.shape.n_actions;
+        acts.q.resize(rows * n, 0.0);
+        let q_out = acts.outputs[0].last().expect("a tower has an output layer");
+        if self.shape.dueling {
+            let v_out = acts.outputs[1].last().expect("a tower has an output layer");
+            for r in 0..rows {
+                let adv = &q_out[r * n..(r + 1) * n];
+                let mean = adv.iter().sum::<f32>() / n as f32;
+                for (q, a) in acts.q[r * n..(r + 1) * n].iter_mut().zip(adv) {
+                    *q = v_out[r] + a - mean;
+                }
+            }
+        } else {
+            acts.q.copy_from_slice(&q_out[..rows * n]);
+        }
+    }
+
+    /// Gradient of the loss with respect to every parameter, written into `grads`.
+    ///
+    /// `x` and `acts` are the input and the forward pass of at least `rows`
+    /// rows; only the first `rows` take part. `dq` is dLoss/dQ, `[rows, n_actions]`.
+    pub(crate) fn backward(
+        &self,
+        x: &[f32],
+        rows: usize,
+        acts: &Activations,
+        dq: &[f32],
+        grads: &mut [f32],
+        scratch: &mut BackwardScratch,
+    ) {
+        let n = self.shape.n_actions;
+        if self.shape.dueling {
+            // dQ_j/dA_k = [j == k] - 1/n and dQ_j/dV = 1.
+            scratch.tower_grad.clear();
+            for r in 0..rows {
+                let g = &dq[r * n..(r + 1) * n];
+                let mean = g.iter().sum::<f32>() / n as f32;
+                scratch.tower_grad.extend(g.iter().map(|v| v - mean));
+            }
+            let advantage_grad = std::mem::take(&mut scratch.tower_grad);
+            self.backward_tower(0, x, rows, acts, &advantage_grad, grads, scratch);
+            let mut value_grad = advantage_grad;
+            value_grad.clear();
+            value_grad.extend((0..rows).map(|r| dq[r * n..(r + 1) * n].iter().sum::<f32>()));
+            self.backward_tower(1, x, rows, acts, &value_grad, grads, scratch);
+            scratch.tower_grad = value_grad;
+        } else {
+            self.backward_tower(0, x, rows, acts, &dq[..rows * n], grads, scratch);
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn backward_tower(
+        &self,
+        t: usize,
+        x: &[f32],
+        rows: usize,
+        acts: &Activations,
+        d_out: &[f32],
+        grads: &mut [f32],
+        scratch: &mut BackwardScratch,
+    ) {
+        let tower = &self.towers[t];
+        let outputs = &acts.outputs[t];
+        scratch.upstream.clear();
+        scratch.upstream.extend_from_slice(d_out);
+        for (l, layer) in tower.layers.iter().enumerate().rev() {
+            let input: &[f32] = if l == 0 { x } else { &outputs[l - 1] };
+            let g = &scratch.upstream[..rows * layer.fan_out];
+            // dW = input^T g, [fan_in, fan_out]
+            let w_range = layer.weight..layer.weight + layer.fan_in * layer.fan_out;
+            matmul(
+                &mut grads[w_range.clone()],
+                false,
+                View::row_major(input, rows, layer.fan_in).t(),
+                View::row_major(g, rows, layer.fan_out),
+            );
+            // db = column sums of g
+            let db = &mut grads[layer.bias..layer.bias + layer.fan_out];
+            db.fill(0.0);
+            for row in g.chunks_exact(layer.fan_out) {
+                for (d, v) in db.iter_mut().zip(row) {
+                    *d += v;
+                }
+            }
+            if l > 0 {
+                // d input = g W^T, then through the ReLU of the layer below.
+                scratch.downstream.resize(rows * layer.fan_in, 0.0);
+                matmul(
+                    &mut scratch.downstream,
+                    false,
+                    View::row_major(g, rows, layer.fan_out),
+                    View::row_major(&self.params[w_range], layer.fan_in, layer.fan_out).t(),
+                );
+                for (d, &a) in scratch
+                    .downstream
+                    .iter_mut()
+                    .zip(&input[..rows * layer.fan_in])
+                {
+                    if a <= 0.0 {
+                        *d = 0.0;
+                    }
+                }
+                std::mem::swap(&mut scratch.upstream, &mut scratch.downstream);
+            }
+        }
+    }
+
+    /// Copies `other`'s parameters (`tau = 1`) or moves towards them:
+    /// `self = tau * other + (1 - tau) * self`.
+    pub(crate) fn blend_from(&mut self, other: &QNetwork, tau: f32) {
+        if tau >= 1.0 {
+            self.params.copy_from_slice(&other.params);
+        } else {
+            for (p, &o) in self.params.iter_mut().zip(&other.params) {
+                *p += tau * (o - *p);
+            }
+        }
+    }
+}
+
+/// Where one saved tensor comes from.
+#[derive(Debug, Clone)]
+pub(crate) struct TensorSpec {
+    pub(crate) name: String,
+    pub(crate) layer: Dense,
+    pub(crate) is_weight: bool,
+}
+
+impl TensorSpec {
+    /// The tensor's shape in files: `[out, in]` for a weight, `[out]` for a bias.
+    pub(crate) fn file_shape(&self) -> Vec<usize> {
+        if self.is_weight {
+            vec![self.layer.fan_out, self.layer.fan_in]
+        } else {
+            vec![self.layer.fan_out]
+        }
+    }
+
+    /// The tensor's values in file layout.
+    pub(crate) fn read(&self, params: &[f32]) -> Vec<f32> {
+        let Dense {
+            fan_in,
+            fan_out,
+            weight,
+            bias,
+        } = self.layer;
+        if self.is_weight {
+            let w = &params[weight..weight + fan_in * fan_out];
+            let mut out = Vec::with_capacity(fan_in * fan_out);
+            for o in 0..fan_out {
+                out.extend((0..fan_in).map(|i| w[i * fan_out + o]));
+            }
+            out
+        } else {
+            params[bias..bias + fan_out].to_vec()
+        }
+    }
+
+    /// Writes values in file layout into the parameter buffer.
+    pub(crate) fn write(&self, values: &[f32], params: &mut [f32]) {
+        let Dense {
+            fan_in,
+            fan_out,
+            weight,
+            bias,
+        } = self.layer;
+        if self.is_weight {
+            for o in 0..fan_out {
+                for i in 0..fan_in {
+                    params[weight + i * fan_out + o] = values[o * fan_in + i];
+                }
+            }
+        } else {
+            params[bias..bias + fan_out].copy_from_slice(values);
+        }
+    }
+}
+
+/// Index of the largest value, the first of ties (as `numpy.argmax`).
+pub(crate) fn argmax(values: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate() {
+        if v > values[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+impl QNetwork {
+    /// The vector-Jacobian product: the gradient of `sum(dq * Q(obs))` with
+    /// respect to every parameter, named and laid out as [`QNetwork::to_tensors`].
+    ///
+    /// `obs` is `[rows, obs_dim]` and `dq` is `[rows, n_actions]`. This is the
+    /// backward pass an update runs, exposed for checking it against autograd.
+    pub fn gradient_tensors(
+        &self,
+        obs: &[f32],
+        rows: usize,
+        dq: &[f32],
+    ) -> Result<std::collections::HashMap<String, candle_core::Tensor>> {
+        if obs.len() != rows * self.shape.obs_dim {
+            return Err(Error::ObsLength {
+                expected: rows * self.shape.obs_dim,
+                got: obs.len(),
+            });
+        }
+        if dq.len() != rows * self.shape.n_actions {
+            return Err(Error::ObsLength {
+                expected: rows * self.shape.n_actions,
+                got: dq.len(),
+            });
+        }
+        let mut acts = Activations::default();
+        self.forward(obs, rows, &mut acts);
+        let mut grads = vec![0.0; self.params.len()];
+        self.backward(
+            obs,
+            rows,
+            &acts,
+            dq,
+            &mut grads,
+            &mut BackwardScratch::default(),
+        );
+        let mut out = std::collections::HashMap::new();
+        for spec in self.tensor_specs() {
+            let tensor = candle_core::Tensor::from_vec(
+                spec.read(&grads),
+                spec.file_shape(),
+                &candle_core::Device::Cpu,
+            )?;
+            out.insert(spec.name, tensor);
+        }
+        Ok(out)
+    }
+}
