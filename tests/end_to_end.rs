@@ -113,9 +113,10 @@ fn same_seed_same_taxi_run() {
                 "--out",
             ])
             .arg(&out)
-            .status()
+            .output()
             .unwrap();
-        assert!(status.code().is_some());
+        // 300 episodes are too few for the checks; only the sameness matters here.
+        assert!(status.status.code().is_some());
         (
             std::fs::read_to_string(out.join("metrics.jsonl")).unwrap(),
             std::fs::read_to_string(out.join("q_table.json")).unwrap(),
@@ -142,7 +143,6 @@ fn golden_replay_passes_on_every_file_in_data_golden() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .filter(|p| experiments::golden::replay_file(p).is_ok())
         .collect();
     files.sort();
     assert!(!files.is_empty());
@@ -251,4 +251,64 @@ fn evaluate_writes_the_summary_and_refuses_bad_input() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("not defined for taxi"));
+}
+
+#[test]
+fn evaluate_runs_highway_with_a_config_and_names_a_bad_key() {
+    let dir = scratch("eval-highway");
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(
+        &config,
+        r#"{"lanes_count": 3, "vehicles_count": 10, "duration": 5}"#,
+    )
+    .unwrap();
+    let out = runner()
+        .args([
+            "evaluate",
+            "--env",
+            "highway-fast-v0",
+            "--policy",
+            "idle",
+            "--episodes",
+            "3",
+            "--config",
+        ])
+        .arg(&config)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["episodes"], 3);
+    let crash_rate = summary["crash_rate"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&crash_rate));
+    // IDLE at 25 m/s: the mean speed stays near the ego's start speed.
+    let speed = summary["mean_speed"].as_f64().unwrap();
+    assert!((15.0..=30.0).contains(&speed), "{speed}");
+    // 5 s at 1 policy step per second, unless it crashed first.
+    assert!(summary["mean_length"].as_f64().unwrap() <= 5.0);
+
+    std::fs::write(&config, r#"{"lanes_cont": 3}"#).unwrap();
+    let bad = runner()
+        .args([
+            "evaluate",
+            "--env",
+            "highway-v0",
+            "--policy",
+            "random",
+            "--config",
+        ])
+        .arg(&config)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("lanes_cont"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
 }

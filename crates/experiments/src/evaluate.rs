@@ -9,7 +9,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 /// The environments `evaluate` can run.
-pub const ENVS: &[&str] = &["taxi", "cartpole"];
+pub const ENVS: &[&str] = &["taxi", "cartpole", "highway-v0", "highway-fast-v0"];
 
 /// A fixed policy, as written on the command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -229,6 +229,45 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                     |_| (false, 0.0),
                 )?,
                 false,
+            )
+        }
+        "cartpole" => {
+            let cartpole = env_cartpole::CartPoleConfig {
+                sutton_barto_reward: take_bool(&config, "sutton_barto_reward")?,
+                ..Default::default()
+            };
+            reject_unknown(&config, &["sutton_barto_reward"], "cartpole")?;
+            let mut env = env_cartpole::CartPole::new(cartpole);
+            let mut policy = fixed(&args.policy, *env.action_space(), None, "cartpole")?;
+            (
+                play(
+                    &mut env,
+                    &mut policy,
+                    args.episodes,
+                    args.seed,
+                    &mut rng,
+                    |_| (false, 0.0),
+                )?,
+                false,
+            )
+        }
+        id @ ("highway-v0" | "highway-fast-v0") => {
+            let highway =
+                env_highway::HighwayConfig::for_env_id(id)?.updated(&Value::Object(config))?;
+            let mut env = env_highway::HighwayEnv::new(highway)?;
+            let idle = env.action_index(env_highway::MetaAction::Idle);
+            let mut policy = fixed(&args.policy, *env.action_space(), idle, id)?;
+            let observe = |env: &env_highway::HighwayEnv| (env.info().crashed, env.info().speed);
+            (
+                play(
+                    &mut env,
+                    &mut policy,
+                    args.episodes,
+                    args.seed,
+                    &mut rng,
+                    observe,
+                )?,
+                true,
             )
         }
         other => bail!("unknown env `{other}`; the envs are: {}", ENVS.join(", ")),

@@ -11,7 +11,7 @@ use serde_json::Value;
 use crate::report::write_json;
 
 /// The environments whose golden files can be replayed.
-const KINDS: &[&str] = &["taxi table"];
+const KINDS: &[&str] = &["taxi table", "cartpole traces", "highway scene"];
 
 /// The replay of one file.
 #[derive(Debug)]
@@ -28,17 +28,25 @@ pub struct FileOutcome {
     pub emitted: Value,
 }
 
-/// Replays one golden document.
+/// Replays one golden document: (kind, values compared, first divergence, emitted document).
 pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<String>, Value)> {
-    if env_taxi::golden::recognises(doc) {
-        let r = env_taxi::golden::replay(doc)?;
-        return Ok((
-            "taxi table",
-            r.checked,
-            r.divergence.map(|d| d.to_string()),
-            r.emitted,
-        ));
+    // Each env crate has its own `golden` module with the same two functions.
+    macro_rules! replay_with {
+        ($krate:ident, $kind:expr) => {
+            if $krate::golden::recognises(doc) {
+                let r = $krate::golden::replay(doc)?;
+                return Ok((
+                    $kind,
+                    r.checked,
+                    r.divergence.map(|d| d.to_string()),
+                    r.emitted,
+                ));
+            }
+        };
     }
+    replay_with!(env_taxi, "taxi table");
+    replay_with!(env_cartpole, "cartpole traces");
+    replay_with!(env_highway, "highway scene");
     bail!(
         "not a golden file of a known kind (known: {})",
         KINDS.join(", ")
