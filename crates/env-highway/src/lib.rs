@@ -48,6 +48,30 @@
 //! # Version History
 //! - v0 (highway-env 1.12.1): the version ported here.
 //!
+//! # Fidelity
+//! Given a scene, the simulation reproduces the reference: [`golden::replay`]
+//! rebuilds a recorded scene ([`scene::vehicles_from_json`]), replays its actions
+//! and compares every observation, reward, flag and vehicle state (1e-6).
+//! Differences from the reference, all outside the dynamics:
+//! - scenes come from ChaCha8, not numpy: same distribution, other numbers;
+//! - the Kinematics space declares [-1, 1] on its bounded columns (the
+//!   reference declares the whole box unbounded; the values are identical);
+//! - `info.action` is `None` after a reset (the reference samples an action);
+//! - only one controlled vehicle, only IDM traffic, no manual control;
+//! - a Kinematics `vehicles_count` of 1 observes only the ego (the reference's
+//!   slicing would then return every close vehicle).
+//!
+//! # Speed
+//! Vehicles keep the reference's road order (it decides tie-breaks and which
+//! collision pair is tested first) while [`traffic::Road`] keeps them indexed by
+//! longitudinal position, per lane: neighbour search and collision tests look
+//! only at nearby vehicles. [`HighwayEnv`] is `Clone`, and
+//! [`HighwayEnv::simulate_action`] looks ahead on a copy (for a safety shield).
+//!
+//! # Pictures
+//! With the default `render` feature, [`render::render`] draws a frame like the
+//! reference's `rgb_array` and [`render::GifRecorder`] writes an episode as a GIF.
+//!
 //! ```
 //! use env_highway::{HighwayConfig, HighwayEnv};
 //! use rl_core::{Env, Space};
