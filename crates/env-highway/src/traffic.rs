@@ -324,6 +324,57 @@ mod tests {
     }
 
     #[test]
+    fn the_broad_phase_keeps_every_pair_that_can_touch() {
+        use crate::collision::is_colliding;
+        use rl_core::rand::RngExt;
+        let mut rng = rl_core::rng_from_seed(9);
+        let mut touching = 0;
+        for round in 0..20 {
+            let net = RoadNetwork::highway(3);
+            let vehicles: Vec<Vehicle> = (0..40)
+                .map(|_| {
+                    let p = [rng.random_range(0.0..80.0), rng.random_range(-2.0..10.0)];
+                    let mut v = Vehicle::new_idm(
+                        &net,
+                        p,
+                        rng.random_range(-0.5..0.5),
+                        rng.random_range(-5.0..40.0),
+                    );
+                    v.check_collisions = rng.random_range(0..4) > 0;
+                    v
+                })
+                .collect();
+            let road = Road::new(net, vehicles);
+            let dt = 1.0 / 15.0;
+            let candidates = road.collision_candidates(dt);
+            assert!(
+                candidates.windows(2).all(|w| w[0] < w[1]),
+                "pairs in road order"
+            );
+            for i in 0..road.vehicles.len() {
+                for j in i + 1..road.vehicles.len() {
+                    let (a, b) = (&road.vehicles[i], &road.vehicles[j]);
+                    if !(a.check_collisions || b.check_collisions) {
+                        continue;
+                    }
+                    let t = is_colliding(a, b, dt);
+                    if t.intersecting || t.will_intersect {
+                        touching += 1;
+                        assert!(
+                            candidates.binary_search(&(i, j)).is_ok(),
+                            "round {round}: missed ({i}, {j})"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            touching > 100,
+            "the scenes are dense enough to test: {touching}"
+        );
+    }
+
+    #[test]
     fn close_vehicles_are_sorted_and_hide_what_is_behind() {
         let road = road(&[
             [100.0, 0.0],
