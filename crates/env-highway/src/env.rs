@@ -103,6 +103,16 @@ impl HighwayEnv {
                 "the scene has more than one MDPVehicle".into(),
             ));
         }
+        let ego_vehicle = &vehicles[ego];
+        let ts = &ego_vehicle.target_speeds;
+        if ts.len() < 2
+            || !ts.windows(2).all(|w| w[0] < w[1])
+            || ego_vehicle.speed_index >= ts.len()
+        {
+            return Err(Error::Scene(format!(
+                "vehicle {ego} (the ego) needs at least two increasing target_speeds and a speed_index among them"
+            )));
+        }
         for (i, v) in vehicles.iter().enumerate() {
             if v.lane_index.0 >= config.lanes_count || v.target_lane_index.0 >= config.lanes_count {
                 return Err(Error::Scene(format!(

@@ -96,6 +96,18 @@ fn malformed_scenes_are_errors() {
 }
 
 #[test]
+fn a_scene_needs_one_well_formed_ego() {
+    let config = HighwayConfig::highway_fast_v0();
+    let env = HighwayEnv::new(config.clone()).unwrap();
+    let mut vehicles = env.road().vehicles.clone();
+    vehicles[0].target_speeds.clear();
+    let err = HighwayEnv::from_scene(config.clone(), vehicles).unwrap_err();
+    assert!(err.to_string().contains("target_speeds"), "{err}");
+    let traffic_only = env.road().vehicles[1..].to_vec();
+    assert!(HighwayEnv::from_scene(config, traffic_only).is_err());
+}
+
+#[test]
 fn out_of_range_actions_are_invalid() {
     let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
     env.reset(Some(0));
