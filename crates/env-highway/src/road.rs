@@ -151,7 +151,9 @@ pub struct RoadNetwork {
 
 impl RoadNetwork {
     /// `lanes` lanes of `length` metres starting at x = 0, lane `i` centred on y = 4 i.
+    /// A road has at least one lane: 0 counts as 1 (the env's config rejects 0).
     pub fn straight(lanes: usize, length: f64, speed_limit: f64) -> Self {
+        let lanes = lanes.max(1);
         let lanes = (0..lanes)
             .map(|i| StraightLane {
                 start: [0.0, i as f64 * LANE_WIDTH],
