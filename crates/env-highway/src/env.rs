@@ -145,6 +145,17 @@ impl HighwayEnv {
         env
     }
 
+    /// Update the configuration with a highway-env config dict (`env.configure(dict)`).
+    /// The spaces change at once; the scene, its lanes and vehicles, at the next reset.
+    pub fn configure(&mut self, value: &serde_json::Value) -> Result<()> {
+        let config = self.config.clone().updated(value)?;
+        self.observation_space = observation::space(&config.observation, config.lanes_count);
+        self.actions = action_table(&config);
+        self.action_space = Discrete::new(self.actions.len());
+        self.config = config;
+        Ok(())
+    }
+
     /// The configuration.
     pub fn config(&self) -> &HighwayConfig {
         &self.config

@@ -108,6 +108,21 @@ fn a_scene_needs_one_well_formed_ego() {
 }
 
 #[test]
+fn configure_takes_a_config_dict_and_applies_it_at_reset() {
+    let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
+    env.configure(&json!({"lanes_count": 2, "vehicles_count": 5, "observation": {"type": "Kinematics", "vehicles_count": 3}}))
+        .unwrap();
+    assert_eq!(env.observation_space().shape(), &[3, 5]);
+    let obs = env.reset(Some(1));
+    assert_eq!(obs.len(), 15);
+    assert_eq!(env.road().network.lanes_count(), 2);
+    assert_eq!(env.road().vehicles.len(), 6);
+    let err = env.configure(&json!({"policy_frequency": 4})).unwrap_err();
+    assert!(err.to_string().contains("simulation_frequency"), "{err}");
+    assert_eq!(env.config().policy_frequency, 1);
+}
+
+#[test]
 fn out_of_range_actions_are_invalid() {
     let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
     env.reset(Some(0));
