@@ -14,9 +14,16 @@ fn golden(name: &str) -> Value {
 
 #[test]
 fn both_presets_pass_the_env_checker() {
+    let grid =
+        HighwayConfig::from_json(&json!({"observation": {"type": "OccupancyGrid"}})).unwrap();
+    let shuffled = HighwayConfig::highway_fast_v0()
+        .updated(&json!({"observation": {"type": "Kinematics", "order": "shuffled", "normalize": false}}))
+        .unwrap();
     for config in [
         HighwayConfig::highway_fast_v0(),
         HighwayConfig::highway_v0(),
+        grid,
+        shuffled,
     ] {
         let report = check_env(|| HighwayEnv::new(config.clone()).unwrap(), 7, 2, 15).unwrap();
         assert!(report.steps >= 4);
