@@ -3,6 +3,26 @@
 //! `cargo run --release -p env-highway --example replay_golden -- data/golden/highway_*.json`
 
 use env_highway::golden::{recognises, replay};
+use serde_json::Value;
+
+/// The largest absolute difference between numeric leaves of two documents of one shape.
+fn max_abs_diff(a: &Value, b: &Value) -> f64 {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            (x.as_f64().unwrap_or(f64::NAN) - y.as_f64().unwrap_or(f64::NAN)).abs()
+        }
+        (Value::Array(x), Value::Array(y)) => x
+            .iter()
+            .zip(y)
+            .map(|(p, q)| max_abs_diff(p, q))
+            .fold(0.0, f64::max),
+        (Value::Object(x), Value::Object(y)) => x
+            .iter()
+            .filter_map(|(k, p)| y.get(k).map(|q| max_abs_diff(p, q)))
+            .fold(0.0, f64::max),
+        _ => 0.0,
+    }
+}
 
 fn main() {
     let mut failed = false;
@@ -29,7 +49,11 @@ fn main() {
         }
         match replay(&doc) {
             Ok(r) => match r.divergence {
-                None => println!("{path}: ok, {} values checked", r.checked),
+                None => println!(
+                    "{path}: ok, {} values checked, largest difference {:.1e}",
+                    r.checked,
+                    max_abs_diff(&doc, &r.emitted)
+                ),
                 Some(d) => {
                     println!("{path}: DIVERGES at {d} ({} values checked)", r.checked);
                     failed = true;
