@@ -129,7 +129,15 @@ fn py_max0(x: f64) -> f64 {
 /// `((x + pi) mod 2 pi) - pi` with the floored modulo of numpy (`utils.wrap_to_pi`).
 #[inline]
 pub fn wrap_to_pi(x: f64) -> f64 {
-    py_mod(x + std::f64::consts::PI, 2.0 * std::f64::consts::PI) - std::f64::consts::PI
+    use std::f64::consts::PI;
+    let y = x + PI;
+    // The modulo of a value already in [0, 2 pi) is the value itself, exactly.
+    let wrapped = if (0.0..2.0 * PI).contains(&y) {
+        y
+    } else {
+        py_mod(y, 2.0 * PI)
+    };
+    wrapped - PI
 }
 
 /// Python's float modulo: the result has the sign of the divisor.

@@ -286,9 +286,21 @@ impl Vehicle {
         }
         self.clip_actions();
         let delta_f = self.action.steering;
-        let beta = (0.5 * delta_f.tan()).atan();
-        let vx = self.speed * (self.heading + beta).cos();
-        let vy = self.speed * (self.heading + beta).sin();
+        // atan(tan(+-0) / 2) and sin(+-0) are +-0 exactly: skip the trigonometry of
+        // vehicles driving straight (most of the traffic), with identical results.
+        let beta = if delta_f == 0.0 {
+            delta_f
+        } else {
+            (0.5 * delta_f.tan()).atan()
+        };
+        let course = self.heading + beta;
+        let [cos_course, sin_course] = if course.to_bits() == self.heading.to_bits() {
+            self.direction()
+        } else {
+            [course.cos(), course.sin()]
+        };
+        let vx = self.speed * cos_course;
+        let vy = self.speed * sin_course;
         self.position[0] += vx * dt;
         self.position[1] += vy * dt;
         if let Some(impact) = self.impact.take() {
@@ -296,7 +308,8 @@ impl Vehicle {
             self.position[1] += impact[1];
             self.crashed = true;
         }
-        self.heading += self.speed * beta.sin() / (LENGTH / 2.0) * dt;
+        let sin_beta = if beta == 0.0 { beta } else { beta.sin() };
+        self.heading += self.speed * sin_beta / (LENGTH / 2.0) * dt;
         self.speed += self.action.acceleration * dt;
         self.lane_index = network.closest_lane_index(self.position, self.heading);
         self.refresh_direction();
