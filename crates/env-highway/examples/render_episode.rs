@@ -1,4 +1,5 @@
-//! Writes a PNG of the first frame and an animated GIF of one IDLE episode of highway-v0.
+//! Writes a PNG of the first frame and an animated GIF of one IDLE episode of highway-v0,
+//! every simulation frame (15 per second), played at real time.
 //!
 //! `cargo run --release -p env-highway --example render_episode -- [out_dir] [seed]`
 
@@ -18,13 +19,13 @@ fn main() -> env_highway::Result<()> {
     let mut gif = GifRecorder::new();
     gif.capture(&env);
     loop {
-        let step = env.step(1)?;
-        gif.capture(&env);
+        let step = env.step_with_frames(1, |e| gif.capture(e))?;
         if step.done() {
             break;
         }
     }
-    gif.save_gif(out.join("highway_episode.gif"), 2.0)?;
+    let fps = env.config().simulation_frequency as f64;
+    gif.save_gif(out.join("highway_episode.gif"), fps)?;
     println!("wrote {} frames to {}", gif.len(), out.display());
     Ok(())
 }

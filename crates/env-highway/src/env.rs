@@ -295,7 +295,7 @@ impl HighwayEnv {
 
     /// Run one policy step of `simulation_frequency / policy_frequency` frames, the
     /// action applied on the first (`AbstractEnv._simulate`).
-    fn simulate(&mut self, action: MetaAction) {
+    fn simulate(&mut self, action: MetaAction, on_frame: &mut dyn FnMut(&HighwayEnv)) {
         let frames = self.config.frames_per_action() as u64;
         let dt = 1.0 / self.config.simulation_frequency as f64;
         for _ in 0..frames {
@@ -305,7 +305,31 @@ impl HighwayEnv {
             self.road.act();
             self.road.step(dt);
             self.steps += 1;
+            on_frame(self);
         }
+    }
+
+    /// [`Env::step`], calling `on_frame` after every simulation frame (for example to
+    /// record a video at the simulation frequency, as the reference's video recorder).
+    pub fn step_with_frames(
+        &mut self,
+        action: usize,
+        mut on_frame: impl FnMut(&HighwayEnv),
+    ) -> rl_core::Result<Step<Vec<f32>>> {
+        let meta = self.check_action(action)?;
+        self.time += 1.0 / self.config.policy_frequency as f64;
+        self.simulate(meta, &mut on_frame);
+        let obs = self.observe();
+        let reward = self.reward();
+        let terminated = self.is_terminated();
+        let truncated = self.is_truncated();
+        self.info = self.make_info(Some(action));
+        Ok(Step {
+            obs,
+            reward,
+            terminated,
+            truncated,
+        })
     }
 
     /// Look ahead from a copy of the current state: `action` for one policy step,
@@ -433,19 +457,6 @@ impl Env for HighwayEnv {
     }
 
     fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
-        let meta = self.check_action(action)?;
-        self.time += 1.0 / self.config.policy_frequency as f64;
-        self.simulate(meta);
-        let obs = self.observe();
-        let reward = self.reward();
-        let terminated = self.is_terminated();
-        let truncated = self.is_truncated();
-        self.info = self.make_info(Some(action));
-        Ok(Step {
-            obs,
-            reward,
-            terminated,
-            truncated,
-        })
+        self.step_with_frames(action, |_| {})
     }
 }

@@ -130,6 +130,22 @@ fn configure_takes_a_config_dict_and_applies_it_at_reset() {
 }
 
 #[test]
+fn step_with_frames_sees_every_simulation_frame_and_matches_step() {
+    let mut a = HighwayEnv::new(HighwayConfig::highway_v0()).unwrap();
+    a.reset(Some(8));
+    let mut b = a.clone();
+    let mut xs = Vec::new();
+    let sa = a
+        .step_with_frames(3, |e| xs.push(e.ego().position[0]))
+        .unwrap();
+    let sb = b.step(3).unwrap();
+    assert_eq!(xs.len(), 15);
+    assert!(xs.windows(2).all(|w| w[0] < w[1]));
+    assert_eq!(xs[14], b.ego().position[0]);
+    assert_eq!((sa.obs, sa.reward), (sb.obs, sb.reward));
+}
+
+#[test]
 fn out_of_range_actions_are_invalid() {
     let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
     env.reset(Some(0));
