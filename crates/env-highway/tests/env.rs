@@ -166,6 +166,14 @@ fn available_actions_follow_the_lane_and_speed_index() {
     // LANE_LEFT on the leftmost lane keeps the lane.
     env.step(0).unwrap();
     assert_eq!(env.ego().target_lane_index.0, 0);
+    // At the top speed index FASTER is no longer offered, and keeps the index.
+    let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
+    env.reset(Some(2));
+    env.road_mut().vehicles[0].speed = 30.0;
+    env.step(3).unwrap();
+    assert_eq!(env.ego().speed_index, 2);
+    assert!(!env.get_available_actions().contains(&3));
+    assert!(env.get_available_actions().contains(&4));
 }
 
 #[test]
