@@ -66,11 +66,26 @@ impl Adam {
             .zip(&mut self.m)
             .zip(&mut self.v)
         {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
+            *m = flush_tiny(b1 * *m + (1.0 - b1) * g);
+            *v = flush_tiny(b2 * *v + (1.0 - b2) * g * g);
             *p -= step_size * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
         }
     }
+}
+
+/// Moments below this are set to zero.
+///
+/// The moments of parameters whose gradient stays zero (dead ReLUs, an
+/// unused action) decay geometrically into subnormal floats, and arithmetic
+/// on subnormals is about a hundred times slower on x86: without this the
+/// Adam pass took 6 ms instead of a few tens of microseconds after some
+/// thousand steps. A moment this small moves a parameter by less than
+/// `lr * 1e-30 / eps`, nothing at all in `f32`.
+const TINY: f32 = 1e-30;
+
+#[inline(always)]
+fn flush_tiny(x: f32) -> f32 {
+    if x.abs() < TINY { 0.0 } else { x }
 }
 
 #[cfg(test)]
@@ -89,5 +104,19 @@ mod tests {
         // Second step with the same gradient: m_hat = g, v_hat = g^2 again.
         adam.step(&mut p, &[0.5, -2.0, 0.0]);
         assert!((p[0] - 0.98).abs() < 1e-5);
+    }
+
+    /// A gradient that falls to zero lets the moments decay to exactly zero, never to subnormals.
+    #[test]
+    fn decayed_moments_flush_to_zero() {
+        let mut adam = Adam::new(1, 0.01, 0.9, 0.999, 1e-8);
+        let mut p = [0.0f32];
+        adam.step(&mut p, &[1.0]);
+        for _ in 0..100_000 {
+            adam.step(&mut p, &[0.0]);
+        }
+        assert_eq!(adam.m[0], 0.0);
+        assert_eq!(adam.v[0], 0.0);
+        assert!(p[0].is_finite());
     }
 }

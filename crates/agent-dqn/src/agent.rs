@@ -70,15 +70,15 @@ struct Workspace {
 /// frequency, gradient steps, target updates, epsilon).
 #[derive(Debug, Clone)]
 pub struct Dqn {
-    config: DqnConfig,
-    online: QNetwork,
-    target: QNetwork,
-    optimizer: Adam,
-    replay: Replay,
-    epsilon: f64,
-    steps: u64,
-    updates: u64,
-    target_updates: u64,
+    pub(crate) config: DqnConfig,
+    pub(crate) online: QNetwork,
+    pub(crate) target: QNetwork,
+    pub(crate) optimizer: Adam,
+    pub(crate) replay: Replay,
+    pub(crate) epsilon: f64,
+    pub(crate) steps: u64,
+    pub(crate) updates: u64,
+    pub(crate) target_updates: u64,
     work: Workspace,
 }
 

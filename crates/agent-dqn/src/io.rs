@@ -7,8 +7,7 @@
 //! is written to a temporary name in the same directory and renamed into
 //! place, so a crash leaves either the old file or the new one.
 //!
-//! Checkpoints for resuming would add, in the same way, the target network,
-//! the Adam moments, the counters and the replay contents as more tensors.
+//! Checkpoints for resuming training live in the `checkpoint` module.
 
 use crate::network::{NetworkShape, QNetwork};
 use crate::{Dqn, DqnConfig, Error, Result};

@@ -7,7 +7,8 @@
 //!   [`Dqn::act`], [`Dqn::observe`] (store a transition and train on
 //!   schedule), [`Dqn::update`] (one gradient step), a target network copied
 //!   or Polyak-averaged, Double DQN targets, a dueling head, prioritized
-//!   replay from the `replay-buffer` crate; [`Dqn::save`] / [`Dqn::load`].
+//!   replay from the `replay-buffer` crate; [`Dqn::save`] / [`Dqn::load`]
+//!   for models, [`Dqn::save_checkpoint`] / [`Dqn::load_checkpoint`] to resume training.
 //! - [`QNetwork`]: the MLP, with an explicit backward pass; [`GreedyPolicy`]
 //!   wraps one as an `rl_core::Policy` for evaluation.
 //!
@@ -43,6 +44,7 @@
 
 mod adam;
 mod agent;
+mod checkpoint;
 mod config;
 mod error;
 mod io;
@@ -52,6 +54,7 @@ mod policy;
 
 pub use adam::Adam;
 pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
+pub use checkpoint::{CHECKPOINT_STATE, CHECKPOINT_TENSORS};
 pub use config::{ClipScope, DqnConfig, Exploration, Init, Loss};
 pub use error::{Error, Result};
 pub use io::{CONFIG_FILE, WEIGHTS_FILE, load_network, read_config};

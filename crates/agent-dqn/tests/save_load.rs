@@ -143,3 +143,40 @@ fn corrupt_and_truncated_files_are_refused() {
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(matches!(Dqn::load(&dir), Err(Error::Io { .. })));
 }
+
+/// A resumed run continues exactly as the uninterrupted one.
+#[test]
+fn checkpoint_resumes_training_exactly() {
+    for prioritized_replay in [false, true] {
+        let config = DqnConfig {
+            prioritized_replay,
+            ..small(true)
+        };
+        let mut agent = trained_agent(config, 4);
+        let mut rng = rng_from_seed(5);
+        let dir = scratch_dir(&format!("checkpoint-{prioritized_replay}"));
+        agent.save_checkpoint(&dir, &rng).unwrap();
+        let (mut resumed, mut resumed_rng) = Dqn::load_checkpoint(&dir).unwrap();
+        assert_eq!(resumed.steps(), agent.steps());
+        assert_eq!(resumed.updates(), agent.updates());
+        assert_eq!(resumed.epsilon(), agent.epsilon());
+        for _ in 0..20 {
+            let obs = [0.3, 0.1, -0.2, 0.5];
+            let a = agent.act(&obs, &mut rng).unwrap();
+            let b = resumed.act(&obs, &mut resumed_rng).unwrap();
+            assert_eq!(a, b);
+            agent
+                .observe(&obs, a, 0.5, &obs, false, false, &mut rng)
+                .unwrap();
+            resumed
+                .observe(&obs, b, 0.5, &obs, false, false, &mut resumed_rng)
+                .unwrap();
+        }
+        assert_eq!(resumed.network().params(), agent.network().params());
+        assert_eq!(
+            resumed.target_network().params(),
+            agent.target_network().params()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
