@@ -13,12 +13,16 @@ use crate::road::{LaneIndex, RoadNetwork};
 use crate::vehicle::{MetaAction, Vehicle, VehicleKind, diagonal};
 
 /// Lateral margin beyond a lane's half-width within which a vehicle counts as on the
-/// lane for the neighbour search [m] (`Road.neighbour_vehicles`: `on_lane(..., margin=1)`).
+/// lane for the neighbour search \[m\] (`Road.neighbour_vehicles`: `on_lane(..., margin=1)`).
 const NEIGHBOUR_LANE_MARGIN: f64 = 1.0;
 /// Extra distance kept by the broad phases so that rounding can never hide a candidate \[m\].
 const BROAD_PHASE_MARGIN: f64 = 1.0;
 
 /// A road network and the vehicles driving on it.
+///
+/// [`Road::act`] and [`Road::step`] keep the longitudinal index up to date; after
+/// changing `vehicles` from outside, call [`Road::reindex`] before querying
+/// neighbours or close vehicles directly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Road {
     /// The lanes.
