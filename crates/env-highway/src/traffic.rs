@@ -22,7 +22,8 @@ const BROAD_PHASE_MARGIN: f64 = 1.0;
 ///
 /// [`Road::act`] and [`Road::step`] keep the longitudinal index up to date; after
 /// changing `vehicles` from outside, call [`Road::reindex`] before querying
-/// neighbours or close vehicles directly.
+/// neighbours or close vehicles directly (when the number of vehicles changed,
+/// the queries notice and scan every vehicle instead).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Road {
     /// The lanes.
@@ -121,6 +122,9 @@ impl Road {
         i: usize,
         lane_index: LaneIndex,
     ) -> (Option<usize>, Option<usize>) {
+        if self.order.len() != self.vehicles.len() {
+            return self.neighbour_vehicles_scan(i, lane_index);
+        }
         let lane = self.network.lane(lane_index);
         let s = lane.local_coordinates(self.vehicles[i].position).0;
         // Only the lane's members; the longitudinal coordinate on every lane is x.
@@ -150,6 +154,35 @@ impl Road {
         (front, rear)
     }
 
+    /// [`Road::neighbour_vehicles`] as the reference computes it: one pass over all
+    /// vehicles in road order (used when the index is out of date, and by the tests).
+    pub fn neighbour_vehicles_scan(
+        &self,
+        i: usize,
+        lane_index: LaneIndex,
+    ) -> (Option<usize>, Option<usize>) {
+        let lane = self.network.lane(lane_index);
+        let s = lane.local_coordinates(self.vehicles[i].position).0;
+        let mut front: Option<(f64, usize)> = None;
+        let mut rear: Option<(f64, usize)> = None;
+        for (k, v) in self.vehicles.iter().enumerate() {
+            if k == i {
+                continue;
+            }
+            let (sv, rv) = lane.local_coordinates(v.position);
+            if !lane.on_lane_local(sv, rv, NEIGHBOUR_LANE_MARGIN) {
+                continue;
+            }
+            if s <= sv && front.is_none_or(|(fs, _)| sv <= fs) {
+                front = Some((sv, k));
+            }
+            if sv < s && rear.is_none_or(|(rs, _)| sv > rs) {
+                rear = Some((sv, k));
+            }
+        }
+        (front.map(|f| f.1), rear.map(|r| r.1))
+    }
+
     /// The vehicles within `distance` of vehicle `i` (`Road.close_objects_to`), at most
     /// `count`, sorted by longitudinal distance (ties in road order) when `sort`;
     /// vehicles more than two lengths behind are left out unless `see_behind`.
@@ -164,13 +197,20 @@ impl Road {
         let me = &self.vehicles[i];
         let lo = me.position[0] - distance - BROAD_PHASE_MARGIN;
         let hi = me.position[0] + distance + BROAD_PHASE_MARGIN;
-        let start = self.order.partition_point(|key| key.0 < lo);
+        let indexed = self.order.len() == self.vehicles.len();
+        let candidates: Vec<usize> = if indexed {
+            let start = self.order.partition_point(|key| key.0 < lo);
+            self.order[start..]
+                .iter()
+                .take_while(|key| key.0 <= hi)
+                .map(|key| key.1)
+                .collect()
+        } else {
+            (0..self.vehicles.len()).collect()
+        };
         let mut found: Vec<(f64, usize)> = Vec::new();
-        for &(_, k) in &self.order[start..] {
+        for k in candidates {
             let v = &self.vehicles[k];
-            if v.position[0] > hi {
-                break;
-            }
             let dx = v.position[0] - me.position[0];
             let dy = v.position[1] - me.position[1];
             let within = (dx * dx + dy * dy).sqrt() < distance;
@@ -281,29 +321,6 @@ mod tests {
         Road::new(net, vehicles)
     }
 
-    fn brute_neighbours(road: &Road, i: usize, lane: LaneIndex) -> (Option<usize>, Option<usize>) {
-        let l = road.network.lane(lane);
-        let s = road.vehicles[i].position[0];
-        let mut f: Option<(f64, usize)> = None;
-        let mut r: Option<(f64, usize)> = None;
-        for (k, v) in road.vehicles.iter().enumerate() {
-            if k == i {
-                continue;
-            }
-            let (sv, rv) = l.local_coordinates(v.position);
-            if !l.on_lane_local(sv, rv, 1.0) {
-                continue;
-            }
-            if s <= sv && f.is_none_or(|(fs, _)| sv <= fs) {
-                f = Some((sv, k));
-            }
-            if sv < s && r.is_none_or(|(rs, _)| sv > rs) {
-                r = Some((sv, k));
-            }
-        }
-        (f.map(|x| x.1), r.map(|x| x.1))
-    }
-
     #[test]
     fn indexed_neighbour_search_matches_the_all_pairs_scan() {
         let mut positions = Vec::new();
@@ -320,7 +337,7 @@ mod tests {
             for lane in 0..3 {
                 assert_eq!(
                     road.neighbour_vehicles(i, LaneIndex(lane)),
-                    brute_neighbours(&road, i, LaneIndex(lane)),
+                    road.neighbour_vehicles_scan(i, LaneIndex(lane)),
                     "vehicle {i} lane {lane}"
                 );
             }
@@ -376,6 +393,26 @@ mod tests {
             touching > 100,
             "the scenes are dense enough to test: {touching}"
         );
+    }
+
+    #[test]
+    fn queries_on_an_out_of_date_index_fall_back_to_a_scan() {
+        let mut road = road(&[[100.0, 0.0], [120.0, 0.0], [90.0, 4.0]]);
+        // Fewer vehicles than indexed: no stale index entry is used.
+        road.vehicles.truncate(2);
+        assert_eq!(road.neighbour_vehicles(0, LaneIndex(0)), (Some(1), None));
+        assert_eq!(road.close_vehicles_to(0, 200.0, None, false, true), vec![1]);
+        road.reindex();
+        // More vehicles than indexed: the newcomer is seen.
+        let extra = Vehicle::new_idm(&road.network, [110.0, 0.0], 0.0, 20.0);
+        road.vehicles.push(extra);
+        assert_eq!(road.neighbour_vehicles(0, LaneIndex(0)), (Some(2), None));
+        assert_eq!(
+            road.close_vehicles_to(0, 200.0, None, false, true),
+            vec![2, 1]
+        );
+        road.reindex();
+        assert_eq!(road.neighbour_vehicles(0, LaneIndex(0)), (Some(2), None));
     }
 
     #[test]
