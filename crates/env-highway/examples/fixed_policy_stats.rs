@@ -8,6 +8,7 @@ use rl_core::rand::RngExt;
 use rl_core::{Env, rng_from_seed};
 
 struct Stats {
+    steps_per_second: f64,
     returns: Vec<f64>,
     lengths: Vec<f64>,
     crashes: Vec<f64>,
@@ -23,7 +24,9 @@ fn mean_se(x: &[f64]) -> (f64, f64) {
 fn run(config: HighwayConfig, random: bool, episodes: usize, seed: u64) -> Stats {
     let mut env = HighwayEnv::new(config).expect("a valid preset");
     let mut rng = rng_from_seed(seed ^ 0x5EED);
+    let start = std::time::Instant::now();
     let mut s = Stats {
+        steps_per_second: 0.0,
         returns: Vec::new(),
         lengths: Vec::new(),
         crashes: Vec::new(),
@@ -44,6 +47,7 @@ fn run(config: HighwayConfig, random: bool, episodes: usize, seed: u64) -> Stats
         s.lengths.push(len as f64);
         s.crashes.push(if env.info().crashed { 1.0 } else { 0.0 });
     }
+    s.steps_per_second = s.lengths.iter().sum::<f64>() / start.elapsed().as_secs_f64();
     s
 }
 
@@ -98,9 +102,9 @@ fn main() {
         scene_stats(config, episodes, seed);
     }
     println!(
-        "| env | policy | episodes | mean return | crash rate | mean length | share of episodes <= 7 steps |"
+        "| env | policy | episodes | mean return | crash rate | mean length | share of episodes <= 7 steps | policy steps/s (wall, resets included) |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     for (name, config) in [
         ("highway-fast-v0", HighwayConfig::highway_fast_v0()),
         ("highway-v0", HighwayConfig::highway_v0()),
@@ -112,7 +116,8 @@ fn main() {
             let (l, lse) = mean_se(&s.lengths);
             let short = s.lengths.iter().filter(|&&l| l <= 7.0).count() as f64 / episodes as f64;
             println!(
-                "| {name} | {policy} | {episodes} | {r:.3} ± {rse:.3} | {c:.3} ± {cse:.3} | {l:.2} ± {lse:.2} | {short:.3} |"
+                "| {name} | {policy} | {episodes} | {r:.3} ± {rse:.3} | {c:.3} ± {cse:.3} | {l:.2} ± {lse:.2} | {short:.3} | {:.0} |",
+                s.steps_per_second
             );
         }
     }
