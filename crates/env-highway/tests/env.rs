@@ -283,3 +283,13 @@ fn seeded_scenes_are_stable_across_versions() {
         ]
     );
 }
+
+#[test]
+fn the_env_can_move_between_threads() {
+    fn send_sync<T: Send + Sync + Clone>() {}
+    send_sync::<HighwayEnv>();
+    let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
+    env.reset(Some(0));
+    let handle = std::thread::spawn(move || env.step(1).unwrap().reward);
+    assert!(handle.join().unwrap().is_finite());
+}
