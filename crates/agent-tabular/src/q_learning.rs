@@ -132,3 +132,144 @@ impl QLearning {
         Ok(summary)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rl_core::{Discrete, Step, rng_from_seed};
+
+    /// A deterministic toy MDP with `actions` actions: a scrambled walk over
+    /// `states` states with varied rewards, ending at state 0. Rewards of
+    /// several sizes and frequent ties between actions exercise the greedy
+    /// choice, its tie-breaking and the update.
+    #[derive(Debug)]
+    struct Toy {
+        states: usize,
+        state: usize,
+        start: usize,
+        obs_space: Discrete,
+        act_space: Discrete,
+    }
+
+    impl Toy {
+        fn new(states: usize, actions: usize) -> Self {
+            Toy {
+                states,
+                state: 1,
+                start: 0,
+                obs_space: Discrete::new(states),
+                act_space: Discrete::new(actions),
+            }
+        }
+    }
+
+    impl Env for Toy {
+        type Obs = usize;
+        type Action = usize;
+        type ObsSpace = Discrete;
+        type ActSpace = Discrete;
+        fn observation_space(&self) -> &Discrete {
+            &self.obs_space
+        }
+        fn action_space(&self) -> &Discrete {
+            &self.act_space
+        }
+        fn reset(&mut self, _seed: Option<u64>) -> usize {
+            // Cycle the start over every non-terminal state.
+            self.start = self.start % (self.states - 1) + 1;
+            self.state = self.start;
+            self.state
+        }
+        fn step(&mut self, action: usize) -> rl_core::Result<Step<usize>> {
+            let s = self.state;
+            let next = (s * 7 + action * 3 + 1) % self.states;
+            let reward = match (s + 2 * action) % 5 {
+                0 => -10.0,
+                1 | 2 => -1.0,
+                3 => 0.5,
+                _ => 2.0,
+            };
+            self.state = next;
+            Ok(Step {
+                obs: next,
+                reward,
+                terminated: next == 0,
+                truncated: false,
+            })
+        }
+    }
+
+    /// FNV-1a over the bits of every value, so that any change shows.
+    fn fingerprint(values: &[f64]) -> u64 {
+        values.iter().fold(0xcbf2_9ce4_8422_2325, |h, v| {
+            (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
+        })
+    }
+
+    fn train(states: usize, actions: usize, episodes: usize) -> (u64, f64, usize, f64) {
+        let mut env = Toy::new(states, actions);
+        let mut rng = rng_from_seed(7);
+        let mut config = QLearningConfig::study_taxi();
+        config.decay_after_episode = 20;
+        config.epsilon_decay = 0.97;
+        let mut learner = QLearning::new(config, QTable::zeros(states, actions, "Toy"));
+        let (mut returns, mut lengths, mut deltas) = (0.0, 0, 0.0);
+        for _ in 0..episodes {
+            let s = learner.train_episode(&mut env, None, &mut rng).unwrap();
+            returns += s.episode_return;
+            lengths += s.length;
+            deltas += s.max_delta;
+        }
+        let fp = fingerprint(learner.table().as_slice());
+        (fp, returns, lengths, deltas)
+    }
+
+    /// The learned values are pinned bit for bit, for a table width with a
+    /// specialised greedy step (6, Taxi's) and for others: any change to the
+    /// draws, their order, the tie-breaking or the update's arithmetic shows.
+    #[test]
+    fn training_is_pinned_bit_for_bit() {
+        let pinned = [
+            (
+                6,
+                (
+                    3_656_804_462_021_458_013,
+                    133_826.0,
+                    89_524,
+                    622.302_310_988_514_8,
+                ),
+            ),
+            (
+                2,
+                (
+                    7_059_961_652_840_729_005,
+                    2_871_222.0,
+                    1_841_754,
+                    325.590_104_160_522_5,
+                ),
+            ),
+            (
+                3,
+                (
+                    14_929_078_084_160_228_811,
+                    475_822.5,
+                    282_927,
+                    368.601_145_493_983_27,
+                ),
+            ),
+            (
+                5,
+                (
+                    2_287_523_880_373_781_822,
+                    146_902.5,
+                    95_034,
+                    562.481_771_805_354_8,
+                ),
+            ),
+        ];
+        for (actions, expected) in pinned {
+            let got = train(23, actions, 400);
+            assert_eq!(got, expected, "{actions} actions");
+        }
+    }
+}
