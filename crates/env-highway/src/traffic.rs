@@ -37,6 +37,8 @@ pub struct Road {
     lane_members: Vec<Vec<(f64, usize)>>,
     /// The positions the index was built from.
     indexed_positions: Vec<[f64; 2]>,
+    /// Where each vehicle sits in the member list of its own lane, if it is a member.
+    own_lane_rank: Vec<Option<usize>>,
 }
 
 impl Road {
@@ -48,6 +50,7 @@ impl Road {
             order: Vec::new(),
             lane_members: Vec::new(),
             indexed_positions: Vec::new(),
+            own_lane_rank: Vec::new(),
         };
         road.reindex();
         road
@@ -97,11 +100,16 @@ impl Road {
         for members in &mut self.lane_members {
             members.clear();
         }
+        self.own_lane_rank.clear();
+        self.own_lane_rank.resize(self.vehicles.len(), None);
         for &key in &self.order {
-            let p = self.vehicles[key.1].position;
-            for (lane, members) in lanes.iter().zip(&mut self.lane_members) {
-                let (s, r) = lane.local_coordinates(p);
+            let v = &self.vehicles[key.1];
+            for (l, (lane, members)) in lanes.iter().zip(&mut self.lane_members).enumerate() {
+                let (s, r) = lane.local_coordinates(v.position);
                 if lane.on_lane_local(s, r, NEIGHBOUR_LANE_MARGIN) {
+                    if v.lane_index.0 == l {
+                        self.own_lane_rank[key.1] = Some(members.len());
+                    }
                     members.push(key);
                 }
             }
@@ -129,7 +137,20 @@ impl Road {
         let s = lane.local_coordinates(self.vehicles[i].position).0;
         // Only the lane's members; the longitudinal coordinate on every lane is x.
         let members = &self.lane_members[lane_index.0];
-        let start = members.partition_point(|key| key.0 < s);
+        // The usual query is a vehicle's own lane: start from its own rank there
+        // (checked, so a changed lane index falls back to the binary search).
+        let rank = self.own_lane_rank.get(i).copied().flatten().filter(|&p| {
+            self.vehicles[i].lane_index == lane_index && members.get(p).is_some_and(|k| k.1 == i)
+        });
+        let start = match rank {
+            Some(mut p) => {
+                while p > 0 && members[p - 1].0 == s {
+                    p -= 1;
+                }
+                p
+            }
+            None => members.partition_point(|key| key.0 < s),
+        };
         let mut front: Option<(f64, usize)> = None;
         for &key in &members[start..] {
             if let Some(f) = front {
