@@ -1,7 +1,8 @@
 //! Mean return, crash rate and episode length of fixed policies (random, always IDLE)
 //! on highway-fast-v0 and highway-v0, to compare with the reference's.
 //!
-//! `cargo run --release -p env-highway --example fixed_policy_stats -- [episodes] [seed]`
+//! `cargo run --release -p env-highway --example fixed_policy_stats -- [episodes] [seed] [env_id]`
+//! (with an env id, only that environment's fixed-policy cells).
 
 use env_highway::{HighwayConfig, HighwayEnv};
 use rl_core::rand::RngExt;
@@ -94,10 +95,14 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let episodes: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(2000);
     let seed: u64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0);
+    let only: Option<&str> = args.get(3).map(String::as_str);
     for (name, config) in [
         ("highway-v0", HighwayConfig::highway_v0()),
         ("highway-fast-v0", HighwayConfig::highway_fast_v0()),
     ] {
+        if only.is_some() {
+            break;
+        }
         println!("scene at reset, {name}, {episodes} seeds:");
         scene_stats(config, episodes, seed);
     }
@@ -109,6 +114,9 @@ fn main() {
         ("highway-fast-v0", HighwayConfig::highway_fast_v0()),
         ("highway-v0", HighwayConfig::highway_v0()),
     ] {
+        if only.is_some_and(|o| o != name) {
+            continue;
+        }
         for (policy, random) in [("idle", false), ("random", true)] {
             let s = run(config.clone(), random, episodes, seed);
             let (r, rse) = mean_se(&s.returns);
