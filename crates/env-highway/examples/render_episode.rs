@@ -1,4 +1,4 @@
-//! Writes a PNG of the first frame and an animated GIF of one IDLE episode of highway-v0,
+//! Writes PNGs of the first and last frames and an animated GIF of one IDLE episode of highway-v0,
 //! every simulation frame (15 per second), played at real time.
 //!
 //! `cargo run --release -p env-highway --example render_episode -- [out_dir] [seed]`
@@ -24,6 +24,7 @@ fn main() -> env_highway::Result<()> {
             break;
         }
     }
+    render(&env).save_png(out.join("highway_last_frame.png"))?;
     let fps = env.config().simulation_frequency as f64;
     gif.save_gif(out.join("highway_episode.gif"), fps)?;
     println!("wrote {} frames to {}", gif.len(), out.display());
