@@ -6,6 +6,12 @@
 //! update allocates nothing. Products run on the calling thread
 //! (`Parallelism::None`): on two shared cores, threaded GEMM was slower for
 //! these shapes (a 64 x 512 x 256 product takes about 0.15 ms).
+//!
+//! The workspace turns on `gemm`'s `x86-v4` feature, which adds AVX-512
+//! kernels (picked at run time, so other CPUs still run the AVX2 ones):
+//! it cut the study network's update from 3.3 ms to 1.8 ms on this machine.
+//! Weights are stored `[in, out]` so that the forward product `x * W`
+//! reads both operands row-major, the fastest layout measured.
 
 /// A read-only matrix view: `rows x cols` elements at `data[r * row_stride + c * col_stride]`.
 #[derive(Debug, Clone, Copy)]
