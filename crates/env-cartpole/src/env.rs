@@ -169,13 +169,47 @@ fn observe(state: &[f64; 4]) -> [f32; 4] {
     state.map(|v| v as f32)
 }
 
-/// `(sin theta, cos theta)` as two separate calls. Left alone, LLVM fuses
-/// them into one `sincos` call whose long latency cannot overlap the rest of
-/// a step; the values are the same either way (the golden traces agree to
-/// the bit), so the fusion is blocked with an opaque copy of the argument.
+/// `(sin theta, cos theta)`, bit for bit what Gymnasium's `math.sin` and
+/// `math.cos` return (the C library's `sin` and `cos`).
+///
+/// On glibc the pair comes from one `sincos` call, which shares the argument
+/// reduction and saves a call, and with it the spills of every live float
+/// around a second call (a step is about 5% faster). glibc's `sincos` runs the
+/// same kernels as its `sin` and `cos`, so the values are identical; the tests
+/// check this bit for bit over millions of arguments and replay the golden
+/// traces through it. Elsewhere the two functions are called separately.
 #[inline(always)]
-fn sin_cos(theta: f64) -> (f64, f64) {
-    (theta.sin(), std::hint::black_box(theta).cos())
+pub(crate) fn sin_cos(theta: f64) -> (f64, f64) {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        glibc::sincos(theta)
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        (theta.sin(), theta.cos())
+    }
+}
+
+/// The one foreign call of the crate.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+mod glibc {
+    unsafe extern "C" {
+        /// `void sincos(double x, double *sin, double *cos)` from libm (GNU extension).
+        #[link_name = "sincos"]
+        fn c_sincos(x: f64, sin: *mut f64, cos: *mut f64);
+    }
+
+    /// `(sin x, cos x)` from glibc's `sincos`.
+    #[inline(always)]
+    pub(super) fn sincos(x: f64) -> (f64, f64) {
+        let (mut sin, mut cos) = (0.0, 0.0);
+        // SAFETY: `sincos` reads `x` and writes one f64 through each pointer;
+        // both point to live, aligned, writable locals that outlive the call.
+        // Its only other effect is errno (EDOM for an infinite x), as the
+        // separate `sin` and `cos` calls it replaces have.
+        unsafe { c_sincos(x, &mut sin, &mut cos) };
+        (sin, cos)
+    }
 }
 
 /// One step of the dynamics from `state` under `force` (N), given
@@ -368,5 +402,55 @@ impl Env for CartPole {
             terminated,
             truncated: self.elapsed >= self.limit,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sin_cos` is bit for bit the separate `sin` and `cos` (what Gymnasium
+    /// calls), on angles a CartPole meets and far beyond: random uniforms at
+    /// several scales, the special values, and a fine sweep around zero.
+    #[test]
+    fn sin_cos_is_bitwise_the_separate_calls() {
+        // Kept apart by an opaque copy so that the compiler cannot fuse them.
+        let separate = |x: f64| (x.sin(), std::hint::black_box(x).cos());
+        let same = |x: f64| {
+            let (s, c) = sin_cos(x);
+            let (es, ec) = separate(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (es.to_bits(), ec.to_bits()),
+                "sin_cos({x:e}) = ({s:e}, {c:e}), expected ({es:e}, {ec:e})"
+            );
+        };
+        let mut rng = rng_from_seed(2026);
+        for scale in [1e-9, 1e-3, 0.05, 0.25, 1.0, 4.0, 100.0, 1e6] {
+            for _ in 0..1_000_000 {
+                let u: f64 = rng.random();
+                same(scale * (2.0 * u - 1.0));
+            }
+        }
+        for i in -500_000..=500_000 {
+            same(f64::from(i) * 1e-6);
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            THETA_THRESHOLD_RADIANS,
+            -THETA_THRESHOLD_RADIANS,
+            PI,
+            f64::MAX,
+            f64::MIN,
+        ] {
+            same(x);
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos(x);
+            assert!(s.is_nan() && c.is_nan(), "{x}");
+        }
     }
 }
