@@ -3,8 +3,10 @@
 //! Only this crate knows both the environments and the agents: it composes
 //! them into experiments, replays golden files and evaluates fixed policies.
 
+pub mod cartpole;
 pub mod evaluate;
 pub mod golden;
+pub mod overrides;
 pub mod plot;
 pub mod progress;
 pub mod report;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 use clap::{Parser, Subcommand};
-use experiments::{EXPERIMENTS, evaluate, golden, report, taxi};
+use experiments::{EXPERIMENTS, cartpole, evaluate, golden, report, taxi};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -35,6 +35,9 @@ enum Command {
         /// Evaluation episodes per agent.
         #[arg(long, default_value_t = 100)]
         eval_episodes: usize,
+        /// Change one hyperparameter of the experiment's preset (`--set batch_size=32`); repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
     },
     /// Replay golden trace files through the Rust environments.
     Golden {
@@ -85,9 +88,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
             seed,
             episodes,
             eval_episodes,
+            overrides,
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from("results").join(&experiment));
             let summary = match experiment.as_str() {
+                "cartpole" => cartpole::run(&cartpole::CartPoleArgs {
+                    out,
+                    seed,
+                    episodes,
+                    eval_episodes,
+                    overrides,
+                })?,
+                "taxi" if !overrides.is_empty() => {
+                    bail!("`--set` is not available for taxi: its preset is the study's Table 1.1")
+                }
                 "taxi" => taxi::run(&taxi::TaxiArgs {
                     out,
                     seed,
