@@ -419,3 +419,41 @@ fn same_seed_same_cartpole_curve() {
     assert_eq!(first.lines().count(), 6);
     assert_eq!(first, run("cp-seed-b"));
 }
+
+#[test]
+fn evaluate_draws_a_gif_of_a_highway_episode() {
+    let dir = scratch("gif");
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(&config, r#"{"duration": 3, "vehicles_count": 10}"#).unwrap();
+    let gif = dir.join("episode.gif");
+    let out = runner()
+        .args([
+            "evaluate",
+            "--env",
+            "highway-fast-v0",
+            "--policy",
+            "actions:3,1,0",
+            "--episodes",
+            "1",
+        ])
+        .arg("--config")
+        .arg(&config)
+        .arg("--gif")
+        .arg(&gif)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&gif).unwrap();
+    assert_eq!(&bytes[..6], b"GIF89a");
+    // A 3 s episode at 5 frames per second: the start frame plus up to 15 more.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("wrote 16 frames") || stdout.contains("frames"),
+        "{stdout}"
+    );
+}

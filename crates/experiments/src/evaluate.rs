@@ -200,6 +200,8 @@ pub struct EvaluateArgs {
     pub seed: u64,
     /// Optional environment config file.
     pub config: Option<std::path::PathBuf>,
+    /// Write an animated GIF of the first episode here (highway only).
+    pub gif: Option<std::path::PathBuf>,
 }
 
 /// Runs `evaluate` and returns the summary.
@@ -209,8 +211,11 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
     }
     let config = read_config(args.config.as_deref())?;
     let mut rng = rng_from_seed(args.seed);
-    let started = Instant::now();
-    let (outcomes, has_crashes) = match args.env.as_str() {
+    if args.gif.is_some() && !args.env.starts_with("highway") {
+        bail!("--gif draws highway scenes only, not {}", args.env);
+    }
+    // Only the evaluation episodes are timed: not building the env, not drawing a GIF.
+    let ((outcomes, seconds), has_crashes) = match args.env.as_str() {
         "taxi" => {
             let taxi = env_taxi::TaxiConfig {
                 is_rainy: take_bool(&config, "is_rainy")?,
@@ -220,14 +225,16 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             let mut env = env_taxi::make(taxi);
             let mut policy = fixed(&args.policy, *env.action_space(), None, "taxi")?;
             (
-                play(
-                    &mut env,
-                    &mut policy,
-                    args.episodes,
-                    args.seed,
-                    &mut rng,
-                    |_| (false, 0.0),
-                )?,
+                timed(|| {
+                    play(
+                        &mut env,
+                        &mut policy,
+                        args.episodes,
+                        args.seed,
+                        &mut rng,
+                        |_| (false, 0.0),
+                    )
+                })?,
                 false,
             )
         }
@@ -240,14 +247,16 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             let mut env = env_cartpole::CartPole::new(cartpole);
             let mut policy = fixed(&args.policy, *env.action_space(), None, "cartpole")?;
             (
-                play(
-                    &mut env,
-                    &mut policy,
-                    args.episodes,
-                    args.seed,
-                    &mut rng,
-                    |_| (false, 0.0),
-                )?,
+                timed(|| {
+                    play(
+                        &mut env,
+                        &mut policy,
+                        args.episodes,
+                        args.seed,
+                        &mut rng,
+                        |_| (false, 0.0),
+                    )
+                })?,
                 false,
             )
         }
@@ -257,16 +266,22 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             let mut env = env_highway::HighwayEnv::new(highway)?;
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let mut policy = fixed(&args.policy, *env.action_space(), idle, id)?;
+            if let Some(path) = &args.gif {
+                let mut gif_policy = fixed(&args.policy, *env.action_space(), idle, id)?;
+                record_gif(&mut env, &mut gif_policy, args.seed, path)?;
+            }
             let observe = |env: &env_highway::HighwayEnv| (env.info().crashed, env.info().speed);
             (
-                play(
-                    &mut env,
-                    &mut policy,
-                    args.episodes,
-                    args.seed,
-                    &mut rng,
-                    observe,
-                )?,
+                timed(|| {
+                    play(
+                        &mut env,
+                        &mut policy,
+                        args.episodes,
+                        args.seed,
+                        &mut rng,
+                        observe,
+                    )
+                })?,
                 true,
             )
         }
@@ -276,9 +291,43 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
         &args.env,
         &args.policy_text,
         &outcomes,
-        started.elapsed().as_secs_f64(),
+        seconds,
         has_crashes,
     ))
+}
+
+/// Runs `f` and measures its wall time in seconds.
+fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
+    let started = Instant::now();
+    let value = f()?;
+    Ok((value, started.elapsed().as_secs_f64()))
+}
+
+/// Plays the first episode (same seed as the evaluation's first) and writes every
+/// simulation frame into an animated GIF played at real time.
+fn record_gif(
+    env: &mut env_highway::HighwayEnv,
+    policy: &mut impl Policy<Vec<f32>, usize>,
+    seed: u64,
+    path: &Path,
+) -> Result<()> {
+    use env_highway::render::GifRecorder;
+    let mut rng = rng_from_seed(seed);
+    let mut obs = env.reset(Some(seed));
+    let mut gif = GifRecorder::new();
+    gif.capture(env);
+    loop {
+        let step = env.step_with_frames(policy.act(&obs, &mut rng), |e| gif.capture(e))?;
+        if step.done() {
+            break;
+        }
+        obs = step.obs;
+    }
+    let fps = f64::from(env.config().simulation_frequency);
+    gif.save_gif(path, fps)
+        .with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {} frames to {}", gif.len(), path.display());
+    Ok(())
 }
 
 fn fixed<S: Space<Item = usize>>(

@@ -67,6 +67,9 @@ enum Command {
         /// Where to write the summary (printed to stdout as well).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write an animated GIF of the first episode (highway envs).
+        #[arg(long)]
+        gif: Option<PathBuf>,
     },
 }
 
@@ -129,6 +132,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             seed,
             config,
             out,
+            gif,
         } => {
             let parsed = policy.parse().map_err(anyhow::Error::msg)?;
             let summary = evaluate::run(&evaluate::EvaluateArgs {
@@ -138,6 +142,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 episodes,
                 seed,
                 config,
+                gif,
             })?;
             println!("{}", serde_json::to_string_pretty(&summary)?);
             if let Some(path) = out {
