@@ -17,3 +17,8 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[(
     "taxi",
     "tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3)",
 )];
+
+/// The README's library example, compiled and run as a doctest so it stays true.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
