@@ -243,11 +243,14 @@ fn dynamics(
                 theta_dot + TAU * thetaacc,
             ];
             // The sine and cosine of the new angle come last, from an opaque
-            // copy of the finished state: otherwise the compiler sinks the
+            // copy of the finished state: otherwise the compiler may sink the
             // velocity updates below the call, behind its hundred
             // instructions, and the spills around it land on the chain from
-            // one step's angular velocity to the next. Done this way a step
-            // is about 14% faster; the values are the same.
+            // one step's angular velocity to the next. In a loop that owns
+            // the env this made a step about 14% faster per CPU-second; where
+            // the env is reached through a reference (the criterion bench)
+            // the compiler kept the good order anyway and both measure the
+            // same. The values are the same either way.
             (state, sin_cos(std::hint::black_box(state)[2]))
         }
         KinematicsIntegrator::SemiImplicitEuler => {
