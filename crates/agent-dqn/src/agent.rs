@@ -440,7 +440,7 @@ impl Dqn {
             &mut work.grads,
             &mut work.scratch,
         );
-        let grad_norm = work.grads.iter().map(|g| g * g).sum::<f32>().sqrt();
+        let grad_norm = sum_of_squares(&work.grads).sqrt();
         if let Some(max_norm) = self.config.max_grad_norm {
             clip_gradients(
                 &self.online,
@@ -492,7 +492,7 @@ fn clip_gradients(
                     layer.bias..layer.bias + layer.fan_out,
                 ] {
                     let tensor = &mut grads[range];
-                    let norm = tensor.iter().map(|g| g * g).sum::<f32>().sqrt();
+                    let norm = sum_of_squares(tensor).sqrt();
                     if norm > max_norm {
                         let factor = max_norm / norm;
                         for g in tensor.iter_mut() {
@@ -511,4 +511,20 @@ impl Dqn {
         self.target = network.clone();
         self.online = network;
     }
+}
+
+/// `sum(x^2)` in sixteen independent lanes, so that it vectorises (a single
+/// running `f32` sum is a chain of dependent additions, 0.2 ms for the
+/// study network's 150,000 gradients).
+fn sum_of_squares(values: &[f32]) -> f32 {
+    const LANES: usize = 16;
+    let mut lanes = [0.0f32; LANES];
+    let chunks = values.chunks_exact(LANES);
+    let tail: f32 = chunks.remainder().iter().map(|v| v * v).sum();
+    for chunk in chunks {
+        for (lane, v) in lanes.iter_mut().zip(chunk) {
+            *lane += v * v;
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
 }
