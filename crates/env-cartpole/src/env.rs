@@ -213,17 +213,17 @@ mod glibc {
 }
 
 /// One step of the dynamics from `state` under `force` (N), given
-/// `(sin, cos)` of the state's angle; returns the new state and the sine and
-/// cosine of its angle (Florian, "Correct equations for the dynamics of the
-/// cart-pole system", 2007, as Gymnasium writes them; the operation order is
-/// kept so that the float64 results agree bit for bit).
+/// `(sin, cos)` of the state's angle; returns the new state (Florian,
+/// "Correct equations for the dynamics of the cart-pole system", 2007, as
+/// Gymnasium writes them; the operation order is kept so that the float64
+/// results agree bit for bit).
 #[inline(always)]
 fn dynamics(
     state: [f64; 4],
     (sintheta, costheta): (f64, f64),
     force: f64,
     integrator: KinematicsIntegrator,
-) -> ([f64; 4], (f64, f64)) {
+) -> [f64; 4] {
     let [x, x_dot, theta, theta_dot] = state;
     let accelerations = || {
         let temp = (force + POLEMASS_LENGTH * (theta_dot * theta_dot) * sintheta) / TOTAL_MASS;
@@ -236,31 +236,19 @@ fn dynamics(
         KinematicsIntegrator::Euler => {
             let theta = theta + TAU * theta_dot;
             let (xacc, thetaacc) = accelerations();
-            let state = [
+            [
                 x + TAU * x_dot,
                 x_dot + TAU * xacc,
                 theta,
                 theta_dot + TAU * thetaacc,
-            ];
-            // The sine and cosine of the new angle come last, from an opaque
-            // copy of the finished state: otherwise the compiler may sink the
-            // velocity updates below the call, behind its hundred
-            // instructions, and the spills around it land on the chain from
-            // one step's angular velocity to the next. In a loop that owns
-            // the env this made a step about 14% faster per CPU-second; where
-            // the env is reached through a reference (the criterion bench)
-            // the compiler kept the good order anyway and both measure the
-            // same. The values are the same either way.
-            (state, sin_cos(std::hint::black_box(state)[2]))
+            ]
         }
         KinematicsIntegrator::SemiImplicitEuler => {
             let (xacc, thetaacc) = accelerations();
             let x_dot = x_dot + TAU * xacc;
             let theta_dot = theta_dot + TAU * thetaacc;
             let theta = theta + TAU * theta_dot;
-            let state = [x + TAU * x_dot, x_dot, theta, theta_dot];
-            // As for Euler: the pair last, from the finished state.
-            (state, sin_cos(std::hint::black_box(state)[2]))
+            [x + TAU * x_dot, x_dot, theta, theta_dot]
         }
     }
 }
@@ -391,12 +379,14 @@ impl Env for CartPole {
             return Err(step_error(self.ready, action));
         }
         let force = if action == 1 { FORCE_MAG } else { -FORCE_MAG };
-        (self.state, self.trig) = dynamics(
+        self.state = dynamics(
             self.state,
             self.trig,
             force,
             self.config.kinematics_integrator,
         );
+        // The pair for the next step, once the new state is stored.
+        self.trig = sin_cos(self.state[2]);
         let [x, _, theta, _] = self.state;
         // |v| > t is exactly v < -t or v > t, NaN included (false), without branches.
         let terminated = (x.abs() > X_THRESHOLD) | (theta.abs() > THETA_THRESHOLD_RADIANS);
