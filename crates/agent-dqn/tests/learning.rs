@@ -384,3 +384,36 @@ fn prioritized_replay_trains_and_anneals_beta() {
     assert!(buffer.max_priority() > 0.0);
     assert!(agent.updates() > 400);
 }
+
+#[test]
+fn soft_target_update_moves_halfway() {
+    let config = DqnConfig {
+        hidden_layers: vec![4],
+        tau: 0.5,
+        learning_starts: 0,
+        batch_size: 1,
+        target_update_interval: 1_000,
+        ..DqnConfig::study_cartpole()
+    };
+    let mut agent = Dqn::new(config, 2, 2).unwrap();
+    let mut rng = rng_from_seed(0);
+    agent
+        .observe(&S0, 0, 1.0, &S1, true, false, &mut rng)
+        .unwrap();
+    let online = agent.network().params().to_vec();
+    let before = agent.target_network().params().to_vec();
+    assert_ne!(online, before, "one update separates the networks");
+    agent.update_target();
+    for ((t, o), b) in agent
+        .target_network()
+        .params()
+        .iter()
+        .zip(&online)
+        .zip(&before)
+    {
+        assert!((t - (0.5 * o + 0.5 * b)).abs() < 1e-6);
+    }
+    assert!(agent.set_total_timesteps(0).is_err());
+    agent.set_total_timesteps(10).unwrap();
+    assert_eq!(agent.config().total_timesteps, 10);
+}
