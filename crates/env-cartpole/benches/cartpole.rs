@@ -1,9 +1,9 @@
-//! Steps per second of the CartPole env, with and without episode resets; actions come from precomputed lists.
+//! Steps per second of the CartPole env and of the vector env, with and without episode resets; actions come from precomputed lists.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use env_cartpole::{CartPole, CartPoleConfig};
+use env_cartpole::{CartPole, CartPoleConfig, CartPoleVec, VecStep};
 use rl_core::rand::RngExt;
 use rl_core::{Env, rng_from_seed};
 
@@ -86,5 +86,35 @@ fn bench_steps(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_steps);
+/// Env-steps per second of the vector env for a few widths, random actions
+/// (episodes of about 22 steps, so autoresets included, as `random_steps`).
+fn bench_vector_steps(c: &mut Criterion) {
+    let mut group = c.benchmark_group("vector_steps");
+    group.sample_size(20);
+    for num_envs in [8usize, 64] {
+        // About STEPS env-steps per iteration.
+        let steps = STEPS / num_envs;
+        group.throughput(Throughput::Elements((num_envs * steps) as u64));
+        let mut rng = rng_from_seed(0);
+        let actions: Vec<usize> = (0..num_envs * steps)
+            .map(|_| rng.random_range(0..2))
+            .collect();
+        let mut env = CartPoleVec::new(num_envs, CartPoleConfig::default()).expect("envs");
+        env.reset(Some(1));
+        let mut out = VecStep::new(num_envs);
+        group.bench_function(format!("random/{num_envs}"), |b| {
+            b.iter(|| {
+                let mut total = 0.0;
+                for chunk in actions.chunks_exact(num_envs) {
+                    env.step(black_box(chunk), &mut out).expect("valid actions");
+                    total += out.rewards()[0] + f64::from(out.obs()[num_envs - 1][0]);
+                }
+                black_box(total)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_steps, bench_vector_steps);
 criterion_main!(benches);

@@ -38,7 +38,7 @@ pub const RESET_LOW: f64 = -0.05;
 pub const RESET_HIGH: f64 = 0.05;
 
 /// Seed of the generator a fresh env holds until its first seeded reset.
-const DEFAULT_SEED: u64 = 0;
+pub(crate) const DEFAULT_SEED: u64 = 0;
 
 /// How a step integrates the accelerations (Gymnasium's `kinematics_integrator`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -149,9 +149,48 @@ pub fn observation_space() -> BoxSpace<[f32; 4]> {
     BoxSpace::new(high.map(|h| -h).to_vec(), high.to_vec(), vec![4])
 }
 
+/// Gymnasium's termination test on a state: the cart beyond [`X_THRESHOLD`]
+/// or the pole beyond [`THETA_THRESHOLD_RADIANS`].
+#[inline(always)]
+pub(crate) fn is_terminated(state: &[f64; 4]) -> bool {
+    let [x, _, theta, _] = *state;
+    // |v| > t is exactly v < -t or v > t, NaN included (false), without branches.
+    (x.abs() > X_THRESHOLD) | (theta.abs() > THETA_THRESHOLD_RADIANS)
+}
+
+/// The push (N) of an action known to be 0 or 1.
+#[inline(always)]
+pub(crate) fn force_of(action: usize) -> f64 {
+    if action == 1 { FORCE_MAG } else { -FORCE_MAG }
+}
+
+/// The reward of a step taken before the episode has terminated (the
+/// terminating step included): +1, or with the Sutton-Barto reward 0, and -1
+/// on the terminating step.
+#[inline(always)]
+pub(crate) fn live_reward(sutton_barto: bool, terminated: bool) -> f64 {
+    match (sutton_barto, terminated) {
+        (false, _) => 1.0,
+        (true, false) => 0.0,
+        (true, true) => -1.0,
+    }
+}
+
+/// A starting state: each component `low + (high - low) * u` with `u` a
+/// uniform `[0, 1)` float64 from `rng`, in state order.
+#[inline]
+pub(crate) fn draw_state(rng: &mut Rng, low: f64, high: f64) -> [f64; 4] {
+    let span = high - low;
+    let mut state = [0.0; 4];
+    for v in &mut state {
+        *v = low + span * rng.random::<f64>();
+    }
+    state
+}
+
 #[cold]
 #[inline(never)]
-fn step_error(ready: bool, action: usize) -> rl_core::Error {
+pub(crate) fn step_error(ready: bool, action: usize) -> rl_core::Error {
     if action > 1 {
         rl_core::Error::InvalidAction {
             action: action.to_string(),
@@ -165,7 +204,7 @@ fn step_error(ready: bool, action: usize) -> rl_core::Error {
 
 /// The float32 observation of a float64 state (round to nearest, as numpy's cast).
 #[inline]
-fn observe(state: &[f64; 4]) -> [f32; 4] {
+pub(crate) fn observe(state: &[f64; 4]) -> [f32; 4] {
     state.map(|v| v as f32)
 }
 
@@ -218,7 +257,7 @@ mod glibc {
 /// Gymnasium writes them; the operation order is kept so that the float64
 /// results agree bit for bit).
 #[inline(always)]
-fn dynamics(
+pub(crate) fn dynamics(
     state: [f64; 4],
     (sintheta, costheta): (f64, f64),
     force: f64,
@@ -320,10 +359,7 @@ impl CartPole {
         if let Some(seed) = seed {
             self.rng = rng_from_seed(seed);
         }
-        let span = high - low;
-        for v in &mut self.state {
-            *v = low + span * self.rng.random::<f64>();
-        }
+        self.state = draw_state(&mut self.rng, low, high);
         self.trig = sin_cos(self.state[2]);
         self.ready = true;
         self.steps_beyond_terminated = None;
@@ -338,12 +374,12 @@ impl CartPole {
     fn reward(&mut self, terminated: bool) -> f64 {
         let sutton_barto = self.config.sutton_barto_reward;
         if !terminated {
-            return if sutton_barto { 0.0 } else { 1.0 };
+            return live_reward(sutton_barto, false);
         }
         match &mut self.steps_beyond_terminated {
             None => {
                 self.steps_beyond_terminated = Some(0);
-                if sutton_barto { -1.0 } else { 1.0 }
+                live_reward(sutton_barto, true)
             }
             Some(beyond) => {
                 // Gymnasium warns here that the episode is over; the numbers are what matter.
@@ -378,18 +414,15 @@ impl Env for CartPole {
         if action > 1 || !self.ready {
             return Err(step_error(self.ready, action));
         }
-        let force = if action == 1 { FORCE_MAG } else { -FORCE_MAG };
         self.state = dynamics(
             self.state,
             self.trig,
-            force,
+            force_of(action),
             self.config.kinematics_integrator,
         );
         // The pair for the next step, once the new state is stored.
         self.trig = sin_cos(self.state[2]);
-        let [x, _, theta, _] = self.state;
-        // |v| > t is exactly v < -t or v > t, NaN included (false), without branches.
-        let terminated = (x.abs() > X_THRESHOLD) | (theta.abs() > THETA_THRESHOLD_RADIANS);
+        let terminated = is_terminated(&self.state);
         let reward = self.reward(terminated);
         self.elapsed += 1;
         Ok(Step {

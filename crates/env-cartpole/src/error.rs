@@ -1,4 +1,4 @@
-//! Errors of the CartPole crate: bad configuration or reset bounds, malformed golden files.
+//! Errors of the CartPole crate: bad configuration, reset bounds or vector-step input, malformed golden files.
 
 /// What went wrong in the CartPole environment or its golden replay.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -13,6 +13,27 @@ pub enum Error {
         low: f64,
         /// The upper bound as given.
         high: f64,
+    },
+    /// A vector env of no envs.
+    #[error("a vector env needs at least one env, got 0")]
+    NoEnvs,
+    /// A vector step given a number of actions other than its number of envs.
+    #[error("expected one action per env ({expected}), got {got} actions")]
+    ActionCount {
+        /// The number of envs.
+        expected: usize,
+        /// The number of actions given.
+        got: usize,
+    },
+    /// A vector step given an action outside one env's action space.
+    #[error("invalid action {action} for env {index}: the action space is {space}")]
+    InvalidVecAction {
+        /// The env (the action's position in the slice).
+        index: usize,
+        /// The action as given.
+        action: usize,
+        /// One env's action space, formatted (`Discrete(2)`).
+        space: String,
     },
     /// A golden file does not have the expected shape.
     #[error("malformed CartPole golden file: {0}")]

@@ -53,6 +53,13 @@
 //! `max_episode_steps` (default `Some(500)`, `None` for no limit) and
 //! `kinematics_integrator` (Euler, or Gymnasium's semi-implicit Euler).
 //!
+//! ## Vector env
+//!
+//! [`CartPoleVec`] steps N envs together with Gymnasium 1.4.0's
+//! `SyncVectorEnv` semantics (env `i` seeded from `seed + i`, next-step
+//! autoreset), each env bit for bit a [`CartPole`], several times faster per
+//! env-step than one env alone.
+//!
 //! ## Version History
 //!
 //! * v1: `max_episode_steps` 500; `sutton_barto_reward` added in Gymnasium 1.0.0a2.
@@ -72,6 +79,7 @@
 mod env;
 mod error;
 pub mod golden;
+mod vector;
 
 pub use env::{
     CartPole, CartPoleConfig, FORCE_MAG, GRAVITY, KinematicsIntegrator, LENGTH, MASS_CART,
@@ -79,3 +87,4 @@ pub use env::{
     THETA_THRESHOLD_RADIANS, TOTAL_MASS, X_THRESHOLD, observation_space,
 };
 pub use error::{Error, Result};
+pub use vector::{CartPoleVec, VecStep};
