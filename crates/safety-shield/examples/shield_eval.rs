@@ -5,7 +5,7 @@
 
 use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
 use rl_core::{Env, Policy, RandomPolicy, rng_from_seed};
-use safety_shield::{EpisodeSummary, Result, SafetyShield, ShieldConfig, run_episode};
+use safety_shield::{EpisodeSummary, Result, SafetyShield, ShieldCheck, ShieldConfig, run_episode};
 
 fn summarise(runs: &[EpisodeSummary]) -> (f64, f64) {
     let n = runs.len() as f64;
@@ -42,8 +42,16 @@ fn main() -> Result<()> {
             .expect("the default action space has IDLE");
         let space = *env.action_space();
         for policy_name in ["random", "IDLE"] {
-            for shielded in [false, true] {
-                let mut shield = SafetyShield::new(ShieldConfig::default())?;
+            for check in [
+                None,
+                Some(ShieldCheck::Rollout),
+                Some(ShieldCheck::PreCheckThenRollout),
+            ] {
+                let shielded = check.is_some();
+                let mut shield = SafetyShield::new(ShieldConfig {
+                    check: check.unwrap_or_default(),
+                    ..ShieldConfig::default()
+                })?;
                 let mut random = RandomPolicy::new(space);
                 let mut runs = Vec::with_capacity(episodes);
                 for seed in 0..episodes as u64 {
@@ -62,15 +70,24 @@ fn main() -> Result<()> {
                     })?);
                 }
                 let (crash_rate, speed) = summarise(&runs);
+                let st = shield.stats();
                 let interventions = if shielded {
-                    format!("{:.1}%", 100.0 * shield.stats().intervention_rate())
+                    format!("{:.1}%", 100.0 * st.intervention_rate())
                 } else {
                     "-".to_string()
                 };
+                let rollouts = if shielded {
+                    format!("{:.1}", st.rollouts as f64 / st.decisions as f64)
+                } else {
+                    "-".to_string()
+                };
+                let shield_name = match check {
+                    None => "no",
+                    Some(ShieldCheck::Rollout) => "rollout",
+                    Some(ShieldCheck::PreCheckThenRollout) => "pre-check + rollout",
+                };
                 println!(
-                    "| {name} | {episodes} | {policy_name} | {} | {:.2} | {speed:.2} | {interventions} |",
-                    if shielded { "yes" } else { "no" },
-                    crash_rate
+                    "| {name} | {episodes} | {policy_name} | {shield_name} | {crash_rate:.2} | {speed:.2} | {interventions} | {rollouts} |"
                 );
             }
         }
