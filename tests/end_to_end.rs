@@ -120,9 +120,19 @@ fn same_seed_same_taxi_run() {
         (
             std::fs::read_to_string(out.join("metrics.jsonl")).unwrap(),
             std::fs::read_to_string(out.join("q_table.json")).unwrap(),
+            read_json(&out.join("summary.json"))["metrics"].clone(),
         )
     };
-    assert_eq!(run("seed-a"), run("seed-b"));
+    let (first, table, metrics) = run("seed-a");
+    let (second, second_table, _) = run("seed-b");
+    assert_eq!((&first, &table), (&second, &second_table));
+    // Value stability: seed 9 pins these numbers, so a change in results is a visible decision.
+    let last: Value = serde_json::from_str(first.lines().last().unwrap()).unwrap();
+    assert_eq!(last["episode"], 300);
+    assert_eq!(last["steps"], 540_856);
+    let q = metrics["q_values_state_328"][1].as_f64().unwrap();
+    assert!((q - (-0.4942236856674079)).abs() < 1e-12, "{q}");
+    assert_eq!(metrics["random_agent"]["timesteps_per_trip"], 1870.2);
 }
 
 #[test]
