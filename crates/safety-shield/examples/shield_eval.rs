@@ -22,9 +22,9 @@ fn main() -> Result<()> {
     let fast_episodes = args.first().copied().unwrap_or(100);
     let v0_episodes = args.get(1).copied().unwrap_or(20);
     println!(
-        "| env | episodes | policy | shield | crash rate | mean speed [m/s] | interventions |"
+        "| env | episodes | policy | shield | crash rate | mean speed [m/s] | interventions | rollouts/decision |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     for (name, config, episodes) in [
         (
             "highway-fast-v0",

@@ -8,9 +8,10 @@ pub enum ShieldCheck {
     /// Every decision runs look-ahead rollouts on a copy of the env (exact in simulation).
     #[default]
     Rollout,
-    /// A cheap pre-check first: when no other vehicle is within
-    /// [`ShieldConfig::clear_distance`] on the lanes the action involves (and their
-    /// neighbours, for cut-ins), the action passes without rollouts; otherwise the rollouts decide.
+    /// A cheap pre-check first ([`crate::clearly_safe`]): when every vehicle near the
+    /// lanes the action involves is too far to close the gap to `min_gap` within the
+    /// horizon, even with its closing speed raised by [`ShieldConfig::precheck_speed_spread`],
+    /// the action passes without rollouts; otherwise the rollouts decide.
     PreCheckThenRollout,
 }
 
@@ -29,9 +30,10 @@ pub struct ShieldConfig {
     pub min_ttc: f64,
     /// Which check to run.
     pub check: ShieldCheck,
-    /// Pre-check only: an action is clearly safe when no other vehicle is within this
-    /// longitudinal distance \[m\] (centre to centre) on the lanes it involves and their neighbours.
-    pub clear_distance: f64,
+    /// Pre-check only: the change of closing speed \[m/s\] assumed possible within the
+    /// horizon, on top of the current closing speed. The default 10 m/s is the span of
+    /// the ego's target speeds (20 to 30 m/s).
+    pub precheck_speed_spread: f64,
 }
 
 impl Default for ShieldConfig {
@@ -41,7 +43,7 @@ impl Default for ShieldConfig {
             min_gap: 2.0,
             min_ttc: 1.0,
             check: ShieldCheck::Rollout,
-            clear_distance: 60.0,
+            precheck_speed_spread: 10.0,
         }
     }
 }
@@ -71,7 +73,7 @@ impl ShieldConfig {
         };
         non_negative("min_gap", self.min_gap)?;
         non_negative("min_ttc", self.min_ttc)?;
-        non_negative("clear_distance", self.clear_distance)?;
+        non_negative("precheck_speed_spread", self.precheck_speed_spread)?;
         Ok(())
     }
 }
@@ -88,7 +90,7 @@ mod tests {
         assert_eq!(c.min_gap, 2.0);
         assert_eq!(c.min_ttc, 1.0);
         assert_eq!(c.check, ShieldCheck::Rollout);
-        assert_eq!(c.clear_distance, 60.0);
+        assert_eq!(c.precheck_speed_spread, 10.0);
     }
 
     #[test]
@@ -111,10 +113,10 @@ mod tests {
         );
         assert_eq!(
             field_of(ShieldConfig {
-                clear_distance: f64::INFINITY,
+                precheck_speed_spread: f64::INFINITY,
                 ..d
             }),
-            "clear_distance"
+            "precheck_speed_spread"
         );
         let msg = ShieldConfig { horizon: 0, ..d }
             .validate()

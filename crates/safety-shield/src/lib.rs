@@ -28,8 +28,10 @@
 //! proposal it is kept (counted in [`ShieldStats::unsafe_kept`]).
 //!
 //! [`ShieldCheck::PreCheckThenRollout`] adds a cheap pre-check ([`clearly_safe`]):
-//! with no vehicle within `clear_distance` on the lanes the action involves and
-//! their neighbours, the action passes without any rollout.
+//! when every vehicle near the lanes the action involves is out of reach within the
+//! horizon (its gap exceeds `min_gap` plus what its closing speed, raised by
+//! `precheck_speed_spread`, covers in the horizon), the action passes without rollouts.
+//! It is a heuristic bound, so the default is the rollouts alone.
 //!
 //! # Limits
 //! - It trusts the env's model of the other drivers. In this simulation that model

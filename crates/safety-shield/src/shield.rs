@@ -265,7 +265,7 @@ impl SafetyShield {
             };
         };
         if self.config.check == ShieldCheck::PreCheckThenRollout
-            && clearly_safe(env, meta, self.config.clear_distance)
+            && clearly_safe(env, meta, &self.config)
         {
             return Assessment {
                 action,
@@ -390,10 +390,12 @@ fn gap_margins(gap: f64, closing: f64) -> Margins {
     }
 }
 
-/// The pre-check: no other vehicle within `clear_distance` (longitudinally, centre to
-/// centre) whose lane or target lane is within one lane of the ego's lane, its target
-/// lane, or the lane `action` steers to.
-pub fn clearly_safe(env: &HighwayEnv, action: MetaAction, clear_distance: f64) -> bool {
+/// The pre-check: every other vehicle whose lane or target lane is within one lane of
+/// the ego's lane, its target lane or the lane `action` steers to, stays out of reach:
+/// its bumper gap exceeds `min_gap` plus the distance it could close within the
+/// horizon at its current closing speed raised by `precheck_speed_spread`. A heuristic
+/// bound (the traffic's braking is not bounded by it), off by default.
+pub fn clearly_safe(env: &HighwayEnv, action: MetaAction, config: &ShieldConfig) -> bool {
     let ego = env.ego();
     if ego.crashed {
         return false;
@@ -407,10 +409,20 @@ pub fn clearly_safe(env: &HighwayEnv, action: MetaAction, clear_distance: f64) -
     };
     let involved = [here, ego.target_lane_index.0, steer_to];
     let near = |l: LaneIndex| involved.iter().any(|&k| k.abs_diff(l.0) <= 1);
+    let horizon_s = config.horizon as f64 / env.config().policy_frequency as f64;
     let i = env.ego_index();
+    let (x, vx) = (ego.position[0], ego.velocity()[0]);
     env.road().vehicles.iter().enumerate().all(|(k, v)| {
-        k == i
-            || !(near(v.lane_index) || near(v.target_lane_index))
-            || (v.position[0] - ego.position[0]).abs() >= clear_distance
+        if k == i || !(near(v.lane_index) || near(v.target_lane_index)) {
+            return true;
+        }
+        let dx = v.position[0] - x;
+        let closing = if dx >= 0.0 {
+            vx - v.velocity()[0]
+        } else {
+            v.velocity()[0] - vx
+        };
+        let reach = (closing.max(0.0) + config.precheck_speed_spread) * horizon_s;
+        dx.abs() - LENGTH >= config.min_gap + reach
     })
 }

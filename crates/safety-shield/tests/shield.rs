@@ -203,6 +203,28 @@ fn the_pre_check_skips_rollouts_only_on_an_empty_neighbourhood() {
     let faster = idx(&alone, MetaAction::Faster);
     let v = pre.assess(&alone, faster);
     assert!(v.safe && v.rollouts == 0 && v.continuation.is_none());
+    // 50 m behind a faster leader is out of reach; behind a much slower one it is not.
+    let config = ShieldConfig {
+        check: ShieldCheck::PreCheckThenRollout,
+        ..ShieldConfig::default()
+    };
+    let away = scene((1, 100.0, 25.0), &[(1, 150.0, 30.0)]);
+    let closing = scene((1, 100.0, 25.0), &[(1, 150.0, 10.0)]);
+    assert!(safety_shield::clearly_safe(
+        &away,
+        MetaAction::Idle,
+        &config
+    ));
+    assert!(!safety_shield::clearly_safe(
+        &closing,
+        MetaAction::Idle,
+        &config
+    ));
+    assert!(
+        pre.assess(&closing, idx(&closing, MetaAction::Idle))
+            .rollouts
+            > 0
+    );
     // Near traffic the rollouts decide, with the same verdicts as without the pre-check.
     let env = crowded();
     let full = shield();
