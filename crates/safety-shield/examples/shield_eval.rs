@@ -77,7 +77,11 @@ fn main() -> Result<()> {
                     "-".to_string()
                 };
                 let rollouts = if shielded {
-                    format!("{:.1}", st.rollouts as f64 / st.decisions as f64)
+                    format!(
+                        "{:.2} ({} pre-check passes)",
+                        st.rollouts as f64 / st.decisions as f64,
+                        st.prechecks_passed
+                    )
                 } else {
                     "-".to_string()
                 };

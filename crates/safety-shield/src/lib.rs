@@ -45,10 +45,35 @@
 //! - A decision costs up to (1 + available actions) x 2 rollouts of `horizon` steps.
 //!
 //! # Measured effect
-//! From `cargo run --release -p safety-shield --example shield_eval` (default
-//! [`ShieldConfig`]; seeds 0..n; crash rate and mean ego speed per episode):
+//! From `cargo run --release -p safety-shield --example shield_eval -- 100 20` (default
+//! [`ShieldConfig`]; seeds 0..n; crash rate over episodes, mean ego speed per step
+//! averaged over episodes, share of decisions the shield changed):
 //!
-//! MEASURED_TABLE
+//! | env | episodes | policy | shield | crash rate | mean speed \[m/s\] | interventions | rollouts/decision |
+//! |---|---|---|---|---|---|---|---|
+//! | highway-fast-v0 | 100 | random | no | 0.99 | 24.30 | - | - |
+//! | highway-fast-v0 | 100 | random | rollout | 0.06 | 23.02 | 18.4% | 1.9 |
+//! | highway-fast-v0 | 100 | IDLE | no | 0.95 | 24.26 | - | - |
+//! | highway-fast-v0 | 100 | IDLE | rollout | 0.03 | 22.11 | 4.5% | 1.3 |
+//! | highway-v0 | 20 | random | no | 1.00 | 24.04 | - | - |
+//! | highway-v0 | 20 | random | rollout | 0.00 | 23.23 | 14.1% | 1.7 |
+//! | highway-v0 | 20 | IDLE | no | 0.90 | 24.19 | - | - |
+//! | highway-v0 | 20 | IDLE | rollout | 0.00 | 21.87 | 2.6% | 1.2 |
+//!
+//! Unshielded, both policies almost always crash within the episode: the ego starts
+//! behind the traffic at 25 m/s and IDLE never brakes for the slower cars ahead
+//! (21 to 24 m/s). Shielded, most of the remaining crashes on highway-fast-v0 are
+//! scenes the rule cannot escape (see the limits). The shield costs about 1 to 2 m/s
+//! of mean speed. The pre-check mode gives the same table: in these dense scenes it
+//! settles only a few percent of the assessments (49 of about 4,000 decisions of the
+//! shielded random policy on highway-fast-v0), so it saves little.
+//!
+//! # Cost
+//! Median of one [`SafetyShield::decide`] over 40 scenes met by a shielded IDLE
+//! driver, from `cargo bench -p safety-shield --bench shield -- --warm-up-time 1
+//! --measurement-time 3` on a shared 2-core machine: highway-v0 about 0.43 ms for an
+//! IDLE proposal and 0.81 ms for FASTER (more often vetoed, so every action is
+//! assessed); highway-fast-v0 about 0.10 ms and 0.16 ms.
 //!
 //! ```
 //! use env_highway::{HighwayConfig, HighwayEnv};
