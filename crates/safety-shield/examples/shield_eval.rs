@@ -15,10 +15,18 @@ fn summarise(runs: &[EpisodeSummary]) -> (f64, f64) {
 }
 
 fn main() -> Result<()> {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().unwrap_or(0))
-        .collect();
+    let mut args = Vec::new();
+    for a in std::env::args().skip(1) {
+        match a.parse::<usize>() {
+            Ok(n) => args.push(n),
+            Err(_) => {
+                eprintln!(
+                    "shield_eval: `{a}` is not an episode count; usage: shield_eval [fast_episodes] [v0_episodes]"
+                );
+                std::process::exit(2);
+            }
+        }
+    }
     let fast_episodes = args.first().copied().unwrap_or(100);
     let v0_episodes = args.get(1).copied().unwrap_or(20);
     println!(

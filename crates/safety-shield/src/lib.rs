@@ -62,8 +62,11 @@
 //!
 //! Unshielded, both policies almost always crash within the episode: the ego starts
 //! behind the traffic at 25 m/s and IDLE never brakes for the slower cars ahead
-//! (21 to 24 m/s). Shielded, most of the remaining crashes on highway-fast-v0 are
-//! scenes the rule cannot escape (see the limits). The shield costs about 1 to 2 m/s
+//! (21 to 24 m/s). Shielded, every remaining crash follows a decision where no
+//! available action was safe: the first policy step of a rollout is the real step
+//! (the simulation is deterministic), so an action judged safe cannot crash during
+//! its own step; those are the scenes of the limits above (a danger that appeared
+//! beyond the previous horizon, or one no continuation escapes). The shield costs about 1 to 2 m/s
 //! of mean speed. The pre-check mode gives the same table: in these dense scenes it
 //! settles only a few percent of the assessments (49 of about 4,000 decisions of the
 //! shielded random policy on highway-fast-v0), so it saves little.
