@@ -395,3 +395,34 @@ fn verdicts_on_the_golden_scenes_match_what_really_happens() {
     }
     assert!(checked >= 20, "only {checked} verdicts checked");
 }
+
+#[test]
+fn a_crash_under_the_shield_follows_a_decision_with_no_safe_action() {
+    // The first step of a rollout is the real step, so an action judged safe never
+    // crashes during its own step.
+    let mut env = short_fast_env(30.0);
+    let mut random = RandomPolicy::new(*env.action_space());
+    let s = shield();
+    let mut crashes = 0;
+    const EPISODES: u64 = 100;
+    for seed in 0..EPISODES {
+        let mut rng = rng_from_seed(seed);
+        let mut obs = env.reset(Some(seed));
+        loop {
+            let d = s.decide(&env, random.act(&obs, &mut rng));
+            let chosen_safe = d.assessments.iter().any(|a| a.safe && a.action == d.chosen);
+            let step = env.step(d.chosen).unwrap();
+            if env.ego().crashed {
+                crashes += 1;
+                assert!(!chosen_safe, "seed {seed}: {d:?}");
+            }
+            if step.terminated || step.truncated {
+                break;
+            }
+            obs = step.obs;
+        }
+    }
+    println!("{crashes} crashes in {EPISODES} shielded episodes");
+    // The seeds include crashes, so the check above did run.
+    assert!(crashes > 0);
+}
