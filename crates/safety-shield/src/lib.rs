@@ -74,9 +74,11 @@
 //! # Cost
 //! Median of one [`SafetyShield::decide`] over 40 scenes met by a shielded IDLE
 //! driver, from `cargo bench -p safety-shield --bench shield -- --warm-up-time 1
-//! --measurement-time 3` on a shared 2-core machine: highway-v0 about 0.43 ms for an
-//! IDLE proposal and 0.81 ms for FASTER (more often vetoed, so every action is
-//! assessed); highway-fast-v0 about 0.10 ms and 0.16 ms.
+//! --measurement-time 3` on a shared 2-core machine (load about 3.6): highway-v0
+//! 0.24 ms for an IDLE proposal and 0.46 ms for FASTER (more often vetoed, so every
+//! available action is assessed); highway-fast-v0 0.042 ms and 0.068 ms. The
+//! pre-check mode measures the same within noise. An earlier run under heavier load
+//! gave about 1.8 times these figures.
 //!
 //! ```
 //! use env_highway::{HighwayConfig, HighwayEnv};
