@@ -467,3 +467,70 @@ fn evaluate_draws_a_gif_of_a_highway_episode() {
         "{stdout}"
     );
 }
+
+#[test]
+fn highway_smoke_run_trains_every_seed_and_writes_the_summary() {
+    let out = scratch("highway");
+    let result = runner()
+        .args([
+            "reproduce",
+            "highway-ddqn",
+            "--steps",
+            "1200",
+            "--seeds",
+            "2",
+            "--eval-episodes",
+            "2",
+        ])
+        .args(["--set", "learning_starts=200", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    // Too short to learn: the checks may fail (exit 1), but the run itself must not error (exit 2).
+    assert!(
+        matches!(result.status.code(), Some(0 | 1)),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(summary["experiment"], "highway-ddqn");
+    let m = &summary["metrics"];
+    assert_eq!(m["train_steps"], 1200);
+    assert_eq!(m["seeds"], serde_json::json!([0, 1]));
+    for key in [
+        "eval",
+        "eval_shielded",
+        "eval_default_reward",
+        "eval_configs.study_appendix_iii_2",
+        "baselines.random",
+        "baselines.idle",
+    ] {
+        let entry = experiments::report::lookup(m, key).unwrap_or_else(|| panic!("{key} missing"));
+        assert_eq!(entry["episodes"], 4, "{key}");
+        for field in [
+            "mean_return",
+            "std_return",
+            "crash_rate",
+            "mean_speed",
+            "mean_length",
+        ] {
+            assert!(entry[field].is_f64(), "{key}.{field}");
+        }
+    }
+    let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
+    assert!(
+        lines.lines().count() >= 2,
+        "at least one training episode per seed"
+    );
+    assert!(
+        out.join("model_seed0/model.safetensors").exists()
+            && out.join("model_seed1/config.json").exists()
+    );
+    assert!(
+        std::fs::read_to_string(out.join("reward_curve.svg"))
+            .unwrap()
+            .starts_with("<svg")
+    );
+    assert_eq!(read_json(&out.join("config.json"))["dqn"]["double_q"], true);
+}

@@ -6,6 +6,7 @@
 pub mod cartpole;
 pub mod evaluate;
 pub mod golden;
+pub mod highway;
 pub mod overrides;
 pub mod plot;
 pub mod progress;

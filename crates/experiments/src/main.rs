@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 use clap::{Parser, Subcommand};
-use experiments::{EXPERIMENTS, cartpole, evaluate, golden, report, taxi};
+use experiments::{EXPERIMENTS, cartpole, evaluate, golden, highway, report, taxi};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -35,6 +35,12 @@ enum Command {
         /// Evaluation episodes per agent.
         #[arg(long, default_value_t = 100)]
         eval_episodes: usize,
+        /// Training steps instead of the study's number (highway runs).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Training seeds, trained in parallel (highway runs).
+        #[arg(long, default_value_t = 3)]
+        seeds: usize,
         /// Change one hyperparameter of the experiment's preset (`--set batch_size=32`); repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
@@ -92,6 +98,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             episodes,
             eval_episodes,
             overrides,
+            steps,
+            seeds,
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from("results").join(&experiment));
             let summary = match experiment.as_str() {
@@ -102,6 +110,26 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     eval_episodes,
                     overrides,
                 })?,
+                name @ ("highway-dqn" | "highway-ddqn" | "highway-reward") => {
+                    let run = highway::runs()
+                        .into_iter()
+                        .find(|r| r.name == name)
+                        .expect("listed above");
+                    let expected = match name {
+                        "highway-dqn" => include_str!("../../../data/expected/highway-dqn.json"),
+                        "highway-ddqn" => include_str!("../../../data/expected/highway-ddqn.json"),
+                        _ => include_str!("../../../data/expected/highway-reward.json"),
+                    };
+                    let args = highway::HighwayArgs {
+                        out,
+                        seed,
+                        seeds,
+                        steps,
+                        eval_episodes,
+                        overrides,
+                    };
+                    highway::run(&run, &args, expected)?
+                }
                 "taxi" if !overrides.is_empty() => {
                     bail!("`--set` is not available for taxi: its preset is the study's Table 1.1")
                 }

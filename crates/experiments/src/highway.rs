@@ -1,0 +1,522 @@
+//! Experiment 3 of the study: DQN, then Double DQN, then a reshaped reward on highway-env's
+//! highway-v0 (its Table 3.1 and Figure 3.3.1), evaluated also in its other traffic
+//! configuration (appendix III.2) and against fixed policies.
+//!
+//! Reads top to bottom: the runs' configs, seeding, envs, agents trained one seed per
+//! thread, evaluation, output.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
+use anyhow::{Context, Result, bail};
+use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
+use rl_core::{Discrete, Env, FnPolicy, Policy, RandomPolicy, rng_from_seed};
+use safety_shield::{SafetyShield, ShieldConfig};
+use serde::Serialize;
+use serde_json::{Value, json};
+
+use crate::evaluate::{EpisodeOutcome, play};
+use crate::plot::{Series, line_chart};
+use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
+
+/// Training steps per point of the reward curve.
+const CURVE_WINDOW: u64 = 1_000;
+/// The study's other configuration (appendix III.2) runs 1000 s episodes; evaluation
+/// caps them here so that 100 episodes per seed stay within seconds.
+pub const EVAL_CONFIG_DURATION: f64 = 200.0;
+
+/// One of the study's three highway runs.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The experiment's name.
+    pub name: &'static str,
+    /// What it reproduces.
+    pub about: &'static str,
+    /// Double DQN targets.
+    pub double_q: bool,
+    /// Changes to highway-v0's defaults for training, as a highway-env config dict.
+    pub env_changes: Value,
+    /// Training steps (the study's `learn(total_timesteps=...)`).
+    pub steps: u64,
+}
+
+/// The study's three runs.
+pub fn runs() -> Vec<Run> {
+    vec![
+        Run {
+            name: "highway-dqn",
+            about: "the DQN baseline: stable-baselines defaults (Table 3.1) without double Q, 50,000 steps",
+            double_q: false,
+            env_changes: json!({"lanes_count": 4}),
+            steps: 50_000,
+        },
+        Run {
+            name: "highway-ddqn",
+            about: "Double DQN, 20,000 steps",
+            double_q: true,
+            env_changes: json!({"lanes_count": 4}),
+            steps: 20_000,
+        },
+        Run {
+            name: "highway-reward",
+            about: "Double DQN with collision_reward -5 and reward_speed_range [15, 20], 10,000 steps",
+            double_q: true,
+            env_changes: json!({"lanes_count": 4, "collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
+            steps: 10_000,
+        },
+    ]
+}
+
+/// Options of `reproduce highway-*`.
+#[derive(Debug, Clone)]
+pub struct HighwayArgs {
+    /// The run folder.
+    pub out: PathBuf,
+    /// Seed of the first training seed; the others follow it.
+    pub seed: u64,
+    /// Number of training seeds.
+    pub seeds: usize,
+    /// Training steps instead of the study's number (for quick runs).
+    pub steps: Option<u64>,
+    /// Evaluation episodes per seed.
+    pub eval_episodes: usize,
+    /// `key=value` changes to the agent's preset.
+    pub overrides: Vec<String>,
+}
+
+/// The evaluation measures of one policy in one configuration.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalEntry {
+    /// Episodes over all seeds.
+    pub episodes: usize,
+    /// Mean return.
+    pub mean_return: f64,
+    /// Standard deviation of the return.
+    pub std_return: f64,
+    /// Share of episodes ending in a crash.
+    pub crash_rate: f64,
+    /// Mean speed over all steps [m/s].
+    pub mean_speed: f64,
+    /// Mean episode length [policy steps].
+    pub mean_length: f64,
+}
+
+fn entry(outcomes: &[EpisodeOutcome]) -> EvalEntry {
+    let n = outcomes.len().max(1) as f64;
+    let mean_return = outcomes.iter().map(|o| o.episode_return).sum::<f64>() / n;
+    let var = outcomes
+        .iter()
+        .map(|o| (o.episode_return - mean_return).powi(2))
+        .sum::<f64>()
+        / n;
+    let steps: usize = outcomes.iter().map(|o| o.length).sum();
+    EvalEntry {
+        episodes: outcomes.len(),
+        mean_return,
+        std_return: var.sqrt(),
+        crash_rate: outcomes.iter().filter(|o| o.crashed).count() as f64 / n,
+        mean_speed: outcomes.iter().map(|o| o.speed_sum).sum::<f64>() / steps.max(1) as f64,
+        mean_length: steps as f64 / n,
+    }
+}
+
+/// Plays `episodes` episodes of `policy` in `config` from the seeds after `seed`.
+fn evaluate_in(
+    config: &HighwayConfig,
+    policy: &mut impl Policy<Vec<f32>, usize>,
+    episodes: usize,
+    seed: u64,
+) -> Result<Vec<EpisodeOutcome>> {
+    let mut env = HighwayEnv::new(config.clone())?;
+    let mut rng = rng_from_seed(seed);
+    play(
+        &mut env,
+        policy,
+        episodes,
+        seed,
+        &mut rng,
+        |e: &HighwayEnv| (e.info().crashed, e.info().speed),
+    )
+}
+
+/// Like [`evaluate_in`], with every action passed through a safety shield first;
+/// also returns the share of decisions the shield changed.
+fn evaluate_shielded(
+    config: &HighwayConfig,
+    policy: &mut impl Policy<Vec<f32>, usize>,
+    episodes: usize,
+    seed: u64,
+) -> Result<(Vec<EpisodeOutcome>, f64)> {
+    let mut env = HighwayEnv::new(config.clone())?;
+    let mut shield = SafetyShield::new(ShieldConfig::default())?;
+    let mut rng = rng_from_seed(seed);
+    let mut outcomes = Vec::with_capacity(episodes);
+    for i in 0..episodes as u64 {
+        let mut obs = env.reset(Some(seed.wrapping_add(i)));
+        let mut out = EpisodeOutcome::default();
+        loop {
+            let proposed = policy.act(&obs, &mut rng);
+            let step = env.step(shield.act(&env, proposed))?;
+            out.episode_return += step.reward;
+            out.length += 1;
+            out.crashed |= env.info().crashed;
+            out.speed_sum += env.info().speed;
+            let done = step.done();
+            obs = step.obs;
+            if done {
+                break;
+            }
+        }
+        outcomes.push(out);
+    }
+    Ok((outcomes, shield.stats().intervention_rate()))
+}
+
+/// What one seed's training produced.
+#[derive(Debug)]
+struct SeedResult {
+    seed: u64,
+    agent: Dqn,
+    /// (training step at the episode's end, return, crashed) per episode.
+    episodes: Vec<(u64, f64, bool)>,
+    seconds: f64,
+}
+
+fn train_seed(
+    config: &DqnConfig,
+    env_config: &HighwayConfig,
+    steps: u64,
+    seed: u64,
+    progress: &indicatif::ProgressBar,
+) -> Result<SeedResult> {
+    let started = Instant::now();
+    let mut env = HighwayEnv::new(env_config.clone())?;
+    let mut config = config.clone();
+    config.seed = seed;
+    let mut agent = Dqn::new(
+        config,
+        env.observation_space().flat_dim(),
+        env.action_space().n,
+    )?;
+    agent.set_total_timesteps(steps)?;
+    let mut rng = rng_from_seed(seed.wrapping_add(0x5eed));
+    let mut episodes = Vec::new();
+    let mut obs = env.reset(Some(seed.wrapping_mul(1_000_003)));
+    let (mut episode_return, mut crashed) = (0.0, false);
+    for t in 1..=steps {
+        let action = agent.act(&obs, &mut rng)?;
+        let step = env.step(action)?;
+        agent.observe(
+            &obs,
+            action,
+            step.reward as f32,
+            &step.obs,
+            step.terminated,
+            step.truncated,
+            &mut rng,
+        )?;
+        episode_return += step.reward;
+        crashed |= env.info().crashed;
+        let done = step.done();
+        obs = step.obs;
+        if done {
+            episodes.push((t, episode_return, crashed));
+            (episode_return, crashed) = (0.0, false);
+            obs = env.reset(None);
+        }
+        if t % 500 == 0 {
+            progress.inc(500);
+        }
+    }
+    Ok(SeedResult {
+        seed,
+        agent,
+        episodes,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Trains the run on every seed (one thread per core), evaluates and writes the run folder.
+pub fn run(run: &Run, args: &HighwayArgs, expected_text: &str) -> Result<Summary> {
+    let started = Instant::now();
+    let expected = Expected::parse(expected_text, run.name)?;
+    if args.seeds == 0 {
+        bail!("--seeds must be at least 1");
+    }
+
+    // Configs.
+    let mut dqn = DqnConfig::stable_baselines2();
+    dqn.double_q = run.double_q;
+    let dqn: DqnConfig = crate::overrides::apply(&dqn, &args.overrides)?;
+    dqn.validate()?;
+    let steps = args.steps.unwrap_or(run.steps);
+    let train_env = HighwayConfig::highway_v0().updated(&run.env_changes)?;
+    let default_env = HighwayConfig::highway_v0().updated(&json!({"lanes_count": 4}))?;
+    let other_env = HighwayConfig::highway_v0().updated(&json!({
+        "lanes_count": 3, "vehicles_count": 50, "vehicles_density": 1.0, "duration": EVAL_CONFIG_DURATION}))?;
+    create_run_dir(&args.out)?;
+    let seeds: Vec<u64> = (0..args.seeds as u64).map(|i| args.seed + i).collect();
+    write_json(
+        &args.out.join("config.json"),
+        &json!({"experiment": run.name, "about": run.about, "seeds": seeds, "train_steps": steps,
+                "eval_episodes_per_seed": args.eval_episodes, "env": train_env.to_json(),
+                "eval_configs": {"default": default_env.to_json(), "study_appendix_iii_2": other_env.to_json()},
+                "dqn": dqn}),
+    )?;
+
+    // Training: the seeds share the cores, each deterministic on its own.
+    println!(
+        "{}: {} ({} seeds, {steps} steps each)",
+        run.name,
+        run.about,
+        seeds.len()
+    );
+    let progress = crate::progress::bar(steps * seeds.len() as u64, "steps");
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(seeds.len());
+    let queue = Mutex::new(seeds.clone());
+    let results = Mutex::new(Vec::new());
+    let train_started = Instant::now();
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                while let Some(seed) = queue
+                    .lock()
+                    .expect("no panics while holding the lock")
+                    .pop()
+                {
+                    let result = train_seed(&dqn, &train_env, steps, seed, &progress);
+                    results
+                        .lock()
+                        .expect("no panics while holding the lock")
+                        .push(result);
+                }
+            });
+        }
+    });
+    let train_seconds = train_started.elapsed().as_secs_f64();
+    progress.finish_and_clear();
+    let mut trained: Vec<SeedResult> = results
+        .into_inner()
+        .expect("threads joined")
+        .into_iter()
+        .collect::<Result<_>>()?;
+    trained.sort_by_key(|r| r.seed);
+    let total_steps = steps * trained.len() as u64;
+    println!(
+        "trained {} seeds x {steps} steps in {train_seconds:.1} s ({:.0} steps/s over all threads, {:.0} per seed)",
+        trained.len(),
+        total_steps as f64 / train_seconds,
+        trained
+            .iter()
+            .map(|r| steps as f64 / r.seconds)
+            .sum::<f64>()
+            / trained.len() as f64
+    );
+
+    // Evaluation on fresh seeds: the trained config, highway-v0's default reward as a common
+    // measure, the study's other traffic configuration, and the fixed policies.
+    let eval_seed = |seed: u64| 3_000_000_000 + seed * 100_000;
+    let (mut eval, mut eval_default, mut eval_other, mut random, mut idle) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    let (mut eval_shielded, mut interventions) = (vec![], vec![]);
+    let mut metrics_lines = JsonLines::create(&args.out.join("metrics.jsonl"))?;
+    for r in &trained {
+        for &(step, episode_return, crashed) in &r.episodes {
+            metrics_lines.write(&json!({"seed": r.seed, "step": step, "return": episode_return, "crashed": crashed}))?;
+        }
+        r.agent
+            .save(&args.out.join(format!("model_seed{}", r.seed)))
+            .context("saving a model")?;
+        let mut greedy = GreedyPolicy::new(r.agent.network().clone());
+        let s = eval_seed(r.seed);
+        eval.extend(evaluate_in(&train_env, &mut greedy, args.eval_episodes, s)?);
+        let (shielded, rate) = evaluate_shielded(&train_env, &mut greedy, args.eval_episodes, s)?;
+        eval_shielded.extend(shielded);
+        interventions.push(rate);
+        eval_default.extend(evaluate_in(
+            &default_env,
+            &mut greedy,
+            args.eval_episodes,
+            s,
+        )?);
+        eval_other.extend(evaluate_in(&other_env, &mut greedy, args.eval_episodes, s)?);
+        random.extend(evaluate_in(
+            &train_env,
+            &mut RandomPolicy::new(Discrete::new(5)),
+            args.eval_episodes,
+            s,
+        )?);
+        let idle_action = HighwayEnv::new(train_env.clone())?
+            .action_index(MetaAction::Idle)
+            .context("IDLE is always available")?;
+        idle.extend(evaluate_in(
+            &train_env,
+            &mut FnPolicy(|_: &Vec<f32>| idle_action),
+            args.eval_episodes,
+            s,
+        )?);
+    }
+    metrics_lines.finish()?;
+
+    // Output.
+    let curves = learning_curves(&trained, steps);
+    draw_curves(&args.out.join("reward_curve.svg"), run.name, &curves)?;
+    let (first, last) = curve_ends(&curves);
+    let metrics = json!({
+        "train_steps": steps,
+        "seeds": seeds,
+        "train_seconds": train_seconds,
+        "train_steps_per_second": total_steps as f64 / train_seconds,
+        "train_episodes": trained.iter().map(|r| r.episodes.len()).sum::<usize>(),
+        "first_window_mean_return": first,
+        "last_window_mean_return": last,
+        "learning_gain": last - first,
+        "eval": entry(&eval),
+        "eval_shielded": entry(&eval_shielded),
+        "shield_intervention_rate": interventions.iter().sum::<f64>() / interventions.len() as f64,
+        "eval_default_reward": entry(&eval_default),
+        "eval_configs": {"study_appendix_iii_2": entry(&eval_other)},
+        "baselines": {"random": entry(&random), "idle": entry(&idle)},
+        "eval_minus_random_return": entry(&eval).mean_return - entry(&random).mean_return,
+    });
+    let summary = Summary::new(
+        run.name,
+        &expected,
+        metrics,
+        started.elapsed().as_secs_f64(),
+    );
+    write_json(&args.out.join("summary.json"), &summary)?;
+    print_table(&summary.metrics);
+    summary.print_checks();
+    println!("results in {}", args.out.display());
+    Ok(summary)
+}
+
+/// Per seed, the mean training return of the episodes ending in each window of steps.
+fn learning_curves(trained: &[SeedResult], steps: u64) -> Vec<Vec<(f64, f64)>> {
+    trained
+        .iter()
+        .map(|r| {
+            (0..steps.div_ceil(CURVE_WINDOW))
+                .filter_map(|w| {
+                    let (lo, hi) = (w * CURVE_WINDOW, (w + 1) * CURVE_WINDOW);
+                    let inside: Vec<f64> = r
+                        .episodes
+                        .iter()
+                        .filter(|e| e.0 > lo && e.0 <= hi)
+                        .map(|e| e.1)
+                        .collect();
+                    (!inside.is_empty()).then(|| {
+                        (
+                            hi.min(steps) as f64,
+                            inside.iter().sum::<f64>() / inside.len() as f64,
+                        )
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The mean over seeds of the first and the last point of each curve.
+fn curve_ends(curves: &[Vec<(f64, f64)>]) -> (f64, f64) {
+    let n = curves.len().max(1) as f64;
+    let first = curves
+        .iter()
+        .filter_map(|c| c.first())
+        .map(|p| p.1)
+        .sum::<f64>()
+        / n;
+    let last = curves
+        .iter()
+        .filter_map(|c| c.last())
+        .map(|p| p.1)
+        .sum::<f64>()
+        / n;
+    (first, last)
+}
+
+fn draw_curves(path: &Path, name: &str, curves: &[Vec<(f64, f64)>]) -> Result<()> {
+    let mut series: Vec<Series> = curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mut s = Series::line(format!("seed {i}"), c.clone(), 0);
+            s.faint = true;
+            s
+        })
+        .collect();
+    let mean = mean_curve(curves);
+    let mut line = Series::line(
+        "mean over seeds",
+        mean.iter().map(|&(x, m, _, _)| (x, m)).collect(),
+        0,
+    );
+    line.band = mean.iter().map(|&(x, _, lo, hi)| (x, lo, hi)).collect();
+    series.push(line);
+    line_chart(
+        path,
+        &format!("{name}: training return per episode (mean per {CURVE_WINDOW} steps)"),
+        "training step",
+        "episode return",
+        &series,
+    )
+}
+
+/// The mean curve with its lowest and highest seed at each step present in every seed.
+pub fn mean_curve(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64, f64, f64)> {
+    let Some(first) = curves.first() else {
+        return Vec::new();
+    };
+    first
+        .iter()
+        .filter_map(|&(x, _)| {
+            let ys: Vec<f64> = curves
+                .iter()
+                .filter_map(|c| c.iter().find(|p| p.0 == x).map(|p| p.1))
+                .collect();
+            (ys.len() == curves.len()).then(|| {
+                let mean = ys.iter().sum::<f64>() / ys.len() as f64;
+                (
+                    x,
+                    mean,
+                    ys.iter().copied().fold(f64::INFINITY, f64::min),
+                    ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                )
+            })
+        })
+        .collect()
+}
+
+fn print_table(m: &Value) {
+    println!(
+        "\n{:<38} {:>9} {:>8} {:>8} {:>10} {:>8}",
+        "policy / configuration", "episodes", "return", "crash", "speed m/s", "length"
+    );
+    let row = |name: &str, e: &Value| {
+        println!(
+            "{name:<38} {:>9} {:>8.2} {:>8.3} {:>10.2} {:>8.1}",
+            e["episodes"],
+            e["mean_return"].as_f64().unwrap_or(f64::NAN),
+            e["crash_rate"].as_f64().unwrap_or(f64::NAN),
+            e["mean_speed"].as_f64().unwrap_or(f64::NAN),
+            e["mean_length"].as_f64().unwrap_or(f64::NAN)
+        )
+    };
+    row("agent, training config", &m["eval"]);
+    row("agent with the safety shield", &m["eval_shielded"]);
+    row(
+        "agent, highway-v0 default reward",
+        &m["eval_default_reward"],
+    );
+    row(
+        "agent, 3 lanes / 50 vehicles / 200 s",
+        &m["eval_configs"]["study_appendix_iii_2"],
+    );
+    row("random policy", &m["baselines"]["random"]);
+    row("always IDLE", &m["baselines"]["idle"]);
+}
