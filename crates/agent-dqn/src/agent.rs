@@ -315,14 +315,17 @@ impl Dqn {
 
         let mut stats = None;
         if self.steps > self.config.learning_starts
-            && self.steps % self.config.train_freq == 0
+            && self.steps.is_multiple_of(self.config.train_freq)
             && self.replay.len() >= self.config.batch_size
         {
             for _ in 0..self.config.gradient_steps {
                 stats = Some(self.update(rng)?);
             }
         }
-        if self.steps % self.config.target_update_interval == 0 {
+        if self
+            .steps
+            .is_multiple_of(self.config.target_update_interval)
+        {
             self.update_target();
         }
         Ok(stats)

@@ -523,16 +523,16 @@ impl HighwayConfig {
                 "only 1 controlled vehicle is supported",
             );
         }
-        if let Some(id) = self.initial_lane_id {
-            if id >= self.lanes_count {
-                return bad(
-                    "initial_lane_id",
-                    &format!(
-                        "must be null or a lane id below lanes_count ({})",
-                        self.lanes_count
-                    ),
-                );
-            }
+        if let Some(id) = self.initial_lane_id
+            && id >= self.lanes_count
+        {
+            return bad(
+                "initial_lane_id",
+                &format!(
+                    "must be null or a lane id below lanes_count ({})",
+                    self.lanes_count
+                ),
+            );
         }
         if !(self.duration > 0.0 && self.duration.is_finite()) {
             return bad("duration", "must be a positive number of seconds");
@@ -571,7 +571,10 @@ impl HighwayConfig {
         if self.policy_frequency == 0 {
             return bad("policy_frequency", "must be a positive integer [Hz]");
         }
-        if self.simulation_frequency % self.policy_frequency != 0 {
+        if !self
+            .simulation_frequency
+            .is_multiple_of(self.policy_frequency)
+        {
             return bad(
                 "simulation_frequency",
                 &format!(

@@ -299,7 +299,7 @@ impl HighwayEnv {
         let frames = self.config.frames_per_action() as u64;
         let dt = 1.0 / self.config.simulation_frequency as f64;
         for _ in 0..frames {
-            if self.steps % frames == 0 {
+            if self.steps.is_multiple_of(frames) {
                 self.road.apply_meta_action(self.ego, action);
             }
             self.road.act();

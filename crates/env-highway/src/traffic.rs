@@ -153,10 +153,10 @@ impl Road {
         };
         let mut front: Option<(f64, usize)> = None;
         for &key in &members[start..] {
-            if let Some(f) = front {
-                if key.0 != f.0 {
-                    break;
-                }
+            if let Some(f) = front
+                && key.0 != f.0
+            {
+                break;
             }
             if key.1 != i {
                 front = Some(key);
@@ -164,10 +164,10 @@ impl Road {
         }
         let mut rear: Option<(f64, usize)> = None;
         for &key in members[..start].iter().rev() {
-            if let Some(r) = rear {
-                if key.0 != r.0 {
-                    break;
-                }
+            if let Some(r) = rear
+                && key.0 != r.0
+            {
+                break;
             }
             rear = Some(key);
         }
@@ -249,10 +249,10 @@ impl Road {
             found.sort_by_key(|f| f.1);
         }
         let mut out: Vec<usize> = found.into_iter().map(|f| f.1).collect();
-        if let Some(count) = count {
-            if count > 0 {
-                out.truncate(count);
-            }
+        if let Some(count) = count
+            && count > 0
+        {
+            out.truncate(count);
         }
         out
     }
@@ -315,11 +315,11 @@ impl Road {
     fn handle_collisions(&mut self, dt: f64) {
         for (i, j) in self.collision_candidates(dt) {
             let test = is_colliding(&self.vehicles[i], &self.vehicles[j], dt);
-            if test.will_intersect {
-                if let Some(t) = test.translation {
-                    self.vehicles[i].impact = Some([t[0] / 2.0, t[1] / 2.0]);
-                    self.vehicles[j].impact = Some([-t[0] / 2.0, -t[1] / 2.0]);
-                }
+            if test.will_intersect
+                && let Some(t) = test.translation
+            {
+                self.vehicles[i].impact = Some([t[0] / 2.0, t[1] / 2.0]);
+                self.vehicles[j].impact = Some([-t[0] / 2.0, -t[1] / 2.0]);
             }
             if test.intersecting {
                 self.vehicles[i].crashed = true;

@@ -90,12 +90,12 @@ fn config_of(doc: &Value) -> Result<TaxiConfig> {
     config.is_rainy = flag("is_rainy")?;
     config.fickle_passenger = flag("fickle_passenger")?;
     for (key, default) in [("rainy_probability", 0.8), ("fickle_probability", 0.3)] {
-        if let Some(v) = raw.get(key) {
-            if v.as_f64() != Some(default) {
-                return Err(malformed(format!(
-                    "config.{key} = {v}: only Gymnasium's default {default} is supported"
-                )));
-            }
+        if let Some(v) = raw.get(key)
+            && v.as_f64() != Some(default)
+        {
+            return Err(malformed(format!(
+                "config.{key} = {v}: only Gymnasium's default {default} is supported"
+            )));
         }
     }
     Ok(config)

@@ -65,7 +65,7 @@ proptest! {
             prop_assert_eq!(k % capacity, slot);
             prop_assert_eq!(&batch.next_obs[row * dim..(row + 1) * dim], &obs_of(k + 1, dim)[..]);
             prop_assert_eq!(batch.rewards[row], k as f32);
-            prop_assert_eq!(batch.dones[row], if k % 5 == 0 { 1.0 } else { 0.0 });
+            prop_assert_eq!(batch.dones[row], if k.is_multiple_of(5) { 1.0 } else { 0.0 });
             prop_assert_eq!(batch.weights[row], 1.0);
         }
     }
