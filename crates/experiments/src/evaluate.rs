@@ -95,18 +95,39 @@ pub fn play<E, P>(
     episodes: usize,
     seed: u64,
     rng: &mut Rng,
-    mut observe: impl FnMut(&E) -> (bool, f64),
+    observe: impl FnMut(&E) -> (bool, f64),
 ) -> Result<Vec<EpisodeOutcome>>
 where
     E: Env,
     P: Policy<E::Obs, E::Action>,
 {
+    play_with(
+        env,
+        |_, obs, rng| policy.act(obs, rng),
+        episodes,
+        seed,
+        rng,
+        observe,
+    )
+}
+
+/// [`play`] with the action chosen from the env as well as the observation, for
+/// controllers that read the scene (a safety shield around a policy).
+pub fn play_with<E: Env>(
+    env: &mut E,
+    mut choose: impl FnMut(&E, &E::Obs, &mut Rng) -> E::Action,
+    episodes: usize,
+    seed: u64,
+    rng: &mut Rng,
+    mut observe: impl FnMut(&E) -> (bool, f64),
+) -> Result<Vec<EpisodeOutcome>> {
     (0..episodes as u64)
         .map(|i| {
             let mut obs = env.reset(Some(seed.wrapping_add(i)));
             let mut out = EpisodeOutcome::default();
             loop {
-                let step = env.step(policy.act(&obs, rng))?;
+                let action = choose(env, &obs, rng);
+                let step = env.step(action)?;
                 out.episode_return += step.reward;
                 out.length += 1;
                 let (crashed, speed) = observe(env);

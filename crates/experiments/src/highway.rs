@@ -12,12 +12,12 @@ use std::time::Instant;
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result, bail};
 use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
-use rl_core::{Discrete, Env, FnPolicy, Policy, RandomPolicy, rng_from_seed};
+use rl_core::{Discrete, Env, FnPolicy, Policy, RandomPolicy, Rng, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig};
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use crate::evaluate::{EpisodeOutcome, play};
+use crate::evaluate::{EpisodeOutcome, play, play_with, summarise};
 use crate::plot::{Series, line_chart};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
 
@@ -104,21 +104,14 @@ pub struct EvalEntry {
 }
 
 fn entry(outcomes: &[EpisodeOutcome]) -> EvalEntry {
-    let n = outcomes.len().max(1) as f64;
-    let mean_return = outcomes.iter().map(|o| o.episode_return).sum::<f64>() / n;
-    let var = outcomes
-        .iter()
-        .map(|o| (o.episode_return - mean_return).powi(2))
-        .sum::<f64>()
-        / n;
-    let steps: usize = outcomes.iter().map(|o| o.length).sum();
+    let s = summarise("", "", outcomes, 1.0, true);
     EvalEntry {
-        episodes: outcomes.len(),
-        mean_return,
-        std_return: var.sqrt(),
-        crash_rate: outcomes.iter().filter(|o| o.crashed).count() as f64 / n,
-        mean_speed: outcomes.iter().map(|o| o.speed_sum).sum::<f64>() / steps.max(1) as f64,
-        mean_length: steps as f64 / n,
+        episodes: s.episodes,
+        mean_return: s.mean_return,
+        std_return: s.std_return,
+        crash_rate: s.crash_rate.unwrap_or_default(),
+        mean_speed: s.mean_speed.unwrap_or_default(),
+        mean_length: s.mean_length,
     }
 }
 
@@ -131,14 +124,7 @@ fn evaluate_in(
 ) -> Result<Vec<EpisodeOutcome>> {
     let mut env = HighwayEnv::new(config.clone())?;
     let mut rng = rng_from_seed(seed);
-    play(
-        &mut env,
-        policy,
-        episodes,
-        seed,
-        &mut rng,
-        |e: &HighwayEnv| (e.info().crashed, e.info().speed),
-    )
+    play(&mut env, policy, episodes, seed, &mut rng, crash_and_speed)
 }
 
 /// Like [`evaluate_in`], with every action passed through a safety shield first;
@@ -152,26 +138,15 @@ fn evaluate_shielded(
     let mut env = HighwayEnv::new(config.clone())?;
     let mut shield = SafetyShield::new(ShieldConfig::default())?;
     let mut rng = rng_from_seed(seed);
-    let mut outcomes = Vec::with_capacity(episodes);
-    for i in 0..episodes as u64 {
-        let mut obs = env.reset(Some(seed.wrapping_add(i)));
-        let mut out = EpisodeOutcome::default();
-        loop {
-            let proposed = policy.act(&obs, &mut rng);
-            let step = env.step(shield.act(&env, proposed))?;
-            out.episode_return += step.reward;
-            out.length += 1;
-            out.crashed |= env.info().crashed;
-            out.speed_sum += env.info().speed;
-            let done = step.done();
-            obs = step.obs;
-            if done {
-                break;
-            }
-        }
-        outcomes.push(out);
-    }
+    let choose =
+        |env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng| shield.act(env, policy.act(obs, rng));
+    let outcomes = play_with(&mut env, choose, episodes, seed, &mut rng, crash_and_speed)?;
     Ok((outcomes, shield.stats().intervention_rate()))
+}
+
+/// The crash flag and the ego's speed after a step.
+fn crash_and_speed(env: &HighwayEnv) -> (bool, f64) {
+    (env.info().crashed, env.info().speed)
 }
 
 /// What one seed's training produced.
@@ -500,7 +475,7 @@ fn print_table(m: &Value) {
     let row = |name: &str, e: &Value| {
         println!(
             "{name:<38} {:>9} {:>8.2} {:>8.3} {:>10.2} {:>8.1}",
-            e["episodes"],
+            e["episodes"].as_u64().unwrap_or(0),
             e["mean_return"].as_f64().unwrap_or(f64::NAN),
             e["crash_rate"].as_f64().unwrap_or(f64::NAN),
             e["mean_speed"].as_f64().unwrap_or(f64::NAN),
