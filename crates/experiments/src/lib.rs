@@ -14,10 +14,25 @@ pub mod report;
 pub mod taxi;
 
 /// The experiments `reproduce` knows, with what each reproduces.
-pub const EXPERIMENTS: &[(&str, &str)] = &[(
-    "taxi",
-    "tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3)",
-)];
+pub const EXPERIMENTS: &[(&str, &str)] = &[
+    (
+        "taxi",
+        "tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3)",
+    ),
+    (
+        "cartpole",
+        "a DQN with replay and a target network on CartPole-v1 (Table 2.1)",
+    ),
+    (
+        "highway-dqn",
+        "DQN on highway-v0, stable-baselines defaults without double Q, 50,000 steps (Table 3.1)",
+    ),
+    ("highway-ddqn", "Double DQN on highway-v0, 20,000 steps"),
+    (
+        "highway-reward",
+        "Double DQN with the reshaped reward on highway-v0, 10,000 steps",
+    ),
+];
 
 /// The README's library example, compiled and run as a doctest so it stays true.
 #[doc = include_str!("../../../README.md")]
