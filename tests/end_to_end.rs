@@ -534,3 +534,46 @@ fn highway_smoke_run_trains_every_seed_and_writes_the_summary() {
     );
     assert_eq!(read_json(&out.join("config.json"))["dqn"]["double_q"], true);
 }
+
+#[test]
+fn highway_all_runs_the_three_and_draws_one_figure() {
+    let out = scratch("highway-all");
+    let result = runner()
+        .args([
+            "reproduce",
+            "highway",
+            "--steps",
+            "1100",
+            "--seeds",
+            "1",
+            "--eval-episodes",
+            "1",
+        ])
+        .args(["--set", "learning_starts=100", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        matches!(result.status.code(), Some(0 | 1)),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(summary["experiment"], "highway");
+    for run in ["highway-dqn", "highway-ddqn", "highway-reward"] {
+        assert_eq!(summary["metrics"][run]["train_steps"], 1100, "{run}");
+        assert!(out.join(run).join("summary.json").exists(), "{run}");
+        assert!(
+            summary["checks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|c| c["name"].as_str().unwrap().starts_with(run))
+        );
+    }
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert_eq!(table.lines().count(), 5, "{table}");
+    let figure = std::fs::read_to_string(out.join("reward_curves.svg")).unwrap();
+    assert!(figure.contains("highway-ddqn") && figure.contains("highway-reward"));
+}

@@ -40,6 +40,8 @@ pub struct Run {
     pub env_changes: Value,
     /// Training steps (the study's `learn(total_timesteps=...)`).
     pub steps: u64,
+    /// Its thresholds (`data/expected/<name>.json`).
+    pub expected: &'static str,
 }
 
 /// The study's three runs.
@@ -47,6 +49,7 @@ pub fn runs() -> Vec<Run> {
     vec![
         Run {
             name: "highway-dqn",
+            expected: include_str!("../../../data/expected/highway-dqn.json"),
             about: "the DQN baseline: stable-baselines defaults (Table 3.1) without double Q, 50,000 steps",
             double_q: false,
             env_changes: json!({"lanes_count": 4}),
@@ -54,6 +57,7 @@ pub fn runs() -> Vec<Run> {
         },
         Run {
             name: "highway-ddqn",
+            expected: include_str!("../../../data/expected/highway-ddqn.json"),
             about: "Double DQN, 20,000 steps",
             double_q: true,
             env_changes: json!({"lanes_count": 4}),
@@ -61,6 +65,7 @@ pub fn runs() -> Vec<Run> {
         },
         Run {
             name: "highway-reward",
+            expected: include_str!("../../../data/expected/highway-reward.json"),
             about: "Double DQN with collision_reward -5 and reward_speed_range [15, 20], 10,000 steps",
             double_q: true,
             env_changes: json!({"lanes_count": 4, "collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
@@ -214,9 +219,9 @@ fn train_seed(
 }
 
 /// Trains the run on every seed (one thread per core), evaluates and writes the run folder.
-pub fn run(run: &Run, args: &HighwayArgs, expected_text: &str) -> Result<Summary> {
+pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     let started = Instant::now();
-    let expected = Expected::parse(expected_text, run.name)?;
+    let expected = Expected::parse(run.expected, run.name)?;
     if args.seeds == 0 {
         bail!("--seeds must be at least 1");
     }
@@ -341,7 +346,9 @@ pub fn run(run: &Run, args: &HighwayArgs, expected_text: &str) -> Result<Summary
     let curves = learning_curves(&trained, steps);
     draw_curves(&args.out.join("reward_curve.svg"), run.name, &curves)?;
     let (first, last) = curve_ends(&curves);
+    let mean = mean_curve(&curves);
     let metrics = json!({
+        "mean_curve": mean.iter().map(|&(x, m, lo, hi)| [x, m, lo, hi]).collect::<Vec<_>>(),
         "train_steps": steps,
         "seeds": seeds,
         "train_seconds": train_seconds,
@@ -494,4 +501,92 @@ fn print_table(m: &Value) {
     );
     row("random policy", &m["baselines"]["random"]);
     row("always IDLE", &m["baselines"]["idle"]);
+}
+
+/// `reproduce highway`: the three runs, each in `<out>/<run>/`, then one figure of their
+/// training curves (like the study's Figure 3.3.1) and a table of the measures they share.
+pub fn run_all(args: &HighwayArgs) -> Result<Summary> {
+    let started = Instant::now();
+    create_run_dir(&args.out)?;
+    let mut summaries = Vec::new();
+    for r in runs() {
+        let sub = HighwayArgs {
+            out: args.out.join(r.name),
+            ..args.clone()
+        };
+        summaries.push((r.name, run(&r, &sub)?));
+        println!();
+    }
+
+    let mut series = Vec::new();
+    for (colour, (name, summary)) in summaries.iter().enumerate() {
+        let curve: Vec<[f64; 4]> = serde_json::from_value(summary.metrics["mean_curve"].clone())
+            .context("reading a mean curve")?;
+        let mut line = Series::line(*name, curve.iter().map(|p| (p[0], p[1])).collect(), colour);
+        line.band = curve.iter().map(|p| (p[0], p[2], p[3])).collect();
+        series.push(line);
+    }
+    line_chart(
+        &args.out.join("reward_curves.svg"),
+        "highway-v0: training return per episode (mean over seeds, band from lowest to highest seed)",
+        "training step",
+        "episode return (each run's own reward)",
+        &series,
+    )?;
+
+    let mut table = String::from(
+        "| run | steps | return (own reward) | return (default reward) | crash rate | mean speed [m/s] | crash rate with shield | 3 lanes, 50 vehicles: crash rate |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (name, s) in &summaries {
+        let m = &s.metrics;
+        let f = |path: &str| {
+            crate::report::lookup(m, path)
+                .and_then(Value::as_f64)
+                .unwrap_or(f64::NAN)
+        };
+        table.push_str(&format!(
+            "| {name} | {} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} |\n",
+            m["train_steps"],
+            f("eval.mean_return"),
+            f("eval_default_reward.mean_return"),
+            f("eval.crash_rate"),
+            f("eval.mean_speed"),
+            f("eval_shielded.crash_rate"),
+            f("eval_configs.study_appendix_iii_2.crash_rate"),
+        ));
+    }
+    crate::report::write_atomic(&args.out.join("table.md"), table.as_bytes())?;
+    println!("the three runs on a common measure:\n{table}");
+
+    let checks = summaries
+        .iter()
+        .flat_map(|(name, s)| {
+            s.checks.iter().map(move |c| crate::report::Check {
+                name: format!("{name}.{}", c.name),
+                ..c.clone()
+            })
+        })
+        .collect::<Vec<_>>();
+    let metrics = json!(
+        summaries
+            .iter()
+            .map(|(name, s)| (name.to_string(), s.metrics.clone()))
+            .collect::<serde_json::Map<_, _>>()
+    );
+    let summary = Summary {
+        experiment: "highway".into(),
+        passed: summaries.iter().all(|(_, s)| s.passed),
+        checks,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        metrics,
+        extra: Default::default(),
+    };
+    write_json(&args.out.join("summary.json"), &summary)?;
+    println!(
+        "{}: {} of 3 runs passed their checks; results in {}",
+        if summary.passed { "PASSED" } else { "FAILED" },
+        summaries.iter().filter(|(_, s)| s.passed).count(),
+        args.out.display()
+    );
+    Ok(summary)
 }

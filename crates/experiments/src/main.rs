@@ -115,11 +115,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         .into_iter()
                         .find(|r| r.name == name)
                         .expect("listed above");
-                    let expected = match name {
-                        "highway-dqn" => include_str!("../../../data/expected/highway-dqn.json"),
-                        "highway-ddqn" => include_str!("../../../data/expected/highway-ddqn.json"),
-                        _ => include_str!("../../../data/expected/highway-reward.json"),
-                    };
                     let args = highway::HighwayArgs {
                         out,
                         seed,
@@ -128,8 +123,16 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         eval_episodes,
                         overrides,
                     };
-                    highway::run(&run, &args, expected)?
+                    highway::run(&run, &args)?
                 }
+                "highway" => highway::run_all(&highway::HighwayArgs {
+                    out,
+                    seed,
+                    seeds,
+                    steps,
+                    eval_episodes,
+                    overrides,
+                })?,
                 "taxi" if !overrides.is_empty() => {
                     bail!("`--set` is not available for taxi: its preset is the study's Table 1.1")
                 }
