@@ -37,16 +37,8 @@ pub const STATE_RELATIVE_TOLERANCE: f64 = 1e-9;
 /// Absolute floor under the relative state tolerance, for components that pass near zero.
 pub const STATE_ABSOLUTE_FLOOR: f64 = 1e-12;
 
-/// The result of replaying one golden document.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Replay {
-    /// Number of values compared.
-    pub checked: usize,
-    /// The first difference, if any.
-    pub divergence: Option<Divergence>,
-    /// The input's shape with every value the env computes replaced by the Rust env's.
-    pub emitted: Value,
-}
+/// The result of replaying one golden document (the shared shape, with a JSON document).
+pub type Replay = rl_core::golden::Replay<Value>;
 
 /// Whether `doc` holds CartPole traces: a list `episodes` whose entries have
 /// a four-number `initial_state` and a `steps` list.

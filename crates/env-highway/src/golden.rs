@@ -16,16 +16,8 @@ pub const ABS_TOL: f64 = 1e-6;
 /// Relative tolerance on floats.
 pub const REL_TOL: f64 = 1e-9;
 
-/// The outcome of a replay.
-#[derive(Debug, Clone)]
-pub struct Replay {
-    /// Number of values compared.
-    pub checked: usize,
-    /// The first difference, if any.
-    pub divergence: Option<Divergence>,
-    /// The input document with every computed value replaced by the Rust values.
-    pub emitted: Value,
-}
+/// The result of replaying one golden document (the shared shape, with a JSON document).
+pub type Replay = rl_core::golden::Replay<Value>;
 
 /// Whether a document is a highway golden trace (a scene, its config and steps).
 pub fn recognises(doc: &Value) -> bool {

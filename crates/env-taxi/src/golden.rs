@@ -22,16 +22,8 @@ use crate::{Error, Result, Taxi, TaxiConfig, action_mask, decode, render_ansi};
 /// Tolerance on a recorded probability (they are sums of a few float64 terms).
 const PROBABILITY_TOLERANCE: f64 = 1e-12;
 
-/// The result of replaying one golden document.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Replay {
-    /// Number of values compared.
-    pub checked: usize,
-    /// The first difference, if any.
-    pub divergence: Option<Divergence>,
-    /// The input's shape with every value the env computes replaced by the Rust env's.
-    pub emitted: Value,
-}
+/// The result of replaying one golden document (the shared shape, with a JSON document).
+pub type Replay = rl_core::golden::Replay<Value>;
 
 /// Whether `doc` is a Taxi table: it has a `transitions` list and an `initial_states` list.
 pub fn recognises(doc: &Value) -> bool {

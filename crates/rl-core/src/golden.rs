@@ -28,6 +28,20 @@ impl fmt::Display for Divergence {
     }
 }
 
+/// The result of replaying one golden document through an environment.
+///
+/// `D` is the document type of the environment's golden format (JSON in the
+/// env crates); rl-core itself parses nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replay<D> {
+    /// Number of values compared.
+    pub checked: usize,
+    /// The first difference, if any.
+    pub divergence: Option<Divergence>,
+    /// The input's shape with every value the env computes replaced by the Rust env's.
+    pub emitted: D,
+}
+
 /// Absolute-or-relative closeness used by the replays: `|a - b| <= abs + rel * |b|`.
 pub fn close(a: f64, b: f64, abs: f64, rel: f64) -> bool {
     (a - b).abs() <= abs + rel * b.abs() || (a.is_nan() && b.is_nan())
