@@ -291,7 +291,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                 let mut gif_policy = fixed(&args.policy, *env.action_space(), idle, id)?;
                 record_gif(&mut env, &mut gif_policy, args.seed, path)?;
             }
-            let observe = |env: &env_highway::HighwayEnv| (env.info().crashed, env.info().speed);
+            let observe = crate::highway::crash_and_speed;
             (
                 timed(|| {
                     play(

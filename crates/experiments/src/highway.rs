@@ -150,7 +150,7 @@ fn evaluate_shielded(
 }
 
 /// The crash flag and the ego's speed after a step.
-fn crash_and_speed(env: &HighwayEnv) -> (bool, f64) {
+pub fn crash_and_speed(env: &HighwayEnv) -> (bool, f64) {
     (env.info().crashed, env.info().speed)
 }
 
