@@ -287,6 +287,54 @@ impl DqnConfig {
         }
     }
 
+    /// This project's recommended settings for highway-v0 (`reproduce highway-best`),
+    /// chosen by the measurements in `docs/reproduction.md`.
+    ///
+    /// Starting from [`DqnConfig::stable_baselines2`] (the study's): a wider network
+    /// [256, 256] with the dueling head and Double DQN targets; discount 0.95, an effective
+    /// horizon of about 20 decisions, long enough to see a crash coming and short enough to
+    /// learn quickly; batch 64; the target network copied every 1,000 steps; epsilon linear
+    /// from 1.0 to 0.05 over the first 30% of the budget, so the agent sees many crashes
+    /// early; a replay memory holding the whole 100,000-step run, with proportional
+    /// prioritized replay so rare crash transitions are replayed more often; time-limit ends
+    /// bootstrapped through (they are not failures); global gradient clipping at 10.
+    pub fn highway_recommended() -> Self {
+        DqnConfig {
+            hidden_layers: vec![256, 256],
+            dueling: true,
+            double_q: true,
+            init: Init::GlorotUniform,
+            loss: Loss::Huber,
+            max_grad_norm: Some(10.0),
+            clip_scope: ClipScope::Global,
+            learning_rate: 5e-4,
+            adam_beta1: 0.9,
+            adam_beta2: 0.999,
+            adam_eps: 1e-8,
+            learning_starts: 1000,
+            train_freq: 1,
+            gradient_steps: 1,
+            target_update_interval: 1000,
+            tau: 1.0,
+            batch_size: 64,
+            gamma: 0.95,
+            buffer_size: 100_000,
+            prioritized_replay: true,
+            prioritized_replay_alpha: replay_buffer::DEFAULT_ALPHA,
+            prioritized_replay_beta0: replay_buffer::DEFAULT_BETA0,
+            prioritized_replay_eps: replay_buffer::DEFAULT_EPS,
+            exploration: Exploration::Linear {
+                start: 1.0,
+                end: 0.05,
+                fraction: 0.3,
+            },
+            total_timesteps: 100_000,
+            terminal_on_truncation: false,
+            failure_reward: None,
+            seed: 0,
+        }
+    }
+
     /// Checks every field; the error names the field and its allowed values.
     pub fn validate(&self) -> Result<()> {
         fn bad(field: &'static str, value: impl std::fmt::Debug, allowed: &str) -> Result<()> {

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use rl_core::{Env, Policy, Rng, Space, rng_from_seed};
+use rl_core::{Discrete, Env, Policy, Rng, Space, rng_from_seed};
 use serde::Serialize;
 use serde_json::{Map, Value};
 
@@ -56,7 +56,7 @@ impl std::str::FromStr for FixedPolicy {
 pub struct EvalSummary {
     /// Environment name.
     pub env: String,
-    /// Policy, as given.
+    /// Policy, as given (or `agent:<folder>`, with `+shield` when shielded).
     pub policy: String,
     /// Episodes played.
     pub episodes: usize,
@@ -72,6 +72,9 @@ pub struct EvalSummary {
     pub mean_speed: Option<f64>,
     /// Environment steps per second of wall time, one thread.
     pub steps_per_second: f64,
+    /// Share of decisions the safety shield changed (with `--shield`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shield_intervention_rate: Option<f64>,
 }
 
 /// One finished episode and what the environment said about it.
@@ -169,6 +172,7 @@ pub fn summarise(
         mean_speed: has_crashes
             .then(|| outcomes.iter().map(|o| o.speed_sum).sum::<f64>() / steps.max(1) as f64),
         steps_per_second: steps as f64 / seconds.max(1e-12),
+        shield_intervention_rate: None,
     }
 }
 
@@ -223,6 +227,10 @@ pub struct EvaluateArgs {
     pub config: Option<std::path::PathBuf>,
     /// Write an animated GIF of the first episode here (highway only).
     pub gif: Option<std::path::PathBuf>,
+    /// A saved DQN agent (a model folder) to play greedily instead of the fixed policy.
+    pub agent: Option<std::path::PathBuf>,
+    /// Pass every action through the safety shield first (highway only).
+    pub shield: bool,
 }
 
 /// Runs `evaluate` and returns the summary.
@@ -235,6 +243,16 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
     if args.gif.is_some() && !args.env.starts_with("highway") {
         bail!("--gif draws highway scenes only, not {}", args.env);
     }
+    if args.shield && !args.env.starts_with("highway") {
+        bail!(
+            "--shield guards highway agents only; {} has no shield",
+            args.env
+        );
+    }
+    if args.agent.is_some() && args.env == "taxi" {
+        bail!("--agent loads DQN agents (highway, cartpole); a taxi agent is a Q-table");
+    }
+    let mut shield_rate = None;
     // Only the evaluation episodes are timed: not building the env, not drawing a GIF.
     let ((outcomes, seconds), has_crashes) = match args.env.as_str() {
         "taxi" => {
@@ -266,12 +284,15 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             };
             reject_unknown(&config, &["sutton_barto_reward"], "cartpole")?;
             let mut env = env_cartpole::CartPole::new(cartpole);
-            let mut policy = fixed(&args.policy, *env.action_space(), None, "cartpole")?;
+            let mut policy: Box<dyn Policy<[f32; 4], usize>> = match &args.agent {
+                Some(dir) => Box::new(agent_policy(dir, 4, env.action_space().n, &args.env)?),
+                None => Box::new(fixed(&args.policy, *env.action_space(), None, "cartpole")?),
+            };
             (
                 timed(|| {
                     play(
                         &mut env,
-                        &mut policy,
+                        &mut &mut *policy,
                         args.episodes,
                         args.seed,
                         &mut rng,
@@ -282,39 +303,115 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             )
         }
         id @ ("highway-v0" | "highway-fast-v0") => {
-            let highway =
-                env_highway::HighwayConfig::for_env_id(id)?.updated(&Value::Object(config))?;
+            let mut highway = env_highway::HighwayConfig::for_env_id(id)?;
+            if let Some(dir) = &args.agent {
+                highway = with_agent_interface(highway, dir)?;
+            }
+            let highway = highway.updated(&Value::Object(config))?;
             let mut env = env_highway::HighwayEnv::new(highway)?;
             let idle = env.action_index(env_highway::MetaAction::Idle);
-            let mut policy = fixed(&args.policy, *env.action_space(), idle, id)?;
+            let (obs_dim, n) = (env.observation_space().flat_dim(), env.action_space().n);
+            let make_policy = || -> Result<Box<dyn Policy<Vec<f32>, usize>>> {
+                Ok(match &args.agent {
+                    Some(dir) => Box::new(agent_policy(dir, obs_dim, n, id)?),
+                    None => Box::new(fixed(&args.policy, Discrete::new(n), idle, id)?),
+                })
+            };
+            let mut policy = make_policy()?;
+            let mut shield = safety_shield::SafetyShield::new(Default::default())?;
             if let Some(path) = &args.gif {
-                let mut gif_policy = fixed(&args.policy, *env.action_space(), idle, id)?;
-                record_gif(&mut env, &mut gif_policy, args.seed, path)?;
+                let mut gif_policy = make_policy()?;
+                let mut gif_shield = safety_shield::SafetyShield::new(Default::default())?;
+                let mut gif_rng = rng_from_seed(args.seed);
+                record_gif(&mut env, path, args.seed, |env, obs| {
+                    let proposed = gif_policy.act(obs, &mut gif_rng);
+                    Ok(if args.shield {
+                        gif_shield.act(env, proposed)
+                    } else {
+                        proposed
+                    })
+                })?;
             }
             let observe = crate::highway::crash_and_speed;
-            (
-                timed(|| {
-                    play(
-                        &mut env,
-                        &mut policy,
-                        args.episodes,
-                        args.seed,
-                        &mut rng,
-                        observe,
-                    )
-                })?,
-                true,
-            )
+            let played = timed(|| {
+                play_with(
+                    &mut env,
+                    |env, obs, rng| {
+                        let proposed = policy.act(obs, rng);
+                        if args.shield {
+                            shield.act(env, proposed)
+                        } else {
+                            proposed
+                        }
+                    },
+                    args.episodes,
+                    args.seed,
+                    &mut rng,
+                    observe,
+                )
+            })?;
+            if args.shield {
+                shield_rate = Some(shield.stats().intervention_rate());
+            }
+            (played, true)
         }
         other => bail!("unknown env `{other}`; the envs are: {}", ENVS.join(", ")),
     };
-    Ok(summarise(
+    let mut summary = summarise(
         &args.env,
         &args.policy_text,
         &outcomes,
         seconds,
         has_crashes,
-    ))
+    );
+    summary.shield_intervention_rate = shield_rate;
+    Ok(summary)
+}
+
+/// The file beside a saved agent that records the env config it was trained on.
+pub const AGENT_ENV_FILE: &str = "env.json";
+
+/// Takes the observation and action settings (what the network's inputs and outputs
+/// depend on) from the env config saved beside the agent, if there is one.
+fn with_agent_interface(
+    config: env_highway::HighwayConfig,
+    dir: &Path,
+) -> Result<env_highway::HighwayConfig> {
+    let path = dir.join(AGENT_ENV_FILE);
+    if !path.exists() {
+        return Ok(config);
+    }
+    let saved = read_config(Some(&path))?;
+    let interface: Map<String, Value> = saved
+        .into_iter()
+        .filter(|(k, _)| k == "observation" || k == "action")
+        .collect();
+    config
+        .updated(&Value::Object(interface))
+        .with_context(|| format!("reading the observation and action of {}", path.display()))
+}
+
+/// The greedy policy of the agent saved in `dir`, refused unless its network fits the env.
+fn agent_policy(
+    dir: &Path,
+    obs_dim: usize,
+    n_actions: usize,
+    env: &str,
+) -> Result<agent_dqn::GreedyPolicy> {
+    let network = agent_dqn::load_network(dir)
+        .with_context(|| format!("loading the agent in {}", dir.display()))?;
+    let shape = network.shape();
+    if shape.obs_dim != obs_dim || shape.n_actions != n_actions {
+        bail!(
+            "the agent in {} takes {} inputs and gives {} action values, but {env} with this config \
+             has observations of {obs_dim} values and {n_actions} actions; pass the config it was \
+             trained with (--config)",
+            dir.display(),
+            shape.obs_dim,
+            shape.n_actions
+        );
+    }
+    Ok(agent_dqn::GreedyPolicy::new(network))
 }
 
 /// Runs `f` and measures its wall time in seconds.
@@ -324,21 +421,21 @@ fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
     Ok((value, started.elapsed().as_secs_f64()))
 }
 
-/// Plays the first episode (same seed as the evaluation's first) and writes every
-/// simulation frame into an animated GIF played at real time.
-fn record_gif(
+/// Plays one episode from reset seed `seed`, choosing each action with `choose`, and
+/// writes every simulation frame into an animated GIF played at real time.
+pub fn record_gif(
     env: &mut env_highway::HighwayEnv,
-    policy: &mut impl Policy<Vec<f32>, usize>,
-    seed: u64,
     path: &Path,
+    seed: u64,
+    mut choose: impl FnMut(&env_highway::HighwayEnv, &Vec<f32>) -> Result<usize>,
 ) -> Result<()> {
     use env_highway::render::GifRecorder;
-    let mut rng = rng_from_seed(seed);
     let mut obs = env.reset(Some(seed));
     let mut gif = GifRecorder::new();
     gif.capture(env);
     loop {
-        let step = env.step_with_frames(policy.act(&obs, &mut rng), |e| gif.capture(e))?;
+        let action = choose(env, &obs)?;
+        let step = env.step_with_frames(action, |e| gif.capture(e))?;
         if step.done() {
             break;
         }

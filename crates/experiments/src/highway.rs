@@ -12,14 +12,17 @@ use std::time::Instant;
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result, bail};
 use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
-use rl_core::{Discrete, Env, FnPolicy, Policy, RandomPolicy, Rng, rng_from_seed};
+use rl_core::{Discrete, FnPolicy, Policy, RandomPolicy, Rng, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig};
 use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::evaluate::{EpisodeOutcome, play, play_with, summarise};
 use crate::plot::{Series, line_chart};
+use crate::progress::TrainProgress;
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
+use crate::tensorboard::EventWriter;
+use crate::train::{CheckpointPlan, Outcome, TrainPlan, Trained, train};
 
 /// Training steps per point of the reward curve.
 const CURVE_WINDOW: u64 = 1_000;
@@ -27,21 +30,33 @@ const CURVE_WINDOW: u64 = 1_000;
 /// caps them here so that 100 episodes per seed stay within seconds.
 pub const EVAL_CONFIG_DURATION: f64 = 200.0;
 
-/// One of the study's three highway runs.
+/// One highway run: the agent's preset, the env, the budget and the thresholds.
 #[derive(Debug, Clone)]
 pub struct Run {
     /// The experiment's name.
     pub name: &'static str,
     /// What it reproduces.
     pub about: &'static str,
-    /// Double DQN targets.
-    pub double_q: bool,
-    /// Changes to highway-v0's defaults for training, as a highway-env config dict.
+    /// The agent's hyperparameters.
+    pub dqn: DqnConfig,
+    /// Changes to highway-v0's defaults for training and evaluation alike (lanes, observation),
+    /// as a highway-env config dict.
     pub env_changes: Value,
+    /// Further changes for training only (the reward); evaluation also reports the agent
+    /// under highway-v0's default reward.
+    pub reward_changes: Value,
     /// Training steps (the study's `learn(total_timesteps=...)`).
     pub steps: u64,
     /// Its thresholds (`data/expected/<name>.json`).
     pub expected: &'static str,
+    /// Write a GIF of one evaluation episode with and one without the shield.
+    pub gifs: bool,
+}
+
+fn study_dqn(double_q: bool) -> DqnConfig {
+    let mut dqn = DqnConfig::stable_baselines2();
+    dqn.double_q = double_q;
+    dqn
 }
 
 /// The study's three runs.
@@ -51,27 +66,49 @@ pub fn runs() -> Vec<Run> {
             name: "highway-dqn",
             expected: include_str!("../../../data/expected/highway-dqn.json"),
             about: "the DQN baseline: stable-baselines defaults (Table 3.1) without double Q, 50,000 steps",
-            double_q: false,
+            dqn: study_dqn(false),
             env_changes: json!({"lanes_count": 4}),
+            reward_changes: json!({}),
             steps: 50_000,
+            gifs: false,
         },
         Run {
             name: "highway-ddqn",
             expected: include_str!("../../../data/expected/highway-ddqn.json"),
             about: "Double DQN, 20,000 steps",
-            double_q: true,
+            dqn: study_dqn(true),
             env_changes: json!({"lanes_count": 4}),
+            reward_changes: json!({}),
             steps: 20_000,
+            gifs: false,
         },
         Run {
             name: "highway-reward",
             expected: include_str!("../../../data/expected/highway-reward.json"),
             about: "Double DQN with collision_reward -5 and reward_speed_range [15, 20], 10,000 steps",
-            double_q: true,
-            env_changes: json!({"lanes_count": 4, "collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
+            dqn: study_dqn(true),
+            env_changes: json!({"lanes_count": 4}),
+            reward_changes: json!({"collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
             steps: 10_000,
+            gifs: false,
         },
     ]
+}
+
+/// `highway-best`: this project's recommended settings (see `docs/reproduction.md`).
+pub fn best() -> Run {
+    Run {
+        name: "highway-best",
+        expected: include_str!("../../../data/expected/highway-best.json"),
+        about: "recommended settings: Double DQN, dueling, see-behind observation of 10 vehicles",
+        dqn: DqnConfig::highway_recommended(),
+        env_changes: json!({"lanes_count": 4, "observation": {
+            "type": "Kinematics", "vehicles_count": 10, "see_behind": true,
+            "features": ["presence", "x", "y", "vx", "vy"]}}),
+        reward_changes: json!({}),
+        steps: 100_000,
+        gifs: true,
+    }
 }
 
 /// Options of `reproduce highway-*`.
@@ -83,13 +120,42 @@ pub struct HighwayArgs {
     pub seed: u64,
     /// Number of training seeds.
     pub seeds: usize,
-    /// Training steps instead of the study's number (for quick runs).
+    /// Training steps instead of the run's number (for quick runs).
     pub steps: Option<u64>,
     /// Evaluation episodes per seed.
     pub eval_episodes: usize,
     /// `key=value` changes to the agent's preset.
     pub overrides: Vec<String>,
+    /// `key=value` changes to the training env's config (highway-env keys, JSON values).
+    pub env_overrides: Vec<String>,
+    /// Checkpoint every this many steps (0: never).
+    pub checkpoint_every: u64,
+    /// Continue from the checkpoints in the run folder.
+    pub resume: bool,
+    /// Stop each seed at its first checkpoint at or after this step, as if interrupted.
+    pub stop_after: Option<u64>,
 }
+
+impl HighwayArgs {
+    /// The defaults of the command line for a run folder.
+    pub fn new(out: PathBuf) -> Self {
+        HighwayArgs {
+            out,
+            seed: 0,
+            seeds: 3,
+            steps: None,
+            eval_episodes: 100,
+            overrides: Vec::new(),
+            env_overrides: Vec::new(),
+            checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
+            resume: false,
+            stop_after: None,
+        }
+    }
+}
+
+/// Steps between checkpoints unless told otherwise.
+pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
 
 /// The evaluation measures of one policy in one configuration.
 #[derive(Debug, Clone, Serialize)]
@@ -154,68 +220,18 @@ pub fn crash_and_speed(env: &HighwayEnv) -> (bool, f64) {
     (env.info().crashed, env.info().speed)
 }
 
-/// What one seed's training produced.
-#[derive(Debug)]
-struct SeedResult {
-    seed: u64,
-    agent: Dqn,
-    /// (training step at the episode's end, return, crashed) per episode.
-    episodes: Vec<(u64, f64, bool)>,
-    seconds: f64,
-}
-
-fn train_seed(
-    config: &DqnConfig,
-    env_config: &HighwayConfig,
-    steps: u64,
-    seed: u64,
-    progress: &indicatif::ProgressBar,
-) -> Result<SeedResult> {
-    let started = Instant::now();
-    let mut env = HighwayEnv::new(env_config.clone())?;
-    let mut config = config.clone();
-    config.seed = seed;
-    let mut agent = Dqn::new(
-        config,
-        env.observation_space().flat_dim(),
-        env.action_space().n,
-    )?;
-    agent.set_total_timesteps(steps)?;
-    let mut rng = rng_from_seed(seed.wrapping_add(0x5eed));
-    let mut episodes = Vec::new();
-    let mut obs = env.reset(Some(seed.wrapping_mul(1_000_003)));
-    let (mut episode_return, mut crashed) = (0.0, false);
-    for t in 1..=steps {
-        let action = agent.act(&obs, &mut rng)?;
-        let step = env.step(action)?;
-        agent.observe(
-            &obs,
-            action,
-            step.reward as f32,
-            &step.obs,
-            step.terminated,
-            step.truncated,
-            &mut rng,
-        )?;
-        episode_return += step.reward;
-        crashed |= env.info().crashed;
-        let done = step.done();
-        obs = step.obs;
-        if done {
-            episodes.push((t, episode_return, crashed));
-            (episode_return, crashed) = (0.0, false);
-            obs = env.reset(None);
-        }
-        if t % 500 == 0 {
-            progress.inc(500);
-        }
+/// Applies `key=value` changes (values as JSON, a bare word as a string) to an env config.
+pub fn apply_env_overrides(config: HighwayConfig, overrides: &[String]) -> Result<HighwayConfig> {
+    let mut changes = serde_json::Map::new();
+    for item in overrides {
+        let Some((key, raw)) = item.split_once('=') else {
+            bail!("`--env-set {item}`: expected key=value");
+        };
+        let value =
+            serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
+        changes.insert(key.trim().to_string(), value);
     }
-    Ok(SeedResult {
-        seed,
-        agent,
-        episodes,
-        seconds: started.elapsed().as_secs_f64(),
-    })
+    Ok(config.updated(&Value::Object(changes))?)
 }
 
 /// Trains the run on every seed (one thread per core), evaluates and writes the run folder.
@@ -227,14 +243,15 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     }
 
     // Configs.
-    let mut dqn = DqnConfig::stable_baselines2();
-    dqn.double_q = run.double_q;
-    let dqn: DqnConfig = crate::overrides::apply(&dqn, &args.overrides)?;
+    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
     dqn.validate()?;
     let steps = args.steps.unwrap_or(run.steps);
-    let train_env = HighwayConfig::highway_v0().updated(&run.env_changes)?;
-    let default_env = HighwayConfig::highway_v0().updated(&json!({"lanes_count": 4}))?;
-    let other_env = HighwayConfig::highway_v0().updated(&json!({
+    let default_env = HighwayConfig::highway_v0().updated(&run.env_changes)?;
+    let train_env = apply_env_overrides(
+        default_env.clone().updated(&run.reward_changes)?,
+        &args.env_overrides,
+    )?;
+    let other_env = default_env.clone().updated(&json!({
         "lanes_count": 3, "vehicles_count": 50, "vehicles_density": 1.0, "duration": EVAL_CONFIG_DURATION}))?;
     create_run_dir(&args.out)?;
     let seeds: Vec<u64> = (0..args.seeds as u64).map(|i| args.seed + i).collect();
@@ -253,22 +270,43 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         run.about,
         seeds.len()
     );
-    let progress = crate::progress::bar(steps * seeds.len() as u64, "steps");
+    let progress = TrainProgress::new(steps * seeds.len() as u64);
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(seeds.len());
     let queue = Mutex::new(seeds.clone());
     let results = Mutex::new(Vec::new());
+    let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn});
+    let plan = |seed: u64| TrainPlan {
+        seed,
+        steps,
+        checkpoint: (args.checkpoint_every > 0).then(|| CheckpointPlan {
+            dir: args.out.join("checkpoints").join(format!("seed{seed}")),
+            every: args.checkpoint_every,
+            resume: args.resume,
+            stop_after: args.stop_after,
+        }),
+        context: context.clone(),
+    };
     let train_started = Instant::now();
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| {
-                while let Some(seed) = queue
-                    .lock()
-                    .expect("no panics while holding the lock")
-                    .pop()
-                {
-                    let result = train_seed(&dqn, &train_env, steps, seed, &progress);
+                loop {
+                    // The guard must drop before training: a `while let` on the lock
+                    // would hold it through the loop body and run the seeds one by one.
+                    let next = queue
+                        .lock()
+                        .expect("no panics while holding the lock")
+                        .pop();
+                    let Some(seed) = next else { break };
+                    let result = train(
+                        &dqn,
+                        || Ok(HighwayEnv::new(train_env.clone())?),
+                        |env: &HighwayEnv| env.info().crashed,
+                        &plan(seed),
+                        &progress,
+                    );
                     results
                         .lock()
                         .expect("no panics while holding the lock")
@@ -278,23 +316,27 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         }
     });
     let train_seconds = train_started.elapsed().as_secs_f64();
-    progress.finish_and_clear();
-    let mut trained: Vec<SeedResult> = results
-        .into_inner()
-        .expect("threads joined")
-        .into_iter()
-        .collect::<Result<_>>()?;
+    progress.finish();
+    let mut trained = Vec::new();
+    for outcome in results.into_inner().expect("threads joined") {
+        match outcome? {
+            Outcome::Finished(t) => trained.push(*t),
+            Outcome::Stopped { at } => bail!(
+                "stopped at the checkpoint of step {at}, as --stop-after asked; continue with --resume"
+            ),
+        }
+    }
     trained.sort_by_key(|r| r.seed);
-    let total_steps = steps * trained.len() as u64;
+    let steps_here: u64 = trained.iter().map(|r| r.steps_here).sum();
     println!(
-        "trained {} seeds x {steps} steps in {train_seconds:.1} s ({:.0} steps/s over all threads, {:.0} per seed)",
+        "trained {} seeds x {steps} steps in {train_seconds:.1} s ({:.0} steps/s over all threads{})",
         trained.len(),
-        total_steps as f64 / train_seconds,
-        trained
-            .iter()
-            .map(|r| steps as f64 / r.seconds)
-            .sum::<f64>()
-            / trained.len() as f64
+        steps_here as f64 / train_seconds,
+        if trained.iter().any(|r| r.resumed_from.is_some()) {
+            ", resumed from checkpoints"
+        } else {
+            ""
+        }
     );
 
     // Evaluation on fresh seeds: the trained config, highway-v0's default reward as a common
@@ -302,15 +344,27 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     let eval_seed = |seed: u64| 3_000_000_000 + seed * 100_000;
     let (mut eval, mut eval_default, mut eval_other, mut random, mut idle) =
         (vec![], vec![], vec![], vec![], vec![]);
-    let (mut eval_shielded, mut interventions) = (vec![], vec![]);
+    let (mut eval_shielded, mut eval_default_shielded, mut interventions) =
+        (vec![], vec![], vec![]);
     let mut metrics_lines = JsonLines::create(&args.out.join("metrics.jsonl"))?;
+    let mut board = EventWriter::create(&args.out.join("tensorboard"), run.name)?;
     for r in &trained {
-        for &(step, episode_return, crashed) in &r.episodes {
-            metrics_lines.write(&json!({"seed": r.seed, "step": step, "return": episode_return, "crashed": crashed}))?;
+        for e in &r.episodes {
+            metrics_lines.write(&json!({"seed": r.seed, "step": e.step, "return": e.ret,
+                                        "crashed": e.crashed, "length": e.length}))?;
+            board.scalar(&format!("seed{}/episode_return", r.seed), e.step, e.ret)?;
+            board.scalar(
+                &format!("seed{}/episode_length", r.seed),
+                e.step,
+                e.length as f64,
+            )?;
         }
-        r.agent
-            .save(&args.out.join(format!("model_seed{}", r.seed)))
-            .context("saving a model")?;
+        let model_dir = args.out.join(format!("model_seed{}", r.seed));
+        r.agent.save(&model_dir).context("saving a model")?;
+        write_json(
+            &model_dir.join(crate::evaluate::AGENT_ENV_FILE),
+            &train_env.to_json(),
+        )?;
         let mut greedy = GreedyPolicy::new(r.agent.network().clone());
         let s = eval_seed(r.seed);
         eval.extend(evaluate_in(&train_env, &mut greedy, args.eval_episodes, s)?);
@@ -323,6 +377,8 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
             args.eval_episodes,
             s,
         )?);
+        eval_default_shielded
+            .extend(evaluate_shielded(&default_env, &mut greedy, args.eval_episodes, s)?.0);
         eval_other.extend(evaluate_in(&other_env, &mut greedy, args.eval_episodes, s)?);
         random.extend(evaluate_in(
             &train_env,
@@ -341,29 +397,38 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         )?);
     }
     metrics_lines.finish()?;
+    board.finish()?;
+    if run.gifs
+        && let Some(r) = trained.first()
+    {
+        write_gifs(&args.out, &train_env, &r.agent, eval_seed(r.seed))?;
+    }
 
     // Output.
     let curves = learning_curves(&trained, steps);
     draw_curves(&args.out.join("reward_curve.svg"), run.name, &curves)?;
     let (first, last) = curve_ends(&curves);
     let mean = mean_curve(&curves);
+    let (eval, random, idle) = (entry(&eval), entry(&random), entry(&idle));
     let metrics = json!({
         "mean_curve": mean.iter().map(|&(x, m, lo, hi)| [x, m, lo, hi]).collect::<Vec<_>>(),
         "train_steps": steps,
         "seeds": seeds,
         "train_seconds": train_seconds,
-        "train_steps_per_second": total_steps as f64 / train_seconds,
+        "train_steps_per_second": steps_here as f64 / train_seconds,
         "train_episodes": trained.iter().map(|r| r.episodes.len()).sum::<usize>(),
         "first_window_mean_return": first,
         "last_window_mean_return": last,
         "learning_gain": last - first,
-        "eval": entry(&eval),
+        "eval": eval,
         "eval_shielded": entry(&eval_shielded),
         "shield_intervention_rate": interventions.iter().sum::<f64>() / interventions.len() as f64,
         "eval_default_reward": entry(&eval_default),
+        "eval_default_reward_shielded": entry(&eval_default_shielded),
         "eval_configs": {"study_appendix_iii_2": entry(&eval_other)},
-        "baselines": {"random": entry(&random), "idle": entry(&idle)},
-        "eval_minus_random_return": entry(&eval).mean_return - entry(&random).mean_return,
+        "eval_minus_random_return": eval.mean_return - random.mean_return,
+        "eval_minus_idle_return": eval.mean_return - idle.mean_return,
+        "baselines": {"random": random, "idle": idle},
     });
     let summary = Summary::new(
         run.name,
@@ -378,8 +443,31 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     Ok(summary)
 }
 
+/// One evaluation episode of the greedy agent, without and with the shield, as GIFs.
+fn write_gifs(out: &Path, config: &HighwayConfig, agent: &Dqn, seed: u64) -> Result<()> {
+    for shielded in [false, true] {
+        let mut env = HighwayEnv::new(config.clone())?;
+        let mut shield = SafetyShield::new(ShieldConfig::default())?;
+        let policy = GreedyPolicy::new(agent.network().clone());
+        let path = out.join(if shielded {
+            "episode_shielded.gif"
+        } else {
+            "episode.gif"
+        });
+        crate::evaluate::record_gif(&mut env, &path, seed, |env, obs| {
+            let proposed = policy.network().greedy(obs)?;
+            Ok(if shielded {
+                shield.act(env, proposed)
+            } else {
+                proposed
+            })
+        })?;
+    }
+    Ok(())
+}
+
 /// Per seed, the mean training return of the episodes ending in each window of steps.
-fn learning_curves(trained: &[SeedResult], steps: u64) -> Vec<Vec<(f64, f64)>> {
+fn learning_curves(trained: &[Trained], steps: u64) -> Vec<Vec<(f64, f64)>> {
     trained
         .iter()
         .map(|r| {
@@ -389,8 +477,8 @@ fn learning_curves(trained: &[SeedResult], steps: u64) -> Vec<Vec<(f64, f64)>> {
                     let inside: Vec<f64> = r
                         .episodes
                         .iter()
-                        .filter(|e| e.0 > lo && e.0 <= hi)
-                        .map(|e| e.1)
+                        .filter(|e| e.step > lo && e.step <= hi)
+                        .map(|e| e.ret)
                         .collect();
                     (!inside.is_empty()).then(|| {
                         (

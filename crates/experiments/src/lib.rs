@@ -12,6 +12,8 @@ pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod taxi;
+pub mod tensorboard;
+pub mod train;
 
 /// The experiments `reproduce` knows, with what each reproduces.
 pub const EXPERIMENTS: &[(&str, &str)] = &[
@@ -31,6 +33,14 @@ pub const EXPERIMENTS: &[(&str, &str)] = &[
     (
         "highway-reward",
         "Double DQN with the reshaped reward on highway-v0, 10,000 steps",
+    ),
+    (
+        "highway",
+        "the three highway runs, one figure of their curves and a table of common measures",
+    ),
+    (
+        "highway-best",
+        "this project's recommended DQN settings on highway-v0, with and without the safety shield",
     ),
 ];
 

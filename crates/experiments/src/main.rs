@@ -44,6 +44,18 @@ enum Command {
         /// Change one hyperparameter of the experiment's preset (`--set batch_size=32`); repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// Change one key of the training env's config, a JSON value (`--env-set lanes_count=3`; highway runs); repeatable.
+        #[arg(long = "env-set", value_name = "KEY=VALUE")]
+        env_overrides: Vec<String>,
+        /// Checkpoint each seed every this many steps, at an episode end; 0 never (highway runs).
+        #[arg(long, default_value_t = highway::DEFAULT_CHECKPOINT_EVERY)]
+        checkpoint_every: u64,
+        /// Continue an interrupted run from the checkpoints in its folder (highway runs).
+        #[arg(long)]
+        resume: bool,
+        /// Stop at the first checkpoint after this step, as an interruption would (for testing --resume).
+        #[arg(long, hide = true)]
+        stop_after: Option<u64>,
     },
     /// Replay golden trace files through the Rust environments.
     Golden {
@@ -59,8 +71,14 @@ enum Command {
         #[arg(long)]
         env: String,
         /// `random`, `idle` or `actions:A,B,C` (the last action repeated).
+        #[arg(long, required_unless_present = "agent", conflicts_with = "agent")]
+        policy: Option<String>,
+        /// A saved DQN agent (a `model_seed*` folder of a run) to play greedily.
         #[arg(long)]
-        policy: String,
+        agent: Option<PathBuf>,
+        /// Pass every action through the safety shield (highway envs).
+        #[arg(long)]
+        shield: bool,
         /// Episodes to play.
         #[arg(long, default_value_t = 100)]
         episodes: usize,
@@ -89,6 +107,17 @@ fn main() -> ExitCode {
     }
 }
 
+fn unknown_experiment(name: &str) -> String {
+    let known: Vec<String> = EXPERIMENTS
+        .iter()
+        .map(|(n, about)| format!("  {n:<14} {about}"))
+        .collect();
+    format!(
+        "unknown experiment `{name}`; the experiments are:\n{}",
+        known.join("\n")
+    )
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
     let passed = match cli.command {
         Command::Reproduce {
@@ -100,6 +129,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             overrides,
             steps,
             seeds,
+            env_overrides,
+            checkpoint_every,
+            resume,
+            stop_after,
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from("results").join(&experiment));
             let summary = match experiment.as_str() {
@@ -110,11 +143,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     eval_episodes,
                     overrides,
                 })?,
-                name @ ("highway-dqn" | "highway-ddqn" | "highway-reward") => {
-                    let run = highway::runs()
-                        .into_iter()
-                        .find(|r| r.name == name)
-                        .expect("listed above");
+                name if name.starts_with("highway") => {
                     let args = highway::HighwayArgs {
                         out,
                         seed,
@@ -122,17 +151,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         steps,
                         eval_episodes,
                         overrides,
+                        env_overrides,
+                        checkpoint_every,
+                        resume,
+                        stop_after,
                     };
-                    highway::run(&run, &args)?
+                    match name {
+                        "highway" => highway::run_all(&args)?,
+                        "highway-best" => highway::run(&highway::best(), &args)?,
+                        _ => match highway::runs().into_iter().find(|r| r.name == name) {
+                            Some(run) => highway::run(&run, &args)?,
+                            None => bail!("{}", unknown_experiment(name)),
+                        },
+                    }
                 }
-                "highway" => highway::run_all(&highway::HighwayArgs {
-                    out,
-                    seed,
-                    seeds,
-                    steps,
-                    eval_episodes,
-                    overrides,
-                })?,
                 "taxi" if !overrides.is_empty() => {
                     bail!("`--set` is not available for taxi: its preset is the study's Table 1.1")
                 }
@@ -142,16 +174,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     episodes,
                     eval_episodes,
                 })?,
-                other => {
-                    let known: Vec<String> = EXPERIMENTS
-                        .iter()
-                        .map(|(n, about)| format!("  {n:<14} {about}"))
-                        .collect();
-                    bail!(
-                        "unknown experiment `{other}`; the experiments are:\n{}",
-                        known.join("\n")
-                    )
-                }
+                other => bail!("{}", unknown_experiment(other)),
             };
             summary.passed
         }
@@ -164,12 +187,28 @@ fn run(cli: Cli) -> Result<ExitCode> {
             config,
             out,
             gif,
+            agent,
+            shield,
         } => {
-            let parsed = policy.parse().map_err(anyhow::Error::msg)?;
+            let (parsed, text) = match (&policy, &agent) {
+                (Some(p), _) => (p.parse().map_err(anyhow::Error::msg)?, p.clone()),
+                (None, Some(dir)) => (
+                    evaluate::FixedPolicy::Idle,
+                    format!("agent:{}", dir.display()),
+                ),
+                (None, None) => bail!("give --policy or --agent"),
+            };
+            let text = if shield {
+                format!("{text}+shield")
+            } else {
+                text
+            };
             let summary = evaluate::run(&evaluate::EvaluateArgs {
                 env,
                 policy: parsed,
-                policy_text: policy,
+                policy_text: text,
+                agent,
+                shield,
                 episodes,
                 seed,
                 config,

@@ -13,3 +13,70 @@ pub fn bar(total: u64, unit: &str) -> ProgressBar {
     );
     bar
 }
+
+/// How many recent episodes the training message averages.
+const RECENT_EPISODES: usize = 50;
+
+/// Training progress shared by the seeds' threads: a bar over all their steps, with the
+/// episode count, the mean return of the recent episodes and the step rate.
+#[derive(Debug)]
+pub struct TrainProgress {
+    bar: ProgressBar,
+    recent: std::sync::Mutex<(u64, std::collections::VecDeque<f64>)>,
+}
+
+impl TrainProgress {
+    /// A bar over `total_steps` steps, hidden when stderr is not a terminal.
+    pub fn new(total_steps: u64) -> Self {
+        let bar = ProgressBar::new(total_steps);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} steps, {per_sec}, {msg}",
+            )
+            .expect("the template is valid")
+            .progress_chars("=> "),
+        );
+        TrainProgress {
+            bar,
+            recent: Default::default(),
+        }
+    }
+
+    /// Counts `n` more steps.
+    pub fn steps(&self, n: u64) {
+        self.bar.inc(n);
+    }
+
+    /// Counts a finished episode and its steps.
+    pub fn episode(&self, record: &crate::train::EpisodeRecord) {
+        self.bar.inc(record.length);
+        let mut recent = self
+            .recent
+            .lock()
+            .expect("no panics while holding the lock");
+        recent.0 += 1;
+        recent.1.push_back(record.ret);
+        if recent.1.len() > RECENT_EPISODES {
+            recent.1.pop_front();
+        }
+        let mean = recent.1.iter().sum::<f64>() / recent.1.len() as f64;
+        self.bar
+            .set_message(format!("{} episodes, recent return {mean:.2}", recent.0));
+    }
+
+    /// Counts the steps and episodes a resumed seed had already done.
+    pub fn resumed(&self, steps: u64, episodes: &[crate::train::EpisodeRecord]) {
+        self.bar.inc(steps);
+        let mut recent = self
+            .recent
+            .lock()
+            .expect("no panics while holding the lock");
+        recent.0 += episodes.len() as u64;
+        self.bar.reset_eta();
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

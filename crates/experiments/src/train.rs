@@ -1,0 +1,302 @@
+//! One seed's DQN training loop, checkpointed at episode boundaries so that a resumed run
+//! ends exactly where an uninterrupted one would.
+//!
+//! Every episode `k` of a seed starts from `reset(Some(episode_seed(seed, k)))`, so the only
+//! state that crosses an episode boundary is the agent's (networks, optimiser, replay memory,
+//! counters), the generator the loop draws from, and the loop's own counters. A checkpoint
+//! holds exactly these, written into a fresh folder that is then renamed into place: an
+//! interruption at any moment leaves either the previous checkpoint or the new one, whole.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use agent_dqn::{Dqn, DqnConfig};
+use anyhow::{Context, Result, bail};
+use rl_core::{BoxSpace, Discrete, Env, Rng, rng_from_seed};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::progress::TrainProgress;
+use crate::report::write_json;
+
+/// What the loop writes beside the agent's checkpoint.
+const TRAINER_FILE: &str = "trainer.json";
+/// Identifies the trainer file's layout.
+const TRAINER_FORMAT: &str = "experiments-trainer-v1";
+
+/// The reset seed of episode `k` of training seed `seed`.
+pub fn episode_seed(seed: u64, k: u64) -> u64 {
+    seed.wrapping_mul(1_000_003).wrapping_add(k)
+}
+
+/// Where and how often to checkpoint.
+#[derive(Debug, Clone)]
+pub struct CheckpointPlan {
+    /// The seed's checkpoint folder.
+    pub dir: PathBuf,
+    /// Checkpoint at the first episode end after every this many steps (and at the end).
+    pub every: u64,
+    /// Continue from the checkpoint in `dir` if there is one.
+    pub resume: bool,
+    /// Stop (as if interrupted) at the first checkpoint at or after this step.
+    pub stop_after: Option<u64>,
+}
+
+/// One training run of one seed.
+#[derive(Debug, Clone)]
+pub struct TrainPlan {
+    /// Training seed: the network's initialisation, the loop's generator, the episodes' resets.
+    pub seed: u64,
+    /// Environment steps to train.
+    pub steps: u64,
+    /// Checkpointing, if any.
+    pub checkpoint: Option<CheckpointPlan>,
+    /// What else must match for a checkpoint to be resumed (the run's name and env config).
+    pub context: Value,
+}
+
+/// One finished training episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// Training step at the episode's end.
+    pub step: u64,
+    /// Undiscounted return.
+    #[serde(rename = "return")]
+    pub ret: f64,
+    /// Whether it ended in a crash (the env's own flag).
+    pub crashed: bool,
+    /// Length in steps.
+    pub length: u64,
+}
+
+/// What one seed's training produced.
+#[derive(Debug)]
+pub struct Trained {
+    /// The training seed.
+    pub seed: u64,
+    /// The agent after the last step.
+    pub agent: Dqn,
+    /// Every finished episode, in order.
+    pub episodes: Vec<EpisodeRecord>,
+    /// Wall time of the steps trained in this process [s].
+    pub seconds: f64,
+    /// Steps trained in this process (fewer than the plan's after a resume).
+    pub steps_here: u64,
+    /// The step the run resumed from, if it did.
+    pub resumed_from: Option<u64>,
+}
+
+/// How [`train`] ended.
+#[derive(Debug)]
+pub enum Outcome {
+    /// The plan's steps are done.
+    Finished(Box<Trained>),
+    /// Stopped at a checkpoint as the plan asked.
+    Stopped {
+        /// The step of the last checkpoint.
+        at: u64,
+    },
+}
+
+/// The loop's own state at an episode boundary.
+#[derive(Debug, Serialize, Deserialize)]
+struct TrainerState {
+    format: String,
+    seed: u64,
+    steps: u64,
+    context: Value,
+    t: u64,
+    episodes_started: u64,
+    episodes: Vec<EpisodeRecord>,
+}
+
+/// Trains a fresh agent (or resumes one) on the env `make_env` builds, for `plan.steps`
+/// steps; `crashed` reads the env's crash flag after a step.
+pub fn train<E>(
+    config: &DqnConfig,
+    make_env: impl Fn() -> Result<E>,
+    crashed: impl Fn(&E) -> bool,
+    plan: &TrainPlan,
+    progress: &TrainProgress,
+) -> Result<Outcome>
+where
+    E: Env<Obs = Vec<f32>, Action = usize, ObsSpace = BoxSpace<Vec<f32>>, ActSpace = Discrete>,
+{
+    let started = Instant::now();
+    let mut env = make_env()?;
+    let resumed = match &plan.checkpoint {
+        Some(c) if c.resume => load(&c.dir, plan)?,
+        _ => None,
+    };
+    let resumed_from = resumed.as_ref().map(|(_, _, s)| s.t);
+    let (mut agent, mut rng, mut state) = match resumed {
+        Some(found) => found,
+        None => {
+            let mut config = config.clone();
+            config.seed = plan.seed;
+            let obs_dim = env.observation_space().flat_dim();
+            let mut agent = Dqn::new(config, obs_dim, env.action_space().n)?;
+            agent.set_total_timesteps(plan.steps)?;
+            let state = TrainerState {
+                format: TRAINER_FORMAT.into(),
+                seed: plan.seed,
+                steps: plan.steps,
+                context: plan.context.clone(),
+                t: 0,
+                episodes_started: 0,
+                episodes: Vec::new(),
+            };
+            (agent, rng_from_seed(plan.seed.wrapping_add(0x5eed)), state)
+        }
+    };
+    if let Some(t) = resumed_from {
+        progress.resumed(t, &state.episodes);
+    }
+    let start_t = state.t;
+    let every = plan
+        .checkpoint
+        .as_ref()
+        .map_or(u64::MAX, |c| c.every.max(1));
+    let mut next_checkpoint = (state.t / every + 1).saturating_mul(every);
+    while state.t < plan.steps {
+        let mut obs = env.reset(Some(episode_seed(plan.seed, state.episodes_started)));
+        state.episodes_started += 1;
+        let (mut ret, mut crash, mut length) = (0.0, false, 0);
+        loop {
+            let action = agent.act(&obs, &mut rng)?;
+            let step = env.step(action)?;
+            agent.observe(
+                &obs,
+                action,
+                step.reward as f32,
+                &step.obs,
+                step.terminated,
+                step.truncated,
+                &mut rng,
+            )?;
+            state.t += 1;
+            length += 1;
+            ret += step.reward;
+            crash |= crashed(&env);
+            if step.done() {
+                let record = EpisodeRecord {
+                    step: state.t,
+                    ret,
+                    crashed: crash,
+                    length,
+                };
+                state.episodes.push(record);
+                progress.episode(&record);
+                break;
+            }
+            if state.t == plan.steps {
+                progress.steps(length);
+                break;
+            }
+            obs = step.obs;
+        }
+        if let Some(c) = &plan.checkpoint
+            && (state.t >= next_checkpoint || state.t == plan.steps)
+        {
+            save(&c.dir, &agent, &rng, &state)?;
+            next_checkpoint = (state.t / every + 1).saturating_mul(every);
+            if c.stop_after.is_some_and(|s| state.t >= s) && state.t < plan.steps {
+                return Ok(Outcome::Stopped { at: state.t });
+            }
+        }
+    }
+    Ok(Outcome::Finished(Box::new(Trained {
+        seed: plan.seed,
+        agent,
+        episodes: state.episodes,
+        seconds: started.elapsed().as_secs_f64(),
+        steps_here: plan.steps - start_t,
+        resumed_from,
+    })))
+}
+
+fn sibling(dir: &Path, suffix: &str) -> PathBuf {
+    let mut name = dir.file_name().unwrap_or_default().to_os_string();
+    name.push(suffix);
+    dir.with_file_name(name)
+}
+
+/// Writes the checkpoint into `<dir>.tmp`, then swaps it in for `dir`.
+fn save(dir: &Path, agent: &Dqn, rng: &Rng, state: &TrainerState) -> Result<()> {
+    let tmp = sibling(dir, ".tmp");
+    let old = sibling(dir, ".old");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
+    }
+    agent
+        .save_checkpoint(&tmp, rng)
+        .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
+    write_json(&tmp.join(TRAINER_FILE), state)?;
+    if dir.exists() {
+        if old.exists() {
+            std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
+        }
+        std::fs::rename(dir, &old)
+            .with_context(|| format!("renaming {} to {}", dir.display(), old.display()))?;
+    }
+    std::fs::rename(&tmp, dir)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), dir.display()))?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
+    }
+    Ok(())
+}
+
+/// Reads the checkpoint in `dir` (or the previous one, if an interruption fell between the
+/// two renames of [`save`]); `None` if there is none. A checkpoint of another run is refused.
+fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<(Dqn, Rng, TrainerState)>> {
+    let dir = if dir.exists() {
+        dir.to_path_buf()
+    } else if sibling(dir, ".old").exists() {
+        sibling(dir, ".old")
+    } else {
+        return Ok(None);
+    };
+    let path = dir.join(TRAINER_FILE);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("reading the checkpoint's {}", path.display()))?;
+    let state: TrainerState = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a trainer checkpoint", path.display()))?;
+    let refuse = |what: &str, found: String, wanted: String| -> Result<()> {
+        bail!(
+            "the checkpoint in {} is of another run: its {what} is {found}, this run's is {wanted}",
+            dir.display()
+        )
+    };
+    if state.format != TRAINER_FORMAT {
+        refuse("format", state.format.clone(), TRAINER_FORMAT.into())?;
+    }
+    if state.seed != plan.seed {
+        refuse("seed", state.seed.to_string(), plan.seed.to_string())?;
+    }
+    if state.steps != plan.steps {
+        refuse(
+            "step budget",
+            state.steps.to_string(),
+            plan.steps.to_string(),
+        )?;
+    }
+    if state.context != plan.context {
+        refuse(
+            "configuration",
+            state.context.to_string(),
+            plan.context.to_string(),
+        )?;
+    }
+    let (agent, rng) = Dqn::load_checkpoint(&dir)
+        .with_context(|| format!("reading the checkpoint in {}", dir.display()))?;
+    if agent.steps() != state.t {
+        bail!(
+            "the checkpoint in {} is inconsistent: the agent has seen {} steps, the trainer {}",
+            dir.display(),
+            agent.steps(),
+            state.t
+        );
+    }
+    Ok(Some((agent, rng, state)))
+}
