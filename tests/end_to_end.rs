@@ -577,3 +577,214 @@ fn highway_all_runs_the_three_and_draws_one_figure() {
     let figure = std::fs::read_to_string(out.join("reward_curves.svg")).unwrap();
     assert!(figure.contains("highway-ddqn") && figure.contains("highway-reward"));
 }
+
+fn highway_short(out: &Path, extra: &[&str]) -> std::process::Output {
+    runner()
+        .args([
+            "reproduce",
+            "highway-ddqn",
+            "--steps",
+            "2400",
+            "--seeds",
+            "2",
+            "--eval-episodes",
+            "2",
+            "--checkpoint-every",
+            "600",
+        ])
+        .args(["--set", "learning_starts=200", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn an_interrupted_highway_run_resumes_to_exactly_the_uninterrupted_result() {
+    let whole = scratch("resume-whole");
+    let parts = scratch("resume-parts");
+    let done = highway_short(&whole, &[]);
+    assert!(matches!(done.status.code(), Some(0 | 1)), "{done:?}");
+
+    let stopped = highway_short(&parts, &["--stop-after", "1000"]);
+    assert_eq!(stopped.status.code(), Some(2), "{stopped:?}");
+    let stderr = String::from_utf8_lossy(&stopped.stderr);
+    assert!(stderr.contains("--resume"), "{stderr}");
+    assert!(!parts.join("summary.json").exists());
+    let trainer = read_json(&parts.join("checkpoints/seed0/trainer.json"));
+    let t = trainer["t"].as_u64().unwrap();
+    assert!((1000..2400).contains(&t), "stopped at step {t}");
+
+    // Resuming against another budget is refused, with the reason.
+    let other = runner()
+        .args([
+            "reproduce",
+            "highway-ddqn",
+            "--steps",
+            "3000",
+            "--seeds",
+            "2",
+        ])
+        .args(["--checkpoint-every", "600", "--resume", "--out"])
+        .arg(&parts)
+        .output()
+        .unwrap();
+    assert_eq!(other.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        stderr.contains("of another run") && stderr.contains("step budget"),
+        "{stderr}"
+    );
+
+    let resumed = highway_short(&parts, &["--resume"]);
+    assert_eq!(resumed.status.code(), done.status.code(), "{resumed:?}");
+    assert!(String::from_utf8_lossy(&resumed.stdout).contains("resumed from checkpoints"));
+    for file in [
+        "metrics.jsonl",
+        "model_seed0/model.safetensors",
+        "model_seed1/model.safetensors",
+    ] {
+        assert!(
+            std::fs::read(whole.join(file)).unwrap() == std::fs::read(parts.join(file)).unwrap(),
+            "{file} differs after resuming"
+        );
+    }
+    let (a, b) = (
+        read_json(&whole.join("summary.json")),
+        read_json(&parts.join("summary.json")),
+    );
+    for key in ["eval", "eval_shielded", "eval_default_reward", "mean_curve"] {
+        assert_eq!(a["metrics"][key], b["metrics"][key], "{key}");
+    }
+}
+
+#[test]
+fn evaluate_plays_a_saved_agent_with_and_without_the_shield() {
+    let out = scratch("eval-agent");
+    let trained = runner()
+        .args([
+            "reproduce",
+            "highway-ddqn",
+            "--steps",
+            "600",
+            "--seeds",
+            "1",
+        ])
+        .args([
+            "--eval-episodes",
+            "1",
+            "--set",
+            "learning_starts=100",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(matches!(trained.status.code(), Some(0 | 1)), "{trained:?}");
+    let agent = out.join("model_seed0");
+    for shield in [false, true] {
+        let summary_path = out.join(format!("eval-{shield}.json"));
+        let mut cmd = runner();
+        cmd.args([
+            "evaluate",
+            "--env",
+            "highway-v0",
+            "--episodes",
+            "3",
+            "--agent",
+        ])
+        .arg(&agent)
+        .arg("--out")
+        .arg(&summary_path);
+        if shield {
+            cmd.arg("--shield");
+        }
+        let result = cmd.output().unwrap();
+        assert!(result.status.success(), "{result:?}");
+        let summary = read_json(&summary_path);
+        assert_eq!(summary["episodes"], 3);
+        assert!(summary["policy"].as_str().unwrap().starts_with("agent:"));
+        assert_eq!(summary["shield_intervention_rate"].is_f64(), shield);
+        assert!(summary["mean_speed"].as_f64().unwrap() > 10.0);
+    }
+    // An agent whose inputs do not fit the env's observation is refused with the reason.
+    let config = out.join("grid.json");
+    std::fs::write(
+        &config,
+        r#"{"observation": {"type": "Kinematics", "vehicles_count": 7}}"#,
+    )
+    .unwrap();
+    let result = runner()
+        .args(["evaluate", "--env", "highway-v0", "--agent"])
+        .arg(&agent)
+        .arg("--config")
+        .arg(&config)
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("takes 25 inputs") && stderr.contains("35"),
+        "{stderr}"
+    );
+    // A folder that holds no agent is refused too.
+    let result = runner()
+        .args(["evaluate", "--env", "highway-v0", "--agent"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&result.stderr).contains("loading the agent"));
+}
+
+#[test]
+fn highway_runs_write_tensorboard_event_files() {
+    let out = scratch("tensorboard");
+    let result = runner()
+        .args([
+            "reproduce",
+            "highway-reward",
+            "--steps",
+            "500",
+            "--seeds",
+            "1",
+        ])
+        .args([
+            "--eval-episodes",
+            "1",
+            "--set",
+            "learning_starts=100",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(matches!(result.status.code(), Some(0 | 1)), "{result:?}");
+    let files: Vec<PathBuf> = std::fs::read_dir(out.join("tensorboard"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let scalars = experiments::tensorboard::read_scalars(&files[0]).unwrap();
+    let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
+    let returns: Vec<f64> = lines
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<Value>(l).unwrap()["return"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    let logged: Vec<f32> = scalars
+        .iter()
+        .filter(|s| s.0 == "seed0/episode_return")
+        .map(|s| s.2)
+        .collect();
+    assert_eq!(logged.len(), returns.len());
+    assert!(
+        logged
+            .iter()
+            .zip(&returns)
+            .all(|(a, b)| (f64::from(*a) - b).abs() < 1e-4)
+    );
+}
