@@ -331,6 +331,32 @@ impl Dqn {
         Ok(stats)
     }
 
+    /// Stores a transition the env did not produce, without counting a step or
+    /// training: for example an action a safety shield vetoed, with the outcome its
+    /// look-ahead predicted. Refused like [`Dqn::observe`] for a wrong shape or action.
+    pub fn remember(
+        &mut self,
+        obs: &[f32],
+        action: usize,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+    ) -> Result<()> {
+        self.online.check_obs(obs)?;
+        self.online.check_obs(next_obs)?;
+        if action >= self.n_actions() {
+            return Err(Error::InvalidAction {
+                action,
+                n_actions: self.n_actions(),
+            });
+        }
+        match &mut self.replay {
+            Replay::Uniform(b) => b.push(obs, action, reward, next_obs, terminated, false)?,
+            Replay::Prioritized(b) => b.push(obs, action, reward, next_obs, terminated, false)?,
+        };
+        Ok(())
+    }
+
     fn refresh_linear_epsilon(&mut self) {
         if let Exploration::Linear {
             start,

@@ -51,6 +51,9 @@ pub struct Run {
     pub expected: &'static str,
     /// Write a GIF of one evaluation episode with and one without the shield.
     pub gifs: bool,
+    /// Train behind the safety shield: its replacements are executed, and each vetoed
+    /// action is stored as a failing transition with this reward.
+    pub shielded_training: Option<f32>,
 }
 
 fn study_dqn(double_q: bool) -> DqnConfig {
@@ -71,6 +74,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({}),
             steps: 50_000,
             gifs: false,
+            shielded_training: None,
         },
         Run {
             name: "highway-ddqn",
@@ -81,6 +85,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({}),
             steps: 20_000,
             gifs: false,
+            shielded_training: None,
         },
         Run {
             name: "highway-reward",
@@ -91,6 +96,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({"collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
             steps: 10_000,
             gifs: false,
+            shielded_training: None,
         },
     ]
 }
@@ -108,6 +114,7 @@ pub fn best() -> Run {
         reward_changes: json!({}),
         steps: 100_000,
         gifs: true,
+        shielded_training: None,
     }
 }
 
@@ -134,6 +141,8 @@ pub struct HighwayArgs {
     pub resume: bool,
     /// Stop each seed at its first checkpoint at or after this step, as if interrupted.
     pub stop_after: Option<u64>,
+    /// Train behind the shield, storing vetoed actions with this reward (overrides the run's).
+    pub shielded_training: Option<f32>,
 }
 
 impl HighwayArgs {
@@ -150,6 +159,7 @@ impl HighwayArgs {
             checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
             resume: false,
             stop_after: None,
+            shielded_training: None,
         }
     }
 }
@@ -220,6 +230,16 @@ pub fn crash_and_speed(env: &HighwayEnv) -> (bool, f64) {
     (env.info().crashed, env.info().speed)
 }
 
+/// The highway-env config keys that define the reward.
+pub const REWARD_KEYS: &[&str] = &[
+    "collision_reward",
+    "right_lane_reward",
+    "high_speed_reward",
+    "lane_change_reward",
+    "reward_speed_range",
+    "normalize_reward",
+];
+
 /// Applies `key=value` changes (values as JSON, a bare word as a string) to an env config.
 pub fn apply_env_overrides(config: HighwayConfig, overrides: &[String]) -> Result<HighwayConfig> {
     let mut changes = serde_json::Map::new();
@@ -246,10 +266,23 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
     dqn.validate()?;
     let steps = args.steps.unwrap_or(run.steps);
-    let default_env = HighwayConfig::highway_v0().updated(&run.env_changes)?;
+    // `--env-set` reward keys change training only; the others (observation, traffic) also
+    // the evaluation configs, which must show the agent what it was trained to read.
+    let (reward_overrides, other_overrides): (Vec<String>, Vec<String>) =
+        args.env_overrides.iter().cloned().partition(|item| {
+            let key = item
+                .split_once('=')
+                .map_or(item.as_str(), |(k, _)| k)
+                .trim();
+            REWARD_KEYS.contains(&key)
+        });
+    let default_env = apply_env_overrides(
+        HighwayConfig::highway_v0().updated(&run.env_changes)?,
+        &other_overrides,
+    )?;
     let train_env = apply_env_overrides(
         default_env.clone().updated(&run.reward_changes)?,
-        &args.env_overrides,
+        &reward_overrides,
     )?;
     let other_env = default_env.clone().updated(&json!({
         "lanes_count": 3, "vehicles_count": 50, "vehicles_density": 1.0, "duration": EVAL_CONFIG_DURATION}))?;
@@ -287,6 +320,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
             stop_after: args.stop_after,
         }),
         context: context.clone(),
+        veto_reward: args.shielded_training.or(run.shielded_training),
     };
     let train_started = Instant::now();
     std::thread::scope(|scope| {
@@ -300,11 +334,30 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
                         .expect("no panics while holding the lock")
                         .pop();
                     let Some(seed) = next else { break };
+                    let plan = plan(seed);
+                    let mut shield = match SafetyShield::new(ShieldConfig::default()) {
+                        Ok(shield) => shield,
+                        Err(e) => {
+                            results
+                                .lock()
+                                .expect("no panics while holding the lock")
+                                .push(Err(e.into()));
+                            break;
+                        }
+                    };
+                    let shielded = plan.veto_reward.is_some();
                     let result = train(
                         &dqn,
                         || Ok(HighwayEnv::new(train_env.clone())?),
                         |env: &HighwayEnv| env.info().crashed,
-                        &plan(seed),
+                        |env: &HighwayEnv, proposed| {
+                            if shielded {
+                                shield.act(env, proposed)
+                            } else {
+                                proposed
+                            }
+                        },
+                        &plan,
                         &progress,
                     );
                     results

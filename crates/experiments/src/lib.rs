@@ -3,6 +3,7 @@
 //! Only this crate knows both the environments and the agents: it composes
 //! them into experiments, replays golden files and evaluates fixed policies.
 
+pub mod all;
 pub mod cartpole;
 pub mod evaluate;
 pub mod golden;
@@ -17,6 +18,10 @@ pub mod train;
 
 /// The experiments `reproduce` knows, with what each reproduces.
 pub const EXPERIMENTS: &[(&str, &str)] = &[
+    (
+        "all",
+        "every experiment below, then results/REPORT.md with the study's figures beside ours",
+    ),
     (
         "taxi",
         "tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3)",

@@ -56,6 +56,9 @@ enum Command {
         /// Stop at the first checkpoint after this step, as an interruption would (for testing --resume).
         #[arg(long, hide = true)]
         stop_after: Option<u64>,
+        /// Train behind the safety shield, storing each vetoed action as a failing transition with this reward (highway runs).
+        #[arg(long, value_name = "REWARD")]
+        shielded_training: Option<f32>,
     },
     /// Replay golden trace files through the Rust environments.
     Golden {
@@ -133,9 +136,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
             checkpoint_every,
             resume,
             stop_after,
+            shielded_training,
         } => {
-            let out = out.unwrap_or_else(|| PathBuf::from("results").join(&experiment));
+            let default_out = if experiment == "all" {
+                PathBuf::from("results")
+            } else {
+                PathBuf::from("results").join(&experiment)
+            };
+            let out = out.unwrap_or(default_out);
             let summary = match experiment.as_str() {
+                "all" => experiments::all::run(&experiments::all::AllArgs {
+                    out,
+                    seed,
+                    eval_episodes,
+                    seeds,
+                })?,
                 "cartpole" => cartpole::run(&cartpole::CartPoleArgs {
                     out,
                     seed,
@@ -155,6 +170,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         checkpoint_every,
                         resume,
                         stop_after,
+                        shielded_training,
                     };
                     match name {
                         "highway" => highway::run_all(&args)?,
