@@ -31,7 +31,7 @@ impl TrainProgress {
         let bar = ProgressBar::new(total_steps);
         bar.set_style(
             ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} steps, {per_sec}, {msg}",
+                "{elapsed_precise} [{bar:30}] {pos}/{len} steps, {msg}",
             )
             .expect("the template is valid")
             .progress_chars("=> "),
@@ -60,8 +60,11 @@ impl TrainProgress {
             recent.1.pop_front();
         }
         let mean = recent.1.iter().sum::<f64>() / recent.1.len() as f64;
-        self.bar
-            .set_message(format!("{} episodes, recent return {mean:.2}", recent.0));
+        self.bar.set_message(format!(
+            "{:.0} steps/s, {} episodes, recent return {mean:.2}",
+            self.bar.per_sec(),
+            recent.0
+        ));
     }
 
     /// Counts the steps and episodes a resumed seed had already done.
