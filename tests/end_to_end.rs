@@ -591,6 +591,8 @@ fn highway_short(out: &Path, extra: &[&str]) -> std::process::Output {
             "2",
             "--checkpoint-every",
             "600",
+            "--validate-every",
+            "500",
         ])
         .args(["--set", "learning_starts=200", "--out"])
         .arg(out)
@@ -653,8 +655,28 @@ fn an_interrupted_highway_run_resumes_to_exactly_the_uninterrupted_result() {
         read_json(&whole.join("summary.json")),
         read_json(&parts.join("summary.json")),
     );
-    for key in ["eval", "eval_shielded", "eval_default_reward", "mean_curve"] {
+    for key in [
+        "eval",
+        "eval_shielded",
+        "eval_default_reward",
+        "mean_curve",
+        "validations",
+        "selected_steps",
+    ] {
         assert_eq!(a["metrics"][key], b["metrics"][key], "{key}");
+    }
+    // Validated every 500 steps, at episode ends: about five times per seed, and each
+    // seed is evaluated with the network of its best validation.
+    let validations = a["metrics"]["validations"].as_array().unwrap();
+    assert_eq!(validations.len(), 2);
+    for (seed, v) in validations.iter().enumerate() {
+        let v = v.as_array().unwrap();
+        assert!((4..=5).contains(&v.len()), "{v:?}");
+        let best = v
+            .iter()
+            .max_by(|x, y| x[1].as_f64().unwrap().total_cmp(&y[1].as_f64().unwrap()))
+            .unwrap();
+        assert_eq!(a["metrics"]["selected_steps"][seed], best[0]);
     }
 }
 

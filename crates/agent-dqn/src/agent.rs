@@ -540,6 +540,19 @@ impl Dqn {
         self.target = network.clone();
         self.online = network;
     }
+
+    /// Puts `network` (for example an earlier copy kept by a validation) in place of
+    /// both the online and the target network; refused if its shape differs.
+    pub fn set_networks(&mut self, network: QNetwork) -> Result<()> {
+        if network.shape() != self.online.shape() {
+            return Err(Error::NetworkShape {
+                expected: self.online.shape().to_string(),
+                found: network.shape().to_string(),
+            });
+        }
+        self.replace_networks(network);
+        Ok(())
+    }
 }
 
 /// `sum(x^2)` in sixteen independent lanes, so that it vectorises (a single

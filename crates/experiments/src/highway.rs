@@ -22,7 +22,7 @@ use crate::plot::{Series, line_chart};
 use crate::progress::TrainProgress;
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
 use crate::tensorboard::EventWriter;
-use crate::train::{CheckpointPlan, Outcome, TrainPlan, Trained, train};
+use crate::train::{CheckpointPlan, Outcome, TrainPlan, Trained, Validation, train};
 
 /// Training steps per point of the reward curve.
 const CURVE_WINDOW: u64 = 1_000;
@@ -54,6 +54,9 @@ pub struct Run {
     /// Train behind the safety shield: its replacements are executed, and each vetoed
     /// action is stored as a failing transition with this reward.
     pub shielded_training: Option<f32>,
+    /// Validate the greedy agent every this many steps on validation seeds and keep the
+    /// best network, as Stable-Baselines' `EvalCallback` keeps `best_model`.
+    pub validate_every: Option<u64>,
 }
 
 fn study_dqn(double_q: bool) -> DqnConfig {
@@ -75,6 +78,7 @@ pub fn runs() -> Vec<Run> {
             steps: 50_000,
             gifs: false,
             shielded_training: None,
+            validate_every: None,
         },
         Run {
             name: "highway-ddqn",
@@ -86,6 +90,7 @@ pub fn runs() -> Vec<Run> {
             steps: 20_000,
             gifs: false,
             shielded_training: None,
+            validate_every: None,
         },
         Run {
             name: "highway-reward",
@@ -97,6 +102,7 @@ pub fn runs() -> Vec<Run> {
             steps: 10_000,
             gifs: false,
             shielded_training: None,
+            validate_every: None,
         },
     ]
 }
@@ -115,6 +121,7 @@ pub fn best() -> Run {
         steps: 100_000,
         gifs: true,
         shielded_training: None,
+        validate_every: Some(VALIDATE_EVERY),
     }
 }
 
@@ -143,6 +150,8 @@ pub struct HighwayArgs {
     pub stop_after: Option<u64>,
     /// Train behind the shield, storing vetoed actions with this reward (overrides the run's).
     pub shielded_training: Option<f32>,
+    /// Validate every this many steps and keep the best network (overrides the run's; 0 never).
+    pub validate_every: Option<u64>,
 }
 
 impl HighwayArgs {
@@ -160,9 +169,15 @@ impl HighwayArgs {
             resume: false,
             stop_after: None,
             shielded_training: None,
+            validate_every: None,
         }
     }
 }
+
+/// Steps between validations of `highway-best`.
+pub const VALIDATE_EVERY: u64 = 5_000;
+/// Greedy episodes per validation.
+pub const VALIDATION_EPISODES: usize = 30;
 
 /// Steps between checkpoints unless told otherwise.
 pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
@@ -321,6 +336,16 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         }),
         context: context.clone(),
         veto_reward: args.shielded_training.or(run.shielded_training),
+        validation: match args.validate_every {
+            Some(0) => None,
+            Some(every) => Some(every),
+            None => run.validate_every,
+        }
+        .map(|every| Validation {
+            every,
+            episodes: VALIDATION_EPISODES,
+            first_seed: 2_000_000_000 + seed * 10_000,
+        }),
     };
     let train_started = Instant::now();
     std::thread::scope(|scope| {
@@ -380,6 +405,14 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         }
     }
     trained.sort_by_key(|r| r.seed);
+    // With validation, each seed is evaluated with its best-validated network.
+    let mut selected_steps = Vec::new();
+    for r in &mut trained {
+        if let Some(best) = r.best.take() {
+            selected_steps.push(best.step);
+            r.agent.set_networks(best.network)?;
+        }
+    }
     let steps_here: u64 = trained.iter().map(|r| r.steps_here).sum();
     println!(
         "trained {} seeds x {steps} steps in {train_seconds:.1} s ({:.0} steps/s over all threads{})",
@@ -411,6 +444,9 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
                 e.step,
                 e.length as f64,
             )?;
+        }
+        for &(step, score) in &r.validations {
+            board.scalar(&format!("seed{}/validation_return", r.seed), step, score)?;
         }
         let model_dir = args.out.join(format!("model_seed{}", r.seed));
         r.agent.save(&model_dir).context("saving a model")?;
@@ -470,6 +506,8 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         "train_seconds": train_seconds,
         "train_steps_per_second": steps_here as f64 / train_seconds,
         "train_episodes": trained.iter().map(|r| r.episodes.len()).sum::<usize>(),
+        "validations": trained.iter().map(|r| r.validations.clone()).collect::<Vec<_>>(),
+        "selected_steps": selected_steps,
         "first_window_mean_return": first,
         "last_window_mean_return": last,
         "learning_gain": last - first,

@@ -59,6 +59,9 @@ enum Command {
         /// Train behind the safety shield, storing each vetoed action as a failing transition with this reward (highway runs).
         #[arg(long, value_name = "REWARD")]
         shielded_training: Option<f32>,
+        /// Validate the greedy agent every this many steps and evaluate the best one; 0 never (highway runs; highway-best validates every 5,000).
+        #[arg(long)]
+        validate_every: Option<u64>,
     },
     /// Replay golden trace files through the Rust environments.
     Golden {
@@ -137,6 +140,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             resume,
             stop_after,
             shielded_training,
+            validate_every,
         } => {
             let default_out = if experiment == "all" {
                 PathBuf::from("results")
@@ -171,6 +175,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         resume,
                         stop_after,
                         shielded_training,
+                        validate_every,
                     };
                     match name {
                         "highway" => highway::run_all(&args)?,

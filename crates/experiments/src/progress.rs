@@ -30,11 +30,9 @@ impl TrainProgress {
     pub fn new(total_steps: u64) -> Self {
         let bar = ProgressBar::new(total_steps);
         bar.set_style(
-            ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} steps, {msg}",
-            )
-            .expect("the template is valid")
-            .progress_chars("=> "),
+            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} steps, {msg}")
+                .expect("the template is valid")
+                .progress_chars("=> "),
         );
         TrainProgress {
             bar,

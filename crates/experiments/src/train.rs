@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use agent_dqn::{Dqn, DqnConfig};
+use agent_dqn::{Dqn, DqnConfig, QNetwork};
 use anyhow::{Context, Result, bail};
 use rl_core::{BoxSpace, Discrete, Env, Rng, rng_from_seed};
 use serde::{Deserialize, Serialize};
@@ -42,6 +42,28 @@ pub struct CheckpointPlan {
     pub stop_after: Option<u64>,
 }
 
+/// Greedy validation episodes during training; the best-scoring network is kept.
+#[derive(Debug, Clone)]
+pub struct Validation {
+    /// Validate at the first episode end after every this many steps (and at the end).
+    pub every: u64,
+    /// Episodes per validation, reset from `first_seed`, `first_seed + 1`, ...
+    pub episodes: usize,
+    /// Reset seed of the first validation episode (kept apart from training and test seeds).
+    pub first_seed: u64,
+}
+
+/// The best validation so far.
+#[derive(Debug, Clone)]
+pub struct Best {
+    /// Training step of the validation.
+    pub step: u64,
+    /// Its mean greedy return.
+    pub score: f64,
+    /// The online network then.
+    pub network: QNetwork,
+}
+
 /// One training run of one seed.
 #[derive(Debug, Clone)]
 pub struct TrainPlan {
@@ -56,6 +78,8 @@ pub struct TrainPlan {
     /// When the guard replaces an action, also store the replaced one as a failing
     /// (terminal) transition with this reward, so the agent learns what was vetoed.
     pub veto_reward: Option<f32>,
+    /// Validation, if any.
+    pub validation: Option<Validation>,
 }
 
 /// One finished training episode.
@@ -87,6 +111,10 @@ pub struct Trained {
     pub steps_here: u64,
     /// The step the run resumed from, if it did.
     pub resumed_from: Option<u64>,
+    /// Every validation: (step, mean greedy return).
+    pub validations: Vec<(u64, f64)>,
+    /// The best-scoring network, with validation.
+    pub best: Option<Best>,
 }
 
 /// How [`train`] ended.
@@ -111,6 +139,11 @@ struct TrainerState {
     t: u64,
     episodes_started: u64,
     episodes: Vec<EpisodeRecord>,
+    #[serde(default)]
+    validations: Vec<(u64, f64)>,
+    /// Step and score of the best validation; its network is `best.safetensors`.
+    #[serde(default)]
+    best: Option<(u64, f64)>,
 }
 
 /// Trains a fresh agent (or resumes one) on the env `make_env` builds, for `plan.steps`
@@ -133,8 +166,8 @@ where
         Some(c) if c.resume => load(&c.dir, plan)?,
         _ => None,
     };
-    let resumed_from = resumed.as_ref().map(|(_, _, s)| s.t);
-    let (mut agent, mut rng, mut state) = match resumed {
+    let resumed_from = resumed.as_ref().map(|(_, _, s, _)| s.t);
+    let (mut agent, mut rng, mut state, mut best) = match resumed {
         Some(found) => found,
         None => {
             let mut config = config.clone();
@@ -150,8 +183,15 @@ where
                 t: 0,
                 episodes_started: 0,
                 episodes: Vec::new(),
+                validations: Vec::new(),
+                best: None,
             };
-            (agent, rng_from_seed(plan.seed.wrapping_add(0x5eed)), state)
+            (
+                agent,
+                rng_from_seed(plan.seed.wrapping_add(0x5eed)),
+                state,
+                None,
+            )
         }
     };
     if let Some(t) = resumed_from {
@@ -163,6 +203,15 @@ where
         .as_ref()
         .map_or(u64::MAX, |c| c.every.max(1));
     let mut next_checkpoint = (state.t / every + 1).saturating_mul(every);
+    let validate_every = plan
+        .validation
+        .as_ref()
+        .map_or(u64::MAX, |v| v.every.max(1));
+    let mut next_validation = (state.t / validate_every + 1).saturating_mul(validate_every);
+    let mut validation_env = match plan.validation {
+        Some(_) => Some(make_env()?),
+        None => None,
+    };
     while state.t < plan.steps {
         let mut obs = env.reset(Some(episode_seed(plan.seed, state.episodes_started)));
         state.episodes_started += 1;
@@ -206,10 +255,25 @@ where
             }
             obs = step.obs;
         }
+        if let (Some(v), Some(venv)) = (&plan.validation, validation_env.as_mut())
+            && (state.t >= next_validation || state.t == plan.steps)
+        {
+            let score = validate(venv, &agent, v)?;
+            state.validations.push((state.t, score));
+            if best.as_ref().is_none_or(|b: &Best| score > b.score) {
+                best = Some(Best {
+                    step: state.t,
+                    score,
+                    network: agent.network().clone(),
+                });
+                state.best = Some((state.t, score));
+            }
+            next_validation = (state.t / validate_every + 1).saturating_mul(validate_every);
+        }
         if let Some(c) = &plan.checkpoint
             && (state.t >= next_checkpoint || state.t == plan.steps)
         {
-            save(&c.dir, &agent, &rng, &state)?;
+            save(&c.dir, &agent, &rng, &state, best.as_ref())?;
             next_checkpoint = (state.t / every + 1).saturating_mul(every);
             if c.stop_after.is_some_and(|s| state.t >= s) && state.t < plan.steps {
                 return Ok(Outcome::Stopped { at: state.t });
@@ -223,8 +287,33 @@ where
         seconds: started.elapsed().as_secs_f64(),
         steps_here: plan.steps - start_t,
         resumed_from,
+        validations: state.validations,
+        best,
     })))
 }
+
+/// The mean return of greedy episodes from the validation seeds.
+fn validate<E>(env: &mut E, agent: &Dqn, v: &Validation) -> Result<f64>
+where
+    E: Env<Obs = Vec<f32>, Action = usize>,
+{
+    let mut total = 0.0;
+    for i in 0..v.episodes as u64 {
+        let mut obs = env.reset(Some(v.first_seed.wrapping_add(i)));
+        loop {
+            let step = env.step(agent.greedy(&obs)?)?;
+            total += step.reward;
+            if step.done() {
+                break;
+            }
+            obs = step.obs;
+        }
+    }
+    Ok(total / v.episodes.max(1) as f64)
+}
+
+/// The best network's file in a checkpoint.
+const BEST_FILE: &str = "best.safetensors";
 
 fn sibling(dir: &Path, suffix: &str) -> PathBuf {
     let mut name = dir.file_name().unwrap_or_default().to_os_string();
@@ -233,7 +322,13 @@ fn sibling(dir: &Path, suffix: &str) -> PathBuf {
 }
 
 /// Writes the checkpoint into `<dir>.tmp`, then swaps it in for `dir`.
-fn save(dir: &Path, agent: &Dqn, rng: &Rng, state: &TrainerState) -> Result<()> {
+fn save(
+    dir: &Path,
+    agent: &Dqn,
+    rng: &Rng,
+    state: &TrainerState,
+    best: Option<&Best>,
+) -> Result<()> {
     let tmp = sibling(dir, ".tmp");
     let old = sibling(dir, ".old");
     if tmp.exists() {
@@ -242,6 +337,11 @@ fn save(dir: &Path, agent: &Dqn, rng: &Rng, state: &TrainerState) -> Result<()> 
     agent
         .save_checkpoint(&tmp, rng)
         .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
+    if let Some(b) = best {
+        b.network
+            .save_safetensors(&tmp.join(BEST_FILE))
+            .with_context(|| format!("writing the best network in {}", tmp.display()))?;
+    }
     write_json(&tmp.join(TRAINER_FILE), state)?;
     if dir.exists() {
         if old.exists() {
@@ -260,7 +360,9 @@ fn save(dir: &Path, agent: &Dqn, rng: &Rng, state: &TrainerState) -> Result<()> 
 
 /// Reads the checkpoint in `dir` (or the previous one, if an interruption fell between the
 /// two renames of [`save`]); `None` if there is none. A checkpoint of another run is refused.
-fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<(Dqn, Rng, TrainerState)>> {
+type Resumed = (Dqn, Rng, TrainerState, Option<Best>);
+
+fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
     let dir = if dir.exists() {
         dir.to_path_buf()
     } else if sibling(dir, ".old").exists() {
@@ -309,5 +411,19 @@ fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<(Dqn, Rng, TrainerState)>
             state.t
         );
     }
-    Ok(Some((agent, rng, state)))
+    let best = match state.best {
+        Some((step, score)) => {
+            let mut network = agent.network().clone();
+            network
+                .load_safetensors(&dir.join(BEST_FILE))
+                .with_context(|| format!("reading the best network in {}", dir.display()))?;
+            Some(Best {
+                step,
+                score,
+                network,
+            })
+        }
+        None => None,
+    };
+    Ok(Some((agent, rng, state, best)))
 }
