@@ -810,3 +810,56 @@ fn highway_runs_write_tensorboard_event_files() {
             .all(|(a, b)| (f64::from(*a) - b).abs() < 1e-4)
     );
 }
+
+#[test]
+fn shielded_training_executes_the_shields_actions_and_the_teacher_does_not() {
+    let crash_share = |mode: &str| {
+        let out = scratch(&format!("shield-train{mode}"));
+        let result = runner()
+            .args([
+                "reproduce",
+                "highway-ddqn",
+                "--steps",
+                "800",
+                "--seeds",
+                "1",
+            ])
+            .args([
+                "--eval-episodes",
+                "1",
+                "--checkpoint-every",
+                "0",
+                mode,
+                "0",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(matches!(result.status.code(), Some(0 | 1)), "{result:?}");
+        let config = read_json(&out.join("config.json"));
+        assert_eq!(
+            config["shield_training"]["guard"],
+            mode == "--shielded-training"
+        );
+        let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
+        let episodes: Vec<Value> = lines
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let crashes = episodes.iter().filter(|e| e["crashed"] == true).count();
+        crashes as f64 / episodes.len() as f64
+    };
+    // Under epsilon near 1 the agent acts almost at random: about 95% of random
+    // episodes crash; behind the shield few do; the teacher changes no action.
+    let guarded = crash_share("--shielded-training");
+    let taught = crash_share("--shield-teacher");
+    assert!(
+        guarded < 0.3,
+        "guarded training crashed in {guarded:.2} of episodes"
+    );
+    assert!(
+        taught > 0.7,
+        "teacher-only training crashed in {taught:.2} of episodes"
+    );
+}

@@ -51,9 +51,8 @@ pub struct Run {
     pub expected: &'static str,
     /// Write a GIF of one evaluation episode with and one without the shield.
     pub gifs: bool,
-    /// Train behind the safety shield: its replacements are executed, and each vetoed
-    /// action is stored as a failing transition with this reward.
-    pub shielded_training: Option<f32>,
+    /// Train with the safety shield (see [`ShieldTraining`]).
+    pub shield_training: Option<ShieldTraining>,
     /// Validate the greedy agent every this many steps on validation seeds and keep the
     /// best network, as Stable-Baselines' `EvalCallback` keeps `best_model`.
     pub validate_every: Option<u64>,
@@ -77,7 +76,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({}),
             steps: 50_000,
             gifs: false,
-            shielded_training: None,
+            shield_training: None,
             validate_every: None,
         },
         Run {
@@ -89,7 +88,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({}),
             steps: 20_000,
             gifs: false,
-            shielded_training: None,
+            shield_training: None,
             validate_every: None,
         },
         Run {
@@ -101,7 +100,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({"collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
             steps: 10_000,
             gifs: false,
-            shielded_training: None,
+            shield_training: None,
             validate_every: None,
         },
     ]
@@ -120,9 +119,20 @@ pub fn best() -> Run {
         reward_changes: json!({}),
         steps: 100_000,
         gifs: true,
-        shielded_training: None,
+        shield_training: None,
         validate_every: Some(VALIDATE_EVERY),
     }
+}
+
+/// The safety shield during training.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShieldTraining {
+    /// Execute the shield's replacement (`true`), or only judge the agent's proposal
+    /// and execute it anyway, as a teacher (`false`).
+    pub guard: bool,
+    /// Each proposal the shield judges unsafe is also stored as a failing transition
+    /// with this reward.
+    pub veto_reward: f32,
 }
 
 /// Options of `reproduce highway-*`.
@@ -148,8 +158,8 @@ pub struct HighwayArgs {
     pub resume: bool,
     /// Stop each seed at its first checkpoint at or after this step, as if interrupted.
     pub stop_after: Option<u64>,
-    /// Train behind the shield, storing vetoed actions with this reward (overrides the run's).
-    pub shielded_training: Option<f32>,
+    /// Train with the shield (overrides the run's).
+    pub shield_training: Option<ShieldTraining>,
     /// Validate every this many steps and keep the best network (overrides the run's; 0 never).
     pub validate_every: Option<u64>,
 }
@@ -168,7 +178,7 @@ impl HighwayArgs {
             checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
             resume: false,
             stop_after: None,
-            shielded_training: None,
+            shield_training: None,
             validate_every: None,
         }
     }
@@ -308,7 +318,9 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         &json!({"experiment": run.name, "about": run.about, "seeds": seeds, "train_steps": steps,
                 "eval_episodes_per_seed": args.eval_episodes, "env": train_env.to_json(),
                 "eval_configs": {"default": default_env.to_json(), "study_appendix_iii_2": other_env.to_json()},
-                "dqn": dqn}),
+                "dqn": dqn, "shield_training": args.shield_training.or(run.shield_training).map(|s| json!({
+                    "guard": s.guard, "veto_reward": s.veto_reward})),
+                "validate_every": args.validate_every.or(run.validate_every)}),
     )?;
 
     // Training: the seeds share the cores, each deterministic on its own.
@@ -324,7 +336,9 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         .min(seeds.len());
     let queue = Mutex::new(seeds.clone());
     let results = Mutex::new(Vec::new());
-    let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn});
+    let shield_training = args.shield_training.or(run.shield_training);
+    let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn,
+                         "shield_training": shield_training.map(|s| format!("{s:?}"))});
     let plan = |seed: u64| TrainPlan {
         seed,
         steps,
@@ -335,7 +349,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
             stop_after: args.stop_after,
         }),
         context: context.clone(),
-        veto_reward: args.shielded_training.or(run.shielded_training),
+        veto_reward: shield_training.map(|s| s.veto_reward),
         validation: match args.validate_every {
             Some(0) => None,
             Some(every) => Some(every),
@@ -370,16 +384,19 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
                             break;
                         }
                     };
-                    let shielded = plan.veto_reward.is_some();
+
                     let result = train(
                         &dqn,
                         || Ok(HighwayEnv::new(train_env.clone())?),
                         |env: &HighwayEnv| env.info().crashed,
-                        |env: &HighwayEnv, proposed| {
-                            if shielded {
-                                shield.act(env, proposed)
-                            } else {
-                                proposed
+                        |env: &HighwayEnv, proposed| match shield_training {
+                            None => (proposed, false),
+                            Some(ShieldTraining { guard: true, .. }) => {
+                                let executed = shield.act(env, proposed);
+                                (executed, executed != proposed)
+                            }
+                            Some(ShieldTraining { guard: false, .. }) => {
+                                (proposed, !shield.assess(env, proposed).safe)
                             }
                         },
                         &plan,

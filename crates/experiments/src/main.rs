@@ -57,8 +57,11 @@ enum Command {
         #[arg(long, hide = true)]
         stop_after: Option<u64>,
         /// Train behind the safety shield, storing each vetoed action as a failing transition with this reward (highway runs).
-        #[arg(long, value_name = "REWARD")]
+        #[arg(long, value_name = "REWARD", conflicts_with = "shield_teacher")]
         shielded_training: Option<f32>,
+        /// Train with the shield as a teacher: the agent's actions are executed, and each one the shield judges unsafe is also stored as a failing transition with this reward (highway runs).
+        #[arg(long, value_name = "REWARD")]
+        shield_teacher: Option<f32>,
         /// Validate the greedy agent every this many steps and evaluate the best one; 0 never (highway runs; highway-best validates every 5,000).
         #[arg(long)]
         validate_every: Option<u64>,
@@ -140,8 +143,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
             resume,
             stop_after,
             shielded_training,
+            shield_teacher,
             validate_every,
         } => {
+            let shield_training = match (shielded_training, shield_teacher) {
+                (Some(veto_reward), _) => Some(highway::ShieldTraining {
+                    guard: true,
+                    veto_reward,
+                }),
+                (None, Some(veto_reward)) => Some(highway::ShieldTraining {
+                    guard: false,
+                    veto_reward,
+                }),
+                (None, None) => None,
+            };
             let default_out = if experiment == "all" {
                 PathBuf::from("results")
             } else {
@@ -174,7 +189,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         checkpoint_every,
                         resume,
                         stop_after,
-                        shielded_training,
+                        shield_training,
                         validate_every,
                     };
                     match name {

@@ -75,7 +75,7 @@ pub struct TrainPlan {
     pub checkpoint: Option<CheckpointPlan>,
     /// What else must match for a checkpoint to be resumed (the run's name and env config).
     pub context: Value,
-    /// When the guard replaces an action, also store the replaced one as a failing
+    /// When the guard judges the agent's proposal unsafe, also store it as a failing
     /// (terminal) transition with this reward, so the agent learns what was vetoed.
     pub veto_reward: Option<f32>,
     /// Validation, if any.
@@ -148,12 +148,13 @@ struct TrainerState {
 
 /// Trains a fresh agent (or resumes one) on the env `make_env` builds, for `plan.steps`
 /// steps; `crashed` reads the env's crash flag after a step, and `guard` turns the agent's
-/// action into the one executed (a safety shield; `|_, a| a` for none).
+/// proposal into the action executed and whether the proposal was unsafe (a safety
+/// shield; `|_, a| (a, false)` for none).
 pub fn train<E>(
     config: &DqnConfig,
     make_env: impl Fn() -> Result<E>,
     crashed: impl Fn(&E) -> bool,
-    mut guard: impl FnMut(&E, usize) -> usize,
+    mut guard: impl FnMut(&E, usize) -> (usize, bool),
     plan: &TrainPlan,
     progress: &TrainProgress,
 ) -> Result<Outcome>
@@ -218,10 +219,8 @@ where
         let (mut ret, mut crash, mut length) = (0.0, false, 0);
         loop {
             let proposed = agent.act(&obs, &mut rng)?;
-            let action = guard(&env, proposed);
-            if action != proposed
-                && let Some(reward) = plan.veto_reward
-            {
+            let (action, vetoed) = guard(&env, proposed);
+            if vetoed && let Some(reward) = plan.veto_reward {
                 agent.remember(&obs, proposed, reward, &obs, true)?;
             }
             let step = env.step(action)?;
