@@ -291,13 +291,14 @@ impl DqnConfig {
     /// chosen by the measurements in `docs/reproduction.md`.
     ///
     /// Starting from [`DqnConfig::stable_baselines2`] (the study's): a wider network
-    /// [256, 256] with the dueling head and Double DQN targets; discount 0.95, an effective
-    /// horizon of about 20 decisions, long enough to see a crash coming and short enough to
-    /// learn quickly; batch 64; the target network copied every 1,000 steps; epsilon linear
-    /// from 1.0 to 0.05 over the first 30% of the budget, so the agent sees many crashes
-    /// early; a replay memory holding the whole 100,000-step run, with proportional
-    /// prioritized replay so rare crash transitions are replayed more often; time-limit ends
-    /// bootstrapped through (they are not failures); global gradient clipping at 10.
+    /// [256, 256] with the dueling head and Double DQN targets; discount 0.99, so that a
+    /// crash costs the whole rest of the 40-step episode (0.95 crashed more often);
+    /// Adam at 1e-4 (5e-4 learned as fast but degraded late in the run); batch 64; the
+    /// target network copied every 1,000 steps; epsilon linear from 1.0 to 0.05 over the
+    /// first 30% of the budget; a replay memory holding the whole run, with proportional
+    /// prioritized replay so the rare failing transitions are replayed more often;
+    /// time-limit ends bootstrapped through (they are not failures); global gradient
+    /// clipping at 10.
     pub fn highway_recommended() -> Self {
         DqnConfig {
             hidden_layers: vec![256, 256],
@@ -307,7 +308,7 @@ impl DqnConfig {
             loss: Loss::Huber,
             max_grad_norm: Some(10.0),
             clip_scope: ClipScope::Global,
-            learning_rate: 5e-4,
+            learning_rate: 1e-4,
             adam_beta1: 0.9,
             adam_beta2: 0.999,
             adam_eps: 1e-8,
@@ -317,7 +318,7 @@ impl DqnConfig {
             target_update_interval: 1000,
             tau: 1.0,
             batch_size: 64,
-            gamma: 0.95,
+            gamma: 0.99,
             buffer_size: 100_000,
             prioritized_replay: true,
             prioritized_replay_alpha: replay_buffer::DEFAULT_ALPHA,

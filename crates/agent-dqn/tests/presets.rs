@@ -124,12 +124,34 @@ fn stable_baselines3_defaults() {
 }
 
 #[test]
+fn the_highway_recommendation_changes_the_study_preset_where_its_docs_say() {
+    let ours = DqnConfig::highway_recommended();
+    let study = DqnConfig::stable_baselines2();
+    assert_eq!(ours.hidden_layers, vec![256, 256]);
+    assert!(ours.dueling && ours.double_q && ours.prioritized_replay);
+    assert_eq!((ours.gamma, ours.learning_rate), (0.99, 1e-4));
+    assert_eq!((ours.batch_size, ours.target_update_interval), (64, 1000));
+    assert!(!ours.terminal_on_truncation && study.terminal_on_truncation);
+    assert_eq!(
+        ours.exploration,
+        Exploration::Linear {
+            start: 1.0,
+            end: 0.05,
+            fraction: 0.3
+        }
+    );
+    assert_eq!((ours.loss, ours.init), (study.loss, study.init));
+}
+
+#[test]
 fn config_round_trips_through_json() {
     for config in [
         DqnConfig::study_cartpole(),
         DqnConfig::stable_baselines2(),
         DqnConfig::stable_baselines3(),
+        DqnConfig::highway_recommended(),
     ] {
+        config.validate().unwrap();
         let json = serde_json::to_string(&config).unwrap();
         let back: DqnConfig = serde_json::from_str(&json).unwrap();
         assert_eq!(back, config);

@@ -111,15 +111,20 @@ pub fn best() -> Run {
     Run {
         name: "highway-best",
         expected: include_str!("../../../data/expected/highway-best.json"),
-        about: "recommended settings: Double DQN, dueling, see-behind observation of 10 vehicles",
+        about: "recommended settings: Double DQN, dueling, prioritized replay, discount 0.99, \
+                15 vehicles seen front and back with their headings, the shield as a teacher, \
+                the best of 16 validations, 80,000 steps",
         dqn: DqnConfig::highway_recommended(),
         env_changes: json!({"lanes_count": 4, "observation": {
-            "type": "Kinematics", "vehicles_count": 10, "see_behind": true,
-            "features": ["presence", "x", "y", "vx", "vy"]}}),
+            "type": "Kinematics", "vehicles_count": 15, "see_behind": true,
+            "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"]}}),
         reward_changes: json!({}),
-        steps: 100_000,
+        steps: 80_000,
         gifs: true,
-        shield_training: None,
+        shield_training: Some(ShieldTraining {
+            guard: false,
+            veto_reward: 0.0,
+        }),
         validate_every: Some(VALIDATE_EVERY),
     }
 }
