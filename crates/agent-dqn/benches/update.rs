@@ -50,6 +50,12 @@ fn benches(c: &mut Criterion) {
             25,
             5,
         ),
+        (
+            "highway_recommended 105-[256,256]x2 dueling double prioritized batch 64",
+            DqnConfig::highway_recommended(),
+            105,
+            5,
+        ),
     ];
     for (name, config, obs_dim, n_actions) in cases {
         let mut agent = filled_agent(config, obs_dim, n_actions, 2000);

@@ -177,7 +177,7 @@ fn render(out: &Path, done: &[(&str, Summary)], wall_seconds: f64) -> String {
         };
         let _ = writeln!(
             r,
-            "| {name} | {} | {:.1} | {rate} |",
+            "| {name} | {} | {:.2} | {rate} |",
             if s.passed { "yes" } else { "**no**" },
             s.wall_seconds
         );
@@ -369,7 +369,7 @@ mod tests {
         ];
         let text = render(Path::new("/nonexistent"), &done, 90.0);
         assert!(text.contains("1 of 2 experiments passed"), "{text}");
-        assert!(text.contains("| taxi | yes | 12.0 | 30000000 |"), "{text}");
+        assert!(text.contains("| taxi | yes | 12.00 | 30000000 |"), "{text}");
         assert!(
             text.contains("[2.50, 5.25]") && text.contains("| 13.18 |"),
             "{text}"

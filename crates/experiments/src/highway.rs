@@ -12,7 +12,7 @@ use std::time::Instant;
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result, bail};
 use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
-use rl_core::{Discrete, FnPolicy, Policy, RandomPolicy, Rng, rng_from_seed};
+use rl_core::{Discrete, Env, FnPolicy, Policy, RandomPolicy, Rng, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig};
 use serde::Serialize;
 use serde_json::{Value, json};
@@ -556,19 +556,41 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     Ok(summary)
 }
 
-/// One evaluation episode of the greedy agent, without and with the shield, as GIFs.
+/// Evaluation episodes searched for one in which the shield changes an action.
+const GIF_SEARCH_EPISODES: u64 = 100;
+
+/// One evaluation episode of the greedy agent, without and with the shield, as GIFs: the
+/// first of the evaluation seeds from `seed` in which the shield changes an action (so
+/// the two differ), or the first one if it never does.
 fn write_gifs(out: &Path, config: &HighwayConfig, agent: &Dqn, seed: u64) -> Result<()> {
-    for shielded in [false, true] {
-        let mut env = HighwayEnv::new(config.clone())?;
+    let network = agent.network();
+    let mut env = HighwayEnv::new(config.clone())?;
+    let mut chosen = seed;
+    for s in seed..seed + GIF_SEARCH_EPISODES {
         let mut shield = SafetyShield::new(ShieldConfig::default())?;
-        let policy = GreedyPolicy::new(agent.network().clone());
+        let mut obs = env.reset(Some(s));
+        loop {
+            let step = env.step(shield.act(&env, network.greedy(&obs)?))?;
+            if step.done() {
+                break;
+            }
+            obs = step.obs;
+        }
+        if shield.stats().interventions > 0 {
+            chosen = s;
+            break;
+        }
+    }
+    println!("drawing evaluation episode {chosen} with and without the shield");
+    for shielded in [false, true] {
+        let mut shield = SafetyShield::new(ShieldConfig::default())?;
         let path = out.join(if shielded {
             "episode_shielded.gif"
         } else {
             "episode.gif"
         });
-        crate::evaluate::record_gif(&mut env, &path, seed, |env, obs| {
-            let proposed = policy.network().greedy(obs)?;
+        crate::evaluate::record_gif(&mut env, &path, chosen, |env, obs| {
+            let proposed = network.greedy(obs)?;
             Ok(if shielded {
                 shield.act(env, proposed)
             } else {
