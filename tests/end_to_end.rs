@@ -518,6 +518,9 @@ fn highway_smoke_run_trains_every_seed_and_writes_the_summary() {
             assert!(entry[field].is_f64(), "{key}.{field}");
         }
     }
+    let per_seed = m["eval_per_seed"].as_array().unwrap();
+    assert_eq!(per_seed.len(), 2);
+    assert!(per_seed.iter().all(|e| e["episodes"] == 2));
     let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
     assert!(
         lines.lines().count() >= 2,

@@ -452,6 +452,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     let eval_seed = |seed: u64| 3_000_000_000 + seed * 100_000;
     let (mut eval, mut eval_default, mut eval_other, mut random, mut idle) =
         (vec![], vec![], vec![], vec![], vec![]);
+    let mut eval_per_seed = Vec::new();
     let (mut eval_shielded, mut eval_default_shielded, mut interventions) =
         (vec![], vec![], vec![]);
     let mut metrics_lines = JsonLines::create(&args.out.join("metrics.jsonl"))?;
@@ -478,7 +479,9 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         )?;
         let mut greedy = GreedyPolicy::new(r.agent.network().clone());
         let s = eval_seed(r.seed);
-        eval.extend(evaluate_in(&train_env, &mut greedy, args.eval_episodes, s)?);
+        let own = evaluate_in(&train_env, &mut greedy, args.eval_episodes, s)?;
+        eval_per_seed.push(entry(&own));
+        eval.extend(own);
         let (shielded, rate) = evaluate_shielded(&train_env, &mut greedy, args.eval_episodes, s)?;
         eval_shielded.extend(shielded);
         interventions.push(rate);
@@ -534,6 +537,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
         "last_window_mean_return": last,
         "learning_gain": last - first,
         "eval": eval,
+        "eval_per_seed": eval_per_seed,
         "eval_shielded": entry(&eval_shielded),
         "shield_intervention_rate": interventions.iter().sum::<f64>() / interventions.len() as f64,
         "eval_default_reward": entry(&eval_default),
