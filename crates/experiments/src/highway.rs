@@ -113,13 +113,13 @@ pub fn best() -> Run {
         expected: include_str!("../../../data/expected/highway-best.json"),
         about: "recommended settings: Double DQN, dueling, prioritized replay, discount 0.99, \
                 15 vehicles seen front and back with their headings, the shield as a teacher, \
-                the best of 16 validations, 80,000 steps",
+                the best of 8 validations, 40,000 steps",
         dqn: DqnConfig::highway_recommended(),
         env_changes: json!({"lanes_count": 4, "observation": {
             "type": "Kinematics", "vehicles_count": 15, "see_behind": true,
             "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"]}}),
         reward_changes: json!({}),
-        steps: 80_000,
+        steps: 40_000,
         gifs: true,
         shield_training: Some(ShieldTraining {
             guard: false,
