@@ -293,23 +293,12 @@ impl Dqn {
         truncated: bool,
         rng: &mut Rng,
     ) -> Result<Option<UpdateStats>> {
-        self.online.check_obs(obs)?;
-        self.online.check_obs(next_obs)?;
-        if action >= self.n_actions() {
-            return Err(Error::InvalidAction {
-                action,
-                n_actions: self.n_actions(),
-            });
-        }
         let reward = match self.config.failure_reward {
             Some(failure) if terminated => failure,
             _ => reward,
         };
         let done = terminated || (truncated && self.config.terminal_on_truncation);
-        match &mut self.replay {
-            Replay::Uniform(b) => b.push(obs, action, reward, next_obs, done, truncated)?,
-            Replay::Prioritized(b) => b.push(obs, action, reward, next_obs, done, truncated)?,
-        };
+        self.store(obs, action, reward, next_obs, done, truncated)?;
         self.steps += 1;
         self.refresh_linear_epsilon();
 
@@ -342,6 +331,19 @@ impl Dqn {
         next_obs: &[f32],
         terminated: bool,
     ) -> Result<()> {
+        self.store(obs, action, reward, next_obs, terminated, false)
+    }
+
+    /// Checks a transition's shapes and action, then pushes it into the replay memory.
+    fn store(
+        &mut self,
+        obs: &[f32],
+        action: usize,
+        reward: f32,
+        next_obs: &[f32],
+        done: bool,
+        truncated: bool,
+    ) -> Result<()> {
         self.online.check_obs(obs)?;
         self.online.check_obs(next_obs)?;
         if action >= self.n_actions() {
@@ -351,8 +353,8 @@ impl Dqn {
             });
         }
         match &mut self.replay {
-            Replay::Uniform(b) => b.push(obs, action, reward, next_obs, terminated, false)?,
-            Replay::Prioritized(b) => b.push(obs, action, reward, next_obs, terminated, false)?,
+            Replay::Uniform(b) => b.push(obs, action, reward, next_obs, done, truncated)?,
+            Replay::Prioritized(b) => b.push(obs, action, reward, next_obs, done, truncated)?,
         };
         Ok(())
     }
