@@ -68,26 +68,7 @@ pub fn run(args: &AllArgs) -> Result<Summary> {
     let report = render(&args.out, &done, wall_seconds);
     let path = args.out.join("REPORT.md");
     write_atomic(&path, report.as_bytes())?;
-    let summary = Summary {
-        experiment: "all".into(),
-        passed: done.iter().all(|(_, s)| s.passed),
-        checks: done
-            .iter()
-            .flat_map(|(name, s)| {
-                s.checks.iter().map(move |c| crate::report::Check {
-                    name: format!("{name}.{}", c.name),
-                    ..c.clone()
-                })
-            })
-            .collect(),
-        wall_seconds,
-        metrics: Value::Object(
-            done.iter()
-                .map(|(name, s)| (name.to_string(), s.metrics.clone()))
-                .collect(),
-        ),
-        extra: Default::default(),
-    };
+    let summary = Summary::combine("all", &done, wall_seconds);
     write_json(&args.out.join("summary.json"), &summary)?;
     println!(
         "\n{}: {} of {} experiments passed every check ({:.1} min); the report is {}",
@@ -252,21 +233,11 @@ fn render(out: &Path, done: &[(&str, Summary)], wall_seconds: f64) -> String {
             }
             "highway" => {
                 r.push_str("Figure 3.3.1 and the study's discussion: Double DQN reaches a higher return sooner than DQN; the reshaped reward scores highest but sometimes crawls. Every agent is also measured in highway-v0's default reward, the common measure.\n\n");
-                r.push_str("| run | steps | return (own reward) | return (default reward) | crash rate | mean speed [m/s] | with shield: crash rate | 3 lanes, 50 vehicles: crash rate |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n");
-                for run in ["highway-dqn", "highway-ddqn", "highway-reward"] {
-                    let f = |k: &str| num(m, &format!("{run}.{k}"));
-                    let _ = writeln!(
-                        r,
-                        "| {run} | {} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} |",
-                        f("train_steps"),
-                        f("eval.mean_return"),
-                        f("eval_default_reward.mean_return"),
-                        f("eval.crash_rate"),
-                        f("eval.mean_speed"),
-                        f("eval_shielded.crash_rate"),
-                        f("eval_configs.study_appendix_iii_2.crash_rate")
-                    );
-                }
+                let runs: Vec<(&str, &Value)> = ["highway-dqn", "highway-ddqn", "highway-reward"]
+                    .into_iter()
+                    .map(|run| (run, &m[run]))
+                    .collect();
+                r.push_str(&highway::common_measures_table(&runs));
                 let _ = writeln!(
                     r,
                     "| random policy | - | {:.2} | | {:.3} | {:.2} | | |\n| always IDLE | - | {:.2} | | {:.3} | {:.2} | | |",

@@ -730,6 +730,32 @@ fn print_table(m: &Value) {
     row("always IDLE", &m["baselines"]["idle"]);
 }
 
+/// The measures the study's runs share, one Markdown row per run: own and default-reward
+/// return, crash rate, speed, crash rate with the shield and in the other traffic.
+pub fn common_measures_table(runs: &[(&str, &Value)]) -> String {
+    let mut table = String::from(
+        "| run | steps | return (own reward) | return (default reward) | crash rate | mean speed [m/s] | crash rate with shield | 3 lanes, 50 vehicles: crash rate |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (name, m) in runs {
+        let f = |path: &str| {
+            crate::report::lookup(m, path)
+                .and_then(Value::as_f64)
+                .unwrap_or(f64::NAN)
+        };
+        table.push_str(&format!(
+            "| {name} | {} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} |\n",
+            m["train_steps"],
+            f("eval.mean_return"),
+            f("eval_default_reward.mean_return"),
+            f("eval.crash_rate"),
+            f("eval.mean_speed"),
+            f("eval_shielded.crash_rate"),
+            f("eval_configs.study_appendix_iii_2.crash_rate"),
+        ));
+    }
+    table
+}
+
 /// `reproduce highway`: the three runs, each in `<out>/<run>/`, then one figure of their
 /// training curves (like the study's Figure 3.3.1) and a table of the measures they share.
 pub fn run_all(args: &HighwayArgs) -> Result<Summary> {
@@ -761,53 +787,12 @@ pub fn run_all(args: &HighwayArgs) -> Result<Summary> {
         &series,
     )?;
 
-    let mut table = String::from(
-        "| run | steps | return (own reward) | return (default reward) | crash rate | mean speed [m/s] | crash rate with shield | 3 lanes, 50 vehicles: crash rate |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
-    );
-    for (name, s) in &summaries {
-        let m = &s.metrics;
-        let f = |path: &str| {
-            crate::report::lookup(m, path)
-                .and_then(Value::as_f64)
-                .unwrap_or(f64::NAN)
-        };
-        table.push_str(&format!(
-            "| {name} | {} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} |\n",
-            m["train_steps"],
-            f("eval.mean_return"),
-            f("eval_default_reward.mean_return"),
-            f("eval.crash_rate"),
-            f("eval.mean_speed"),
-            f("eval_shielded.crash_rate"),
-            f("eval_configs.study_appendix_iii_2.crash_rate"),
-        ));
-    }
+    let runs: Vec<(&str, &Value)> = summaries.iter().map(|(n, s)| (*n, &s.metrics)).collect();
+    let table = common_measures_table(&runs);
     crate::report::write_atomic(&args.out.join("table.md"), table.as_bytes())?;
     println!("the three runs on a common measure:\n{table}");
 
-    let checks = summaries
-        .iter()
-        .flat_map(|(name, s)| {
-            s.checks.iter().map(move |c| crate::report::Check {
-                name: format!("{name}.{}", c.name),
-                ..c.clone()
-            })
-        })
-        .collect::<Vec<_>>();
-    let metrics = json!(
-        summaries
-            .iter()
-            .map(|(name, s)| (name.to_string(), s.metrics.clone()))
-            .collect::<serde_json::Map<_, _>>()
-    );
-    let summary = Summary {
-        experiment: "highway".into(),
-        passed: summaries.iter().all(|(_, s)| s.passed),
-        checks,
-        wall_seconds: started.elapsed().as_secs_f64(),
-        metrics,
-        extra: Default::default(),
-    };
+    let summary = Summary::combine("highway", &summaries, started.elapsed().as_secs_f64());
     write_json(&args.out.join("summary.json"), &summary)?;
     println!(
         "{}: {} of 3 runs passed their checks; results in {}",

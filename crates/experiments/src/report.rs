@@ -200,6 +200,32 @@ impl Summary {
         }
     }
 
+    /// One summary of several runs: passed when all passed, every check named
+    /// `<run>.<check>`, and the metrics keyed by run.
+    pub fn combine(experiment: &str, parts: &[(&str, Summary)], wall_seconds: f64) -> Self {
+        Summary {
+            experiment: experiment.into(),
+            passed: parts.iter().all(|(_, s)| s.passed),
+            checks: parts
+                .iter()
+                .flat_map(|(name, s)| {
+                    s.checks.iter().map(move |c| Check {
+                        name: format!("{name}.{}", c.name),
+                        ..c.clone()
+                    })
+                })
+                .collect(),
+            wall_seconds,
+            metrics: Value::Object(
+                parts
+                    .iter()
+                    .map(|(name, s)| (name.to_string(), s.metrics.clone()))
+                    .collect(),
+            ),
+            extra: Default::default(),
+        }
+    }
+
     /// Prints the checks as a table.
     pub fn print_checks(&self) {
         println!("\nchecks against data/expected/{}.json:", self.experiment);
