@@ -366,6 +366,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
             first_seed: 2_000_000_000 + seed * 10_000,
         }),
     };
+    let shield = SafetyShield::new(ShieldConfig::default())?;
     let train_started = Instant::now();
     std::thread::scope(|scope| {
         for _ in 0..threads {
@@ -379,17 +380,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
                         .pop();
                     let Some(seed) = next else { break };
                     let plan = plan(seed);
-                    let mut shield = match SafetyShield::new(ShieldConfig::default()) {
-                        Ok(shield) => shield,
-                        Err(e) => {
-                            results
-                                .lock()
-                                .expect("no panics while holding the lock")
-                                .push(Err(e.into()));
-                            break;
-                        }
-                    };
-
+                    let mut shield = shield.clone();
                     let result = train(
                         &dqn,
                         || Ok(HighwayEnv::new(train_env.clone())?),
@@ -455,12 +446,16 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
     let mut eval_per_seed = Vec::new();
     let (mut eval_shielded, mut eval_default_shielded, mut interventions) =
         (vec![], vec![], vec![]);
+    let idle_action = HighwayEnv::new(train_env.clone())?
+        .action_index(MetaAction::Idle)
+        .context("IDLE is always available")?;
     let mut metrics_lines = JsonLines::create(&args.out.join("metrics.jsonl"))?;
     let mut board = EventWriter::create(&args.out.join("tensorboard"), run.name)?;
     for r in &trained {
         for e in &r.episodes {
-            metrics_lines.write(&json!({"seed": r.seed, "step": e.step, "return": e.ret,
-                                        "crashed": e.crashed, "length": e.length}))?;
+            let mut line = serde_json::to_value(e).context("serialising an episode")?;
+            line["seed"] = json!(r.seed);
+            metrics_lines.write(&line)?;
             board.scalar(&format!("seed{}/episode_return", r.seed), e.step, e.ret)?;
             board.scalar(
                 &format!("seed{}/episode_length", r.seed),
@@ -500,9 +495,6 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary> {
             args.eval_episodes,
             s,
         )?);
-        let idle_action = HighwayEnv::new(train_env.clone())?
-            .action_index(MetaAction::Idle)
-            .context("IDLE is always available")?;
         idle.extend(evaluate_in(
             &train_env,
             &mut FnPolicy(|_: &Vec<f32>| idle_action),
