@@ -24,10 +24,15 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-fn tmp_path(path: &Path) -> PathBuf {
+/// `path` with `suffix` appended to its file name (`a/b.json` -> `a/b.json.tmp`).
+pub fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
+    name.push(suffix);
     path.with_file_name(name)
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    with_suffix(path, ".tmp")
 }
 
 /// A JSON-lines file written through a temporary name and renamed into place on `finish`.

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::progress::TrainProgress;
-use crate::report::write_json;
+use crate::report::{with_suffix, write_json};
 
 /// What the loop writes beside the agent's checkpoint.
 const TRAINER_FILE: &str = "trainer.json";
@@ -314,12 +314,6 @@ where
 /// The best network's file in a checkpoint.
 const BEST_FILE: &str = "best.safetensors";
 
-fn sibling(dir: &Path, suffix: &str) -> PathBuf {
-    let mut name = dir.file_name().unwrap_or_default().to_os_string();
-    name.push(suffix);
-    dir.with_file_name(name)
-}
-
 /// Writes the checkpoint into `<dir>.tmp`, then swaps it in for `dir`.
 fn save(
     dir: &Path,
@@ -328,8 +322,8 @@ fn save(
     state: &TrainerState,
     best: Option<&Best>,
 ) -> Result<()> {
-    let tmp = sibling(dir, ".tmp");
-    let old = sibling(dir, ".old");
+    let tmp = with_suffix(dir, ".tmp");
+    let old = with_suffix(dir, ".old");
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
     }
@@ -364,8 +358,8 @@ type Resumed = (Dqn, Rng, TrainerState, Option<Best>);
 fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
     let dir = if dir.exists() {
         dir.to_path_buf()
-    } else if sibling(dir, ".old").exists() {
-        sibling(dir, ".old")
+    } else if with_suffix(dir, ".old").exists() {
+        with_suffix(dir, ".old")
     } else {
         return Ok(None);
     };
