@@ -1,0 +1,26 @@
+//! Files written whole or not at all, shared by every crate that writes files.
+//!
+//! A file is written under a temporary name beside its final one, flushed to disk
+//! (`fsync`), renamed over the final name, and the folder is flushed too, so that
+//! an interruption at any moment (a kill, a full disk, a power cut) leaves either
+//! the old file or the new one, never a part of one. [`AtomicFile`] streams a file
+//! the same way; [`replace_dir`] swaps in a whole folder (a checkpoint) written
+//! beside the old one. [`crc32c`] is the checksum of TensorBoard's records and of
+//! the files that carry a checksum.
+//!
+//! ```
+//! let dir = std::env::temp_dir().join(format!("rl-io-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let path = dir.join("summary.json");
+//! rl_io::write_atomic(&path, b"{}\n").unwrap();
+//! assert_eq!(std::fs::read(&path).unwrap(), b"{}\n");
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//! ```
+
+mod atomic;
+mod crc;
+mod error;
+
+pub use atomic::{AtomicFile, existing_dir, replace_dir, sync_dir, with_suffix, write_atomic};
+pub use crc::crc32c;
+pub use error::{Error, Result};
