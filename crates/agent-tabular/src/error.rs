@@ -33,6 +33,9 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// Writing a file failed (nothing half-written is left).
+    #[error(transparent)]
+    File(#[from] rl_io::Error),
     /// The environment refused a step.
     #[error(transparent)]
     Env(#[from] rl_core::Error),

@@ -92,7 +92,7 @@ impl QTable {
         max_of(self.row(state))
     }
 
-    /// Writes the table as JSON, atomically (a temporary file renamed into place).
+    /// Writes the table as JSON, atomically (a temporary file synced and renamed into place).
     pub fn save(&self, path: &Path) -> Result<()> {
         let saved = Saved {
             format: FORMAT.into(),
@@ -102,14 +102,7 @@ impl QTable {
             values: self.values.rows().into_iter().map(|r| r.to_vec()).collect(),
         };
         let text = serde_json::to_string(&saved).expect("a table always serialises");
-        let tmp = path.with_extension("json.tmp");
-        let io = |action, source| Error::Io {
-            action,
-            path: path.to_owned(),
-            source,
-        };
-        std::fs::write(&tmp, text).map_err(|e| io("writing", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| io("writing", e))
+        Ok(rl_io::write_atomic(path, text.as_bytes())?)
     }
 
     /// Reads a table saved by [`QTable::save`] and checks it fits: it must belong to

@@ -3,7 +3,6 @@
 //! as rotated rectangles, the ego in its own colour, the view following the ego.
 //! Drawing only reads the simulation; nothing here affects the physics.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::env::HighwayEnv;
@@ -133,11 +132,9 @@ fn io_error(e: impl std::fmt::Display) -> Error {
     Error::Io(e.to_string())
 }
 
+/// Writes a picture atomically, so an interrupted run never leaves half an image.
 fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut f = std::fs::File::create(path)
-        .map_err(|e| Error::Io(format!("cannot create {}: {e}", path.display())))?;
-    f.write_all(bytes)
-        .map_err(|e| Error::Io(format!("cannot write {}: {e}", path.display())))
+    rl_io::write_atomic(path, bytes).map_err(|e| Error::Io(e.to_string()))
 }
 
 /// The camera: world metres to pixels, centred on the ego as the reference's `WorldSurface`.
