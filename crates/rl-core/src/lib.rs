@@ -28,7 +28,7 @@ pub use check::{CheckReport, check_env};
 pub use env::{Env, Step};
 pub use error::{Error, Result};
 pub use model::{DiscreteModel, Outcome};
-pub use policy::{FnPolicy, Policy, RandomPolicy};
+pub use policy::{EnvPolicy, FnPolicy, Policy, RandomPolicy};
 pub use space::{BoxSpace, Discrete, FloatArray, Space};
 pub use wrappers::{EpisodeStats, RecordEpisodeStatistics, TimeLimit};
 

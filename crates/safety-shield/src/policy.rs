@@ -1,7 +1,7 @@
 //! A shield around any policy, and an episode runner for evaluations.
 
 use env_highway::HighwayEnv;
-use rl_core::{Env, Policy, Rng};
+use rl_core::{Env, EnvPolicy, Policy, Rng};
 
 use crate::error::Result;
 use crate::shield::SafetyShield;
@@ -30,6 +30,17 @@ impl<P: Policy<Vec<f32>, usize>> ShieldedPolicy<P> {
     pub fn act(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
         let proposed = self.policy.act(obs, rng);
         self.shield.act(env, proposed)
+    }
+}
+
+/// A rollout plays a shielded policy as any other: the inner policy hears each episode start.
+impl<P: Policy<Vec<f32>, usize>> EnvPolicy<HighwayEnv> for ShieldedPolicy<P> {
+    fn episode_start_in(&mut self, _env: &HighwayEnv) {
+        self.policy.episode_start();
+    }
+
+    fn act_in(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+        ShieldedPolicy::act(self, env, obs, rng)
     }
 }
 
