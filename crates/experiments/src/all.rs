@@ -1,6 +1,7 @@
 //! `reproduce all`: every experiment of the study, then `REPORT.md` with the study's figures
 //! beside ours, every check, the files written, wall times and step rates.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -8,48 +9,122 @@ use std::time::Instant;
 use anyhow::Result;
 use serde_json::Value;
 
-use crate::report::{Summary, create_run_dir, lookup, write_atomic, write_json};
-use crate::{cartpole, highway, taxi};
+use crate::cartpole::{self, CartPoleMetrics};
+use crate::highway::{self, metrics::HighwayMetrics, output::common_measures_table};
+use crate::report::{Check, Summary, create_run_dir, write_atomic, write_json};
+use crate::taxi::{self, TaxiMetrics};
 
 /// Options of `reproduce all`: the parent folder of the runs and the shared settings.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct AllArgs {
-    /// The parent folder (`results` by default); each experiment writes `<out>/<name>/`.
+    /// The parent folder; each experiment writes `<out>/<name>/`.
+    #[arg(long, default_value = "results")]
     pub out: PathBuf,
     /// Seed of every experiment.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Evaluation episodes per agent (per seed for the highway runs).
+    #[arg(long, default_value_t = 100)]
     pub eval_episodes: usize,
     /// Training seeds of the highway runs.
-    pub seeds: usize,
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub seeds: u64,
+}
+
+/// One experiment's result, typed.
+#[derive(Debug, Clone)]
+pub enum Part {
+    /// `reproduce taxi`.
+    Taxi(Summary<TaxiMetrics>),
+    /// `reproduce cartpole`.
+    CartPole(Summary<CartPoleMetrics>),
+    /// `reproduce highway`: the study's three highway runs by name.
+    Highway(Summary<BTreeMap<String, HighwayMetrics>>),
+    /// `reproduce highway-best`.
+    HighwayBest(Summary<HighwayMetrics>),
+}
+
+/// The study's three highway runs, in the order of its Table 3.1.
+const HIGHWAY_RUNS: [&str; 3] = ["highway-dqn", "highway-ddqn", "highway-reward"];
+
+impl Part {
+    /// The experiment's name (its run folder under the report).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Part::Taxi(_) => "taxi",
+            Part::CartPole(_) => "cartpole",
+            Part::Highway(_) => "highway",
+            Part::HighwayBest(_) => "highway-best",
+        }
+    }
+
+    /// The summary with its metrics as JSON.
+    pub fn to_value(&self) -> Result<Summary<Value>> {
+        match self {
+            Part::Taxi(s) => s.to_value(),
+            Part::CartPole(s) => s.to_value(),
+            Part::Highway(s) => s.to_value(),
+            Part::HighwayBest(s) => s.to_value(),
+        }
+    }
+
+    fn passed(&self) -> bool {
+        self.checks().iter().all(|c| c.ok)
+    }
+
+    fn checks(&self) -> &[Check] {
+        match self {
+            Part::Taxi(s) => &s.checks,
+            Part::CartPole(s) => &s.checks,
+            Part::Highway(s) => &s.checks,
+            Part::HighwayBest(s) => &s.checks,
+        }
+    }
+
+    fn wall_seconds(&self) -> f64 {
+        match self {
+            Part::Taxi(s) => s.wall_seconds,
+            Part::CartPole(s) => s.wall_seconds,
+            Part::Highway(s) => s.wall_seconds,
+            Part::HighwayBest(s) => s.wall_seconds,
+        }
+    }
+
+    /// Training steps per second, one figure per run.
+    fn step_rates(&self) -> String {
+        match self {
+            Part::Taxi(s) => format!("{:.0}", s.metrics.train_steps_per_second),
+            Part::CartPole(s) => format!("{:.0}", s.metrics.train_steps_per_second),
+            Part::Highway(s) => HIGHWAY_RUNS
+                .iter()
+                .map(|run| {
+                    s.metrics
+                        .get(*run)
+                        .map_or("-".into(), |m| format!("{:.0}", m.train_steps_per_second))
+                })
+                .collect::<Vec<_>>()
+                .join(" / "),
+            Part::HighwayBest(s) => format!("{:.0}", s.metrics.train_steps_per_second),
+        }
+    }
 }
 
 /// Runs taxi, cartpole, the three highway runs and highway-best, and writes the report.
-pub fn run(args: &AllArgs) -> Result<Summary> {
+pub fn run(args: &AllArgs) -> Result<Summary<Value>> {
     let started = Instant::now();
     create_run_dir(&args.out)?;
-    let mut done: Vec<(&str, Summary)> = Vec::new();
-
-    done.push((
-        "taxi",
-        taxi::run(&taxi::TaxiArgs {
-            out: args.out.join("taxi"),
-            seed: args.seed,
-            episodes: None,
-            eval_episodes: args.eval_episodes,
-        })?,
-    ));
+    let mut done = Vec::new();
+    done.push(Part::Taxi(taxi::run(&taxi::TaxiArgs {
+        seed: args.seed,
+        eval_episodes: args.eval_episodes,
+        ..taxi::TaxiArgs::new(args.out.join("taxi"))
+    })?));
     println!();
-    done.push((
-        "cartpole",
-        cartpole::run(&cartpole::CartPoleArgs {
-            out: args.out.join("cartpole"),
-            seed: args.seed,
-            episodes: None,
-            eval_episodes: args.eval_episodes,
-            overrides: Vec::new(),
-        })?,
-    ));
+    done.push(Part::CartPole(cartpole::run(&cartpole::CartPoleArgs {
+        seed: args.seed,
+        eval_episodes: args.eval_episodes,
+        ..cartpole::CartPoleArgs::new(args.out.join("cartpole"))
+    })?));
     println!();
     let highway_args = |name: &str| highway::HighwayArgs {
         seed: args.seed,
@@ -57,23 +132,34 @@ pub fn run(args: &AllArgs) -> Result<Summary> {
         eval_episodes: args.eval_episodes,
         ..highway::HighwayArgs::new(args.out.join(name))
     };
-    done.push(("highway", highway::run_all(&highway_args("highway"))?));
+    done.push(Part::Highway(highway::run_all(&highway_args("highway"))?));
     println!();
-    done.push((
-        "highway-best",
-        highway::run(&highway::best(), &highway_args("highway-best"))?,
-    ));
+    done.push(Part::HighwayBest(highway::run(
+        &highway::runs::best(),
+        &highway_args("highway-best"),
+    )?));
 
     let wall_seconds = started.elapsed().as_secs_f64();
     let report = render(&args.out, &done, wall_seconds);
     let path = args.out.join("REPORT.md");
     write_atomic(&path, report.as_bytes())?;
-    let summary = Summary::combine("all", &done, wall_seconds);
+    let parts = done
+        .iter()
+        .map(|p| Ok((p.name(), p.to_value()?)))
+        .collect::<Result<Vec<_>>>()?;
+    let combined = Summary::combine("all", &parts, wall_seconds);
+    let summary = Summary {
+        experiment: combined.experiment,
+        passed: combined.passed,
+        checks: combined.checks,
+        wall_seconds,
+        metrics: serde_json::to_value(combined.metrics)?,
+    };
     write_json(&args.out.join("summary.json"), &summary)?;
     println!(
         "\n{}: {} of {} experiments passed every check ({:.1} min); the report is {}",
         if summary.passed { "PASSED" } else { "FAILED" },
-        done.iter().filter(|(_, s)| s.passed).count(),
+        done.iter().filter(|p| p.passed()).count(),
         done.len(),
         wall_seconds / 60.0,
         path.display()
@@ -81,19 +167,8 @@ pub fn run(args: &AllArgs) -> Result<Summary> {
     Ok(summary)
 }
 
-fn num(m: &Value, path: &str) -> f64 {
-    lookup(m, path).and_then(Value::as_f64).unwrap_or(f64::NAN)
-}
-
-fn values(m: &Value, path: &str) -> String {
-    let list: Vec<String> = lookup(m, path)
-        .and_then(Value::as_array)
-        .map(|a| {
-            a.iter()
-                .map(|v| format!("{:.2}", v.as_f64().unwrap_or(f64::NAN)))
-                .collect()
-        })
-        .unwrap_or_default();
+fn values(list: &[f64]) -> String {
+    let list: Vec<String> = list.iter().map(|v| format!("{v:.2}")).collect();
     format!("[{}]", list.join(", "))
 }
 
@@ -116,9 +191,9 @@ fn files(out: &Path, name: &str) -> String {
     found.join(", ")
 }
 
-fn checks(out: &mut String, s: &Summary) {
+fn checks(out: &mut String, checks: &[Check]) {
     out.push_str("| check | value | bound | held | why |\n| --- | --- | --- | --- | --- |\n");
-    for c in &s.checks {
+    for c in checks {
         let value = c.value.map_or("missing".into(), |v| format!("{v:.4}"));
         let _ = writeln!(
             out,
@@ -131,7 +206,131 @@ fn checks(out: &mut String, s: &Summary) {
     }
 }
 
-fn render(out: &Path, done: &[(&str, Summary)], wall_seconds: f64) -> String {
+fn render_taxi(r: &mut String, m: &TaxiMetrics) {
+    r.push_str("Tables 1.2 and 1.3 of the study beside this run.\n\n| figure | study | ours |\n| --- | --- | --- |\n");
+    let _ = writeln!(
+        r,
+        "| Q-values of state 328 | {} | {} (exact optimum {}) |",
+        values(&taxi::STUDY_Q_VALUES_STATE_328),
+        values(&m.q_values_state_328),
+        values(&m.optimal_q_values_state_328)
+    );
+    let (q, random) = (&m.q_agent, &m.random_agent);
+    for (label, ours, study) in [
+        (
+            "Q-agent penalties per episode",
+            q.penalties_per_episode,
+            taxi::STUDY_Q_AGENT[0],
+        ),
+        (
+            "Q-agent timesteps per trip",
+            q.timesteps_per_trip,
+            taxi::STUDY_Q_AGENT[1],
+        ),
+        (
+            "Q-agent reward per move",
+            q.rewards_per_move,
+            taxi::STUDY_Q_AGENT[2],
+        ),
+        (
+            "random penalties per episode",
+            random.penalties_per_episode,
+            taxi::STUDY_RANDOM_AGENT[0],
+        ),
+        (
+            "random timesteps per trip",
+            random.timesteps_per_trip,
+            taxi::STUDY_RANDOM_AGENT[1],
+        ),
+        (
+            "random reward per move",
+            random.rewards_per_move,
+            taxi::STUDY_RANDOM_AGENT[2],
+        ),
+    ] {
+        let _ = writeln!(r, "| {label} | {study} | {ours:.2} |");
+    }
+}
+
+fn render_cartpole(r: &mut String, m: &CartPoleMetrics) {
+    r.push_str("Table 2.1's DQN; the study reports high reward consistently after about 300 episodes of 1000.\n\n| figure | study | ours |\n| --- | --- | --- |\n");
+    let _ = writeln!(
+        r,
+        "| greedy return over {} fresh episodes | solved (>= 475) | {:.1} ± {:.1} |",
+        m.eval_episodes, m.eval_mean_return, m.eval_std_return
+    );
+    let _ = writeln!(
+        r,
+        "| training stopped at episode | 1000 | {} |",
+        m.stopped_at_episode.map_or("-".into(), |e| e.to_string())
+    );
+}
+
+fn render_highway(r: &mut String, runs: &BTreeMap<String, HighwayMetrics>) {
+    r.push_str("Figure 3.3.1 and the study's discussion: Double DQN reaches a higher return sooner than DQN; the reshaped reward scores highest but sometimes crawls. Every agent is also measured in highway-v0's default reward, the common measure.\n\n");
+    let table: Vec<(&str, &HighwayMetrics)> = HIGHWAY_RUNS
+        .iter()
+        .filter_map(|name| runs.get(*name).map(|m| (*name, m)))
+        .collect();
+    r.push_str(&common_measures_table(&table));
+    if let Some(ddqn) = runs.get("highway-ddqn") {
+        let (random, idle) = (&ddqn.baselines.random, &ddqn.baselines.idle);
+        let _ = writeln!(
+            r,
+            "| random policy | - | {:.2} | | {:.3} | {:.2} | | |\n| always IDLE | - | {:.2} | | {:.3} | {:.2} | | |",
+            random.mean_return,
+            random.crash_rate,
+            random.mean_speed,
+            idle.mean_return,
+            idle.crash_rate,
+            idle.mean_speed,
+        );
+    }
+    r.push_str("\nThe curves of the three runs: [`highway/reward_curves.svg`](highway/reward_curves.svg).\n");
+}
+
+fn render_best(r: &mut String, m: &HighwayMetrics) {
+    r.push_str("This project's recommended settings (`DqnConfig::highway_recommended`), measured against its goals.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
+    let rows = [
+        (
+            "crash rate, no shield",
+            m.eval_default_reward.crash_rate,
+            "<= 0.10 (rl-agents DQN: about 0.20)",
+            3,
+        ),
+        (
+            "crash rate, with the shield",
+            m.eval_default_reward_shielded.crash_rate,
+            "<= 0.02",
+            3,
+        ),
+        (
+            "mean speed [m/s]",
+            m.eval_default_reward.mean_speed,
+            ">= 23",
+            2,
+        ),
+        (
+            "return, default reward",
+            m.eval_default_reward.mean_return,
+            "well above IDLE",
+            2,
+        ),
+        ("always-IDLE return", m.baselines.idle.mean_return, "", 2),
+        (
+            "shield interventions (share of decisions)",
+            m.shield_intervention_rate,
+            "",
+            3,
+        ),
+    ];
+    for (label, value, goal, digits) in rows {
+        let _ = writeln!(r, "| {label} | {goal} | {value:.digits$} |");
+    }
+    r.push_str("\nOne evaluation episode: [`highway-best/episode.gif`](highway-best/episode.gif), and with the shield [`highway-best/episode_shielded.gif`](highway-best/episode_shielded.gif).\n");
+}
+
+fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
     let mut r = String::new();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let _ = writeln!(
@@ -139,28 +338,21 @@ fn render(out: &Path, done: &[(&str, Summary)], wall_seconds: f64) -> String {
         "# Reproduction report\n\nWritten by `cargo xtask reproduce all`: every experiment of \"An Independent \
          Study of Reinforcement Learning and Autonomous Driving\", checked against `data/expected/`. \
          {} of {} experiments passed every check; {:.1} min of wall time on {cores} cores.\n",
-        done.iter().filter(|(_, s)| s.passed).count(),
+        done.iter().filter(|p| p.passed()).count(),
         done.len(),
         wall_seconds / 60.0
     );
     r.push_str(
         "| experiment | passed | wall time [s] | training steps/s |\n| --- | --- | --- | --- |\n",
     );
-    for (name, s) in done {
-        let rate = match *name {
-            "highway" => ["highway-dqn", "highway-ddqn", "highway-reward"]
-                .iter()
-                .map(|run| num(&s.metrics, &format!("{run}.train_steps_per_second")))
-                .map(|v| format!("{v:.0}"))
-                .collect::<Vec<_>>()
-                .join(" / "),
-            _ => format!("{:.0}", num(&s.metrics, "train_steps_per_second")),
-        };
+    for part in done {
         let _ = writeln!(
             r,
-            "| {name} | {} | {:.2} | {rate} |",
-            if s.passed { "yes" } else { "**no**" },
-            s.wall_seconds
+            "| {} | {} | {:.2} | {} |",
+            part.name(),
+            if part.passed() { "yes" } else { "**no**" },
+            part.wall_seconds(),
+            part.step_rates()
         );
     }
     r.push_str(
@@ -169,130 +361,17 @@ fn render(out: &Path, done: &[(&str, Summary)], wall_seconds: f64) -> String {
          steps/s, so 50,000 steps took most of a day.\n",
     );
 
-    for (name, s) in done {
-        let m = &s.metrics;
-        let _ = writeln!(r, "\n## {name}\n");
-        match *name {
-            "taxi" => {
-                r.push_str("Tables 1.2 and 1.3 of the study beside this run.\n\n| figure | study | ours |\n| --- | --- | --- |\n");
-                let _ = writeln!(
-                    r,
-                    "| Q-values of state 328 | [-2.30, -1.97, -2.30, -2.20, -10.36, -8.56] | {} (exact optimum {}) |",
-                    values(m, "q_values_state_328"),
-                    values(m, "optimal_q_values_state_328")
-                );
-                for (label, key, study) in [
-                    (
-                        "Q-agent penalties per episode",
-                        "q_agent.penalties_per_episode",
-                        "0",
-                    ),
-                    (
-                        "Q-agent timesteps per trip",
-                        "q_agent.timesteps_per_trip",
-                        "12.38",
-                    ),
-                    (
-                        "Q-agent reward per move",
-                        "q_agent.rewards_per_move",
-                        "0.69",
-                    ),
-                    (
-                        "random penalties per episode",
-                        "random_agent.penalties_per_episode",
-                        "920.45",
-                    ),
-                    (
-                        "random timesteps per trip",
-                        "random_agent.timesteps_per_trip",
-                        "2848.14",
-                    ),
-                    (
-                        "random reward per move",
-                        "random_agent.rewards_per_move",
-                        "-3.91",
-                    ),
-                ] {
-                    let _ = writeln!(r, "| {label} | {study} | {:.2} |", num(m, key));
-                }
-            }
-            "cartpole" => {
-                r.push_str("Table 2.1's DQN; the study reports high reward consistently after about 300 episodes of 1000.\n\n| figure | study | ours |\n| --- | --- | --- |\n");
-                let _ = writeln!(
-                    r,
-                    "| greedy return over {} fresh episodes | solved (>= 475) | {:.1} ± {:.1} |",
-                    num(m, "eval_episodes"),
-                    num(m, "eval_mean_return"),
-                    num(m, "eval_std_return")
-                );
-                let _ = writeln!(
-                    r,
-                    "| training stopped at episode | 1000 | {} |",
-                    lookup(m, "stopped_at_episode").map_or("-".into(), Value::to_string)
-                );
-            }
-            "highway" => {
-                r.push_str("Figure 3.3.1 and the study's discussion: Double DQN reaches a higher return sooner than DQN; the reshaped reward scores highest but sometimes crawls. Every agent is also measured in highway-v0's default reward, the common measure.\n\n");
-                let runs: Vec<(&str, &Value)> = ["highway-dqn", "highway-ddqn", "highway-reward"]
-                    .into_iter()
-                    .map(|run| (run, &m[run]))
-                    .collect();
-                r.push_str(&highway::common_measures_table(&runs));
-                let _ = writeln!(
-                    r,
-                    "| random policy | - | {:.2} | | {:.3} | {:.2} | | |\n| always IDLE | - | {:.2} | | {:.3} | {:.2} | | |",
-                    num(m, "highway-ddqn.baselines.random.mean_return"),
-                    num(m, "highway-ddqn.baselines.random.crash_rate"),
-                    num(m, "highway-ddqn.baselines.random.mean_speed"),
-                    num(m, "highway-ddqn.baselines.idle.mean_return"),
-                    num(m, "highway-ddqn.baselines.idle.crash_rate"),
-                    num(m, "highway-ddqn.baselines.idle.mean_speed"),
-                );
-                r.push_str("\nThe curves of the three runs: [`highway/reward_curves.svg`](highway/reward_curves.svg).\n");
-            }
-            _ => {
-                r.push_str("This project's recommended settings (`DqnConfig::highway_recommended`), measured against its goals.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
-                for (label, key, goal, digits) in [
-                    (
-                        "crash rate, no shield",
-                        "eval_default_reward.crash_rate",
-                        "<= 0.10 (rl-agents DQN: about 0.20)",
-                        3,
-                    ),
-                    (
-                        "crash rate, with the shield",
-                        "eval_default_reward_shielded.crash_rate",
-                        "<= 0.02",
-                        3,
-                    ),
-                    (
-                        "mean speed [m/s]",
-                        "eval_default_reward.mean_speed",
-                        ">= 23",
-                        2,
-                    ),
-                    (
-                        "return, default reward",
-                        "eval_default_reward.mean_return",
-                        "well above IDLE",
-                        2,
-                    ),
-                    ("always-IDLE return", "baselines.idle.mean_return", "", 2),
-                    (
-                        "shield interventions (share of decisions)",
-                        "shield_intervention_rate",
-                        "",
-                        3,
-                    ),
-                ] {
-                    let _ = writeln!(r, "| {label} | {goal} | {:.digits$} |", num(m, key));
-                }
-                r.push_str("\nOne evaluation episode: [`highway-best/episode.gif`](highway-best/episode.gif), and with the shield [`highway-best/episode_shielded.gif`](highway-best/episode_shielded.gif).\n");
-            }
+    for part in done {
+        let _ = writeln!(r, "\n## {}\n", part.name());
+        match part {
+            Part::Taxi(s) => render_taxi(&mut r, &s.metrics),
+            Part::CartPole(s) => render_cartpole(&mut r, &s.metrics),
+            Part::Highway(s) => render_highway(&mut r, &s.metrics),
+            Part::HighwayBest(s) => render_best(&mut r, &s.metrics),
         }
         r.push('\n');
-        checks(&mut r, s);
-        let _ = writeln!(r, "\nFiles: {}", files(out, name));
+        checks(&mut r, part.checks());
+        let _ = writeln!(r, "\nFiles: {}", files(out, part.name()));
     }
     r
 }
@@ -300,12 +379,9 @@ fn render(out: &Path, done: &[(&str, Summary)], wall_seconds: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::Check;
-    use serde_json::json;
 
-    #[test]
-    fn the_report_lists_every_experiment_its_checks_and_the_failures() {
-        let summary = |name: &str, ok: bool, metrics: Value| Summary {
+    fn summary<M>(name: &str, ok: bool, metrics: M) -> Summary<M> {
+        Summary {
             experiment: name.into(),
             passed: ok,
             checks: vec![Check {
@@ -317,26 +393,22 @@ mod tests {
             }],
             wall_seconds: 12.0,
             metrics,
-            extra: Default::default(),
+        }
+    }
+
+    #[test]
+    fn the_report_lists_every_experiment_its_checks_and_the_failures() {
+        let mut taxi = TaxiMetrics {
+            q_values_state_328: vec![2.5, 5.25],
+            train_steps_per_second: 3.0e7,
+            ..Default::default()
         };
+        taxi.q_agent.timesteps_per_trip = 13.18;
+        let mut best = HighwayMetrics::default();
+        best.eval_default_reward.crash_rate = 0.25;
         let done = vec![
-            (
-                "taxi",
-                summary(
-                    "taxi",
-                    true,
-                    json!({"q_values_state_328": [2.5, 5.25], "q_agent": {"timesteps_per_trip": 13.18},
-                           "train_steps_per_second": 3.0e7}),
-                ),
-            ),
-            (
-                "highway-best",
-                summary(
-                    "highway-best",
-                    false,
-                    json!({"eval_default_reward": {"crash_rate": 0.25}}),
-                ),
-            ),
+            Part::Taxi(summary("taxi", true, taxi)),
+            Part::HighwayBest(summary("highway-best", false, best)),
         ];
         let text = render(Path::new("/nonexistent"), &done, 90.0);
         assert!(text.contains("1 of 2 experiments passed"), "{text}");
@@ -353,5 +425,22 @@ mod tests {
         );
         assert!(text.contains("| **no** | the reason |"), "{text}");
         assert_eq!(text.matches("\n## ").count(), 2);
+    }
+
+    #[test]
+    fn the_highway_section_reads_each_run_by_name() {
+        let mut runs = BTreeMap::new();
+        for (i, name) in HIGHWAY_RUNS.iter().enumerate() {
+            let mut m = HighwayMetrics {
+                train_steps_per_second: 1000.0 * (i + 1) as f64,
+                ..Default::default()
+            };
+            m.eval.mean_return = 20.0 + i as f64;
+            runs.insert(name.to_string(), m);
+        }
+        let done = vec![Part::Highway(summary("highway", true, runs))];
+        let text = render(Path::new("/nonexistent"), &done, 1.0);
+        assert!(text.contains("| 1000 / 2000 / 3000 |"), "{text}");
+        assert!(text.contains("| highway-ddqn | 0 | 21.00 |"), "{text}");
     }
 }

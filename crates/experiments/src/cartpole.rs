@@ -10,12 +10,18 @@ use std::time::Instant;
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result};
 use env_cartpole::{CartPole, CartPoleConfig};
-use rl_core::{Env, rng_from_seed};
+use indicatif::ProgressBar;
+use rl_core::rng_from_seed;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use crate::evaluate::{play, summarise};
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
+use crate::rollout::{Measures, NoMeasure, play};
+use crate::seeds::{self, TrainSeeds};
+use crate::train::{
+    self, EpisodeEnd, EpisodeRecord, Hooks, NoGuard, Outcome, StopRule, TrainObserver, TrainPlan,
+};
 
 const EXPECTED: &str = include_str!("../../../data/expected/cartpole.json");
 
@@ -35,22 +41,165 @@ const CHECK_EPISODES: usize = 100;
 const STOP_RETURN: f64 = 490.0;
 
 /// Options of `reproduce cartpole`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct CartPoleArgs {
     /// The run folder.
+    #[arg(long, default_value = "results/cartpole")]
     pub out: PathBuf,
     /// Seed of the run.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Training episodes at most (the study's 1000 unless changed).
+    #[arg(long)]
     pub episodes: Option<usize>,
     /// Final greedy evaluation episodes.
+    #[arg(long, default_value_t = 100)]
     pub eval_episodes: usize,
-    /// `key=value` changes to the `study_cartpole()` preset.
+    /// Change one hyperparameter of the `study_cartpole()` preset (`--set batch_size=32`); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
 }
 
+impl CartPoleArgs {
+    /// The command line's defaults with the run folder `out`.
+    pub fn new(out: PathBuf) -> Self {
+        CartPoleArgs {
+            out,
+            seed: 0,
+            episodes: None,
+            eval_episodes: 100,
+            overrides: Vec::new(),
+        }
+    }
+}
+
+/// `metrics` of the CartPole run's `summary.json`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct CartPoleMetrics {
+    /// Mean greedy return over the evaluation episodes.
+    pub eval_mean_return: f64,
+    /// Its standard deviation.
+    pub eval_std_return: f64,
+    /// Evaluation episodes.
+    pub eval_episodes: usize,
+    /// Mean evaluation episode length.
+    pub eval_mean_length: f64,
+    /// Training episodes played.
+    pub train_episodes: usize,
+    /// Training steps.
+    pub train_steps: u64,
+    /// Gradient updates.
+    pub train_updates: u64,
+    /// Wall time of training \[s\].
+    pub train_seconds: f64,
+    /// The first episode after which a greedy check reached the solved return.
+    pub solved_at_episode: Option<usize>,
+    /// The episode after which training stopped early.
+    pub stopped_at_episode: Option<usize>,
+    /// Gradient updates per second.
+    pub updates_per_second: f64,
+    /// Training steps per second.
+    pub train_steps_per_second: f64,
+    /// Epsilon at the end of training.
+    pub final_epsilon: f64,
+    /// The best training return.
+    pub best_training_return: f64,
+}
+
+/// One line of the CartPole run's `metrics.jsonl`: a training episode.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct EpisodeLine {
+    episode: usize,
+    #[serde(rename = "return")]
+    ret: f64,
+    length: u64,
+    epsilon: f64,
+    steps: u64,
+    updates: u64,
+    mean_loss: Option<f64>,
+}
+
+/// Writes each training episode to `metrics.jsonl` and moves the bar.
+struct Lines<'a> {
+    metrics: JsonLines,
+    bar: &'a ProgressBar,
+    episodes: usize,
+}
+
+impl TrainObserver for Lines<'_> {
+    fn episode(&mut self, end: &EpisodeEnd<'_>) -> Result<()> {
+        self.episodes += 1;
+        self.metrics.write(&EpisodeLine {
+            episode: self.episodes,
+            ret: end.record.ret,
+            length: end.record.length,
+            epsilon: end.agent.epsilon(),
+            steps: end.agent.steps(),
+            updates: end.agent.updates(),
+            mean_loss: end.mean_loss,
+        })?;
+        self.bar.set_position(self.episodes as u64);
+        self.bar.set_message(format!(
+            "return {:.0}, epsilon {:.3}",
+            end.record.ret,
+            end.agent.epsilon()
+        ));
+        Ok(())
+    }
+}
+
+/// The early stop: a cheap trigger on the training returns, then Gymnasium's criterion on
+/// the greedy policy.
+struct SolvedCheck<'a> {
+    seed: u64,
+    bar: &'a ProgressBar,
+    last_check: usize,
+    solved_at: Option<usize>,
+    stopped_at: Option<usize>,
+}
+
+impl StopRule for SolvedCheck<'_> {
+    fn stop(&mut self, episodes: &[EpisodeRecord], agent: &Dqn) -> Result<bool> {
+        let done = episodes.len();
+        let recent = &episodes[done.saturating_sub(CHECK_WINDOW)..];
+        let recent_mean = recent.iter().map(|e| e.ret).sum::<f64>() / recent.len() as f64;
+        if recent.len() < CHECK_WINDOW
+            || recent_mean < SOLVED_RETURN
+            || done < self.last_check + CHECK_WINDOW
+        {
+            return Ok(false);
+        }
+        self.last_check = done;
+        let first = seeds::cartpole_check(self.seed, done as u64 - 1);
+        let mut greedy = GreedyPolicy::new(agent.network().clone());
+        let mut check_env = CartPole::new(CartPoleConfig::default());
+        // The greedy policy draws nothing from the generator.
+        let mut unused = rng_from_seed(0);
+        let outcomes = play(
+            &mut check_env,
+            &mut greedy,
+            CHECK_EPISODES,
+            first,
+            &mut unused,
+            NoMeasure,
+        )?;
+        let mean = outcomes.iter().map(|o| o.episode_return).sum::<f64>() / outcomes.len() as f64;
+        self.bar.println(format!(
+            "episode {done}: greedy check {mean:.1} over {CHECK_EPISODES} episodes"
+        ));
+        if mean >= SOLVED_RETURN && self.solved_at.is_none() {
+            self.solved_at = Some(done);
+        }
+        if mean >= STOP_RETURN {
+            self.stopped_at = Some(done);
+            return Ok(true);
+        }
+        Ok(false)
+    }
+}
+
 /// Trains until solved or out of episodes, evaluates on fresh seeds and writes the run folder.
-pub fn run(args: &CartPoleArgs) -> Result<Summary> {
+pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     let started = Instant::now();
     let expected = Expected::parse(EXPECTED, "cartpole")?;
 
@@ -68,104 +217,55 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary> {
                 "eval_episodes": args.eval_episodes, "env": {"id": "CartPole-v1", "max_episode_steps": 500},
                 "dqn": config}),
     )?;
-    let mut rng = rng_from_seed(args.seed);
 
-    // Env and agent.
-    let mut env = CartPole::new(CartPoleConfig::default());
-    let mut agent = Dqn::new(config.clone(), 4, 2)?;
-
-    // Training loop.
+    // Training: the shared DQN loop, stopped early once the greedy policy is solved.
     println!(
         "CartPole-v1: training the study's DQN ({:?} hidden, batch {}, memory {}) for up to {episodes} episodes",
         config.hidden_layers, config.batch_size, config.buffer_size
     );
     let bar = crate::progress::bar(episodes as u64, "episodes");
-    let mut metrics = JsonLines::create(&args.out.join("metrics.jsonl"))?;
-    let mut returns: Vec<f64> = Vec::new();
-    let mut solved_at = None;
-    let mut stopped_at = None;
-    let mut last_check = 0;
+    let plan = TrainPlan {
+        seeds: TrainSeeds::cartpole(args.seed),
+        steps: config.total_timesteps,
+        max_episodes: Some(episodes as u64),
+        checkpoint: None,
+        context: json!({}),
+        veto_reward: None,
+        validation: None,
+    };
+    let mut check = SolvedCheck {
+        seed: args.seed,
+        bar: &bar,
+        last_check: 0,
+        solved_at: None,
+        stopped_at: None,
+    };
+    let mut lines = Lines {
+        metrics: JsonLines::create(&args.out.join("metrics.jsonl"))?,
+        bar: &bar,
+        episodes: 0,
+    };
     let train_started = Instant::now();
-    for episode in 0..episodes {
-        let mut obs = env.reset(Some(
-            args.seed.wrapping_mul(10_007).wrapping_add(episode as u64),
-        ));
-        let (mut episode_return, mut length, mut loss_sum, mut losses) =
-            (0.0, 0usize, 0.0f64, 0usize);
-        loop {
-            let action = agent.act(&obs, &mut rng)?;
-            let step = env.step(action)?;
-            if let Some(stats) = agent.observe(
-                &obs,
-                action,
-                step.reward as f32,
-                &step.obs,
-                step.terminated,
-                step.truncated,
-                &mut rng,
-            )? {
-                loss_sum += f64::from(stats.loss);
-                losses += 1;
-            }
-            episode_return += step.reward;
-            length += 1;
-            obs = step.obs;
-            if step.done() {
-                break;
-            }
-        }
-        returns.push(episode_return);
-        metrics.write(&json!({
-            "episode": episode + 1, "return": episode_return, "length": length, "epsilon": agent.epsilon(),
-            "steps": agent.steps(), "updates": agent.updates(),
-            "mean_loss": if losses > 0 { Some(loss_sum / losses as f64) } else { None }}))?;
-        bar.set_position(episode as u64 + 1);
-        bar.set_message(format!(
-            "return {episode_return:.0}, epsilon {:.3}",
-            agent.epsilon()
-        ));
-
-        // Early stop: a cheap trigger on the training returns, then Gymnasium's criterion on the greedy policy.
-        let recent = &returns[returns.len().saturating_sub(CHECK_WINDOW)..];
-        let recent_mean = recent.iter().sum::<f64>() / recent.len() as f64;
-        if recent.len() == CHECK_WINDOW
-            && recent_mean >= SOLVED_RETURN
-            && episode + 1 >= last_check + CHECK_WINDOW
-        {
-            last_check = episode + 1;
-            let check_seed = 1_000_000
-                + args
-                    .seed
-                    .wrapping_mul(7_919)
-                    .wrapping_add(episode as u64 * 1_000);
-            let mut greedy = GreedyPolicy::new(agent.network().clone());
-            let mut check_env = CartPole::new(CartPoleConfig::default());
-            let outcomes = play(
-                &mut check_env,
-                &mut greedy,
-                CHECK_EPISODES,
-                check_seed,
-                &mut rng,
-                |_| (false, 0.0),
-            )?;
-            let mean =
-                outcomes.iter().map(|o| o.episode_return).sum::<f64>() / outcomes.len() as f64;
-            bar.println(format!(
-                "episode {}: greedy check {mean:.1} over {CHECK_EPISODES} episodes",
-                episode + 1
-            ));
-            if mean >= SOLVED_RETURN && solved_at.is_none() {
-                solved_at = Some(episode + 1);
-            }
-            if mean >= STOP_RETURN {
-                stopped_at = Some(episode + 1);
-                break;
-            }
-        }
-    }
+    let outcome = train::train(
+        &config,
+        || Ok(CartPole::new(CartPoleConfig::default())),
+        &plan,
+        Hooks {
+            guard: NoGuard,
+            measure: NoMeasure,
+            stop: &mut check,
+        },
+        &mut lines,
+    )?;
     let train_seconds = train_started.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    metrics.finish()?;
+    lines.metrics.finish()?;
+    let Outcome::Finished(trained) = outcome else {
+        unreachable!("a run without checkpoints never stops at one")
+    };
+    let agent = trained.agent;
+    let returns: Vec<f64> = trained.episodes.iter().map(|e| e.ret).collect();
+    let (solved_at, stopped_at) = (check.solved_at, check.stopped_at);
     let updates_per_second = agent.updates() as f64 / train_seconds;
     println!(
         "trained {} episodes, {} steps, {} updates in {train_seconds:.1} s ({updates_per_second:.0} updates/s){}",
@@ -182,23 +282,17 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary> {
         .save(&args.out.join("model"))
         .context("saving the model")?;
     let mut greedy = GreedyPolicy::new(agent.network().clone());
-    let eval_seed = 2_000_000_000 + args.seed.wrapping_mul(1_000_003);
-    let eval_started = Instant::now();
+    let mut env = CartPole::new(CartPoleConfig::default());
+    let mut unused = rng_from_seed(0);
     let outcomes = play(
         &mut env,
         &mut greedy,
         args.eval_episodes,
-        eval_seed,
-        &mut rng,
-        |_| (false, 0.0),
+        seeds::cartpole_eval(args.seed),
+        &mut unused,
+        NoMeasure,
     )?;
-    let eval = summarise(
-        "cartpole",
-        "greedy",
-        &outcomes,
-        eval_started.elapsed().as_secs_f64(),
-        false,
-    );
+    let eval = Measures::of(&outcomes);
 
     // Output.
     let smooth = moving_average(&returns, 20);
@@ -211,28 +305,28 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary> {
         "return",
         &[raw, Series::line("20-episode mean", points(&smooth), 0)],
     )?;
-    let metrics = json!({
-        "eval_mean_return": eval.mean_return,
-        "eval_std_return": eval.std_return,
-        "eval_episodes": eval.episodes,
-        "eval_mean_length": eval.mean_length,
-        "train_episodes": returns.len(),
-        "train_steps": agent.steps(),
-        "train_updates": agent.updates(),
-        "train_seconds": train_seconds,
-        "solved_at_episode": solved_at,
-        "stopped_at_episode": stopped_at,
-        "updates_per_second": updates_per_second,
-        "train_steps_per_second": agent.steps() as f64 / train_seconds,
-        "final_epsilon": agent.epsilon(),
-        "best_training_return": returns.iter().copied().fold(0.0, f64::max),
-    });
+    let metrics = CartPoleMetrics {
+        eval_mean_return: eval.mean_return,
+        eval_std_return: eval.std_return,
+        eval_episodes: eval.episodes,
+        eval_mean_length: eval.mean_length,
+        train_episodes: returns.len(),
+        train_steps: agent.steps(),
+        train_updates: agent.updates(),
+        train_seconds,
+        solved_at_episode: solved_at,
+        stopped_at_episode: stopped_at,
+        updates_per_second,
+        train_steps_per_second: agent.steps() as f64 / train_seconds,
+        final_epsilon: agent.epsilon(),
+        best_training_return: returns.iter().copied().fold(0.0, f64::max),
+    };
     let summary = Summary::new(
         "cartpole",
         &expected,
         metrics,
         started.elapsed().as_secs_f64(),
-    );
+    )?;
     write_json(&args.out.join("summary.json"), &summary)?;
     println!(
         "\ngreedy evaluation over {} fresh episodes: mean return {:.1} +- {:.1} (solved at >= {SOLVED_RETURN}; the study: \"high reward consistently after 300 episodes\")",

@@ -1,15 +1,49 @@
-//! `evaluate`: run a fixed policy on an environment and summarise it as JSON.
+//! `evaluate`: play a fixed policy or a saved agent on an environment and summarise it as JSON.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use rl_core::{Discrete, Env, Policy, Rng, Space, rng_from_seed};
-use serde::Serialize;
+use env_highway::HighwayEnv;
+use rl_core::{Discrete, Env, EnvPolicy, Policy, Rng, Space, rng_from_seed};
+use safety_shield::{SafetyShield, ShieldedPolicy};
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use crate::rollout::{
+    CrashAndSpeed, EpisodeOutcome, Measure, Measures, NoMeasure, play, record_gif,
+};
+
 /// The environments `evaluate` can run.
-pub const ENVS: &[&str] = &["taxi", "cartpole", "highway-v0", "highway-fast-v0"];
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EnvId {
+    /// Taxi-v3.
+    Taxi,
+    /// CartPole-v1.
+    Cartpole,
+    /// highway-env's highway-v0.
+    #[value(name = "highway-v0")]
+    HighwayV0,
+    /// highway-env's highway-fast-v0.
+    #[value(name = "highway-fast-v0")]
+    HighwayFastV0,
+}
+
+impl EnvId {
+    /// The name as written on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            EnvId::Taxi => "taxi",
+            EnvId::Cartpole => "cartpole",
+            EnvId::HighwayV0 => "highway-v0",
+            EnvId::HighwayFastV0 => "highway-fast-v0",
+        }
+    }
+
+    fn is_highway(self) -> bool {
+        matches!(self, EnvId::HighwayV0 | EnvId::HighwayFastV0)
+    }
+}
 
 /// A fixed policy, as written on the command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,6 +54,19 @@ pub enum FixedPolicy {
     Idle,
     /// This sequence of action indices, the last one repeated; restarted every episode.
     Actions(Vec<usize>),
+}
+
+impl std::fmt::Display for FixedPolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FixedPolicy::Random => f.write_str("random"),
+            FixedPolicy::Idle => f.write_str("idle"),
+            FixedPolicy::Actions(list) => {
+                let list: Vec<String> = list.iter().map(usize::to_string).collect();
+                write!(f, "actions:{}", list.join(","))
+            }
+        }
+    }
 }
 
 impl std::str::FromStr for FixedPolicy {
@@ -51,8 +98,56 @@ impl std::str::FromStr for FixedPolicy {
     }
 }
 
+/// Options of `evaluate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EvaluateArgs {
+    /// The environment.
+    #[arg(long, value_enum)]
+    pub env: EnvId,
+    /// `random`, `idle` or `actions:A,B,C` (the last action repeated; restarted every episode).
+    #[arg(long, required_unless_present = "agent", conflicts_with = "agent")]
+    pub policy: Option<FixedPolicy>,
+    /// A saved DQN agent (a `model_seed*` folder of a run) to play greedily.
+    #[arg(long)]
+    pub agent: Option<PathBuf>,
+    /// Pass every action through the safety shield (highway envs).
+    #[arg(long)]
+    pub shield: bool,
+    /// Episodes to play.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    pub episodes: u64,
+    /// Seed of the first episode and of the policy's generator.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// An environment config as a JSON object (a highway-env config dict for highway).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Where to write the summary (printed to stdout as well).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write an animated GIF of the first episode (highway envs).
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
+}
+
+impl EvaluateArgs {
+    /// The policy as the summary names it: as given, or `agent:<folder>`, with `+shield`.
+    pub fn policy_text(&self) -> String {
+        let text = match (&self.policy, &self.agent) {
+            (_, Some(dir)) => format!("agent:{}", dir.display()),
+            (Some(p), None) => p.to_string(),
+            (None, None) => String::new(),
+        };
+        if self.shield {
+            format!("{text}+shield")
+        } else {
+            text
+        }
+    }
+}
+
 /// The JSON summary `evaluate` writes.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EvalSummary {
     /// Environment name.
     pub env: String,
@@ -68,120 +163,48 @@ pub struct EvalSummary {
     pub mean_length: f64,
     /// Share of episodes that ended in a crash (environments that have crashes).
     pub crash_rate: Option<f64>,
-    /// Mean speed over all steps [m/s] (environments with a speed).
+    /// Mean speed over all steps \[m/s\] (environments with a speed).
     pub mean_speed: Option<f64>,
     /// Environment steps per second of wall time, one thread.
     pub steps_per_second: f64,
     /// Share of decisions the safety shield changed (with `--shield`).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shield_intervention_rate: Option<f64>,
 }
 
-/// One finished episode and what the environment said about it.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct EpisodeOutcome {
-    /// Sum of rewards.
-    pub episode_return: f64,
-    /// Steps.
-    pub length: usize,
-    /// Whether it ended in a crash.
-    pub crashed: bool,
-    /// Sum of the speed over its steps (divided by the length for a mean).
-    pub speed_sum: f64,
-}
-
-/// Plays `episodes` episodes of `policy` on `env`, resetting with `seed`, `seed + 1`, ...;
-/// `observe` reads the crash flag and speed after every step (or nothing).
-pub fn play<E, P>(
-    env: &mut E,
-    policy: &mut P,
-    episodes: usize,
-    seed: u64,
-    rng: &mut Rng,
-    observe: impl FnMut(&E) -> (bool, f64),
-) -> Result<Vec<EpisodeOutcome>>
-where
-    E: Env,
-    P: Policy<E::Obs, E::Action>,
-{
-    play_with(
-        env,
-        |_, obs, rng| policy.act(obs, rng),
-        episodes,
-        seed,
-        rng,
-        observe,
-    )
-}
-
-/// [`play`] with the action chosen from the env as well as the observation, for
-/// controllers that read the scene (a safety shield around a policy).
-pub fn play_with<E: Env>(
-    env: &mut E,
-    mut choose: impl FnMut(&E, &E::Obs, &mut Rng) -> E::Action,
-    episodes: usize,
-    seed: u64,
-    rng: &mut Rng,
-    mut observe: impl FnMut(&E) -> (bool, f64),
-) -> Result<Vec<EpisodeOutcome>> {
-    (0..episodes as u64)
-        .map(|i| {
-            let mut obs = env.reset(Some(seed.wrapping_add(i)));
-            let mut out = EpisodeOutcome::default();
-            loop {
-                let action = choose(env, &obs, rng);
-                let step = env.step(action)?;
-                out.episode_return += step.reward;
-                out.length += 1;
-                let (crashed, speed) = observe(env);
-                out.crashed |= crashed;
-                out.speed_sum += speed;
-                if step.done() {
-                    return Ok(out);
-                }
-                obs = step.obs;
-            }
-        })
-        .collect()
-}
-
-/// Aggregates episodes into the summary.
-pub fn summarise(
-    env: &str,
-    policy: &str,
-    outcomes: &[EpisodeOutcome],
-    seconds: f64,
-    has_crashes: bool,
-) -> EvalSummary {
-    let n = outcomes.len().max(1) as f64;
-    let mean_return = outcomes.iter().map(|o| o.episode_return).sum::<f64>() / n;
-    let var = outcomes
-        .iter()
-        .map(|o| (o.episode_return - mean_return).powi(2))
-        .sum::<f64>()
-        / n;
-    let steps: usize = outcomes.iter().map(|o| o.length).sum();
-    EvalSummary {
-        env: env.into(),
-        policy: policy.into(),
-        episodes: outcomes.len(),
-        mean_return,
-        std_return: var.sqrt(),
-        mean_length: steps as f64 / n,
-        crash_rate: has_crashes.then(|| outcomes.iter().filter(|o| o.crashed).count() as f64 / n),
-        mean_speed: has_crashes
-            .then(|| outcomes.iter().map(|o| o.speed_sum).sum::<f64>() / steps.max(1) as f64),
-        steps_per_second: steps as f64 / seconds.max(1e-12),
-        shield_intervention_rate: None,
+impl EvalSummary {
+    /// The summary of `outcomes`, played in `seconds`; crash rate and speed only where the
+    /// env has them.
+    pub fn new(
+        env: &str,
+        policy: &str,
+        outcomes: &[EpisodeOutcome],
+        seconds: f64,
+        has_crashes: bool,
+    ) -> Self {
+        let m = Measures::of(outcomes);
+        EvalSummary {
+            env: env.into(),
+            policy: policy.into(),
+            episodes: m.episodes,
+            mean_return: m.mean_return,
+            std_return: m.std_return,
+            mean_length: m.mean_length,
+            crash_rate: has_crashes.then_some(m.crash_rate),
+            mean_speed: has_crashes.then_some(m.mean_speed),
+            steps_per_second: m.steps() / seconds.max(1e-12),
+            shield_intervention_rate: None,
+        }
     }
 }
 
-/// A fixed policy over a discrete action space of `n` actions.
+/// A fixed policy over a discrete action space.
 #[derive(Debug)]
 struct Fixed<S> {
     policy: FixedPolicy,
     space: S,
     idle: Option<usize>,
+    /// Steps since the episode started: the index into an action sequence.
     t: usize,
 }
 
@@ -195,6 +218,40 @@ impl<O, S: Space<Item = usize>> Policy<O, usize> for Fixed<S> {
         self.t += 1;
         a
     }
+
+    fn episode_start(&mut self) {
+        self.t = 0;
+    }
+}
+
+/// A fixed policy for an env of `space`, refused where it means nothing (or names an
+/// action the env does not have).
+fn fixed<S: Space<Item = usize>>(
+    policy: &FixedPolicy,
+    space: S,
+    n_actions: usize,
+    idle: Option<usize>,
+    env: &str,
+) -> Result<Fixed<S>> {
+    if *policy == FixedPolicy::Idle && idle.is_none() {
+        bail!(
+            "policy `idle` is not defined for {env}: it has no do-nothing action; use random or actions:..."
+        );
+    }
+    if let FixedPolicy::Actions(list) = policy
+        && let Some(bad) = list.iter().find(|&&a| a >= n_actions)
+    {
+        bail!(
+            "action {bad} does not exist in {env}: its actions are 0 to {}",
+            n_actions - 1
+        );
+    }
+    Ok(Fixed {
+        policy: policy.clone(),
+        space,
+        idle,
+        t: 0,
+    })
 }
 
 /// Reads an optional JSON config file as an object.
@@ -210,159 +267,122 @@ fn read_config(path: Option<&Path>) -> Result<Map<String, Value>> {
     }
 }
 
-/// Options of `evaluate`.
-#[derive(Debug, Clone)]
-pub struct EvaluateArgs {
-    /// Environment name.
-    pub env: String,
-    /// The policy.
-    pub policy: FixedPolicy,
-    /// The policy as written.
-    pub policy_text: String,
-    /// Episodes.
-    pub episodes: usize,
-    /// Seed of the first episode and of the policy's generator.
-    pub seed: u64,
-    /// Optional environment config file.
-    pub config: Option<std::path::PathBuf>,
-    /// Write an animated GIF of the first episode here (highway only).
-    pub gif: Option<std::path::PathBuf>,
-    /// A saved DQN agent (a model folder) to play greedily instead of the fixed policy.
-    pub agent: Option<std::path::PathBuf>,
-    /// Pass every action through the safety shield first (highway only).
-    pub shield: bool,
+/// Plays `episodes` episodes and times only them.
+fn timed_play<E: Env, P: EnvPolicy<E> + ?Sized>(
+    env: &mut E,
+    policy: &mut P,
+    args: &EvaluateArgs,
+    rng: &mut Rng,
+    measure: impl Measure<E>,
+) -> Result<(Vec<EpisodeOutcome>, f64)> {
+    let started = Instant::now();
+    let outcomes = play(env, policy, args.episodes as usize, args.seed, rng, measure)?;
+    Ok((outcomes, started.elapsed().as_secs_f64()))
 }
 
 /// Runs `evaluate` and returns the summary.
 pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
-    if args.episodes == 0 {
-        bail!("--episodes must be at least 1");
-    }
     let config = read_config(args.config.as_deref())?;
     let mut rng = rng_from_seed(args.seed);
-    if args.gif.is_some() && !args.env.starts_with("highway") {
-        bail!("--gif draws highway scenes only, not {}", args.env);
+    let env_name = args.env.name();
+    if args.gif.is_some() && !args.env.is_highway() {
+        bail!("--gif draws highway scenes only, not {env_name}");
     }
-    if args.shield && !args.env.starts_with("highway") {
-        bail!(
-            "--shield guards highway agents only; {} has no shield",
-            args.env
-        );
+    if args.shield && !args.env.is_highway() {
+        bail!("--shield guards highway agents only; {env_name} has no shield");
     }
-    if args.agent.is_some() && args.env == "taxi" {
+    if args.agent.is_some() && args.env == EnvId::Taxi {
         bail!("--agent loads DQN agents (highway, cartpole); a taxi agent is a Q-table");
     }
     let mut shield_rate = None;
     // Only the evaluation episodes are timed: not building the env, not drawing a GIF.
-    let ((outcomes, seconds), has_crashes) = match args.env.as_str() {
-        "taxi" => {
+    let (outcomes, seconds) = match args.env {
+        EnvId::Taxi => {
             let taxi = env_taxi::TaxiConfig {
                 is_rainy: take_bool(&config, "is_rainy")?,
                 fickle_passenger: take_bool(&config, "fickle_passenger")?,
             };
-            reject_unknown(&config, &["is_rainy", "fickle_passenger"], "taxi")?;
+            reject_unknown(&config, &["is_rainy", "fickle_passenger"], env_name)?;
             let mut env = env_taxi::make(taxi);
-            let mut policy = fixed(&args.policy, *env.action_space(), None, "taxi")?;
-            (
-                timed(|| {
-                    play(
-                        &mut env,
-                        &mut policy,
-                        args.episodes,
-                        args.seed,
-                        &mut rng,
-                        |_| (false, 0.0),
-                    )
-                })?,
-                false,
-            )
+            let space = *env.action_space();
+            let mut policy = fixed(
+                args.policy.as_ref().expect("clap requires it"),
+                space,
+                space.n,
+                None,
+                env_name,
+            )?;
+            timed_play(&mut env, &mut policy, args, &mut rng, NoMeasure)?
         }
-        "cartpole" => {
+        EnvId::Cartpole => {
             let cartpole = env_cartpole::CartPoleConfig {
                 sutton_barto_reward: take_bool(&config, "sutton_barto_reward")?,
                 ..Default::default()
             };
-            reject_unknown(&config, &["sutton_barto_reward"], "cartpole")?;
+            reject_unknown(&config, &["sutton_barto_reward"], env_name)?;
             let mut env = env_cartpole::CartPole::new(cartpole);
-            let mut policy: Box<dyn Policy<[f32; 4], usize>> = match &args.agent {
-                Some(dir) => Box::new(agent_policy(dir, 4, env.action_space().n, &args.env)?),
-                None => Box::new(fixed(&args.policy, *env.action_space(), None, "cartpole")?),
+            let space = *env.action_space();
+            let mut policy: Box<dyn Policy<[f32; 4], usize>> = match (&args.agent, &args.policy) {
+                (Some(dir), _) => Box::new(agent_policy(dir, 4, space.n, env_name)?),
+                (None, Some(p)) => Box::new(fixed(p, space, space.n, None, env_name)?),
+                (None, None) => bail!("give --policy or --agent"),
             };
-            (
-                timed(|| {
-                    play(
-                        &mut env,
-                        &mut &mut *policy,
-                        args.episodes,
-                        args.seed,
-                        &mut rng,
-                        |_| (false, 0.0),
-                    )
-                })?,
-                false,
-            )
+            timed_play(&mut env, &mut *policy, args, &mut rng, NoMeasure)?
         }
-        id @ ("highway-v0" | "highway-fast-v0") => {
-            let mut highway = env_highway::HighwayConfig::for_env_id(id)?;
+        EnvId::HighwayV0 | EnvId::HighwayFastV0 => {
+            let mut highway = env_highway::HighwayConfig::for_env_id(env_name)?;
             if let Some(dir) = &args.agent {
                 highway = with_agent_interface(highway, dir)?;
             }
             let highway = highway.updated(&Value::Object(config))?;
-            let mut env = env_highway::HighwayEnv::new(highway)?;
+            let mut env = HighwayEnv::new(highway)?;
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let (obs_dim, n) = (env.observation_space().flat_dim(), env.action_space().n);
             let make_policy = || -> Result<Box<dyn Policy<Vec<f32>, usize>>> {
-                Ok(match &args.agent {
-                    Some(dir) => Box::new(agent_policy(dir, obs_dim, n, id)?),
-                    None => Box::new(fixed(&args.policy, Discrete::new(n), idle, id)?),
+                Ok(match (&args.agent, &args.policy) {
+                    (Some(dir), _) => Box::new(agent_policy(dir, obs_dim, n, env_name)?),
+                    (None, Some(p)) => Box::new(fixed(p, Discrete::new(n), n, idle, env_name)?),
+                    (None, None) => bail!("give --policy or --agent"),
                 })
             };
-            let mut policy = make_policy()?;
-            let mut shield = safety_shield::SafetyShield::new(Default::default())?;
+            let shield = || SafetyShield::new(Default::default());
             if let Some(path) = &args.gif {
-                let mut gif_policy = make_policy()?;
-                let mut gif_shield = safety_shield::SafetyShield::new(Default::default())?;
                 let mut gif_rng = rng_from_seed(args.seed);
-                record_gif(&mut env, path, args.seed, |env, obs| {
-                    let proposed = gif_policy.act(obs, &mut gif_rng);
-                    Ok(if args.shield {
-                        gif_shield.act(env, proposed)
-                    } else {
-                        proposed
-                    })
-                })?;
+                if args.shield {
+                    let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
+                    record_gif(&mut env, &mut p, args.seed, &mut gif_rng, path)?;
+                } else {
+                    record_gif(
+                        &mut env,
+                        &mut *make_policy()?,
+                        args.seed,
+                        &mut gif_rng,
+                        path,
+                    )?;
+                }
             }
-            let observe = crate::highway::crash_and_speed;
-            let played = timed(|| {
-                play_with(
-                    &mut env,
-                    |env, obs, rng| {
-                        let proposed = policy.act(obs, rng);
-                        if args.shield {
-                            shield.act(env, proposed)
-                        } else {
-                            proposed
-                        }
-                    },
-                    args.episodes,
-                    args.seed,
-                    &mut rng,
-                    observe,
-                )
-            })?;
             if args.shield {
-                shield_rate = Some(shield.stats().intervention_rate());
+                let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
+                let played = timed_play(&mut env, &mut p, args, &mut rng, CrashAndSpeed)?;
+                shield_rate = Some(p.shield.stats().intervention_rate());
+                played
+            } else {
+                timed_play(
+                    &mut env,
+                    &mut *make_policy()?,
+                    args,
+                    &mut rng,
+                    CrashAndSpeed,
+                )?
             }
-            (played, true)
         }
-        other => bail!("unknown env `{other}`; the envs are: {}", ENVS.join(", ")),
     };
-    let mut summary = summarise(
-        &args.env,
-        &args.policy_text,
+    let mut summary = EvalSummary::new(
+        env_name,
+        &args.policy_text(),
         &outcomes,
         seconds,
-        has_crashes,
+        args.env.is_highway(),
     );
     summary.shield_intervention_rate = shield_rate;
     Ok(summary)
@@ -412,59 +432,6 @@ fn agent_policy(
         );
     }
     Ok(agent_dqn::GreedyPolicy::new(network))
-}
-
-/// Runs `f` and measures its wall time in seconds.
-fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
-    let started = Instant::now();
-    let value = f()?;
-    Ok((value, started.elapsed().as_secs_f64()))
-}
-
-/// Plays one episode from reset seed `seed`, choosing each action with `choose`, and
-/// writes every simulation frame into an animated GIF played at real time.
-pub fn record_gif(
-    env: &mut env_highway::HighwayEnv,
-    path: &Path,
-    seed: u64,
-    mut choose: impl FnMut(&env_highway::HighwayEnv, &Vec<f32>) -> Result<usize>,
-) -> Result<()> {
-    use env_highway::render::GifRecorder;
-    let mut obs = env.reset(Some(seed));
-    let mut gif = GifRecorder::new();
-    gif.capture(env);
-    loop {
-        let action = choose(env, &obs)?;
-        let step = env.step_with_frames(action, |e| gif.capture(e))?;
-        if step.done() {
-            break;
-        }
-        obs = step.obs;
-    }
-    let fps = f64::from(env.config().simulation_frequency);
-    gif.save_gif(path, fps)
-        .with_context(|| format!("writing {}", path.display()))?;
-    println!("wrote {} frames to {}", gif.len(), path.display());
-    Ok(())
-}
-
-fn fixed<S: Space<Item = usize>>(
-    policy: &FixedPolicy,
-    space: S,
-    idle: Option<usize>,
-    env: &str,
-) -> Result<Fixed<S>> {
-    if *policy == FixedPolicy::Idle && idle.is_none() {
-        bail!(
-            "policy `idle` is not defined for {env}: it has no do-nothing action; use random or actions:..."
-        );
-    }
-    Ok(Fixed {
-        policy: policy.clone(),
-        space,
-        idle,
-        t: 0,
-    })
 }
 
 fn take_bool(config: &Map<String, Value>, key: &str) -> Result<bool> {

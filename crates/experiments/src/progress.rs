@@ -81,3 +81,17 @@ impl TrainProgress {
         self.bar.finish_and_clear();
     }
 }
+
+/// The seeds' threads share one bar, each through its own reference.
+impl crate::train::TrainObserver for &TrainProgress {
+    fn resumed(&mut self, _seed: u64, step: u64, episodes: &[crate::train::EpisodeRecord]) {
+        TrainProgress::resumed(self, step, episodes);
+    }
+    fn episode(&mut self, end: &crate::train::EpisodeEnd<'_>) -> anyhow::Result<()> {
+        TrainProgress::episode(self, end.record);
+        Ok(())
+    }
+    fn steps(&mut self, _seed: u64, n: u64) {
+        TrainProgress::steps(self, n);
+    }
+}

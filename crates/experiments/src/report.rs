@@ -1,20 +1,20 @@
 //! What every experiment writes: the run folder, atomic files, JSON lines, checks and the summary.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use rl_io::AtomicFile;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-/// Writes `contents` to `path` atomically: a temporary file beside it, then a rename,
-/// so an interrupted run never leaves a half-written file.
+pub use rl_io::with_suffix;
+
+/// Writes `contents` to `path` atomically (see [`rl_io::write_atomic`]): an interrupted run
+/// never leaves a half-written file.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let tmp = tmp_path(path);
-    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    Ok(rl_io::write_atomic(path, contents)?)
 }
 
 /// Writes `value` as pretty JSON, atomically.
@@ -24,34 +24,19 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-/// `path` with `suffix` appended to its file name (`a/b.json` -> `a/b.json.tmp`).
-pub fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(suffix);
-    path.with_file_name(name)
-}
-
-fn tmp_path(path: &Path) -> PathBuf {
-    with_suffix(path, ".tmp")
-}
-
-/// A JSON-lines file written through a temporary name and renamed into place on `finish`.
+/// A JSON-lines file written through a temporary name and moved into place on `finish`.
 #[derive(Debug)]
 pub struct JsonLines {
     path: PathBuf,
-    tmp: PathBuf,
-    out: BufWriter<File>,
+    out: AtomicFile,
 }
 
 impl JsonLines {
     /// Starts writing `path`.
     pub fn create(path: &Path) -> Result<Self> {
-        let tmp = tmp_path(path);
-        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         Ok(JsonLines {
             path: path.to_owned(),
-            tmp,
-            out: BufWriter::new(file),
+            out: AtomicFile::create(path)?,
         })
     }
 
@@ -60,17 +45,12 @@ impl JsonLines {
         serde_json::to_writer(&mut self.out, record).context("serialising a metrics record")?;
         self.out
             .write_all(b"\n")
-            .with_context(|| format!("writing {}", self.tmp.display()))
+            .with_context(|| format!("writing {}", self.path.display()))
     }
 
-    /// Flushes and moves the file into place.
-    pub fn finish(mut self) -> Result<()> {
-        self.out
-            .flush()
-            .with_context(|| format!("writing {}", self.tmp.display()))?;
-        drop(self.out);
-        std::fs::rename(&self.tmp, &self.path)
-            .with_context(|| format!("renaming {} to {}", self.tmp.display(), self.path.display()))
+    /// Syncs the file and moves it into place.
+    pub fn finish(self) -> Result<()> {
+        Ok(self.out.commit()?)
     }
 }
 
@@ -173,9 +153,9 @@ pub struct Check {
     pub reason: String,
 }
 
-/// `summary.json` of a run.
+/// `summary.json` of a run: its checks and its typed metrics.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Summary {
+pub struct Summary<M = Value> {
     /// The experiment's name.
     pub experiment: String,
     /// Whether every check held.
@@ -185,29 +165,49 @@ pub struct Summary {
     /// Wall time of the whole run.
     pub wall_seconds: f64,
     /// The measured figures.
-    pub metrics: Value,
-    /// Experiment-specific top-level fields (for example `episodes_trained`).
-    #[serde(flatten)]
-    pub extra: serde_json::Map<String, Value>,
+    pub metrics: M,
 }
 
-impl Summary {
-    /// Builds the summary of a run from its metrics and thresholds.
-    pub fn new(experiment: &str, expected: &Expected, metrics: Value, wall_seconds: f64) -> Self {
-        let checks = expected.evaluate(&metrics);
-        Summary {
+impl<M: Serialize> Summary<M> {
+    /// Builds the summary of a run from its metrics and thresholds; the thresholds address
+    /// the metrics by their serialised paths.
+    pub fn new(
+        experiment: &str,
+        expected: &Expected,
+        metrics: M,
+        wall_seconds: f64,
+    ) -> Result<Self> {
+        let value = serde_json::to_value(&metrics).context("serialising the metrics")?;
+        let checks = expected.evaluate(&value);
+        Ok(Summary {
             experiment: experiment.into(),
             passed: checks.iter().all(|c| c.ok),
             checks,
             wall_seconds,
             metrics,
-            extra: Default::default(),
-        }
+        })
     }
 
+    /// The same summary with its metrics as JSON, for reports over experiments of every kind.
+    pub fn to_value(&self) -> Result<Summary<Value>> {
+        Ok(Summary {
+            experiment: self.experiment.clone(),
+            passed: self.passed,
+            checks: self.checks.clone(),
+            wall_seconds: self.wall_seconds,
+            metrics: serde_json::to_value(&self.metrics).context("serialising the metrics")?,
+        })
+    }
+}
+
+impl<M: Clone> Summary<M> {
     /// One summary of several runs: passed when all passed, every check named
     /// `<run>.<check>`, and the metrics keyed by run.
-    pub fn combine(experiment: &str, parts: &[(&str, Summary)], wall_seconds: f64) -> Self {
+    pub fn combine(
+        experiment: &str,
+        parts: &[(&str, Summary<M>)],
+        wall_seconds: f64,
+    ) -> Summary<BTreeMap<String, M>> {
         Summary {
             experiment: experiment.into(),
             passed: parts.iter().all(|(_, s)| s.passed),
@@ -221,16 +221,15 @@ impl Summary {
                 })
                 .collect(),
             wall_seconds,
-            metrics: Value::Object(
-                parts
-                    .iter()
-                    .map(|(name, s)| (name.to_string(), s.metrics.clone()))
-                    .collect(),
-            ),
-            extra: Default::default(),
+            metrics: parts
+                .iter()
+                .map(|(name, s)| (name.to_string(), s.metrics.clone()))
+                .collect(),
         }
     }
+}
 
+impl<M> Summary<M> {
     /// Prints the checks as a table.
     pub fn print_checks(&self) {
         println!("\nchecks against data/expected/{}.json:", self.experiment);
@@ -297,6 +296,7 @@ mod tests {
     #[test]
     fn atomic_writes_leave_no_temporary_file() {
         let dir = std::env::temp_dir().join(format!("experiments-report-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
         create_run_dir(&dir).unwrap();
         let path = dir.join("x.json");
         write_json(&path, &json!({"k": 1})).unwrap();
@@ -312,6 +312,50 @@ mod tests {
         assert_eq!(
             std::fs::read_to_string(dir.join("m.jsonl")).unwrap(),
             "{\"e\":1}\n{\"e\":2}\n"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_summary_checks_its_typed_metrics_by_their_serialised_paths() {
+        #[derive(Debug, Clone, Serialize)]
+        struct Toy {
+            eval: Inner,
+        }
+        #[derive(Debug, Clone, Serialize)]
+        struct Inner {
+            crash_rate: f64,
+        }
+        let expected = Expected::parse(
+            r#"{"experiment":"toy","checks":[{"metric":"eval.crash_rate","max":0.1,"reason":"r"}]}"#,
+            "toy",
+        )
+        .unwrap();
+        let ok = Summary::new(
+            "toy",
+            &expected,
+            Toy {
+                eval: Inner { crash_rate: 0.05 },
+            },
+            1.0,
+        )
+        .unwrap();
+        let bad = Summary::new(
+            "toy",
+            &expected,
+            Toy {
+                eval: Inner { crash_rate: 0.5 },
+            },
+            1.0,
+        )
+        .unwrap();
+        assert!(ok.passed && !bad.passed);
+        let both = Summary::combine("toys", &[("a", ok), ("b", bad)], 2.0);
+        assert!(!both.passed);
+        assert_eq!(both.checks[1].name, "b.eval.crash_rate");
+        assert_eq!(
+            both.to_value().unwrap().metrics["a"]["eval"]["crash_rate"],
+            0.05
         );
     }
 }

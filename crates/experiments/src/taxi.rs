@@ -9,12 +9,14 @@ use std::time::Instant;
 use agent_tabular::{GreedyPolicy, QLearning, QLearningConfig, QTable, value_iteration};
 use anyhow::{Context, Result};
 use env_taxi::{Taxi, TaxiConfig};
-use rl_core::{Discrete, Env, Policy, RandomPolicy, Rng, rng_from_seed};
-use serde::Serialize;
+use rl_core::{Discrete, Env, Policy, RandomPolicy, Rng, Step, rng_from_seed};
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
+use crate::rollout::play_episode;
+use crate::seeds;
 
 /// The study's Table 1.2: Q-values of state 328 after its training.
 pub const STUDY_Q_VALUES_STATE_328: [f64; 6] = [-2.30, -1.97, -2.30, -2.20, -10.36, -8.56];
@@ -38,16 +40,69 @@ const BLOCK: usize = 100;
 const EXPECTED: &str = include_str!("../../../data/expected/taxi.json");
 
 /// Options of `reproduce taxi`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct TaxiArgs {
     /// The run folder.
+    #[arg(long, default_value = "results/taxi")]
     pub out: PathBuf,
     /// Seed of the training run; evaluation uses seeds derived from it.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Training episodes (the study's 100,000 unless changed, for smoke runs).
+    #[arg(long)]
     pub episodes: Option<usize>,
     /// Evaluation episodes per agent (the study's 100).
+    #[arg(long, default_value_t = 100)]
     pub eval_episodes: usize,
+}
+
+impl TaxiArgs {
+    /// The command line's defaults with the run folder `out`.
+    pub fn new(out: PathBuf) -> Self {
+        TaxiArgs {
+            out,
+            seed: 0,
+            episodes: None,
+            eval_episodes: 100,
+        }
+    }
+}
+
+/// `metrics` of the Taxi run's `summary.json`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct TaxiMetrics {
+    /// Table 1.3, the trained agent over the evaluation episodes.
+    pub q_agent: TripMeasures,
+    /// Table 1.3, the random agent over the same episodes.
+    pub random_agent: TripMeasures,
+    /// The trained agent from every one of the 300 start states.
+    pub greedy_all_starts: TripMeasures,
+    /// The exact optimum (value iteration) from every start state.
+    pub optimal_all_starts: TripMeasures,
+    /// Table 1.2: the trained Q-values of state 328.
+    pub q_values_state_328: Vec<f64>,
+    /// The optimal Q-values of state 328.
+    pub optimal_q_values_state_328: Vec<f64>,
+    /// The study's Q-values of state 328.
+    pub study_q_values_state_328: [f64; 6],
+    /// The trained greedy action of state 328.
+    pub greedy_action_state_328: usize,
+    /// The optimal greedy action of state 328.
+    pub optimal_greedy_action_state_328: usize,
+    /// The largest gap between trained and optimal Q-values of state 328.
+    pub max_abs_error_state_328: f64,
+    /// Optimal minus trained mean return over all starts.
+    pub greedy_return_gap_to_optimum: f64,
+    /// The episode where the reward curve reaches its top.
+    pub plateau_episode: usize,
+    /// Training episodes.
+    pub episodes_trained: usize,
+    /// Training steps.
+    pub train_steps: u64,
+    /// Wall time of training \[s\].
+    pub train_seconds: f64,
+    /// Training steps per second.
+    pub train_steps_per_second: f64,
 }
 
 /// One evaluation episode.
@@ -60,7 +115,7 @@ struct Trip {
 }
 
 /// The study's three measures (Table 1.3) over a set of trips.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct TripMeasures {
     /// Mean number of -10 rewards (illegal pickup or dropoff) per episode.
     pub penalties_per_episode: f64,
@@ -89,7 +144,7 @@ fn measures(trips: &[Trip]) -> TripMeasures {
     }
 }
 
-/// Plays one episode from the env's current state (already reset or set).
+/// Plays one trip from the env's current state (already reset or set), counting penalties.
 fn play(
     env: &mut Taxi,
     first: usize,
@@ -97,36 +152,30 @@ fn play(
     rng: &mut Rng,
     cap: usize,
 ) -> Result<Trip> {
-    let mut trip = Trip {
-        episode_return: 0.0,
-        length: 0,
-        penalties: 0,
-        delivered: false,
+    let mut penalties = 0;
+    let mut count = |_: &Taxi, step: &Step<usize>| {
+        penalties += usize::from(step.reward == PENALTY_REWARD);
+        (false, 0.0)
     };
-    let mut obs = first;
-    while trip.length < cap {
-        let step = env.step(policy.act(&obs, rng))?;
-        trip.episode_return += step.reward;
-        trip.length += 1;
-        trip.penalties += usize::from(step.reward == PENALTY_REWARD);
-        obs = step.obs;
-        if step.terminated {
-            trip.delivered = true;
-            break;
-        }
-    }
-    Ok(trip)
+    let out = play_episode(env, policy, first, rng, cap, Taxi::step, &mut count)?;
+    Ok(Trip {
+        episode_return: out.episode_return,
+        length: out.length,
+        penalties,
+        delivered: out.terminated,
+    })
 }
 
-/// Evaluates `policy` over `episodes` episodes, each reset with its own seed.
+/// Evaluates `policy` over `episodes` episodes from `first_seed`, each reset with its own seed.
 fn evaluate(
     policy: &mut impl Policy<usize, usize>,
-    seeds: std::ops::Range<u64>,
+    first_seed: u64,
+    episodes: usize,
     rng: &mut Rng,
     cap: usize,
 ) -> Result<Vec<Trip>> {
     let mut env = Taxi::new(TaxiConfig::default());
-    seeds
+    seeds::consecutive(first_seed, episodes)
         .map(|seed| {
             let first = env.reset(Some(seed));
             play(&mut env, first, policy, rng, cap)
@@ -148,7 +197,7 @@ fn evaluate_all_starts(policy: &mut impl Policy<usize, usize>, rng: &mut Rng) ->
 }
 
 /// Trains, evaluates, compares with the study and writes the run folder.
-pub fn run(args: &TaxiArgs) -> Result<Summary> {
+pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
     let started = Instant::now();
     let expected = Expected::parse(EXPECTED, "taxi")?;
 
@@ -164,8 +213,9 @@ pub fn run(args: &TaxiArgs) -> Result<Summary> {
         &json!({"experiment": "taxi", "seed": args.seed, "eval_episodes": args.eval_episodes,
                 "env": {"id": "Taxi-v3", "time_limit": null}, "q_learning": config}),
     )?;
-    let mut agent_rng = rng_from_seed(args.seed);
-    let mut eval_rng = rng_from_seed(args.seed.wrapping_add(1));
+    let (train_seed, eval_seed, first_eval_episode) = seeds::taxi(args.seed);
+    let mut agent_rng = rng_from_seed(train_seed);
+    let mut eval_rng = rng_from_seed(eval_seed);
 
     // Env (unwrapped: no 200-step limit, as the study's code) and agent.
     let mut env = Taxi::new(TaxiConfig::default());
@@ -211,18 +261,18 @@ pub fn run(args: &TaxiArgs) -> Result<Summary> {
     // Evaluation: the study's 100 episodes per agent, on fresh seeds, then all 300 starts.
     let table = learner.into_table();
     table.save(&args.out.join("q_table.json"))?;
-    let base = args.seed.wrapping_mul(1_000_003).wrapping_add(1_000_000);
-    let seeds = base..base + args.eval_episodes as u64;
     let q_agent = measures(&evaluate(
         &mut GreedyPolicy::new(&table),
-        seeds.clone(),
+        first_eval_episode,
+        args.eval_episodes,
         &mut eval_rng,
         GREEDY_STEP_CAP,
     )?);
     let mut random = RandomPolicy::new(Discrete::new(6));
     let random_agent = measures(&evaluate(
         &mut random,
-        seeds,
+        first_eval_episode,
+        args.eval_episodes,
         &mut eval_rng,
         RANDOM_STEP_CAP,
     )?);
@@ -247,23 +297,29 @@ pub fn run(args: &TaxiArgs) -> Result<Summary> {
     let plateau = plateau_episode(&returns);
     let q328 = table.row(STATE_328).to_vec();
     let opt328 = optimum.row(STATE_328).to_vec();
-    let metrics = json!({
-        "q_agent": q_agent,
-        "random_agent": random_agent,
-        "greedy_all_starts": greedy_all,
-        "optimal_all_starts": optimal_all,
-        "q_values_state_328": q328,
-        "optimal_q_values_state_328": opt328,
-        "study_q_values_state_328": STUDY_Q_VALUES_STATE_328,
-        "greedy_action_state_328": table.greedy_action(STATE_328),
-        "optimal_greedy_action_state_328": optimum.greedy_action(STATE_328),
-        "max_abs_error_state_328": q328.iter().zip(&opt328).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max),
-        "greedy_return_gap_to_optimum": optimal_all.mean_return - greedy_all.mean_return,
-        "plateau_episode": plateau,
-        "train_steps": train_steps,
-        "train_seconds": train_seconds,
-        "train_steps_per_second": steps_per_second,
-    });
+    let max_abs_error_state_328 = q328
+        .iter()
+        .zip(&opt328)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let metrics = TaxiMetrics {
+        greedy_return_gap_to_optimum: optimal_all.mean_return - greedy_all.mean_return,
+        q_agent: q_agent.clone(),
+        random_agent: random_agent.clone(),
+        greedy_all_starts: greedy_all.clone(),
+        optimal_all_starts: optimal_all.clone(),
+        q_values_state_328: q328.clone(),
+        optimal_q_values_state_328: opt328.clone(),
+        study_q_values_state_328: STUDY_Q_VALUES_STATE_328,
+        greedy_action_state_328: table.greedy_action(STATE_328),
+        optimal_greedy_action_state_328: optimum.greedy_action(STATE_328),
+        max_abs_error_state_328,
+        plateau_episode: plateau,
+        episodes_trained: config.episodes,
+        train_steps,
+        train_seconds,
+        train_steps_per_second: steps_per_second,
+    };
 
     // Output.
     let shown = returns.len().min(2_000);
@@ -297,10 +353,7 @@ pub fn run(args: &TaxiArgs) -> Result<Summary> {
         ],
     )?;
 
-    let mut summary = Summary::new("taxi", &expected, metrics, started.elapsed().as_secs_f64());
-    summary
-        .extra
-        .insert("episodes_trained".into(), json!(config.episodes));
+    let summary = Summary::new("taxi", &expected, metrics, started.elapsed().as_secs_f64())?;
     write_json(&args.out.join("summary.json"), &summary)?;
     print_tables(
         &q_agent,

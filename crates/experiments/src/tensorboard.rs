@@ -10,42 +10,18 @@
 //! `wall_time` (field 1, double), `step` (field 2, int64) and `summary` (field 5), whose
 //! `value` (field 1) holds `tag` (field 1, string) and `simple_value` (field 2, float).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result};
-
-/// CRC-32C (Castagnoli, reflected polynomial 0x82F63B78), bit by bit through a byte table.
-fn crc32c(bytes: &[u8]) -> u32 {
-    const TABLE: [u32; 256] = {
-        let mut table = [0u32; 256];
-        let mut i = 0;
-        while i < 256 {
-            let mut c = i as u32;
-            let mut k = 0;
-            while k < 8 {
-                c = if c & 1 != 0 {
-                    0x82F6_3B78 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
-                k += 1;
-            }
-            table[i] = c;
-            i += 1;
-        }
-        table
-    };
-    !bytes.iter().fold(!0u32, |c, &b| {
-        TABLE[((c ^ u32::from(b)) & 0xff) as usize] ^ (c >> 8)
-    })
-}
+use rl_io::AtomicFile;
 
 /// TFRecord's masked CRC: rotated right by 15 bits plus a constant.
 fn masked_crc(bytes: &[u8]) -> u32 {
-    crc32c(bytes).rotate_right(15).wrapping_add(0xa282_ead8)
+    rl_io::crc32c(bytes)
+        .rotate_right(15)
+        .wrapping_add(0xa282_ead8)
 }
 
 fn varint(out: &mut Vec<u8>, mut v: u64) {
@@ -94,8 +70,7 @@ fn scalar_event(wall_time: f64, step: u64, tag: &str, value: f32) -> Vec<u8> {
 #[derive(Debug)]
 pub struct EventWriter {
     path: PathBuf,
-    tmp: PathBuf,
-    out: BufWriter<File>,
+    out: AtomicFile,
 }
 
 impl EventWriter {
@@ -106,12 +81,11 @@ impl EventWriter {
             .duration_since(UNIX_EPOCH)
             .unwrap_or_default();
         let path = dir.join(format!("events.out.tfevents.{}.{name}", now.as_secs()));
+        // A hidden temporary name: TensorBoard reads every file named `*tfevents*`.
         let tmp = dir.join(format!(".events.{name}.tmp"));
-        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         let mut writer = EventWriter {
+            out: AtomicFile::create_via(&path, &tmp)?,
             path,
-            tmp,
-            out: BufWriter::new(file),
         };
         let first = event(now.as_secs_f64(), 0, |out| {
             bytes_field(out, 3, b"brain.Event:2");
@@ -131,7 +105,7 @@ impl EventWriter {
         for part in framed {
             self.out
                 .write_all(part)
-                .with_context(|| format!("writing {}", self.tmp.display()))?;
+                .with_context(|| format!("writing {}", self.path.display()))?;
         }
         Ok(())
     }
@@ -145,15 +119,9 @@ impl EventWriter {
         self.record(&scalar_event(wall, step, tag, value as f32))
     }
 
-    /// Flushes and moves the file into place.
-    pub fn finish(mut self) -> Result<PathBuf> {
-        self.out
-            .flush()
-            .with_context(|| format!("writing {}", self.tmp.display()))?;
-        drop(self.out);
-        std::fs::rename(&self.tmp, &self.path).with_context(|| {
-            format!("renaming {} to {}", self.tmp.display(), self.path.display())
-        })?;
+    /// Syncs the file and moves it into place.
+    pub fn finish(self) -> Result<PathBuf> {
+        self.out.commit()?;
         Ok(self.path)
     }
 }
@@ -249,13 +217,6 @@ fn parse_scalar(event: &[u8]) -> Option<(String, u64, f32)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn crc32c_matches_the_standard_check_value() {
-        // The check value of CRC-32C over the ASCII digits 1-9 (RFC 3720, appendix B.4).
-        assert_eq!(crc32c(b"123456789"), 0xE306_9283);
-        assert_eq!(crc32c(b""), 0);
-    }
 
     #[test]
     fn scalars_read_back_and_corruption_is_detected() {

@@ -1,7 +1,12 @@
-//! One seed's DQN training loop, checkpointed at episode boundaries so that a resumed run
-//! ends exactly where an uninterrupted one would.
+//! The one DQN training loop (CartPole and every highway run), checkpointed at episode
+//! boundaries so that a resumed run ends exactly where an uninterrupted one would.
 //!
-//! Every episode `k` of a seed starts from `reset(Some(episode_seed(seed, k)))`, so the only
+//! What differs between experiments comes in through [`Hooks`]: a guard between the
+//! agent's proposal and the env (the safety shield), what counts as a crash, and a stop
+//! rule (CartPole stops once solved). Whoever watches the run (a progress bar, a metrics
+//! file, a sweep) implements [`TrainObserver`]; it also hears each checkpoint written.
+//!
+//! Every episode `k` of a seed starts from `reset(Some(seeds.episode(k)))`, so the only
 //! state that crosses an episode boundary is the agent's (networks, optimiser, replay memory,
 //! counters), the generator the loop draws from, and the loop's own counters. A checkpoint
 //! holds exactly these, written into a fresh folder that is then renamed into place: an
@@ -10,24 +15,20 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use agent_dqn::{Dqn, DqnConfig, QNetwork};
+use agent_dqn::{Dqn, DqnConfig, GreedyPolicy, QNetwork};
 use anyhow::{Context, Result, bail};
-use rl_core::{BoxSpace, Discrete, Env, Rng, rng_from_seed};
+use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::progress::TrainProgress;
 use crate::report::{with_suffix, write_json};
+use crate::rollout::{self, Measure};
+use crate::seeds::TrainSeeds;
 
 /// What the loop writes beside the agent's checkpoint.
 const TRAINER_FILE: &str = "trainer.json";
 /// Identifies the trainer file's layout.
 const TRAINER_FORMAT: &str = "experiments-trainer-v1";
-
-/// The reset seed of episode `k` of training seed `seed`.
-pub fn episode_seed(seed: u64, k: u64) -> u64 {
-    seed.wrapping_mul(1_000_003).wrapping_add(k)
-}
 
 /// Where and how often to checkpoint.
 #[derive(Debug, Clone)]
@@ -67,10 +68,13 @@ pub struct Best {
 /// One training run of one seed.
 #[derive(Debug, Clone)]
 pub struct TrainPlan {
-    /// Training seed: the network's initialisation, the loop's generator, the episodes' resets.
-    pub seed: u64,
+    /// Where the run draws from: the network's initialisation, the loop's generator, the
+    /// episodes' resets.
+    pub seeds: TrainSeeds,
     /// Environment steps to train.
     pub steps: u64,
+    /// Stop after this many episodes, if the steps last that long.
+    pub max_episodes: Option<u64>,
     /// Checkpointing, if any.
     pub checkpoint: Option<CheckpointPlan>,
     /// What else must match for a checkpoint to be resumed (the run's name and env config).
@@ -146,21 +150,124 @@ struct TrainerState {
     best: Option<(u64, f64)>,
 }
 
+/// Stands between the agent's proposal and the env: returns the action to execute and
+/// whether the proposal was unsafe (a safety shield as a guard or as a teacher).
+pub trait Guard<E> {
+    /// The action executed for `proposed` in `env`'s current state, and whether
+    /// `proposed` was judged unsafe.
+    fn check(&mut self, env: &E, proposed: usize) -> (usize, bool);
+}
+
+impl<E, G: Guard<E> + ?Sized> Guard<E> for &mut G {
+    fn check(&mut self, env: &E, proposed: usize) -> (usize, bool) {
+        (**self).check(env, proposed)
+    }
+}
+
+/// No guard: every proposal is executed.
+#[derive(Debug, Clone, Copy)]
+pub struct NoGuard;
+
+impl<E> Guard<E> for NoGuard {
+    fn check(&mut self, _env: &E, proposed: usize) -> (usize, bool) {
+        (proposed, false)
+    }
+}
+
+/// Decides after each training episode whether training is done early.
+pub trait StopRule {
+    /// `true` to stop after the last of `episodes`.
+    fn stop(&mut self, episodes: &[EpisodeRecord], agent: &Dqn) -> Result<bool>;
+}
+
+impl<S: StopRule + ?Sized> StopRule for &mut S {
+    fn stop(&mut self, episodes: &[EpisodeRecord], agent: &Dqn) -> Result<bool> {
+        (**self).stop(episodes, agent)
+    }
+}
+
+/// Train the whole budget.
+#[derive(Debug, Clone, Copy)]
+pub struct NoStop;
+
+impl StopRule for NoStop {
+    fn stop(&mut self, _episodes: &[EpisodeRecord], _agent: &Dqn) -> Result<bool> {
+        Ok(false)
+    }
+}
+
+/// What an experiment changes in the loop.
+#[derive(Debug)]
+pub struct Hooks<G, M, S> {
+    /// Between the agent's proposal and the env.
+    pub guard: G,
+    /// Reads the crash flag after each step (the speed it also reads is not used here).
+    pub measure: M,
+    /// Whether to stop early.
+    pub stop: S,
+}
+
+/// A finished training episode, as the observer hears of it.
+#[derive(Debug)]
+pub struct EpisodeEnd<'a> {
+    /// The training seed (the agent's).
+    pub seed: u64,
+    /// The episode.
+    pub record: &'a EpisodeRecord,
+    /// The mean loss of the updates made during the episode, if any.
+    pub mean_loss: Option<f64>,
+    /// The agent after the episode.
+    pub agent: &'a Dqn,
+}
+
+/// Hears how a training run goes; every method does nothing unless implemented.
+pub trait TrainObserver {
+    /// The run resumed from a checkpoint at `step`, with these episodes already done.
+    fn resumed(&mut self, seed: u64, step: u64, episodes: &[EpisodeRecord]) {
+        let _ = (seed, step, episodes);
+    }
+    /// An episode ended.
+    fn episode(&mut self, end: &EpisodeEnd<'_>) -> Result<()> {
+        let _ = end;
+        Ok(())
+    }
+    /// `n` steps of an episode that the budget cut short were taken.
+    fn steps(&mut self, seed: u64, n: u64) {
+        let _ = (seed, n);
+    }
+    /// A validation at `step` scored `score`.
+    fn validated(&mut self, seed: u64, step: u64, score: f64) {
+        let _ = (seed, step, score);
+    }
+    /// A checkpoint of `step` is complete in `dir`.
+    fn checkpoint(&mut self, seed: u64, step: u64, dir: &Path) {
+        let _ = (seed, step, dir);
+    }
+}
+
 /// Trains a fresh agent (or resumes one) on the env `make_env` builds, for `plan.steps`
-/// steps; `crashed` reads the env's crash flag after a step, and `guard` turns the agent's
-/// proposal into the action executed and whether the proposal was unsafe (a safety
-/// shield; `|_, a| (a, false)` for none).
-pub fn train<E>(
+/// steps (or `plan.max_episodes` episodes, or until `hooks.stop` says so), telling
+/// `observer` as it goes.
+pub fn train<E, O, G, M, S>(
     config: &DqnConfig,
     make_env: impl Fn() -> Result<E>,
-    crashed: impl Fn(&E) -> bool,
-    mut guard: impl FnMut(&E, usize) -> (usize, bool),
     plan: &TrainPlan,
-    progress: &TrainProgress,
+    hooks: Hooks<G, M, S>,
+    observer: &mut impl TrainObserver,
 ) -> Result<Outcome>
 where
-    E: Env<Obs = Vec<f32>, Action = usize, ObsSpace = BoxSpace<Vec<f32>>, ActSpace = Discrete>,
+    E: Env<Obs = O, Action = usize, ObsSpace = BoxSpace<O>, ActSpace = Discrete>,
+    O: rl_core::FloatArray + AsRef<[f32]> + Clone,
+    G: Guard<E>,
+    M: Measure<E>,
+    S: StopRule,
 {
+    let Hooks {
+        mut guard,
+        mut measure,
+        mut stop,
+    } = hooks;
+    let seed = plan.seeds.agent;
     let started = Instant::now();
     let mut env = make_env()?;
     let resumed = match &plan.checkpoint {
@@ -172,13 +279,13 @@ where
         Some(found) => found,
         None => {
             let mut config = config.clone();
-            config.seed = plan.seed;
+            config.seed = seed;
             let obs_dim = env.observation_space().flat_dim();
             let mut agent = Dqn::new(config, obs_dim, env.action_space().n)?;
             agent.set_total_timesteps(plan.steps)?;
             let state = TrainerState {
                 format: TRAINER_FORMAT.into(),
-                seed: plan.seed,
+                seed,
                 steps: plan.steps,
                 context: plan.context.clone(),
                 t: 0,
@@ -187,16 +294,11 @@ where
                 validations: Vec::new(),
                 best: None,
             };
-            (
-                agent,
-                rng_from_seed(plan.seed.wrapping_add(0x5eed)),
-                state,
-                None,
-            )
+            (agent, rng_from_seed(plan.seeds.generator), state, None)
         }
     };
     if let Some(t) = resumed_from {
-        progress.resumed(t, &state.episodes);
+        observer.resumed(seed, t, &state.episodes);
     }
     let start_t = state.t;
     let every = plan
@@ -213,30 +315,36 @@ where
         Some(_) => Some(make_env()?),
         None => None,
     };
-    while state.t < plan.steps {
-        let mut obs = env.reset(Some(episode_seed(plan.seed, state.episodes_started)));
+    let max_episodes = plan.max_episodes.unwrap_or(u64::MAX);
+    let mut stopped = false;
+    while state.t < plan.steps && state.episodes_started < max_episodes && !stopped {
+        let mut obs = env.reset(Some(plan.seeds.episode(state.episodes_started)));
         state.episodes_started += 1;
         let (mut ret, mut crash, mut length) = (0.0, false, 0);
+        let (mut loss_sum, mut losses) = (0.0f64, 0u64);
         loop {
-            let proposed = agent.act(&obs, &mut rng)?;
-            let (action, vetoed) = guard(&env, proposed);
+            let proposed = agent.act(obs.as_ref(), &mut rng)?;
+            let (action, vetoed) = guard.check(&env, proposed);
             if vetoed && let Some(reward) = plan.veto_reward {
-                agent.remember(&obs, proposed, reward, &obs, true)?;
+                agent.remember(obs.as_ref(), proposed, reward, obs.as_ref(), true)?;
             }
             let step = env.step(action)?;
-            agent.observe(
-                &obs,
+            if let Some(stats) = agent.observe(
+                obs.as_ref(),
                 action,
                 step.reward as f32,
-                &step.obs,
+                step.obs.as_ref(),
                 step.terminated,
                 step.truncated,
                 &mut rng,
-            )?;
+            )? {
+                loss_sum += f64::from(stats.loss);
+                losses += 1;
+            }
             state.t += 1;
             length += 1;
             ret += step.reward;
-            crash |= crashed(&env);
+            crash |= measure.after_step(&env, &step).0;
             if step.done() {
                 let record = EpisodeRecord {
                     step: state.t,
@@ -245,11 +353,17 @@ where
                     length,
                 };
                 state.episodes.push(record);
-                progress.episode(&record);
+                observer.episode(&EpisodeEnd {
+                    seed,
+                    record: &record,
+                    mean_loss: (losses > 0).then(|| loss_sum / losses as f64),
+                    agent: &agent,
+                })?;
+                stopped = stop.stop(&state.episodes, &agent)?;
                 break;
             }
             if state.t == plan.steps {
-                progress.steps(length);
+                observer.steps(seed, length);
                 break;
             }
             obs = step.obs;
@@ -259,6 +373,7 @@ where
         {
             let score = validate(venv, &agent, v)?;
             state.validations.push((state.t, score));
+            observer.validated(seed, state.t, score);
             if best.as_ref().is_none_or(|b: &Best| score > b.score) {
                 best = Some(Best {
                     step: state.t,
@@ -273,6 +388,7 @@ where
             && (state.t >= next_checkpoint || state.t == plan.steps)
         {
             save(&c.dir, &agent, &rng, &state, best.as_ref())?;
+            observer.checkpoint(seed, state.t, &c.dir);
             next_checkpoint = (state.t / every + 1).saturating_mul(every);
             if c.stop_after.is_some_and(|s| state.t >= s) && state.t < plan.steps {
                 return Ok(Outcome::Stopped { at: state.t });
@@ -280,7 +396,7 @@ where
         }
     }
     Ok(Outcome::Finished(Box::new(Trained {
-        seed: plan.seed,
+        seed,
         agent,
         episodes: state.episodes,
         seconds: started.elapsed().as_secs_f64(),
@@ -294,27 +410,34 @@ where
 /// The mean return of greedy episodes from the validation seeds.
 fn validate<E>(env: &mut E, agent: &Dqn, v: &Validation) -> Result<f64>
 where
-    E: Env<Obs = Vec<f32>, Action = usize>,
+    E: Env<Action = usize>,
+    E::Obs: AsRef<[f32]>,
 {
+    // One running sum over every step of every episode, the order the score has always
+    // been added in (a sum of per-episode sums can differ in the last bit).
     let mut total = 0.0;
-    for i in 0..v.episodes as u64 {
-        let mut obs = env.reset(Some(v.first_seed.wrapping_add(i)));
-        loop {
-            let step = env.step(agent.greedy(&obs)?)?;
-            total += step.reward;
-            if step.done() {
-                break;
-            }
-            obs = step.obs;
-        }
-    }
+    let mut sum = |_: &E, step: &Step<E::Obs>| {
+        total += step.reward;
+        (false, 0.0)
+    };
+    let mut greedy = GreedyPolicy::new(agent.network().clone());
+    // The greedy policy draws nothing; the generator only fills the rollout's argument.
+    let mut unused = rng_from_seed(0);
+    rollout::play(
+        env,
+        &mut greedy,
+        v.episodes,
+        v.first_seed,
+        &mut unused,
+        &mut sum,
+    )?;
     Ok(total / v.episodes.max(1) as f64)
 }
 
 /// The best network's file in a checkpoint.
 const BEST_FILE: &str = "best.safetensors";
 
-/// Writes the checkpoint into `<dir>.tmp`, then swaps it in for `dir`.
+/// Writes the checkpoint into `<dir>.tmp`, then swaps it in for `dir` ([`rl_io::replace_dir`]).
 fn save(
     dir: &Path,
     agent: &Dqn,
@@ -323,7 +446,6 @@ fn save(
     best: Option<&Best>,
 ) -> Result<()> {
     let tmp = with_suffix(dir, ".tmp");
-    let old = with_suffix(dir, ".old");
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
     }
@@ -336,18 +458,7 @@ fn save(
             .with_context(|| format!("writing the best network in {}", tmp.display()))?;
     }
     write_json(&tmp.join(TRAINER_FILE), state)?;
-    if dir.exists() {
-        if old.exists() {
-            std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
-        }
-        std::fs::rename(dir, &old)
-            .with_context(|| format!("renaming {} to {}", dir.display(), old.display()))?;
-    }
-    std::fs::rename(&tmp, dir)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), dir.display()))?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
-    }
+    rl_io::replace_dir(&tmp, dir)?;
     Ok(())
 }
 
@@ -356,11 +467,7 @@ fn save(
 type Resumed = (Dqn, Rng, TrainerState, Option<Best>);
 
 fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
-    let dir = if dir.exists() {
-        dir.to_path_buf()
-    } else if with_suffix(dir, ".old").exists() {
-        with_suffix(dir, ".old")
-    } else {
+    let Some(dir) = rl_io::existing_dir(dir) else {
         return Ok(None);
     };
     let path = dir.join(TRAINER_FILE);
@@ -377,8 +484,8 @@ fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
     if state.format != TRAINER_FORMAT {
         refuse("format", state.format.clone(), TRAINER_FORMAT.into())?;
     }
-    if state.seed != plan.seed {
-        refuse("seed", state.seed.to_string(), plan.seed.to_string())?;
+    if state.seed != plan.seeds.agent {
+        refuse("seed", state.seed.to_string(), plan.seeds.agent.to_string())?;
     }
     if state.steps != plan.steps {
         refuse(

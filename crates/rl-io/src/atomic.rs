@@ -56,7 +56,13 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Starts writing `path` (as `path.tmp` until the commit).
     pub fn create(path: &Path) -> Result<Self> {
-        let tmp = with_suffix(path, ".tmp");
+        Self::create_via(path, &with_suffix(path, ".tmp"))
+    }
+
+    /// Starts writing `path` under the temporary name `tmp`, which must be in the same
+    /// folder (for a file whose readers must not mistake the partial one for it).
+    pub fn create_via(path: &Path, tmp: &Path) -> Result<Self> {
+        let tmp = tmp.to_owned();
         let file = File::create(&tmp).map_err(|e| Error::new("creating", &tmp, e))?;
         Ok(AtomicFile {
             path: path.to_owned(),

@@ -1,0 +1,182 @@
+//! The command line: `reproduce <experiment>`, `golden` and `evaluate`, each experiment with
+//! only the options it uses. The list of experiments is the [`Experiment`] enum, nowhere else.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{CommandFactory, Parser, Subcommand, error::ErrorKind};
+
+use crate::all::AllArgs;
+use crate::cartpole::CartPoleArgs;
+use crate::evaluate::EvaluateArgs;
+use crate::highway::{self, HighwayArgs};
+use crate::taxi::TaxiArgs;
+use crate::{all, cartpole, evaluate, golden, report, taxi};
+
+/// `cargo xtask <task>`.
+#[derive(Parser, Debug)]
+#[command(
+    name = "cargo xtask",
+    about = "Reproduce the study's experiments and check them."
+)]
+pub struct Cli {
+    /// The task.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The tasks.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Reproduce one of the study's experiments and check it against data/expected/.
+    Reproduce {
+        /// The experiment.
+        #[command(subcommand)]
+        experiment: Experiment,
+    },
+    /// Replay golden trace files through the Rust environments.
+    Golden(GoldenArgs),
+    /// Run a fixed policy or a saved agent on an environment and write a JSON summary.
+    Evaluate(EvaluateArgs),
+}
+
+/// Options of `golden`.
+#[derive(clap::Args, Debug)]
+pub struct GoldenArgs {
+    /// The golden files.
+    pub files: Vec<PathBuf>,
+    /// Also write what the Rust environments produced, in the input's shape, into this folder.
+    #[arg(long)]
+    pub emit: Option<PathBuf>,
+}
+
+/// The experiments `reproduce` knows, each with its options.
+#[derive(Subcommand, Debug)]
+pub enum Experiment {
+    /// Every experiment below, then results/REPORT.md with the study's figures beside ours.
+    All(AllArgs),
+    /// Tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3).
+    Taxi(TaxiArgs),
+    /// A DQN with replay and a target network on CartPole-v1 (Table 2.1).
+    Cartpole(CartPoleArgs),
+    /// DQN on highway-v0, stable-baselines defaults without double Q, 50,000 steps (Table 3.1).
+    HighwayDqn(HighwayArgs),
+    /// Double DQN on highway-v0, 20,000 steps.
+    HighwayDdqn(HighwayArgs),
+    /// Double DQN with the reshaped reward on highway-v0, 10,000 steps.
+    HighwayReward(HighwayArgs),
+    /// The three highway runs, one figure of their curves and a table of common measures.
+    Highway(HighwayArgs),
+    /// This project's recommended DQN settings on highway-v0, with and without the safety shield.
+    HighwayBest(HighwayArgs),
+}
+
+impl Experiment {
+    /// Runs the experiment; `true` when every check held.
+    pub fn run(&self) -> Result<bool> {
+        let single = |name: &str, args: &HighwayArgs| -> Result<bool> {
+            let run = highway::runs::by_name(name).expect("every highway subcommand names a run");
+            Ok(highway::run(&run, args)?.passed)
+        };
+        match self {
+            Experiment::All(args) => Ok(all::run(args)?.passed),
+            Experiment::Taxi(args) => Ok(taxi::run(args)?.passed),
+            Experiment::Cartpole(args) => Ok(cartpole::run(args)?.passed),
+            Experiment::HighwayDqn(args) => single("highway-dqn", args),
+            Experiment::HighwayDdqn(args) => single("highway-ddqn", args),
+            Experiment::HighwayReward(args) => single("highway-reward", args),
+            Experiment::Highway(args) => Ok(highway::run_all(args)?.passed),
+            Experiment::HighwayBest(args) => single("highway-best", args),
+        }
+    }
+}
+
+impl Command {
+    /// Runs the task; `true` when it passed (every check held, every golden file matched).
+    pub fn run(&self) -> Result<bool> {
+        match self {
+            Command::Reproduce { experiment } => experiment.run(),
+            Command::Golden(args) => Ok(golden::run(&args.files, args.emit.as_deref())? == 0),
+            Command::Evaluate(args) => {
+                let summary = evaluate::run(args)?;
+                println!("{}", serde_json::to_string_pretty(&summary)?);
+                if let Some(path) = &args.out {
+                    report::write_json(path, &summary)?;
+                }
+                Ok(true)
+            }
+        }
+    }
+}
+
+/// The experiments with what each reproduces, one per line, as `reproduce --help` lists them.
+pub fn experiment_list() -> String {
+    let cli = Cli::command();
+    let reproduce = cli
+        .find_subcommand("reproduce")
+        .expect("reproduce is a subcommand");
+    reproduce
+        .get_subcommands()
+        .filter(|c| c.get_name() != "help")
+        .map(|c| {
+            let about = c.get_about().map(|a| a.to_string()).unwrap_or_default();
+            format!("  {:<16} {about}", c.get_name())
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The long options an experiment takes, for an error that names them.
+fn options_of(experiment: &str) -> Option<String> {
+    let cli = Cli::command();
+    let command = cli
+        .find_subcommand("reproduce")?
+        .find_subcommand(experiment)?;
+    let options: Vec<String> = command
+        .get_arguments()
+        .filter(|a| !a.is_hide_set())
+        .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+        .filter(|l| l != "--help")
+        .collect();
+    Some(options.join(", "))
+}
+
+/// What the command line says instead of a task: help, or an error, and the exit code.
+#[derive(Debug)]
+pub struct Refusal {
+    /// The text to print.
+    pub text: String,
+    /// The process's exit code (0 for help).
+    pub code: u8,
+}
+
+/// Parses the command line, turning clap's errors about experiments into ours: an unknown
+/// experiment lists the known ones, an option an experiment does not use names the
+/// experiment and its options.
+pub fn parse(args: Vec<String>) -> std::result::Result<Cli, Refusal> {
+    let err = match Cli::try_parse_from(&args) {
+        Ok(cli) => return Ok(cli),
+        Err(err) => err,
+    };
+    let reproducing = args.get(1).is_some_and(|a| a == "reproduce");
+    let experiment = args.get(2).cloned().unwrap_or_default();
+    let rendered = err.render().to_string();
+    let text = match err.kind() {
+        ErrorKind::InvalidSubcommand if reproducing => format!(
+            "error: unknown experiment `{experiment}`; the experiments are:\n{}",
+            experiment_list()
+        ),
+        ErrorKind::UnknownArgument if reproducing => match options_of(&experiment) {
+            Some(options) => format!(
+                "{}\n`reproduce {experiment}` takes only: {options}",
+                rendered.trim_end()
+            ),
+            None => rendered,
+        },
+        _ => rendered,
+    };
+    Err(Refusal {
+        text,
+        code: u8::try_from(err.exit_code()).unwrap_or(2),
+    })
+}

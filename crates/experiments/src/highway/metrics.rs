@@ -1,0 +1,68 @@
+//! The typed `metrics` of a highway run's `summary.json`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::rollout::Measures;
+
+/// `metrics` of a highway run: training, evaluation in each configuration, and baselines.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct HighwayMetrics {
+    /// The mean training curve over seeds: `[step, mean, lowest seed, highest seed]`.
+    pub mean_curve: Vec<[f64; 4]>,
+    /// Training steps per seed.
+    pub train_steps: u64,
+    /// The training seeds.
+    pub seeds: Vec<u64>,
+    /// Wall time of training, all seeds together \[s\].
+    pub train_seconds: f64,
+    /// Training steps per second over all threads.
+    pub train_steps_per_second: f64,
+    /// Training episodes over all seeds.
+    pub train_episodes: usize,
+    /// Per seed, every validation: (step, mean greedy return).
+    pub validations: Vec<Vec<(u64, f64)>>,
+    /// Per seed (with validation), the step of the network evaluated.
+    pub selected_steps: Vec<u64>,
+    /// Mean over seeds of the first point of each curve.
+    pub first_window_mean_return: f64,
+    /// Mean over seeds of the last point of each curve.
+    pub last_window_mean_return: f64,
+    /// Last minus first.
+    pub learning_gain: f64,
+    /// The greedy agent in its training config, all seeds.
+    pub eval: Measures,
+    /// The same, per seed.
+    pub eval_per_seed: Vec<Measures>,
+    /// The greedy agent behind the safety shield.
+    pub eval_shielded: Measures,
+    /// The mean share of decisions the shield changed.
+    pub shield_intervention_rate: f64,
+    /// The greedy agent under highway-v0's default reward.
+    pub eval_default_reward: Measures,
+    /// The same behind the shield.
+    pub eval_default_reward_shielded: Measures,
+    /// The study's other traffic configurations.
+    pub eval_configs: EvalConfigs,
+    /// Agent minus random policy, mean return.
+    pub eval_minus_random_return: f64,
+    /// Agent minus always-IDLE, mean return.
+    pub eval_minus_idle_return: f64,
+    /// The fixed policies in the training config.
+    pub baselines: Baselines,
+}
+
+/// The agent in the study's other traffic.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct EvalConfigs {
+    /// Appendix III.2: 3 lanes, 50 vehicles, density 1 (episodes capped at 200 s).
+    pub study_appendix_iii_2: Measures,
+}
+
+/// The fixed policies a learned agent must beat.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Baselines {
+    /// Uniformly random actions from the env's action space.
+    pub random: Measures,
+    /// Always IDLE.
+    pub idle: Measures,
+}

@@ -1,0 +1,585 @@
+//! Experiment 3 of the study: DQN, then Double DQN, then a reshaped reward on highway-env's
+//! highway-v0 (its Table 3.1 and Figure 3.3.1), evaluated also in its other traffic
+//! configuration (appendix III.2) and against fixed policies; and `highway-best`, this
+//! project's recommended settings.
+//!
+//! [`run`] reads top to bottom: configs, seeds trained one per thread, evaluation, output.
+//! The run table is in [`runs`], the typed results in [`metrics`], the figures and tables
+//! in [`output`].
+
+pub mod metrics;
+pub mod output;
+pub mod runs;
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use agent_dqn::{DqnConfig, GreedyPolicy};
+use anyhow::{Context, Result, bail};
+use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
+use rl_core::{Env, EnvPolicy, FnPolicy, RandomPolicy, rng_from_seed};
+use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};
+use serde_json::{Value, json};
+
+use crate::plot::{Series, line_chart};
+use crate::progress::TrainProgress;
+use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_atomic, write_json};
+use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play};
+use crate::seeds::{self, TrainSeeds};
+use crate::tensorboard::EventWriter;
+use crate::train::{
+    CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainPlan, Trained, Validation, train,
+};
+use metrics::{Baselines, EvalConfigs, HighwayMetrics};
+use runs::{Run, ShieldTraining, VALIDATION_EPISODES};
+
+/// The study's other configuration (appendix III.2) runs 1000 s episodes; evaluation
+/// caps them here so that 100 episodes per seed stay within seconds.
+pub const EVAL_CONFIG_DURATION: f64 = 200.0;
+/// Steps between checkpoints unless told otherwise.
+pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
+
+/// Options of `reproduce highway-*` and `reproduce highway`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct HighwayArgs {
+    /// The run folder (default `results/<experiment>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed of the first training seed; the others follow it.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Training seeds, trained in parallel.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub seeds: u64,
+    /// Training steps per seed instead of the run's number (for quick runs).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Evaluation episodes per seed.
+    #[arg(long, default_value_t = 100)]
+    pub eval_episodes: usize,
+    /// Change one hyperparameter of the agent's preset (`--set batch_size=32`); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Change one key of the training env's config, a JSON value (`--env-set lanes_count=3`); repeatable.
+    #[arg(long = "env-set", value_name = "KEY=VALUE")]
+    pub env_overrides: Vec<String>,
+    /// Checkpoint each seed every this many steps, at an episode end; 0 never.
+    #[arg(long, default_value_t = DEFAULT_CHECKPOINT_EVERY)]
+    pub checkpoint_every: u64,
+    /// Continue an interrupted run from the checkpoints in its folder.
+    #[arg(long)]
+    pub resume: bool,
+    /// Stop at the first checkpoint after this step, as an interruption would (for testing --resume).
+    #[arg(long, hide = true)]
+    pub stop_after: Option<u64>,
+    /// Train behind the safety shield, storing each vetoed action as a failing transition with this reward.
+    #[arg(long, value_name = "REWARD", conflicts_with = "shield_teacher")]
+    pub shielded_training: Option<f32>,
+    /// Train with the shield as a teacher: the agent's actions are executed, and each one the shield judges unsafe is also stored as a failing transition with this reward.
+    #[arg(long, value_name = "REWARD")]
+    pub shield_teacher: Option<f32>,
+    /// Validate the greedy agent every this many steps and evaluate the best one; 0 never (highway-best validates every 5,000).
+    #[arg(long)]
+    pub validate_every: Option<u64>,
+}
+
+impl HighwayArgs {
+    /// The command line's defaults with the run folder `out`.
+    pub fn new(out: PathBuf) -> Self {
+        HighwayArgs {
+            out: Some(out),
+            seed: 0,
+            seeds: 3,
+            steps: None,
+            eval_episodes: 100,
+            overrides: Vec::new(),
+            env_overrides: Vec::new(),
+            checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
+            resume: false,
+            stop_after: None,
+            shielded_training: None,
+            shield_teacher: None,
+            validate_every: None,
+        }
+    }
+
+    /// The run folder: `--out`, or `results/<name>`.
+    pub fn out_for(&self, name: &str) -> PathBuf {
+        self.out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("results").join(name))
+    }
+
+    /// The shield during training the command line asks for, if any.
+    pub fn shield_training(&self) -> Option<ShieldTraining> {
+        match (self.shielded_training, self.shield_teacher) {
+            (Some(veto_reward), _) => Some(ShieldTraining {
+                guard: true,
+                veto_reward,
+            }),
+            (None, Some(veto_reward)) => Some(ShieldTraining {
+                guard: false,
+                veto_reward,
+            }),
+            (None, None) => None,
+        }
+    }
+}
+
+/// The highway-env config keys that define the reward.
+pub const REWARD_KEYS: &[&str] = &[
+    "collision_reward",
+    "right_lane_reward",
+    "high_speed_reward",
+    "lane_change_reward",
+    "reward_speed_range",
+    "normalize_reward",
+];
+
+/// Applies `key=value` changes (values as JSON, a bare word as a string) to an env config.
+pub fn apply_env_overrides(config: HighwayConfig, overrides: &[String]) -> Result<HighwayConfig> {
+    let mut changes = serde_json::Map::new();
+    for item in overrides {
+        let Some((key, raw)) = item.split_once('=') else {
+            bail!("`--env-set {item}`: expected key=value");
+        };
+        let value =
+            serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
+        changes.insert(key.trim().to_string(), value);
+    }
+    Ok(config.updated(&Value::Object(changes))?)
+}
+
+/// The three env configs of a run: training, highway-v0's default reward, the study's other traffic.
+struct EnvConfigs {
+    train: HighwayConfig,
+    default_reward: HighwayConfig,
+    other_traffic: HighwayConfig,
+}
+
+impl EnvConfigs {
+    /// `--env-set` reward keys change training only; the others (observation, traffic) also
+    /// the evaluation configs, which must show the agent what it was trained to read.
+    fn new(run: &Run, env_overrides: &[String]) -> Result<Self> {
+        let (reward_overrides, other_overrides): (Vec<String>, Vec<String>) =
+            env_overrides.iter().cloned().partition(|item| {
+                let key = item
+                    .split_once('=')
+                    .map_or(item.as_str(), |(k, _)| k)
+                    .trim();
+                REWARD_KEYS.contains(&key)
+            });
+        let default_reward = apply_env_overrides(
+            HighwayConfig::highway_v0().updated(&run.env_changes)?,
+            &other_overrides,
+        )?;
+        let train = apply_env_overrides(
+            default_reward.clone().updated(&run.reward_changes)?,
+            &reward_overrides,
+        )?;
+        let other_traffic = default_reward.clone().updated(&json!({
+            "lanes_count": 3, "vehicles_count": 50, "vehicles_density": 1.0, "duration": EVAL_CONFIG_DURATION}))?;
+        Ok(EnvConfigs {
+            train,
+            default_reward,
+            other_traffic,
+        })
+    }
+}
+
+/// The safety shield between the agent and the env during training, as a guard (its
+/// replacement is executed) or a teacher (it only judges the agent's proposal).
+#[derive(Debug, Clone)]
+struct ShieldGuard {
+    shield: SafetyShield,
+    mode: Option<ShieldTraining>,
+}
+
+impl Guard<HighwayEnv> for ShieldGuard {
+    fn check(&mut self, env: &HighwayEnv, proposed: usize) -> (usize, bool) {
+        match self.mode {
+            None => (proposed, false),
+            Some(ShieldTraining { guard: true, .. }) => {
+                let executed = self.shield.act(env, proposed);
+                (executed, executed != proposed)
+            }
+            Some(ShieldTraining { guard: false, .. }) => {
+                (proposed, !self.shield.assess(env, proposed).safe)
+            }
+        }
+    }
+}
+
+/// Plays `episodes` episodes of `policy` in `config` from the seeds after `seed`.
+fn evaluate_in(
+    config: &HighwayConfig,
+    policy: &mut impl EnvPolicy<HighwayEnv>,
+    episodes: usize,
+    seed: u64,
+) -> Result<Vec<EpisodeOutcome>> {
+    let mut env = HighwayEnv::new(config.clone())?;
+    let mut rng = rng_from_seed(seed);
+    play(&mut env, policy, episodes, seed, &mut rng, CrashAndSpeed)
+}
+
+/// Like [`evaluate_in`], with every action passed through a fresh safety shield first;
+/// also returns the share of decisions the shield changed.
+fn evaluate_shielded(
+    config: &HighwayConfig,
+    policy: &mut GreedyPolicy,
+    episodes: usize,
+    seed: u64,
+) -> Result<(Vec<EpisodeOutcome>, f64)> {
+    let mut shielded = ShieldedPolicy::new(policy, SafetyShield::new(ShieldConfig::default())?);
+    let outcomes = evaluate_in(config, &mut shielded, episodes, seed)?;
+    Ok((outcomes, shielded.shield.stats().intervention_rate()))
+}
+
+/// Trains every seed of `run`, one thread per core; each seed is deterministic on its own.
+fn train_seeds(
+    run: &Run,
+    args: &HighwayArgs,
+    out: &std::path::Path,
+    dqn: &DqnConfig,
+    train_env: &HighwayConfig,
+    seeds: &[u64],
+    steps: u64,
+) -> Result<(Vec<Trained>, f64)> {
+    let progress = TrainProgress::new(steps * seeds.len() as u64);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(seeds.len());
+    let queue = Mutex::new(seeds.to_vec());
+    let results = Mutex::new(Vec::new());
+    let shield_training = args.shield_training().or(run.shield_training);
+    let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn,
+                         "shield_training": shield_training.map(|s| format!("{s:?}"))});
+    let validate_every = match args.validate_every {
+        Some(0) => None,
+        Some(every) => Some(every),
+        None => run.validate_every,
+    };
+    let plan = |seed: u64| TrainPlan {
+        seeds: TrainSeeds::highway(seed),
+        steps,
+        max_episodes: None,
+        checkpoint: (args.checkpoint_every > 0).then(|| CheckpointPlan {
+            dir: out.join("checkpoints").join(format!("seed{seed}")),
+            every: args.checkpoint_every,
+            resume: args.resume,
+            stop_after: args.stop_after,
+        }),
+        context: context.clone(),
+        veto_reward: shield_training.map(|s| s.veto_reward),
+        validation: validate_every.map(|every| Validation {
+            every,
+            episodes: VALIDATION_EPISODES,
+            first_seed: seeds::highway_validation(seed),
+        }),
+    };
+    let guard = ShieldGuard {
+        shield: SafetyShield::new(ShieldConfig::default())?,
+        mode: shield_training,
+    };
+    let started = Instant::now();
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                loop {
+                    // The guard must drop before training: a `while let` on the lock
+                    // would hold it through the loop body and run the seeds one by one.
+                    let next = queue
+                        .lock()
+                        .expect("no panics while holding the lock")
+                        .pop();
+                    let Some(seed) = next else { break };
+                    let hooks = Hooks {
+                        guard: guard.clone(),
+                        measure: CrashAndSpeed,
+                        stop: NoStop,
+                    };
+                    let result = train(
+                        dqn,
+                        || Ok(HighwayEnv::new(train_env.clone())?),
+                        &plan(seed),
+                        hooks,
+                        &mut &progress,
+                    );
+                    results
+                        .lock()
+                        .expect("no panics while holding the lock")
+                        .push(result);
+                }
+            });
+        }
+    });
+    let seconds = started.elapsed().as_secs_f64();
+    progress.finish();
+    let mut trained = Vec::new();
+    for outcome in results.into_inner().expect("threads joined") {
+        match outcome? {
+            Outcome::Finished(t) => trained.push(*t),
+            Outcome::Stopped { at } => bail!(
+                "stopped at the checkpoint of step {at}, as --stop-after asked; continue with --resume"
+            ),
+        }
+    }
+    trained.sort_by_key(|r| r.seed);
+    Ok((trained, seconds))
+}
+
+/// Everything the evaluation of the trained seeds gathers.
+#[derive(Default)]
+struct Evaluations {
+    eval: Vec<EpisodeOutcome>,
+    eval_per_seed: Vec<Measures>,
+    eval_shielded: Vec<EpisodeOutcome>,
+    interventions: Vec<f64>,
+    eval_default: Vec<EpisodeOutcome>,
+    eval_default_shielded: Vec<EpisodeOutcome>,
+    eval_other: Vec<EpisodeOutcome>,
+    random: Vec<EpisodeOutcome>,
+    idle: Vec<EpisodeOutcome>,
+}
+
+/// Trains the run on every seed, evaluates and writes the run folder.
+pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
+    let started = Instant::now();
+    let expected = Expected::parse(run.expected, run.name)?;
+    let out = args.out_for(run.name);
+
+    // Configs.
+    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
+    dqn.validate()?;
+    let steps = args.steps.unwrap_or(run.steps);
+    let envs = EnvConfigs::new(run, &args.env_overrides)?;
+    create_run_dir(&out)?;
+    let seeds: Vec<u64> = seeds::consecutive(args.seed, args.seeds as usize).collect();
+    let shield_training = args.shield_training().or(run.shield_training);
+    write_json(
+        &out.join("config.json"),
+        &json!({"experiment": run.name, "about": run.about, "seeds": seeds, "train_steps": steps,
+                "eval_episodes_per_seed": args.eval_episodes, "env": envs.train.to_json(),
+                "eval_configs": {"default": envs.default_reward.to_json(), "study_appendix_iii_2": envs.other_traffic.to_json()},
+                "dqn": dqn, "shield_training": shield_training,
+                "validate_every": args.validate_every.or(run.validate_every)}),
+    )?;
+
+    // Training.
+    println!(
+        "{}: {} ({} seeds, {steps} steps each)",
+        run.name,
+        run.about,
+        seeds.len()
+    );
+    let (mut trained, train_seconds) =
+        train_seeds(run, args, &out, &dqn, &envs.train, &seeds, steps)?;
+    // With validation, each seed is evaluated with its best-validated network.
+    let mut selected_steps = Vec::new();
+    for r in &mut trained {
+        if let Some(best) = r.best.take() {
+            selected_steps.push(best.step);
+            r.agent.set_networks(best.network)?;
+        }
+    }
+    let steps_here: u64 = trained.iter().map(|r| r.steps_here).sum();
+    println!(
+        "trained {} seeds x {steps} steps in {train_seconds:.1} s ({:.0} steps/s over all threads{})",
+        trained.len(),
+        steps_here as f64 / train_seconds,
+        if trained.iter().any(|r| r.resumed_from.is_some()) {
+            ", resumed from checkpoints"
+        } else {
+            ""
+        }
+    );
+
+    // Training records, models, and evaluation on fresh seeds: the trained config, highway-v0's
+    // default reward as a common measure, the study's other traffic, and the fixed policies.
+    write_training_records(&out, run.name, &trained, &envs.train)?;
+    let probe = HighwayEnv::new(envs.train.clone())?;
+    let idle_action = probe
+        .action_index(MetaAction::Idle)
+        .context("IDLE is always available")?;
+    let action_space = *probe.action_space();
+    let mut e = Evaluations::default();
+    for r in &trained {
+        let mut greedy = GreedyPolicy::new(r.agent.network().clone());
+        let s = seeds::highway_eval(r.seed);
+        let own = evaluate_in(&envs.train, &mut greedy, args.eval_episodes, s)?;
+        e.eval_per_seed.push(Measures::of(&own));
+        e.eval.extend(own);
+        let (shielded, rate) = evaluate_shielded(&envs.train, &mut greedy, args.eval_episodes, s)?;
+        e.eval_shielded.extend(shielded);
+        e.interventions.push(rate);
+        e.eval_default.extend(evaluate_in(
+            &envs.default_reward,
+            &mut greedy,
+            args.eval_episodes,
+            s,
+        )?);
+        e.eval_default_shielded
+            .extend(evaluate_shielded(&envs.default_reward, &mut greedy, args.eval_episodes, s)?.0);
+        e.eval_other.extend(evaluate_in(
+            &envs.other_traffic,
+            &mut greedy,
+            args.eval_episodes,
+            s,
+        )?);
+        e.random.extend(evaluate_in(
+            &envs.train,
+            &mut RandomPolicy::new(action_space),
+            args.eval_episodes,
+            s,
+        )?);
+        e.idle.extend(evaluate_in(
+            &envs.train,
+            &mut FnPolicy(|_: &Vec<f32>| idle_action),
+            args.eval_episodes,
+            s,
+        )?);
+    }
+    if run.gifs
+        && let Some(r) = trained.first()
+    {
+        output::write_gifs(&out, &envs.train, &r.agent, seeds::highway_eval(r.seed))?;
+    }
+
+    // Output.
+    let curves = output::learning_curves(&trained, steps);
+    output::draw_curves(&out.join("reward_curve.svg"), run.name, &curves)?;
+    let (first, last) = output::curve_ends(&curves);
+    let (eval, random, idle) = (
+        Measures::of(&e.eval),
+        Measures::of(&e.random),
+        Measures::of(&e.idle),
+    );
+    let metrics = HighwayMetrics {
+        mean_curve: output::mean_curve(&curves)
+            .iter()
+            .map(|&(x, m, lo, hi)| [x, m, lo, hi])
+            .collect(),
+        train_steps: steps,
+        seeds,
+        train_seconds,
+        train_steps_per_second: steps_here as f64 / train_seconds,
+        train_episodes: trained.iter().map(|r| r.episodes.len()).sum(),
+        validations: trained.iter().map(|r| r.validations.clone()).collect(),
+        selected_steps,
+        first_window_mean_return: first,
+        last_window_mean_return: last,
+        learning_gain: last - first,
+        eval,
+        eval_per_seed: e.eval_per_seed,
+        eval_shielded: Measures::of(&e.eval_shielded),
+        shield_intervention_rate: e.interventions.iter().sum::<f64>()
+            / e.interventions.len() as f64,
+        eval_default_reward: Measures::of(&e.eval_default),
+        eval_default_reward_shielded: Measures::of(&e.eval_default_shielded),
+        eval_configs: EvalConfigs {
+            study_appendix_iii_2: Measures::of(&e.eval_other),
+        },
+        eval_minus_random_return: eval.mean_return - random.mean_return,
+        eval_minus_idle_return: eval.mean_return - idle.mean_return,
+        baselines: Baselines { random, idle },
+    };
+    let summary = Summary::new(
+        run.name,
+        &expected,
+        metrics,
+        started.elapsed().as_secs_f64(),
+    )?;
+    write_json(&out.join("summary.json"), &summary)?;
+    output::print_table(&summary.metrics);
+    summary.print_checks();
+    println!("results in {}", out.display());
+    Ok(summary)
+}
+
+/// Each seed's episodes as JSON lines and TensorBoard scalars, and its model with the env it
+/// was trained on.
+fn write_training_records(
+    out: &std::path::Path,
+    name: &str,
+    trained: &[Trained],
+    train_env: &HighwayConfig,
+) -> Result<()> {
+    let mut metrics_lines = JsonLines::create(&out.join("metrics.jsonl"))?;
+    let mut board = EventWriter::create(&out.join("tensorboard"), name)?;
+    for r in trained {
+        for e in &r.episodes {
+            let mut line = serde_json::to_value(e).context("serialising an episode")?;
+            line["seed"] = json!(r.seed);
+            metrics_lines.write(&line)?;
+            board.scalar(&format!("seed{}/episode_return", r.seed), e.step, e.ret)?;
+            board.scalar(
+                &format!("seed{}/episode_length", r.seed),
+                e.step,
+                e.length as f64,
+            )?;
+        }
+        for &(step, score) in &r.validations {
+            board.scalar(&format!("seed{}/validation_return", r.seed), step, score)?;
+        }
+        let model_dir = out.join(format!("model_seed{}", r.seed));
+        r.agent.save(&model_dir).context("saving a model")?;
+        write_json(
+            &model_dir.join(crate::evaluate::AGENT_ENV_FILE),
+            &train_env.to_json(),
+        )?;
+    }
+    metrics_lines.finish()?;
+    board.finish()?;
+    Ok(())
+}
+
+/// `reproduce highway`: the three runs, each in `<out>/<run>/`, then one figure of their
+/// training curves (like the study's Figure 3.3.1) and a table of the measures they share.
+pub fn run_all(
+    args: &HighwayArgs,
+) -> Result<Summary<std::collections::BTreeMap<String, HighwayMetrics>>> {
+    let started = Instant::now();
+    let out = args.out_for("highway");
+    create_run_dir(&out)?;
+    let mut summaries = Vec::new();
+    for r in runs::runs() {
+        let sub = HighwayArgs {
+            out: Some(out.join(r.name)),
+            ..args.clone()
+        };
+        summaries.push((r.name, run(&r, &sub)?));
+        println!();
+    }
+
+    let mut series = Vec::new();
+    for (colour, (name, summary)) in summaries.iter().enumerate() {
+        let curve = &summary.metrics.mean_curve;
+        let mut line = Series::line(*name, curve.iter().map(|p| (p[0], p[1])).collect(), colour);
+        line.band = curve.iter().map(|p| (p[0], p[2], p[3])).collect();
+        series.push(line);
+    }
+    line_chart(
+        &out.join("reward_curves.svg"),
+        "highway-v0: training return per episode (mean over seeds, band from lowest to highest seed)",
+        "training step",
+        "episode return (each run's own reward)",
+        &series,
+    )?;
+
+    let table_runs: Vec<(&str, &HighwayMetrics)> =
+        summaries.iter().map(|(n, s)| (*n, &s.metrics)).collect();
+    let table = output::common_measures_table(&table_runs);
+    write_atomic(&out.join("table.md"), table.as_bytes())?;
+    println!("the three runs on a common measure:\n{table}");
+
+    let summary = Summary::combine("highway", &summaries, started.elapsed().as_secs_f64());
+    write_json(&out.join("summary.json"), &summary)?;
+    println!(
+        "{}: {} of 3 runs passed their checks; results in {}",
+        if summary.passed { "PASSED" } else { "FAILED" },
+        summaries.iter().filter(|(_, s)| s.passed).count(),
+        out.display()
+    );
+    Ok(summary)
+}
