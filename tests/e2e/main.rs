@@ -1,0 +1,12 @@
+//! End-to-end tests of the experiment runner, by subject: short smoke versions of each
+//! experiment, the golden replay over `data/golden/`, checkpoints, and the runner's
+//! answers to bad input. One test binary, so the trained highway run is shared.
+
+mod cartpole;
+mod cli;
+mod evaluate;
+mod golden;
+mod highway;
+mod resume;
+mod support;
+mod taxi;

@@ -1,0 +1,121 @@
+//! What the end-to-end tests share: running the runner, scratch folders removed on drop,
+//! reading JSON, and one trained highway run for the tests that need a trained agent.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+/// The runner binary, as `cargo xtask` runs it.
+pub fn runner() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_experiments"))
+}
+
+/// The workspace's root folder.
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A scratch folder for one test, under cargo's folder for test files, removed on drop.
+#[derive(Debug)]
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    /// A fresh, not yet created folder named after `name`.
+    pub fn new(name: &str) -> Self {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("e2e-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        Scratch(dir)
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+
+    /// Creates the folder (runs create their own) and returns it.
+    pub fn created(self) -> Self {
+        std::fs::create_dir_all(&self.0).unwrap();
+        self
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Reads a JSON file, panicking with the path if it cannot.
+pub fn read_json(path: &Path) -> Value {
+    let text =
+        std::fs::read_to_string(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Asserts the run exited with one of `codes`, showing its output when not.
+pub fn expect_code(output: &Output, codes: &[i32]) {
+    assert!(
+        output.status.code().is_some_and(|c| codes.contains(&c)),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        output.status.code(),
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// The standard error of a run, as text.
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// One short highway-ddqn run (2 seeds, 1,200 steps), trained once for every test that
+/// needs a trained run: its folder, kept until the test process ends.
+pub fn trained_highway() -> &'static Path {
+    // Statics are never dropped, so this folder outlives the tests; it lives under
+    // cargo's folder for test files, which `cargo clean` removes.
+    static RUN: OnceLock<Scratch> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let scratch = Scratch::new("trained-highway");
+        let result = runner()
+            .args([
+                "reproduce",
+                "highway-ddqn",
+                "--steps",
+                "1200",
+                "--seeds",
+                "2",
+                "--eval-episodes",
+                "2",
+            ])
+            .args(["--set", "learning_starts=200", "--out"])
+            .arg(scratch.path())
+            .output()
+            .unwrap();
+        // Too short to learn: the checks may fail (exit 1), but the run must not error (exit 2).
+        expect_code(&result, &[0, 1]);
+        scratch
+    })
+    .path()
+}

@@ -1,0 +1,166 @@
+//! The invariants `ARCHITECTURE.md` states, as a test: which crate may depend on which,
+//! what `rl-core` and `xtask` stay free of, and the habits every file keeps.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The workspace's own crates.
+const INTERNAL: &[&str] = &[
+    "rl-core",
+    "rl-io",
+    "env-taxi",
+    "env-cartpole",
+    "env-highway",
+    "agent-tabular",
+    "agent-dqn",
+    "replay-buffer",
+    "safety-shield",
+    "experiments",
+];
+
+/// The internal crates each crate may depend on (`experiments` composes them all).
+fn allowed(krate: &str) -> &'static [&'static str] {
+    match krate {
+        "rl-core" | "rl-io" => &[],
+        "env-taxi" | "env-cartpole" | "env-highway" => &["rl-core", "rl-io"],
+        "replay-buffer" => &["rl-core"],
+        "agent-tabular" | "agent-dqn" => &["rl-core", "rl-io", "replay-buffer"],
+        "safety-shield" => &["rl-core", "env-highway"],
+        "experiments" => INTERNAL,
+        other => {
+            panic!("crate `{other}` has no entry in the tidy test: add its allowed dependencies")
+        }
+    }
+}
+
+/// The dependency names of the `[dependencies]` table of a manifest (not dev-dependencies).
+fn dependencies(manifest: &str) -> Vec<String> {
+    let mut in_table = false;
+    let mut names = Vec::new();
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_table = line == "[dependencies]";
+            continue;
+        }
+        if in_table && !line.is_empty() && !line.starts_with('#') {
+            let name = line.split(['=', '.', ' ']).next().unwrap_or_default();
+            names.push(name.to_string());
+        }
+    }
+    names
+}
+
+fn manifests() -> BTreeMap<String, String> {
+    let mut found = BTreeMap::new();
+    for entry in std::fs::read_dir(workspace().join("crates")).unwrap() {
+        let dir = entry.unwrap().path();
+        let manifest = dir.join("Cargo.toml");
+        if manifest.exists() {
+            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+            found.insert(name, std::fs::read_to_string(manifest).unwrap());
+        }
+    }
+    found
+}
+
+#[test]
+fn crates_depend_only_on_the_crates_the_architecture_allows() {
+    let manifests = manifests();
+    assert!(manifests.len() >= INTERNAL.len(), "{:?}", manifests.keys());
+    for (krate, manifest) in &manifests {
+        for dep in dependencies(manifest) {
+            if INTERNAL.contains(&dep.as_str()) {
+                assert!(
+                    allowed(krate).contains(&dep.as_str()),
+                    "`{krate}` depends on `{dep}`, which ARCHITECTURE.md does not allow"
+                );
+            }
+        }
+        assert!(
+            manifest.contains("[lints]\nworkspace = true"),
+            "`{krate}` does not take the workspace's lints"
+        );
+    }
+}
+
+#[test]
+fn the_floor_stays_light() {
+    let manifests = manifests();
+    let core: Vec<String> = dependencies(&manifests["rl-core"]);
+    assert_eq!(
+        core,
+        ["rand", "rand_chacha", "thiserror"],
+        "rl-core's dependencies"
+    );
+    let xtask = std::fs::read_to_string(workspace().join("xtask/Cargo.toml")).unwrap();
+    assert!(dependencies(&xtask).is_empty(), "xtask depends on nothing");
+    for file in rust_files(&workspace().join("crates/rl-core")) {
+        let text = std::fs::read_to_string(&file).unwrap();
+        assert!(
+            !text.contains("std::fs") && !text.contains("std::io::Write"),
+            "{} does IO; rl-core does none",
+            file.display()
+        );
+    }
+    for (krate, manifest) in &manifests {
+        if krate != "agent-dqn" {
+            assert!(
+                !dependencies(manifest)
+                    .iter()
+                    .any(|d| d.starts_with("candle")),
+                "`{krate}` depends on candle; only agent-dqn may, for its test oracle"
+            );
+        }
+    }
+}
+
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy();
+            if path.is_dir() {
+                if name != "target" && !name.starts_with('.') {
+                    stack.push(path);
+                }
+            } else if name.ends_with(".rs") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn every_rust_file_opens_with_a_line_saying_what_it_is_for() {
+    let root = workspace();
+    let mut files = Vec::new();
+    for dir in ["crates", "tests", "xtask"] {
+        files.extend(rust_files(&root.join(dir)));
+    }
+    assert!(files.len() > 50, "found only {} files", files.len());
+    let missing: Vec<String> = files
+        .iter()
+        .filter(|f| {
+            !std::fs::read_to_string(f)
+                .unwrap()
+                .trim_start()
+                .starts_with("//!")
+        })
+        .map(|f| f.strip_prefix(&root).unwrap_or(f).display().to_string())
+        .collect();
+    assert!(missing.is_empty(), "no `//!` line: {missing:?}");
+}
+
+#[test]
+fn the_dependency_reader_sees_what_the_manifests_say() {
+    let manifest = "[package]\nname = \"x\"\n[dependencies]\nrl-core.workspace = true\npng = { workspace = true }\n# a comment\n[dev-dependencies]\ncriterion.workspace = true\n";
+    assert_eq!(dependencies(manifest), ["rl-core", "png"]);
+}
