@@ -286,8 +286,9 @@ pub struct HighwayConfig {
     pub manual_control: bool,
     /// Accepted for compatibility: no effect.
     pub real_time_rendering: bool,
-    /// Not a reference key: whether traffic vehicles check their own collisions
-    /// (true in highway-v0; highway-fast-v0 only checks the controlled vehicle's).
+    /// A key of ours, not highway-env's: whether traffic vehicles check their own collisions
+    /// (true in highway-v0; highway-fast-v0 only checks the controlled vehicle's). Written
+    /// by [`HighwayConfig::to_json`] so that the dict reads back as the same configuration.
     pub traffic_check_collisions: bool,
 }
 
@@ -425,6 +426,7 @@ impl HighwayConfig {
                 }
                 "manual_control" => self.manual_control = get_bool(k, v)?,
                 "real_time_rendering" => self.real_time_rendering = get_bool(k, v)?,
+                "traffic_check_collisions" => self.traffic_check_collisions = get_bool(k, v)?,
                 other => {
                     return Err(Error::config(
                         other,
@@ -508,6 +510,7 @@ impl HighwayConfig {
             "offscreen_rendering": self.offscreen_rendering,
             "manual_control": self.manual_control,
             "real_time_rendering": self.real_time_rendering,
+            "traffic_check_collisions": self.traffic_check_collisions,
         })
     }
 
@@ -985,10 +988,7 @@ mod tests {
         let mut c = HighwayConfig::highway_fast_v0();
         c.initial_lane_id = Some(1);
         c.observation = ObservationConfig::OccupancyGrid(OccupancyGridConfig::default());
-        let back = HighwayConfig::highway_fast_v0()
-            .updated(&c.to_json())
-            .unwrap();
-        assert_eq!(back, c);
+        assert_eq!(HighwayConfig::from_json(&c.to_json()).unwrap(), c);
         let k = KinematicsConfig {
             features_range: Some(vec![(Feature::Vx, [-10.0, 10.0])]),
             order: VehicleOrder::Shuffled,
