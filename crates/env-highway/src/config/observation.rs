@@ -1,0 +1,320 @@
+//! The `observation` dict: Kinematics and OccupancyGrid settings and their features.
+
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde_json::Value;
+
+use super::read;
+use crate::error::{Error, Result};
+
+/// A feature of a vehicle row in a Kinematics observation (`Vehicle.to_dict` keys),
+/// written in a config dict by its reference name ([`Feature::name`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Feature {
+    /// 1 for an observed vehicle, 0 for a padding row.
+    Presence,
+    /// Longitudinal position \[m\].
+    X,
+    /// Lateral position \[m\].
+    Y,
+    /// Velocity along x \[m/s\].
+    Vx,
+    /// Velocity along y \[m/s\].
+    Vy,
+    /// Heading \[rad\].
+    Heading,
+    /// Cosine of the heading.
+    CosH,
+    /// Sine of the heading.
+    SinH,
+    /// Cosine of the direction to the destination (0 without a route).
+    CosD,
+    /// Sine of the direction to the destination (0 without a route).
+    SinD,
+    /// Longitudinal coordinate on the current lane \[m\].
+    LongOff,
+    /// Lateral offset from the current lane centre \[m\].
+    LatOff,
+    /// Heading relative to the current lane \[rad\].
+    AngOff,
+    /// OccupancyGrid only: the cell is on a lane.
+    OnRoad,
+}
+
+impl Feature {
+    /// The reference's name of the feature.
+    pub fn name(self) -> &'static str {
+        match self {
+            Feature::Presence => "presence",
+            Feature::X => "x",
+            Feature::Y => "y",
+            Feature::Vx => "vx",
+            Feature::Vy => "vy",
+            Feature::Heading => "heading",
+            Feature::CosH => "cos_h",
+            Feature::SinH => "sin_h",
+            Feature::CosD => "cos_d",
+            Feature::SinD => "sin_d",
+            Feature::LongOff => "long_off",
+            Feature::LatOff => "lat_off",
+            Feature::AngOff => "ang_off",
+            Feature::OnRoad => "on_road",
+        }
+    }
+
+    const ALL: [Feature; 14] = [
+        Feature::Presence,
+        Feature::X,
+        Feature::Y,
+        Feature::Vx,
+        Feature::Vy,
+        Feature::Heading,
+        Feature::CosH,
+        Feature::SinH,
+        Feature::CosD,
+        Feature::SinD,
+        Feature::LongOff,
+        Feature::LatOff,
+        Feature::AngOff,
+        Feature::OnRoad,
+    ];
+
+    /// The feature of a name.
+    pub fn from_name(name: &str) -> Option<Feature> {
+        Feature::ALL.iter().copied().find(|f| f.name() == name)
+    }
+}
+
+/// Normalisation ranges `[min, max]` per feature, in the order given.
+pub type FeatureRanges = Vec<(Feature, [f64; 2])>;
+
+/// Row order of a Kinematics observation: `"sorted"` or `"shuffled"` in a config dict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VehicleOrder {
+    /// By distance to the ego along its lane.
+    Sorted,
+    /// Road order, then the non-ego rows shuffled with the env's generator.
+    Shuffled,
+}
+
+/// `observation = {"type": "Kinematics", ...}` (`KinematicObservation`).
+///
+/// Its serde form is the dict's keys without `type` (which [`ObservationConfig`] adds);
+/// missing keys take the defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct KinematicsConfig {
+    /// Columns of the observation, in order (default presence, x, y, vx, vy).
+    pub features: Vec<Feature>,
+    /// Rows of the observation, the ego included (default 5).
+    #[serde(deserialize_with = "read::whole")]
+    pub vehicles_count: usize,
+    /// Normalisation ranges `[min, max]` per feature; `None` derives them from the road
+    /// (x +-5 MAX_SPEED, y +-4 lanes_count, vx and vy +-2 MAX_SPEED).
+    #[serde(with = "ranges")]
+    pub features_range: Option<FeatureRanges>,
+    /// Absolute coordinates for the other vehicles too (default false: relative to the ego).
+    pub absolute: bool,
+    /// Row order (default sorted).
+    pub order: VehicleOrder,
+    /// Map the ranged features to [-1, 1] (default true).
+    pub normalize: bool,
+    /// Clip normalised features to [-1, 1] (default true).
+    pub clip: bool,
+    /// Observe vehicles more than two lengths behind (default false).
+    pub see_behind: bool,
+    /// Observe destinations (no effect without routes; default false).
+    pub observe_intentions: bool,
+    /// Include road objects (there are none on the highway; default true).
+    pub include_obstacles: bool,
+}
+
+impl Default for KinematicsConfig {
+    fn default() -> Self {
+        KinematicsConfig {
+            features: vec![
+                Feature::Presence,
+                Feature::X,
+                Feature::Y,
+                Feature::Vx,
+                Feature::Vy,
+            ],
+            vehicles_count: 5,
+            features_range: None,
+            absolute: false,
+            order: VehicleOrder::Sorted,
+            normalize: true,
+            clip: true,
+            see_behind: false,
+            observe_intentions: false,
+            include_obstacles: true,
+        }
+    }
+}
+
+/// `observation = {"type": "OccupancyGrid", ...}` (`OccupancyGridObservation`).
+///
+/// Its serde form is the dict's keys without `type` (which [`ObservationConfig`] adds);
+/// missing keys take the defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OccupancyGridConfig {
+    /// Layers of the grid (default presence, vx, vy, on_road).
+    pub features: Vec<Feature>,
+    /// World extent `[[min_x, max_x], [min_y, max_y]]` around the ego \[m\] (default +-27.5).
+    pub grid_size: [[f64; 2]; 2],
+    /// Cell size `[step_x, step_y]` \[m\] (default 5 x 5).
+    pub grid_step: [f64; 2],
+    /// Normalisation ranges; `None` means vx and vy in +-2 MAX_SPEED.
+    #[serde(with = "ranges")]
+    pub features_range: Option<FeatureRanges>,
+    /// Align the grid with the ego's heading instead of the world axes (default false).
+    pub align_to_vehicle_axes: bool,
+    /// Clip values to [-1, 1] (default true).
+    pub clip: bool,
+    /// Return values mapped to 0..255 (default false).
+    pub as_image: bool,
+}
+
+impl Default for OccupancyGridConfig {
+    fn default() -> Self {
+        OccupancyGridConfig {
+            features: vec![Feature::Presence, Feature::Vx, Feature::Vy, Feature::OnRoad],
+            grid_size: [[-5.5 * 5.0, 5.5 * 5.0], [-5.5 * 5.0, 5.5 * 5.0]],
+            grid_step: [5.0, 5.0],
+            features_range: None,
+            align_to_vehicle_axes: false,
+            clip: true,
+            as_image: false,
+        }
+    }
+}
+
+impl OccupancyGridConfig {
+    /// Cells along x and y: `floor((max - min) / step)`.
+    pub fn grid_shape(&self) -> [usize; 2] {
+        let n = |k: usize| {
+            ((self.grid_size[k][1] - self.grid_size[k][0]) / self.grid_step[k]).floor() as usize
+        };
+        [n(0), n(1)]
+    }
+}
+
+/// The observation type and its settings: the `observation` dict, tagged by its `type`
+/// (`"Kinematics"` or `"OccupancyGrid"`), its missing keys taking that type's defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "type")]
+pub enum ObservationConfig {
+    /// Kinematics of the nearest vehicles.
+    Kinematics(KinematicsConfig),
+    /// Bird's-eye occupancy grid.
+    OccupancyGrid(OccupancyGridConfig),
+}
+
+impl Default for ObservationConfig {
+    fn default() -> Self {
+        ObservationConfig::Kinematics(KinematicsConfig::default())
+    }
+}
+
+impl ObservationConfig {
+    /// Reads an `observation` dict: its `type`, then that type's keys.
+    pub(crate) fn from_value(value: &Value) -> Result<Self> {
+        let kinds = ["Kinematics", "OccupancyGrid"];
+        let (kind, mut keys) = read::split_tag("observation", value, &kinds)?;
+        if kind == "Kinematics" {
+            return read::parse("observation", &Value::Object(keys)).map(Self::Kinematics);
+        }
+        // The reference reads OccupancyGrid's `absolute` but implements only false.
+        if let Some(absolute) = keys.remove("absolute")
+            && read::parse::<bool>("observation.absolute", &absolute)?
+        {
+            return Err(Error::config(
+                "observation.absolute",
+                "absolute grids are not implemented by the reference; use false",
+            ));
+        }
+        read::parse("observation", &Value::Object(keys)).map(Self::OccupancyGrid)
+    }
+}
+
+/// Reads the tagged dict; an error's message names the nested key.
+impl<'de> Deserialize<'de> for ObservationConfig {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        Self::from_value(&Value::deserialize(d)?).map_err(D::Error::custom)
+    }
+}
+
+impl Serialize for Feature {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for Feature {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Feature::from_name(&name).ok_or_else(|| {
+            let allowed = Feature::ALL.map(Feature::name).join(", ");
+            D::Error::custom(format!("unknown feature `{name}`; allowed: {allowed}"))
+        })
+    }
+}
+
+/// serde for `features_range`: `null`, or a dict from feature name to `[min, max]`,
+/// read in the dict's order.
+mod ranges {
+    use std::fmt;
+
+    use serde::de::{MapAccess, Visitor};
+    use serde::{Deserializer, Serializer};
+
+    use super::FeatureRanges;
+
+    pub(super) fn serialize<S: Serializer>(
+        ranges: &Option<FeatureRanges>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match ranges {
+            None => s.serialize_none(),
+            Some(r) => s.collect_map(r.iter().map(|(f, range)| (f, range))),
+        }
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<FeatureRanges>, D::Error> {
+        d.deserialize_option(Ranges)
+    }
+
+    struct Ranges;
+
+    impl<'de> Visitor<'de> for Ranges {
+        type Value = Option<FeatureRanges>;
+
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("null or a mapping from feature name to [min, max]")
+        }
+
+        fn visit_none<E>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_unit<E>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            d.deserialize_map(self)
+        }
+
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+            let mut ranges = Vec::new();
+            while let Some(entry) = map.next_entry()? {
+                ranges.push(entry);
+            }
+            Ok(Some(ranges))
+        }
+    }
+}
