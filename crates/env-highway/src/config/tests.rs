@@ -131,6 +131,11 @@ fn every_preset_and_altered_configs_read_back_unchanged() {
             "{}",
             c.to_json()
         );
+        // serde alone reads the same dict back (without validating it).
+        assert_eq!(
+            serde_json::from_value::<HighwayConfig>(c.to_json()).unwrap(),
+            c
+        );
     }
 }
 
@@ -255,145 +260,66 @@ fn updated_keeps_unnamed_keys_and_replaces_nested_dicts_whole() {
     assert_eq!(a.action, ActionConfig::default());
 }
 
+/// A config dict whose `section` dict is of type `kind` with `keys`.
+fn nested(section: &str, kind: &str, keys: Value) -> Value {
+    let mut dict = keys;
+    dict["type"] = json!(kind);
+    json!({ section: dict })
+}
+
 #[test]
 fn bad_values_name_the_key() {
+    let kin = |keys| nested("observation", "Kinematics", keys);
+    let grid = |keys| nested("observation", "OccupancyGrid", keys);
+    let act = |keys| nested("action", "DiscreteMetaAction", keys);
+    #[rustfmt::skip]
     let cases = [
         (json!({"lanes_count": 0}), "lanes_count"),
         (json!({"duration": -1}), "duration"),
-        (
-            json!({"simulation_frequency": 15, "policy_frequency": 2}),
-            "simulation_frequency",
-        ),
-        (
-            json!({"reward_speed_range": [30, 20]}),
-            "reward_speed_range",
-        ),
+        (json!({"simulation_frequency": 15, "policy_frequency": 2}), "simulation_frequency"),
+        (json!({"reward_speed_range": [30, 20]}), "reward_speed_range"),
         (json!({"reward_speed_range": [30]}), "reward_speed_range"),
         (json!({"lanes_counts": 3}), "lanes_counts"),
         (json!({"initial_lane_id": 4}), "initial_lane_id"),
         (json!({"vehicles_density": 0}), "vehicles_density"),
-        (
-            json!({"other_vehicles_type": "highway_env.vehicle.behavior.LinearVehicle"}),
-            "other_vehicles_type",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "vehicle_count": 5}}),
-            "observation.vehicle_count",
-        ),
-        (
-            json!({"observation": {"type": "Lidar"}}),
-            "observation.type",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features": ["speed"]}}),
-            "observation.features",
-        ),
-        (
-            json!({"action": {"type": "DiscreteMetaAction", "target_speeds": [30, 20]}}),
-            "action.target_speeds",
-        ),
-        (
-            json!({"action": {"type": "ContinuousAction"}}),
-            "action.type",
-        ),
+        (json!({"other_vehicles_type": "highway_env.vehicle.behavior.LinearVehicle"}), "other_vehicles_type"),
         (json!({"lanes_count": 2.5}), "lanes_count"),
         (json!({"lanes_count": "3"}), "lanes_count"),
         (json!({"screen_width": 5e9}), "screen_width"),
         (json!({"initial_lane_id": -1}), "initial_lane_id"),
         (json!({"normalize_reward": "yes"}), "normalize_reward"),
         (json!({"offscreen_rendering": 1}), "offscreen_rendering"),
-        (
-            json!({"traffic_check_collisions": "no"}),
-            "traffic_check_collisions",
-        ),
+        (json!({"traffic_check_collisions": "no"}), "traffic_check_collisions"),
         (json!([1, 2]), "<root>"),
         (json!({"observation": "Kinematics"}), "observation"),
-        (
-            json!({"observation": {"vehicles_count": 5}}),
-            "observation.type",
-        ),
+        (json!({"observation": {"vehicles_count": 5}}), "observation.type"),
         (json!({"observation": {"type": 3}}), "observation.type"),
-        (
-            json!({"observation": {"type": "OccupancyGrid", "grid_step": [5]}}),
-            "observation.grid_step",
-        ),
-        (
-            json!({"observation": {"type": "OccupancyGrid", "grid_step": "fine"}}),
-            "observation.grid_step",
-        ),
-        (
-            json!({"observation": {"type": "OccupancyGrid", "grid_step": [0, 5]}}),
-            "observation.grid_step",
-        ),
-        (
-            json!({"observation": {"type": "OccupancyGrid", "grid_size": [[-10, 10]]}}),
-            "observation.grid_size",
-        ),
-        (
-            json!({"observation": {"type": "OccupancyGrid", "absolute": true}}),
-            "observation.absolute",
-        ),
-        (
-            json!({"observation": {"type": "OccupancyGrid", "vehicles_count": 5}}),
-            "observation.vehicles_count",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features": "x"}}),
-            "observation.features",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features": ["x", 3]}}),
-            "observation.features",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features": ["x", "on_road"]}}),
-            "observation.features",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "vehicles_count": 1.5}}),
-            "observation.vehicles_count",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "order": "random"}}),
-            "observation.order",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features_range": [[-1, 1]]}}),
-            "observation.features_range",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features_range": {"speed": [0, 1]}}}),
-            "observation.features_range.speed",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features_range": {"x": [0, "1"]}}}),
-            "observation.features_range.x",
-        ),
-        (
-            json!({"observation": {"type": "Kinematics", "features_range": {"x": [1, 1]}}}),
-            "observation.features_range.x",
-        ),
-        (
-            json!({"action": {"type": "DiscreteMetaAction", "target_speeds": [20, "fast"]}}),
-            "action.target_speeds",
-        ),
-        (
-            json!({"action": {"type": "DiscreteMetaAction", "target_speeds": 20}}),
-            "action.target_speeds",
-        ),
-        (
-            json!({"action": {"type": "DiscreteMetaAction", "lateral": 0}}),
-            "action.lateral",
-        ),
-        (
-            json!({"action": {"type": "DiscreteMetaAction", "longitudinal": false, "lateral": false}}),
-            "action.longitudinal",
-        ),
-        (
-            json!({"action": {"type": "DiscreteMetaAction", "target_speed": [20, 30]}}),
-            "action.target_speed",
-        ),
+        (json!({"observation": {"type": "Lidar"}}), "observation.type"),
+        (kin(json!({"vehicle_count": 5})), "observation.vehicle_count"),
+        (kin(json!({"features": ["speed"]})), "observation.features"),
+        (kin(json!({"features": "x"})), "observation.features"),
+        (kin(json!({"features": ["x", 3]})), "observation.features"),
+        (kin(json!({"features": ["x", "on_road"]})), "observation.features"),
+        (kin(json!({"vehicles_count": 1.5})), "observation.vehicles_count"),
+        (kin(json!({"order": "random"})), "observation.order"),
+        (kin(json!({"features_range": [[-1, 1]]})), "observation.features_range"),
+        (kin(json!({"features_range": {"speed": [0, 1]}})), "observation.features_range.speed"),
+        (kin(json!({"features_range": {"x": [0, "1"]}})), "observation.features_range.x"),
+        (kin(json!({"features_range": {"x": [1, 1]}})), "observation.features_range.x"),
+        (grid(json!({"grid_step": [5]})), "observation.grid_step"),
+        (grid(json!({"grid_step": "fine"})), "observation.grid_step"),
+        (grid(json!({"grid_step": [0, 5]})), "observation.grid_step"),
+        (grid(json!({"grid_size": [[-10, 10]]})), "observation.grid_size"),
+        (grid(json!({"absolute": true})), "observation.absolute"),
+        (grid(json!({"vehicles_count": 5})), "observation.vehicles_count"),
         (json!({"action": {}}), "action.type"),
+        (json!({"action": {"type": "ContinuousAction"}}), "action.type"),
+        (act(json!({"target_speeds": [30, 20]})), "action.target_speeds"),
+        (act(json!({"target_speeds": [20, "fast"]})), "action.target_speeds"),
+        (act(json!({"target_speeds": 20})), "action.target_speeds"),
+        (act(json!({"lateral": 0})), "action.lateral"),
+        (act(json!({"longitudinal": false, "lateral": false})), "action.longitudinal"),
+        (act(json!({"target_speed": [20, 30]})), "action.target_speed"),
     ];
     for (value, key) in cases {
         match HighwayConfig::from_json(&value) {
@@ -412,6 +338,13 @@ fn errors_say_what_is_allowed() {
         Err(Error::Config { message, .. }) => message,
         other => panic!("{value} gave {other:?}"),
     };
+    let unknown = message(json!({"lanes_counts": 3}));
+    assert!(
+        unknown.contains("`lanes_count`") && unknown.contains("`traffic_check_collisions`"),
+        "{unknown}"
+    );
+    let nested = message(json!({"observation": {"type": "OccupancyGrid", "vehicles_count": 5}}));
+    assert!(nested.contains("`grid_step`"), "{nested}");
     let feature = message(json!({"observation": {"type": "Kinematics", "features": ["speed"]}}));
     assert!(
         feature.contains("speed") && feature.contains("cos_h"),
@@ -427,4 +360,26 @@ fn errors_say_what_is_allowed() {
         order.contains("sorted") && order.contains("shuffled"),
         "{order}"
     );
+}
+
+#[test]
+fn serde_alone_loses_the_key_path_inside_an_internally_tagged_dict() {
+    // Why the nested dicts are read with read::split_tag: serde buffers an internally
+    // tagged enum's dict, so the path of an error inside it stops at the dict.
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(tag = "type")]
+    #[allow(dead_code)]
+    enum Tagged {
+        OccupancyGrid(OccupancyGridConfig),
+    }
+    #[derive(Debug, serde::Deserialize)]
+    #[allow(dead_code)]
+    struct Outer {
+        observation: Tagged,
+    }
+    let value = json!({"observation": {"type": "OccupancyGrid", "grid_step": [5]}});
+    match read::parse::<Outer>("", &value) {
+        Err(Error::Config { key, .. }) => assert_eq!(key, "observation"),
+        other => panic!("{other:?}"),
+    }
 }
