@@ -34,6 +34,18 @@ fn usage() -> String {
     text
 }
 
+/// The runner's features for a task. The quick experiment builds without the runner's
+/// default `full` feature, so a newcomer's first `cargo xtask reproduce taxi` compiles only
+/// the Taxi crates, not the DQN kernels; every other task builds the whole runner.
+fn features(args: &[String]) -> &'static [&'static str] {
+    match args {
+        [task, experiment, ..] if task == "reproduce" && experiment == "taxi" => {
+            &["--no-default-features"]
+        }
+        _ => &[],
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(task) = args.first() else {
@@ -64,8 +76,9 @@ fn main() -> ExitCode {
             "experiments",
             "--bin",
             "experiments",
-            "--",
         ])
+        .args(features(&args))
+        .arg("--")
         .args(&args)
         .status();
     match status {
@@ -75,5 +88,23 @@ fn main() -> ExitCode {
             eprintln!("error: could not run cargo: {err}");
             ExitCode::from(1)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_quick_experiment_builds_without_the_full_runner() {
+        let args = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            features(&args(&["reproduce", "taxi", "--seed", "3"])),
+            ["--no-default-features"]
+        );
+        assert!(features(&args(&["reproduce", "cartpole"])).is_empty());
+        assert!(features(&args(&["reproduce", "all"])).is_empty());
+        assert!(features(&args(&["evaluate", "--env", "taxi"])).is_empty());
+        assert!(features(&args(&["reproduce"])).is_empty());
     }
 }

@@ -106,17 +106,18 @@ pub struct CartPoleMetrics {
     pub best_training_return: f64,
 }
 
-/// One line of the CartPole run's `metrics.jsonl`: a training episode.
+/// One line of the CartPole run's `metrics.jsonl`: a training episode (keys in
+/// alphabetical order, as the file has always had them).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct EpisodeLine {
     episode: usize,
+    epsilon: f64,
+    length: u64,
+    mean_loss: Option<f64>,
     #[serde(rename = "return")]
     ret: f64,
-    length: u64,
-    epsilon: f64,
     steps: u64,
     updates: u64,
-    mean_loss: Option<f64>,
 }
 
 /// Writes each training episode to `metrics.jsonl` and moves the bar.

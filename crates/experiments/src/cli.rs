@@ -1,17 +1,24 @@
 //! The command line: `reproduce <experiment>`, `golden` and `evaluate`, each experiment with
 //! only the options it uses. The list of experiments is the [`Experiment`] enum, nowhere else.
 
+#[cfg(feature = "full")]
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{CommandFactory, Parser, Subcommand, error::ErrorKind};
 
+#[cfg(feature = "full")]
 use crate::all::AllArgs;
+#[cfg(feature = "full")]
 use crate::cartpole::CartPoleArgs;
+#[cfg(feature = "full")]
 use crate::evaluate::EvaluateArgs;
+#[cfg(feature = "full")]
 use crate::highway::{self, HighwayArgs};
+use crate::taxi;
 use crate::taxi::TaxiArgs;
-use crate::{all, cartpole, evaluate, golden, report, taxi};
+#[cfg(feature = "full")]
+use crate::{all, cartpole, evaluate, golden, report};
 
 /// `cargo xtask <task>`.
 #[derive(Parser, Debug)]
@@ -35,12 +42,15 @@ pub enum Command {
         experiment: Experiment,
     },
     /// Replay golden trace files through the Rust environments.
+    #[cfg(feature = "full")]
     Golden(GoldenArgs),
     /// Run a fixed policy or a saved agent on an environment and write a JSON summary.
+    #[cfg(feature = "full")]
     Evaluate(EvaluateArgs),
 }
 
 /// Options of `golden`.
+#[cfg(feature = "full")]
 #[derive(clap::Args, Debug)]
 pub struct GoldenArgs {
     /// The golden files.
@@ -54,38 +64,53 @@ pub struct GoldenArgs {
 #[derive(Subcommand, Debug)]
 pub enum Experiment {
     /// Every experiment below, then results/REPORT.md with the study's figures beside ours.
+    #[cfg(feature = "full")]
     All(AllArgs),
     /// Tabular Q-learning on Taxi-v3 against a random agent (Tables 1.1-1.3).
     Taxi(TaxiArgs),
     /// A DQN with replay and a target network on CartPole-v1 (Table 2.1).
+    #[cfg(feature = "full")]
     Cartpole(CartPoleArgs),
     /// DQN on highway-v0, stable-baselines defaults without double Q, 50,000 steps (Table 3.1).
+    #[cfg(feature = "full")]
     HighwayDqn(HighwayArgs),
     /// Double DQN on highway-v0, 20,000 steps.
+    #[cfg(feature = "full")]
     HighwayDdqn(HighwayArgs),
     /// Double DQN with the reshaped reward on highway-v0, 10,000 steps.
+    #[cfg(feature = "full")]
     HighwayReward(HighwayArgs),
     /// The three highway runs, one figure of their curves and a table of common measures.
+    #[cfg(feature = "full")]
     Highway(HighwayArgs),
     /// This project's recommended DQN settings on highway-v0, with and without the safety shield.
+    #[cfg(feature = "full")]
     HighwayBest(HighwayArgs),
 }
 
 impl Experiment {
     /// Runs the experiment; `true` when every check held.
     pub fn run(&self) -> Result<bool> {
+        #[cfg(feature = "full")]
         let single = |name: &str, args: &HighwayArgs| -> Result<bool> {
             let run = highway::runs::by_name(name).expect("every highway subcommand names a run");
             Ok(highway::run(&run, args)?.passed)
         };
         match self {
+            #[cfg(feature = "full")]
             Experiment::All(args) => Ok(all::run(args)?.passed),
             Experiment::Taxi(args) => Ok(taxi::run(args)?.passed),
+            #[cfg(feature = "full")]
             Experiment::Cartpole(args) => Ok(cartpole::run(args)?.passed),
+            #[cfg(feature = "full")]
             Experiment::HighwayDqn(args) => single("highway-dqn", args),
+            #[cfg(feature = "full")]
             Experiment::HighwayDdqn(args) => single("highway-ddqn", args),
+            #[cfg(feature = "full")]
             Experiment::HighwayReward(args) => single("highway-reward", args),
+            #[cfg(feature = "full")]
             Experiment::Highway(args) => Ok(highway::run_all(args)?.passed),
+            #[cfg(feature = "full")]
             Experiment::HighwayBest(args) => single("highway-best", args),
         }
     }
@@ -96,7 +121,9 @@ impl Command {
     pub fn run(&self) -> Result<bool> {
         match self {
             Command::Reproduce { experiment } => experiment.run(),
+            #[cfg(feature = "full")]
             Command::Golden(args) => Ok(golden::run(&args.files, args.emit.as_deref())? == 0),
+            #[cfg(feature = "full")]
             Command::Evaluate(args) => {
                 let summary = evaluate::run(args)?;
                 println!("{}", serde_json::to_string_pretty(&summary)?);

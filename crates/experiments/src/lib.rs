@@ -2,12 +2,19 @@
 //!
 //! Only this crate knows both the environments and the agents: it composes
 //! them into experiments, replays golden files and evaluates fixed policies.
+//! Without the default feature `full`, only Taxi is built (what `cargo xtask
+//! reproduce taxi` compiles, so the quick experiment builds quickly).
 
+#[cfg(feature = "full")]
 pub mod all;
+#[cfg(feature = "full")]
 pub mod cartpole;
 pub mod cli;
+#[cfg(feature = "full")]
 pub mod evaluate;
+#[cfg(feature = "full")]
 pub mod golden;
+#[cfg(feature = "full")]
 pub mod highway;
 pub mod overrides;
 pub mod plot;
@@ -17,6 +24,7 @@ pub mod rollout;
 pub mod seeds;
 pub mod taxi;
 pub mod tensorboard;
+#[cfg(feature = "full")]
 pub mod train;
 
 /// The README's library example, compiled and run as a doctest so it stays true.

@@ -15,16 +15,19 @@ pub fn bar(total: u64, unit: &str) -> ProgressBar {
 }
 
 /// How many recent episodes the training message averages.
+#[cfg(feature = "full")]
 const RECENT_EPISODES: usize = 50;
 
 /// Training progress shared by the seeds' threads: a bar over all their steps, with the
 /// episode count, the mean return of the recent episodes and the step rate.
+#[cfg(feature = "full")]
 #[derive(Debug)]
 pub struct TrainProgress {
     bar: ProgressBar,
     recent: std::sync::Mutex<(u64, std::collections::VecDeque<f64>)>,
 }
 
+#[cfg(feature = "full")]
 impl TrainProgress {
     /// A bar over `total_steps` steps, hidden when stderr is not a terminal.
     pub fn new(total_steps: u64) -> Self {
@@ -83,6 +86,7 @@ impl TrainProgress {
 }
 
 /// The seeds' threads share one bar, each through its own reference.
+#[cfg(feature = "full")]
 impl crate::train::TrainObserver for &TrainProgress {
     fn resumed(&mut self, _seed: u64, step: u64, episodes: &[crate::train::EpisodeRecord]) {
         TrainProgress::resumed(self, step, episodes);

@@ -5,9 +5,13 @@
 //! policy with per-episode state (an action sequence, a planner) starts afresh, and a
 //! shield around a policy ([`safety_shield::ShieldedPolicy`]) plays as any other policy.
 
+#[cfg(feature = "full")]
 use std::path::Path;
 
-use anyhow::{Context, Result};
+#[cfg(feature = "full")]
+use anyhow::Context;
+use anyhow::Result;
+#[cfg(feature = "full")]
 use env_highway::HighwayEnv;
 use rl_core::{Env, EnvPolicy, Rng, Step};
 use serde::{Deserialize, Serialize};
@@ -46,9 +50,11 @@ impl<E: Env> Measure<E> for NoMeasure {
 }
 
 /// The highway env's crash flag and ego speed.
+#[cfg(feature = "full")]
 #[derive(Debug, Clone, Copy)]
 pub struct CrashAndSpeed;
 
+#[cfg(feature = "full")]
 impl Measure<HighwayEnv> for CrashAndSpeed {
     fn after_step(&mut self, env: &HighwayEnv, _step: &Step<Vec<f32>>) -> (bool, f64) {
         (env.info().crashed, env.info().speed)
@@ -109,6 +115,7 @@ pub fn play<E: Env, P: EnvPolicy<E> + ?Sized>(
         .collect()
 }
 
+#[cfg(feature = "full")]
 /// Plays one highway episode from reset seed `seed` and writes every simulation frame into
 /// an animated GIF played at real time.
 pub fn record_gif<P: EnvPolicy<HighwayEnv> + ?Sized>(
