@@ -343,6 +343,95 @@ struct Evaluations {
     idle: Vec<EpisodeOutcome>,
 }
 
+/// Evaluates every trained seed on fresh episodes: in the trained config, with and without
+/// the shield, under highway-v0's default reward as a common measure, in the study's other
+/// traffic, and the fixed policies beside it.
+fn evaluate_seeds(trained: &[Trained], envs: &EnvConfigs, episodes: usize) -> Result<Evaluations> {
+    let probe = HighwayEnv::new(envs.train.clone())?;
+    let idle_action = probe
+        .action_index(MetaAction::Idle)
+        .context("IDLE is always available")?;
+    let action_space = *probe.action_space();
+    let mut e = Evaluations::default();
+    for r in trained {
+        let mut greedy = GreedyPolicy::new(r.agent.network().clone());
+        let s = seeds::highway_eval(r.seed);
+        let own = evaluate_in(&envs.train, &mut greedy, episodes, s)?;
+        e.eval_per_seed.push(Measures::of(&own));
+        e.eval.extend(own);
+        let (shielded, rate) = evaluate_shielded(&envs.train, &mut greedy, episodes, s)?;
+        e.eval_shielded.extend(shielded);
+        e.interventions.push(rate);
+        e.eval_default
+            .extend(evaluate_in(&envs.default_reward, &mut greedy, episodes, s)?);
+        e.eval_default_shielded
+            .extend(evaluate_shielded(&envs.default_reward, &mut greedy, episodes, s)?.0);
+        e.eval_other
+            .extend(evaluate_in(&envs.other_traffic, &mut greedy, episodes, s)?);
+        e.random.extend(evaluate_in(
+            &envs.train,
+            &mut RandomPolicy::new(action_space),
+            episodes,
+            s,
+        )?);
+        e.idle.extend(evaluate_in(
+            &envs.train,
+            &mut FnPolicy(|_: &Vec<f32>| idle_action),
+            episodes,
+            s,
+        )?);
+    }
+    Ok(e)
+}
+
+/// The run's typed metrics from its trained seeds, curves and evaluations.
+fn collect_metrics(
+    trained: &[Trained],
+    curves: &[Vec<(f64, f64)>],
+    e: Evaluations,
+    seeds: Vec<u64>,
+    steps: u64,
+    train_seconds: f64,
+    selected_steps: Vec<u64>,
+) -> HighwayMetrics {
+    let steps_here: u64 = trained.iter().map(|r| r.steps_here).sum();
+    let (first, last) = output::curve_ends(curves);
+    let (eval, random, idle) = (
+        Measures::of(&e.eval),
+        Measures::of(&e.random),
+        Measures::of(&e.idle),
+    );
+    HighwayMetrics {
+        mean_curve: output::mean_curve(curves)
+            .iter()
+            .map(|&(x, m, lo, hi)| [x, m, lo, hi])
+            .collect(),
+        train_steps: steps,
+        seeds,
+        train_seconds,
+        train_steps_per_second: steps_here as f64 / train_seconds,
+        train_episodes: trained.iter().map(|r| r.episodes.len()).sum(),
+        validations: trained.iter().map(|r| r.validations.clone()).collect(),
+        selected_steps,
+        first_window_mean_return: first,
+        last_window_mean_return: last,
+        learning_gain: last - first,
+        eval,
+        eval_per_seed: e.eval_per_seed,
+        eval_shielded: Measures::of(&e.eval_shielded),
+        shield_intervention_rate: e.interventions.iter().sum::<f64>()
+            / e.interventions.len() as f64,
+        eval_default_reward: Measures::of(&e.eval_default),
+        eval_default_reward_shielded: Measures::of(&e.eval_default_shielded),
+        eval_configs: EvalConfigs {
+            study_appendix_iii_2: Measures::of(&e.eval_other),
+        },
+        eval_minus_random_return: eval.mean_return - random.mean_return,
+        eval_minus_idle_return: eval.mean_return - idle.mean_return,
+        baselines: Baselines { random, idle },
+    }
+}
+
 /// Trains the run on every seed, evaluates and writes the run folder.
 pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
     let started = Instant::now();
@@ -395,51 +484,9 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
         }
     );
 
-    // Training records, models, and evaluation on fresh seeds: the trained config, highway-v0's
-    // default reward as a common measure, the study's other traffic, and the fixed policies.
+    // Training records, models, and evaluation on fresh seeds.
     write_training_records(&out, run.name, &trained, &envs.train)?;
-    let probe = HighwayEnv::new(envs.train.clone())?;
-    let idle_action = probe
-        .action_index(MetaAction::Idle)
-        .context("IDLE is always available")?;
-    let action_space = *probe.action_space();
-    let mut e = Evaluations::default();
-    for r in &trained {
-        let mut greedy = GreedyPolicy::new(r.agent.network().clone());
-        let s = seeds::highway_eval(r.seed);
-        let own = evaluate_in(&envs.train, &mut greedy, args.eval_episodes, s)?;
-        e.eval_per_seed.push(Measures::of(&own));
-        e.eval.extend(own);
-        let (shielded, rate) = evaluate_shielded(&envs.train, &mut greedy, args.eval_episodes, s)?;
-        e.eval_shielded.extend(shielded);
-        e.interventions.push(rate);
-        e.eval_default.extend(evaluate_in(
-            &envs.default_reward,
-            &mut greedy,
-            args.eval_episodes,
-            s,
-        )?);
-        e.eval_default_shielded
-            .extend(evaluate_shielded(&envs.default_reward, &mut greedy, args.eval_episodes, s)?.0);
-        e.eval_other.extend(evaluate_in(
-            &envs.other_traffic,
-            &mut greedy,
-            args.eval_episodes,
-            s,
-        )?);
-        e.random.extend(evaluate_in(
-            &envs.train,
-            &mut RandomPolicy::new(action_space),
-            args.eval_episodes,
-            s,
-        )?);
-        e.idle.extend(evaluate_in(
-            &envs.train,
-            &mut FnPolicy(|_: &Vec<f32>| idle_action),
-            args.eval_episodes,
-            s,
-        )?);
-    }
+    let e = evaluate_seeds(&trained, &envs, args.eval_episodes)?;
     if run.gifs
         && let Some(r) = trained.first()
     {
@@ -449,41 +496,15 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
     // Output.
     let curves = output::learning_curves(&trained, steps);
     output::draw_curves(&out.join("reward_curve.svg"), run.name, &curves)?;
-    let (first, last) = output::curve_ends(&curves);
-    let (eval, random, idle) = (
-        Measures::of(&e.eval),
-        Measures::of(&e.random),
-        Measures::of(&e.idle),
-    );
-    let metrics = HighwayMetrics {
-        mean_curve: output::mean_curve(&curves)
-            .iter()
-            .map(|&(x, m, lo, hi)| [x, m, lo, hi])
-            .collect(),
-        train_steps: steps,
+    let metrics = collect_metrics(
+        &trained,
+        &curves,
+        e,
         seeds,
+        steps,
         train_seconds,
-        train_steps_per_second: steps_here as f64 / train_seconds,
-        train_episodes: trained.iter().map(|r| r.episodes.len()).sum(),
-        validations: trained.iter().map(|r| r.validations.clone()).collect(),
         selected_steps,
-        first_window_mean_return: first,
-        last_window_mean_return: last,
-        learning_gain: last - first,
-        eval,
-        eval_per_seed: e.eval_per_seed,
-        eval_shielded: Measures::of(&e.eval_shielded),
-        shield_intervention_rate: e.interventions.iter().sum::<f64>()
-            / e.interventions.len() as f64,
-        eval_default_reward: Measures::of(&e.eval_default),
-        eval_default_reward_shielded: Measures::of(&e.eval_default_shielded),
-        eval_configs: EvalConfigs {
-            study_appendix_iii_2: Measures::of(&e.eval_other),
-        },
-        eval_minus_random_return: eval.mean_return - random.mean_return,
-        eval_minus_idle_return: eval.mean_return - idle.mean_return,
-        baselines: Baselines { random, idle },
-    };
+    );
     let summary = Summary::new(
         run.name,
         &expected,
