@@ -3,7 +3,9 @@
 use std::fmt;
 
 use rand::RngExt;
-use rl_core::{Discrete, DiscreteModel, Env, Outcome, Rng, Step, TimeLimit, rng_from_seed};
+use rl_core::{
+    Discrete, DiscreteModel, Env, Outcome, Rng, Step, TabularEnv, TimeLimit, rng_from_seed,
+};
 
 use crate::map::{
     NUM_ACTIONS, NUM_DESTINATIONS, NUM_STATES, action_mask, decode_unchecked, encode_unchecked,
@@ -253,5 +255,13 @@ impl DiscreteModel for Taxi {
             return &[];
         }
         self.table.outcomes(state, action)
+    }
+}
+
+impl TabularEnv for Taxi {
+    /// Every step is the table's, rainy or not, unless the passenger may be
+    /// fickle: their change of mind is not in the table (nor in Gymnasium's `P`).
+    fn steps_follow_model(&self) -> bool {
+        !self.config.fickle_passenger
     }
 }

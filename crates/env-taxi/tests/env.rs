@@ -6,7 +6,7 @@ use env_taxi::{
     DROPOFF, EAST, NORTH, NUM_STATES, PICKUP, SOUTH, Taxi, TaxiConfig, WEST, decode, encode, make,
     render_ansi,
 };
-use rl_core::{DiscreteModel, Env, check_env};
+use rl_core::{DiscreteModel, Env, TabularEnv, check_env};
 
 const ALL_CONFIGS: [TaxiConfig; 4] = [
     TaxiConfig {
@@ -194,6 +194,37 @@ fn rainy_table_probabilities_sum_to_one_and_dry_table_is_certain() {
         }
         assert!(env.outcomes(500, 0).is_empty());
         assert!(env.outcomes(0, 6).is_empty());
+    }
+}
+
+#[test]
+fn steps_follow_the_table_unless_the_passenger_may_be_fickle() {
+    use rl_core::rand::RngExt;
+    let mut actions = rl_core::rng_from_seed(3);
+    for config in ALL_CONFIGS {
+        let mut env = Taxi::new(config);
+        assert_eq!(env.steps_follow_model(), !config.fickle_passenger);
+        if config.fickle_passenger {
+            continue;
+        }
+        let mut state = env.reset(Some(5));
+        for _ in 0..20_000 {
+            let action = actions.random_range(0..6);
+            let step = env.step(action).unwrap();
+            let outcomes = env.outcomes(state, action);
+            assert!(!step.truncated);
+            assert!(
+                outcomes.iter().any(|o| o.next_state == step.obs
+                    && o.reward == step.reward
+                    && o.terminated == step.terminated),
+                "{config:?}: state {state}, action {action}: {step:?} is not in {outcomes:?}"
+            );
+            state = if step.terminated {
+                env.reset(None)
+            } else {
+                step.obs
+            };
+        }
     }
 }
 

@@ -27,7 +27,7 @@ mod wrappers;
 pub use check::{CheckReport, check_env};
 pub use env::{Env, Step};
 pub use error::{Error, Result};
-pub use model::{DiscreteModel, Outcome};
+pub use model::{DiscreteModel, Outcome, TabularEnv};
 pub use policy::{EnvPolicy, FnPolicy, Policy, RandomPolicy};
 pub use space::{BoxSpace, Discrete, FloatArray, Space};
 pub use wrappers::{EpisodeStats, RecordEpisodeStatistics, TimeLimit};
