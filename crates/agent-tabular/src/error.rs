@@ -23,6 +23,12 @@ pub enum Error {
         /// Why it was refused.
         reason: String,
     },
+    /// An env cannot be stepped on its transition table.
+    #[error("cannot step the env on its table: {reason}")]
+    NotTabular {
+        /// Why not.
+        reason: String,
+    },
     /// Reading or writing a file failed.
     #[error("{action} {path}: {source}")]
     Io {

@@ -179,6 +179,34 @@ pub(crate) fn argmax(values: &[f64]) -> usize {
     best
 }
 
+/// The greedy action of one row and its value: [`argmax`] and [`max_of`] at once,
+/// with the same comparisons in the same order, so the same results bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Greedy {
+    /// The largest value, `max_of(row)`.
+    pub(crate) value: f64,
+    /// The index of its first occurrence, `argmax(row)`.
+    pub(crate) action: u32,
+}
+
+impl Greedy {
+    /// The greedy action and value of `row`, without branches on the values.
+    #[inline]
+    pub(crate) fn of(row: &[f64]) -> Greedy {
+        let mut value = row[0];
+        let mut action = 0;
+        for (i, &v) in row.iter().enumerate().skip(1) {
+            let better = v > value;
+            action = std::hint::select_unpredictable(better, i, action);
+            value = std::hint::select_unpredictable(better, v, value);
+        }
+        Greedy {
+            value,
+            action: action as u32,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,6 +216,21 @@ mod tests {
         assert_eq!(argmax(&[0.0, 1.0, 1.0]), 1);
         assert_eq!(argmax(&[0.0, 0.0]), 0);
         assert_eq!(argmax(&[-3.0, -2.0, -5.0]), 1);
+    }
+
+    /// `Greedy::of` is `argmax` and `max_of` bit for bit on every row of six
+    /// values drawn from ties, both zeros and NaN.
+    #[test]
+    fn greedy_of_a_row_is_argmax_and_max_of() {
+        let values = [-1.0, -0.0, 0.0, 2.5, f64::NAN];
+        for code in 0..values.len().pow(6) {
+            let row: Vec<f64> = (0..6)
+                .map(|i| values[code / values.len().pow(i) % values.len()])
+                .collect();
+            let g = Greedy::of(&row);
+            assert_eq!(g.action as usize, argmax(&row), "{row:?}");
+            assert_eq!(g.value.to_bits(), max_of(&row).to_bits(), "{row:?}");
+        }
     }
 
     fn temp_path(name: &str) -> std::path::PathBuf {
