@@ -6,7 +6,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use agent_tabular::{GreedyPolicy, QLearning, QLearningConfig, QTable, value_iteration};
+use agent_tabular::{
+    GreedyPolicy, QLearning, QLearningConfig, QTable, TableStepped, value_iteration,
+};
 use anyhow::{Context, Result};
 use env_taxi::{Taxi, TaxiConfig};
 use rl_core::{Discrete, Env, Policy, RandomPolicy, Rng, Step, rng_from_seed};
@@ -218,7 +220,7 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
     let mut eval_rng = rng_from_seed(eval_seed);
 
     // Env (unwrapped: no 200-step limit, as the study's code) and agent.
-    let mut env = Taxi::new(TaxiConfig::default());
+    let mut env = TableStepped::new(Taxi::new(TaxiConfig::default()))?;
     let mut learner = QLearning::new(config.clone(), QTable::zeros(500, 6, "Taxi-v3"));
 
     // Training loop.
@@ -233,7 +235,7 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
     let train_started = Instant::now();
     for episode in 0..config.episodes {
         let seed = (episode == 0).then_some(args.seed);
-        let s = learner.train_episode(&mut env, seed, &mut agent_rng)?;
+        let s = learner.train_episode_on_table(&mut env, seed, &mut agent_rng)?;
         returns.push(s.episode_return);
         block_return += s.episode_return;
         block_length += s.length;
