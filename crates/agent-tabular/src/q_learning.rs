@@ -83,9 +83,11 @@ unsafe fn play_on_table(
         let old = *cell;
         let new = p.keep * old + p.alpha * (t.reward + p.gamma * future);
         *cell = new;
-        // SAFETY: `row + n <= num_states * n`; `state < num_states`.
-        unsafe {
-            *greedy.get_unchecked_mut(state) = Greedy::of(q.get_unchecked(row..row + n));
+        // SAFETY: `state < num_states`.
+        let g = unsafe { greedy.get_unchecked_mut(state) };
+        if !g.keeps(action, new) {
+            // SAFETY: `row + n <= num_states * n`.
+            *g = Greedy::of(unsafe { q.get_unchecked(row..row + n) });
         }
         let delta = (new - old).abs();
         summary.max_delta = if delta > summary.max_delta {

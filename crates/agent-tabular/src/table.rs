@@ -207,6 +207,31 @@ impl Greedy {
     }
 }
 
+impl Greedy {
+    /// Whether `self`, `Greedy::of` a row, is still `Greedy::of` it once the
+    /// entry `action` is set to `new`, without a scan: when the greedy entry
+    /// does not decrease, or another one stays below the greatest value.
+    ///
+    /// `Greedy::of` a row whose first entry is a number is its greatest number
+    /// and the first index holding it: NaNs are passed over. So if the greedy
+    /// entry grows it stays the greatest and the first (the ones before it were
+    /// smaller); if another entry stays below the greatest, the greatest and its
+    /// first index do not change. Every other case (a new greatest value, a tie,
+    /// a decrease of the greatest, a NaN) is left to a scan.
+    #[inline]
+    pub(crate) fn keeps(&mut self, action: usize, new: f64) -> bool {
+        if action == self.action as usize {
+            if new >= self.value {
+                self.value = new;
+                return true;
+            }
+            false
+        } else {
+            new < self.value
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,6 +256,43 @@ mod tests {
             assert_eq!(g.action as usize, argmax(&row), "{row:?}");
             assert_eq!(g.value.to_bits(), max_of(&row).to_bits(), "{row:?}");
         }
+    }
+
+    /// Where `keeps` says the greedy entry of a row survives an update, it is
+    /// `Greedy::of` the updated row bit for bit: every row of five values drawn
+    /// from ties, both zeros and NaN, every entry, every new value.
+    #[test]
+    fn a_kept_greedy_entry_is_that_of_the_updated_row() {
+        let values = [-1.0, -0.0, 0.0, 2.5, f64::NAN];
+        let (mut kept, mut scanned) = (0, 0);
+        for code in 0..values.len().pow(5) {
+            let row: Vec<f64> = (0..5)
+                .map(|i| values[code / values.len().pow(i) % values.len()])
+                .collect();
+            for action in 0..row.len() {
+                for &new in &values {
+                    let mut g = Greedy::of(&row);
+                    let mut updated = row.clone();
+                    updated[action] = new;
+                    if g.keeps(action, new) {
+                        let want = Greedy::of(&updated);
+                        assert_eq!(g.action, want.action, "{row:?} [{action}] = {new}");
+                        assert_eq!(
+                            g.value.to_bits(),
+                            want.value.to_bits(),
+                            "{row:?} [{action}] = {new}"
+                        );
+                        kept += 1;
+                    } else {
+                        scanned += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            kept > 10_000 && scanned > 10_000,
+            "{kept} kept, {scanned} scanned"
+        );
     }
 
     fn temp_path(name: &str) -> std::path::PathBuf {
