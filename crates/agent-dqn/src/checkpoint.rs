@@ -8,6 +8,7 @@
 //! are written under temporary names and renamed into place.
 
 use crate::agent::Replay;
+use crate::io::{Raw, serialize};
 use crate::network::{NetworkShape, QNetwork};
 use crate::{Dqn, DqnConfig, Error, Result};
 use rand::SeedableRng;
@@ -17,7 +18,6 @@ use replay_buffer::{
 use rl_core::Rng;
 use safetensors::Dtype;
 use serde::{Deserialize, Serialize};
-use std::borrow::Cow;
 use std::path::Path;
 
 /// File name of a checkpoint's tensors.
@@ -58,60 +58,6 @@ struct CheckpointState {
     adam_steps: u64,
     replay: ReplayState,
     rng: RngState,
-}
-
-/// One tensor's bytes for the safetensors writer.
-struct Raw {
-    dtype: Dtype,
-    shape: Vec<usize>,
-    bytes: Vec<u8>,
-}
-
-impl Raw {
-    fn f32(values: &[f32], shape: Vec<usize>) -> Self {
-        Raw {
-            dtype: Dtype::F32,
-            shape,
-            bytes: values.iter().flat_map(|v| v.to_le_bytes()).collect(),
-        }
-    }
-    fn f64(values: &[f64]) -> Self {
-        Raw {
-            dtype: Dtype::F64,
-            shape: vec![values.len()],
-            bytes: values.iter().flat_map(|v| v.to_le_bytes()).collect(),
-        }
-    }
-    fn u64(values: impl Iterator<Item = u64>) -> Self {
-        let bytes: Vec<u8> = values.flat_map(|v| v.to_le_bytes()).collect();
-        Raw {
-            dtype: Dtype::U64,
-            shape: vec![bytes.len() / 8],
-            bytes,
-        }
-    }
-    fn flags(values: &[bool]) -> Self {
-        Raw {
-            dtype: Dtype::U8,
-            shape: vec![values.len()],
-            bytes: values.iter().map(|&b| u8::from(b)).collect(),
-        }
-    }
-}
-
-impl safetensors::View for &Raw {
-    fn dtype(&self) -> Dtype {
-        self.dtype
-    }
-    fn shape(&self) -> &[usize] {
-        &self.shape
-    }
-    fn data(&self) -> Cow<'_, [u8]> {
-        Cow::Borrowed(&self.bytes)
-    }
-    fn data_len(&self) -> usize {
-        self.bytes.len()
-    }
 }
 
 fn format_err(path: &Path, message: String) -> Error {
@@ -257,8 +203,7 @@ impl Dqn {
             ("replay.priorities".to_string(), Raw::f64(&priorities)),
         ];
         let tensors_path = dir.join(CHECKPOINT_TENSORS);
-        let bytes = safetensors::serialize(tensors.iter().map(|(k, v)| (k.clone(), v)), None)
-            .map_err(|e| format_err(&tensors_path, e.to_string()))?;
+        let bytes = serialize(&tensors, &tensors_path)?;
         write_atomically(&tensors_path, &bytes)?;
 
         let state = CheckpointState {

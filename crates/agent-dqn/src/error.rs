@@ -78,9 +78,6 @@ pub enum Error {
     /// The replay buffer refused an operation.
     #[error("replay buffer: {0}")]
     Replay(#[from] replay_buffer::Error),
-    /// candle refused an operation.
-    #[error("candle: {0}")]
-    Candle(#[from] candle_core::Error),
 }
 
 /// Result type of this crate.

@@ -2,7 +2,7 @@
 //!
 //! A model directory holds `model.safetensors` (the online network, weights
 //! in PyTorch's `[out, in]` layout under names like `q.0.weight`, so that
-//! candle-nn's `linear` or PyTorch can read them) and `config.json`
+//! PyTorch or candle-nn's `linear` can read them) and `config.json`
 //! (`{"format": ..., "config": DqnConfig, "network": NetworkShape}`). Each file
 //! is written to a temporary name in the same directory and renamed into
 //! place, so a crash leaves either the old file or the new one.
@@ -11,9 +11,9 @@
 
 use crate::network::{NetworkShape, QNetwork};
 use crate::{Dqn, DqnConfig, Error, Result};
-use candle_core::{Device, Tensor};
+use safetensors::Dtype;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// File name of the weights in a model directory.
@@ -51,24 +51,106 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }
 
-impl QNetwork {
-    /// The weights as candle tensors in PyTorch's layout (`[out, in]` weights), by name.
-    pub fn to_tensors(&self) -> Result<HashMap<String, Tensor>> {
-        let mut tensors = HashMap::new();
-        for spec in self.tensor_specs() {
-            let values = spec.read(self.params());
-            let tensor = Tensor::from_vec(values, spec.file_shape(), &Device::Cpu)?;
-            tensors.insert(spec.name, tensor);
+/// One named `f32` tensor in a file's layout, as a safetensors file stores it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedTensor {
+    /// Name in the file, such as `q.0.weight`.
+    pub name: String,
+    /// PyTorch's shape: `[out, in]` for a weight, `[out]` for a bias.
+    pub shape: Vec<usize>,
+    /// The values, row-major.
+    pub values: Vec<f32>,
+}
+
+/// One tensor's little-endian bytes for the safetensors writer.
+pub(crate) struct Raw {
+    dtype: Dtype,
+    shape: Vec<usize>,
+    bytes: Vec<u8>,
+}
+
+impl Raw {
+    pub(crate) fn f32(values: &[f32], shape: Vec<usize>) -> Self {
+        Raw {
+            dtype: Dtype::F32,
+            shape,
+            bytes: values.iter().flat_map(|v| v.to_le_bytes()).collect(),
         }
-        Ok(tensors)
+    }
+    pub(crate) fn f64(values: &[f64]) -> Self {
+        Raw {
+            dtype: Dtype::F64,
+            shape: vec![values.len()],
+            bytes: values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+        }
+    }
+    pub(crate) fn u64(values: impl Iterator<Item = u64>) -> Self {
+        let bytes: Vec<u8> = values.flat_map(|v| v.to_le_bytes()).collect();
+        Raw {
+            dtype: Dtype::U64,
+            shape: vec![bytes.len() / 8],
+            bytes,
+        }
+    }
+    pub(crate) fn flags(values: &[bool]) -> Self {
+        Raw {
+            dtype: Dtype::U8,
+            shape: vec![values.len()],
+            bytes: values.iter().map(|&b| u8::from(b)).collect(),
+        }
+    }
+}
+
+impl safetensors::View for &Raw {
+    fn dtype(&self) -> Dtype {
+        self.dtype
+    }
+    fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+    fn data(&self) -> Cow<'_, [u8]> {
+        Cow::Borrowed(&self.bytes)
+    }
+    fn data_len(&self) -> usize {
+        self.bytes.len()
+    }
+}
+
+/// Serializes `tensors` as a safetensors file, without metadata.
+pub(crate) fn serialize(tensors: &[(String, Raw)], path: &Path) -> Result<Vec<u8>> {
+    safetensors::serialize(tensors.iter().map(|(k, v)| (k.as_str(), v)), None).map_err(|e| {
+        Error::Format {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }
+    })
+}
+
+impl QNetwork {
+    /// The weights in PyTorch's layout (`[out, in]` weights), one tensor per
+    /// weight and bias, as the safetensors file holds them.
+    pub fn to_tensors(&self) -> Vec<NamedTensor> {
+        self.tensor_specs()
+            .into_iter()
+            .map(|spec| NamedTensor {
+                shape: spec.file_shape(),
+                values: spec.read(self.params()),
+                name: spec.name,
+            })
+            .collect()
     }
 
-    /// Writes the weights to a safetensors file (atomically), through candle's writer.
+    /// Writes the weights to a safetensors file (atomically).
+    ///
+    /// The file has no metadata, F32 tensors in PyTorch's layout, and the
+    /// bytes that candle's `safetensors::save` wrote for the same weights.
     pub fn save_safetensors(&self, path: &Path) -> Result<()> {
-        let tensors = self.to_tensors()?;
-        let tmp = temporary_path(path);
-        candle_core::safetensors::save(&tensors, &tmp)?;
-        std::fs::rename(&tmp, path).map_err(io_err(path))
+        let tensors: Vec<(String, Raw)> = self
+            .to_tensors()
+            .into_iter()
+            .map(|t| (t.name, Raw::f32(&t.values, t.shape)))
+            .collect();
+        write_atomically(path, &serialize(&tensors, path)?)
     }
 
     /// Reads weights from a safetensors file into this network.

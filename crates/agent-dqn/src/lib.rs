@@ -1,4 +1,4 @@
-//! DQN, Double DQN and dueling networks on candle, with the study's and stable-baselines' presets.
+//! DQN, Double DQN and dueling networks on `gemm`, with the study's and stable-baselines' presets.
 //!
 //! - [`DqnConfig`]: every hyperparameter, with presets
 //!   [`DqnConfig::study_cartpole`], [`DqnConfig::stable_baselines2`] and
@@ -21,10 +21,11 @@
 //! backward passes are written out layer by layer (`x W + b`, ReLU, and
 //! their transposed products) on the `gemm` kernels that candle's CPU
 //! backend uses, with no autograd graph and no allocation per update; Adam
-//! is one fused in-place pass. candle tensors are the interchange format:
-//! [`QNetwork::to_tensors`] gives the weights in PyTorch's layout, the
-//! safetensors file is written through candle, and the tests check the
-//! backward pass against candle's autograd.
+//! is one fused in-place pass. [`QNetwork::to_tensors`] gives the weights in
+//! PyTorch's layout, as the safetensors file holds them. candle is only a
+//! test oracle: with the `candle-oracle` feature, `tests/candle_oracle.rs`
+//! checks the backward pass against candle's autograd and reads the saved
+//! files with candle.
 //!
 //! # Speed
 //! `cargo bench -p agent-dqn --bench update` on one thread of this
@@ -68,6 +69,6 @@ pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
 pub use checkpoint::{CHECKPOINT_STATE, CHECKPOINT_TENSORS};
 pub use config::{ClipScope, DqnConfig, Exploration, Init, Loss};
 pub use error::{Error, Result};
-pub use io::{CONFIG_FILE, WEIGHTS_FILE, load_network, read_config};
+pub use io::{CONFIG_FILE, NamedTensor, WEIGHTS_FILE, load_network, read_config};
 pub use network::{NetworkShape, QNetwork};
 pub use policy::GreedyPolicy;

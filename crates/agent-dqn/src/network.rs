@@ -459,7 +459,7 @@ impl QNetwork {
         obs: &[f32],
         rows: usize,
         dq: &[f32],
-    ) -> Result<std::collections::HashMap<String, candle_core::Tensor>> {
+    ) -> Result<Vec<crate::NamedTensor>> {
         if obs.len() != rows * self.shape.obs_dim {
             return Err(Error::ObsLength {
                 expected: rows * self.shape.obs_dim,
@@ -483,15 +483,14 @@ impl QNetwork {
             &mut grads,
             &mut BackwardScratch::default(),
         );
-        let mut out = std::collections::HashMap::new();
-        for spec in self.tensor_specs() {
-            let tensor = candle_core::Tensor::from_vec(
-                spec.read(&grads),
-                spec.file_shape(),
-                &candle_core::Device::Cpu,
-            )?;
-            out.insert(spec.name, tensor);
-        }
-        Ok(out)
+        Ok(self
+            .tensor_specs()
+            .into_iter()
+            .map(|spec| crate::NamedTensor {
+                shape: spec.file_shape(),
+                values: spec.read(&grads),
+                name: spec.name,
+            })
+            .collect())
     }
 }

@@ -1,11 +1,7 @@
-//! The learner on problems with known answers: a two-state chain, hand-computed targets and gradients, autograd, determinism.
+//! The learner on problems with known answers: a two-state chain, hand-computed targets and gradients, determinism (candle's autograd is in `candle_oracle.rs`).
 
-use agent_dqn::{
-    Dqn, DqnConfig, Exploration, Init, Loss, NetworkShape, QNetwork, loss_and_grad, q_targets,
-};
-use candle_core::{DType, Device, Tensor, Var};
+use agent_dqn::{Dqn, DqnConfig, Exploration, Loss, loss_and_grad, q_targets};
 use rl_core::rng_from_seed;
-use std::collections::HashMap;
 
 const S0: [f32; 2] = [1.0, 0.0];
 const S1: [f32; 2] = [0.0, 1.0];
@@ -156,80 +152,6 @@ fn one_update_reports_the_chosen_loss() {
         );
         assert!((stats.mean_q - q_before).abs() < 1e-6);
         assert_eq!(agent.batch_targets(), [10.0]);
-    }
-}
-
-/// candle's autograd on the same network gives the gradients of the explicit backward pass.
-#[test]
-fn backward_pass_matches_candle_autograd() {
-    for dueling in [false, true] {
-        let shape = NetworkShape {
-            obs_dim: 3,
-            n_actions: 4,
-            hidden_layers: vec![8, 5],
-            dueling,
-        };
-        let mut rng = rng_from_seed(9);
-        let net = QNetwork::new(shape, Init::TorchDefault, &mut rng).unwrap();
-        let rows = 6;
-        let obs: Vec<f32> = (0..rows * 3)
-            .map(|i| ((i * 7 % 11) as f32 - 5.0) / 3.0)
-            .collect();
-        let dq: Vec<f32> = (0..rows * 4)
-            .map(|i| ((i * 5 % 9) as f32 - 4.0) / 4.0)
-            .collect();
-        let ours = net.gradient_tensors(&obs, rows, &dq).unwrap();
-
-        let device = Device::Cpu;
-        let vars: HashMap<String, Var> = net
-            .to_tensors()
-            .unwrap()
-            .into_iter()
-            .map(|(k, t)| (k, Var::from_tensor(&t).unwrap()))
-            .collect();
-        let x = Tensor::from_vec(obs.clone(), (rows, 3), &device).unwrap();
-        let tower = |name: &str| -> Tensor {
-            let mut h = x.clone();
-            for i in 0..3 {
-                let w = vars[&format!("{name}.{i}.weight")].as_tensor();
-                let b = vars[&format!("{name}.{i}.bias")].as_tensor();
-                h = h.matmul(&w.t().unwrap()).unwrap().broadcast_add(b).unwrap();
-                if i < 2 {
-                    h = h.relu().unwrap();
-                }
-            }
-            h
-        };
-        let q = if dueling {
-            let a = tower("advantage");
-            let v = tower("value");
-            let mean = a.mean_keepdim(1).unwrap();
-            a.broadcast_sub(&mean).unwrap().broadcast_add(&v).unwrap()
-        } else {
-            tower("q")
-        };
-        // The forward passes agree too.
-        let q_ours = net.q_values_batch(&obs, rows).unwrap();
-        let q_candle: Vec<f32> = q.flatten_all().unwrap().to_vec1().unwrap();
-        assert_close(&q_ours, &q_candle, 1e-5, "forward");
-
-        let dq_t = Tensor::from_vec(dq.clone(), (rows, 4), &device).unwrap();
-        let objective = (q * dq_t).unwrap().sum_all().unwrap();
-        let grads = objective.backward().unwrap();
-        assert_eq!(ours.len(), vars.len());
-        for (name, var) in &vars {
-            let want: Vec<f32> = grads
-                .get(var.as_tensor())
-                .unwrap()
-                .flatten_all()
-                .unwrap()
-                .to_vec1()
-                .unwrap();
-            let got: Vec<f32> = ours[name].flatten_all().unwrap().to_vec1().unwrap();
-            assert_eq!(ours[name].dims(), var.dims(), "{name}");
-            assert_close(&got, &want, 1e-4, name);
-            let _ = DType::F32;
-        }
     }
 }
 

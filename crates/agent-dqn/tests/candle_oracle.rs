@@ -1,0 +1,134 @@
+//! candle as the oracle: its autograd gives our backward pass's gradients, and it reads and writes our weights files byte for byte.
+//!
+//! Built only with the `candle-oracle` feature (`cargo test -p agent-dqn
+//! --features candle-oracle`), since candle takes minutes to build.
+
+use agent_dqn::{Init, NamedTensor, NetworkShape, QNetwork};
+use candle_core::{Device, Tensor, Var};
+use rl_core::rng_from_seed;
+use std::collections::HashMap;
+
+fn assert_close(got: &[f32], want: &[f32], tol: f32, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: lengths");
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() < tol, "{what}: got {got:?}, want {want:?}");
+    }
+}
+
+fn network(dueling: bool) -> QNetwork {
+    let shape = NetworkShape {
+        obs_dim: 3,
+        n_actions: 4,
+        hidden_layers: vec![8, 5],
+        dueling,
+    };
+    let mut rng = rng_from_seed(9);
+    QNetwork::new(shape, Init::TorchDefault, &mut rng).unwrap()
+}
+
+fn to_candle(tensor: &NamedTensor) -> Tensor {
+    Tensor::from_vec(tensor.values.clone(), tensor.shape.clone(), &Device::Cpu).unwrap()
+}
+
+/// candle's autograd on the same network gives the gradients of the explicit backward pass.
+#[test]
+fn backward_pass_matches_candle_autograd() {
+    for dueling in [false, true] {
+        let net = network(dueling);
+        let rows = 6;
+        let obs: Vec<f32> = (0..rows * 3)
+            .map(|i| ((i * 7 % 11) as f32 - 5.0) / 3.0)
+            .collect();
+        let dq: Vec<f32> = (0..rows * 4)
+            .map(|i| ((i * 5 % 9) as f32 - 4.0) / 4.0)
+            .collect();
+        let ours: HashMap<String, NamedTensor> = net
+            .gradient_tensors(&obs, rows, &dq)
+            .unwrap()
+            .into_iter()
+            .map(|t| (t.name.clone(), t))
+            .collect();
+
+        let device = Device::Cpu;
+        let vars: HashMap<String, Var> = net
+            .to_tensors()
+            .iter()
+            .map(|t| (t.name.clone(), Var::from_tensor(&to_candle(t)).unwrap()))
+            .collect();
+        let x = Tensor::from_vec(obs.clone(), (rows, 3), &device).unwrap();
+        let tower = |name: &str| -> Tensor {
+            let mut h = x.clone();
+            for i in 0..3 {
+                let w = vars[&format!("{name}.{i}.weight")].as_tensor();
+                let b = vars[&format!("{name}.{i}.bias")].as_tensor();
+                h = h.matmul(&w.t().unwrap()).unwrap().broadcast_add(b).unwrap();
+                if i < 2 {
+                    h = h.relu().unwrap();
+                }
+            }
+            h
+        };
+        let q = if dueling {
+            let a = tower("advantage");
+            let v = tower("value");
+            let mean = a.mean_keepdim(1).unwrap();
+            a.broadcast_sub(&mean).unwrap().broadcast_add(&v).unwrap()
+        } else {
+            tower("q")
+        };
+        // The forward passes agree too.
+        let q_ours = net.q_values_batch(&obs, rows).unwrap();
+        let q_candle: Vec<f32> = q.flatten_all().unwrap().to_vec1().unwrap();
+        assert_close(&q_ours, &q_candle, 1e-5, "forward");
+
+        let dq_t = Tensor::from_vec(dq.clone(), (rows, 4), &device).unwrap();
+        let objective = (q * dq_t).unwrap().sum_all().unwrap();
+        let grads = objective.backward().unwrap();
+        assert_eq!(ours.len(), vars.len());
+        for (name, var) in &vars {
+            let want: Vec<f32> = grads
+                .get(var.as_tensor())
+                .unwrap()
+                .flatten_all()
+                .unwrap()
+                .to_vec1()
+                .unwrap();
+            assert_eq!(ours[name].shape, var.dims(), "{name}");
+            assert_close(&ours[name].values, &want, 1e-4, name);
+        }
+    }
+}
+
+/// candle loads the weights file we write, and writes the same bytes for the same tensors.
+#[test]
+fn candle_reads_our_weights_and_writes_the_same_bytes() {
+    let dir = std::env::temp_dir().join(format!("agent-dqn-oracle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for dueling in [false, true] {
+        let net = network(dueling);
+        let ours = dir.join(format!("ours-{dueling}.safetensors"));
+        net.save_safetensors(&ours).unwrap();
+
+        let loaded = candle_core::safetensors::load(&ours, &Device::Cpu).unwrap();
+        let tensors = net.to_tensors();
+        assert_eq!(loaded.len(), tensors.len());
+        for t in &tensors {
+            let got = &loaded[&t.name];
+            assert_eq!(got.dims(), t.shape.as_slice(), "{}", t.name);
+            let values: Vec<f32> = got.flatten_all().unwrap().to_vec1().unwrap();
+            assert_eq!(values, t.values, "{}", t.name);
+        }
+
+        let theirs = dir.join(format!("candle-{dueling}.safetensors"));
+        let by_name: HashMap<String, Tensor> = tensors
+            .iter()
+            .map(|t| (t.name.clone(), to_candle(t)))
+            .collect();
+        candle_core::safetensors::save(&by_name, &theirs).unwrap();
+        assert!(
+            std::fs::read(&ours).unwrap() == std::fs::read(&theirs).unwrap(),
+            "dueling {dueling}: candle writes other bytes"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
