@@ -1,4 +1,4 @@
-//! DQN, Double DQN and dueling networks on `gemm`, with the study's and stable-baselines' presets.
+//! DQN, Double DQN and dueling networks on `gemm`'s f32 kernels, with the study's and stable-baselines' presets.
 //!
 //! - [`DqnConfig`]: every hyperparameter, with presets
 //!   [`DqnConfig::study_cartpole`], [`DqnConfig::stable_baselines2`] and
@@ -19,7 +19,7 @@
 //! # How an update is computed
 //! Parameters live in one flat `f32` buffer per network. The forward and
 //! backward passes are written out layer by layer (`x W + b`, ReLU, and
-//! their transposed products) on the `gemm` kernels that candle's CPU
+//! their transposed products) on the `gemm-f32` kernels that candle's CPU
 //! backend uses, with no autograd graph and no allocation per update; Adam
 //! is one fused in-place pass. [`QNetwork::to_tensors`] gives the weights in
 //! PyTorch's layout, as the safetensors file holds them. candle is only a

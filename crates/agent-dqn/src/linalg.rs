@@ -1,13 +1,15 @@
-//! The matrix products of the hot path: thin, bounds-checked calls into the `gemm` crate.
+//! The matrix products of the hot path: thin, bounds-checked calls into the `gemm-f32` crate.
 //!
-//! candle's CPU backend runs every `matmul` through the same `gemm` kernels;
-//! calling them directly lets the learner pass strided (transposed) views,
-//! accumulate into a bias-filled output and reuse its buffers, so that an
-//! update allocates nothing. Products run on the calling thread
-//! (`Parallelism::None`): on two shared cores, threaded GEMM was slower for
-//! these shapes (a 64 x 512 x 256 product takes about 0.15 ms).
+//! candle's CPU backend runs every `matmul` through the same kernels (the
+//! `gemm` crate is a front for `gemm-f32`, `gemm-f64`, the complex and f16
+//! ones); calling them directly lets the learner pass strided (transposed)
+//! views, accumulate into a bias-filled output and reuse its buffers, so that
+//! an update allocates nothing, and builds the f32 kernels alone. Products
+//! run on the calling thread (`Parallelism::None`): on two shared cores,
+//! threaded GEMM was slower for these shapes (a 64 x 512 x 256 product takes
+//! about 0.15 ms).
 //!
-//! The workspace turns on `gemm`'s `x86-v4` feature, which adds AVX-512
+//! The workspace turns on `gemm-f32`'s `x86-v4` feature, which adds AVX-512
 //! kernels (picked at run time, so other CPUs still run the AVX2 ones):
 //! it cut the study network's update from 3.3 ms to 1.8 ms on this machine.
 //! Weights are stored `[in, out]` so that the forward product `x * W`
@@ -66,31 +68,57 @@ pub(crate) fn matmul(out: &mut [f32], accumulate: bool, a: View<'_>, b: View<'_>
         }
         return;
     }
+    // `gemm::gemm` swaps the operands when the output's columns are closer
+    // together than its rows (its kernels prefer column-major outputs) and
+    // then calls the f32 kernel; the same here, so the kernel sees the same
+    // arguments and gives the same bits. Strides are never negative here.
+    let (dst_cs, dst_rs) = (1isize, n as isize);
+    let (lhs, lhs_cs, lhs_rs) = (
+        a.data.as_ptr(),
+        a.col_stride as isize,
+        a.row_stride as isize,
+    );
+    let (rhs, rhs_cs, rhs_rs) = (
+        b.data.as_ptr(),
+        b.col_stride as isize,
+        b.row_stride as isize,
+    );
+    let (m, n, dst_cs, dst_rs, lhs, lhs_cs, lhs_rs, rhs, rhs_cs, rhs_rs) =
+        if dst_cs.abs() < dst_rs.abs() {
+            (
+                n, m, dst_rs, dst_cs, rhs, rhs_rs, rhs_cs, lhs, lhs_rs, lhs_cs,
+            )
+        } else {
+            (
+                m, n, dst_cs, dst_rs, lhs, lhs_cs, lhs_rs, rhs, rhs_cs, rhs_rs,
+            )
+        };
     // SAFETY: the views were checked to lie inside their slices (row_major
     // asserts len >= rows * cols and `t` only swaps strides), `out` holds
     // m * n elements, and the output does not alias the inputs (it is a
-    // distinct `&mut`).
+    // distinct `&mut`). Swapping the operands and the output's strides
+    // describes the same product, transposed.
     unsafe {
-        gemm::gemm(
+        gemm_f32::gemm::f32::get_gemm_fn()(
             m,
             n,
             k,
             out.as_mut_ptr(),
-            1,
-            n as isize,
+            dst_cs,
+            dst_rs,
             accumulate,
-            a.data.as_ptr(),
-            a.col_stride as isize,
-            a.row_stride as isize,
-            b.data.as_ptr(),
-            b.col_stride as isize,
-            b.row_stride as isize,
+            lhs,
+            lhs_cs,
+            lhs_rs,
+            rhs,
+            rhs_cs,
+            rhs_rs,
             1.0,
             1.0,
             false,
             false,
             false,
-            gemm::Parallelism::None,
+            gemm_common::Parallelism::None,
         );
     }
 }
