@@ -8,7 +8,7 @@
 //! are written under temporary names and renamed into place.
 
 use crate::agent::Replay;
-use crate::io::{Raw, serialize};
+use crate::io::{Raw, serialize, write_atomically};
 use crate::network::{NetworkShape, QNetwork};
 use crate::{Dqn, DqnConfig, Error, Result};
 use rand::SeedableRng;
@@ -65,20 +65,6 @@ fn format_err(path: &Path, message: String) -> Error {
         path: path.to_path_buf(),
         message,
     }
-}
-
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|source| Error::Io {
-        path: tmp.clone(),
-        source,
-    })?;
-    std::fs::rename(&tmp, path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
 }
 
 /// Reads one tensor of `dtype` and `len` elements, or says why not.

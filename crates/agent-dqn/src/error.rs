@@ -75,6 +75,9 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// Writing a file failed (nothing half-written is left).
+    #[error(transparent)]
+    File(#[from] rl_io::Error),
     /// The replay buffer refused an operation.
     #[error("replay buffer: {0}")]
     Replay(#[from] replay_buffer::Error),

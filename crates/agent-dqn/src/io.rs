@@ -4,8 +4,8 @@
 //! in PyTorch's `[out, in]` layout under names like `q.0.weight`, so that
 //! PyTorch or candle-nn's `linear` can read them) and `config.json`
 //! (`{"format": ..., "config": DqnConfig, "network": NetworkShape}`). Each file
-//! is written to a temporary name in the same directory and renamed into
-//! place, so a crash leaves either the old file or the new one.
+//! is written to a temporary name in the same directory, synced and renamed
+//! into place, so a crash leaves either the old file or the new one.
 //!
 //! Checkpoints for resuming training live in the `checkpoint` module.
 
@@ -14,7 +14,7 @@ use crate::{Dqn, DqnConfig, Error, Result};
 use safetensors::Dtype;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// File name of the weights in a model directory.
 pub const WEIGHTS_FILE: &str = "model.safetensors";
@@ -37,18 +37,9 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
     }
 }
 
-/// `path` with `.tmp` appended: the name a file is written under before its rename.
-fn temporary_path(path: &Path) -> PathBuf {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    PathBuf::from(tmp)
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temporary_path(path);
-    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+/// Writes `bytes` to `path` atomically: a temporary file, `fsync`, rename ([`rl_io`]).
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    Ok(rl_io::write_atomic(path, bytes)?)
 }
 
 /// One named `f32` tensor in a file's layout, as a safetensors file stores it.
