@@ -24,6 +24,7 @@ use crate::{all, cartpole, evaluate, golden, report};
 #[derive(Parser, Debug)]
 #[command(
     name = "cargo xtask",
+    bin_name = "cargo xtask",
     about = "Reproduce the study's experiments and check them."
 )]
 pub struct Cli {
