@@ -43,42 +43,6 @@ impl TrainProgress {
         }
     }
 
-    /// Counts `n` more steps.
-    pub fn steps(&self, n: u64) {
-        self.bar.inc(n);
-    }
-
-    /// Counts a finished episode and its steps.
-    pub fn episode(&self, record: &crate::train::EpisodeRecord) {
-        self.bar.inc(record.length);
-        let mut recent = self
-            .recent
-            .lock()
-            .expect("no panics while holding the lock");
-        recent.0 += 1;
-        recent.1.push_back(record.ret);
-        if recent.1.len() > RECENT_EPISODES {
-            recent.1.pop_front();
-        }
-        let mean = recent.1.iter().sum::<f64>() / recent.1.len() as f64;
-        self.bar.set_message(format!(
-            "{:.0} steps/s, {} episodes, recent return {mean:.2}",
-            self.bar.per_sec(),
-            recent.0
-        ));
-    }
-
-    /// Counts the steps and episodes a resumed seed had already done.
-    pub fn resumed(&self, steps: u64, episodes: &[crate::train::EpisodeRecord]) {
-        self.bar.inc(steps);
-        let mut recent = self
-            .recent
-            .lock()
-            .expect("no panics while holding the lock");
-        recent.0 += episodes.len() as u64;
-        self.bar.reset_eta();
-    }
-
     /// Removes the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
@@ -88,14 +52,40 @@ impl TrainProgress {
 /// The seeds' threads share one bar, each through its own reference.
 #[cfg(feature = "full")]
 impl crate::train::TrainObserver for &TrainProgress {
+    /// Counts the steps and episodes a resumed seed had already done.
     fn resumed(&mut self, _seed: u64, step: u64, episodes: &[crate::train::EpisodeRecord]) {
-        TrainProgress::resumed(self, step, episodes);
+        self.bar.inc(step);
+        let mut recent = self
+            .recent
+            .lock()
+            .expect("no panics while holding the lock");
+        recent.0 += episodes.len() as u64;
+        self.bar.reset_eta();
     }
+
+    /// Counts a finished episode and its steps, and shows the recent mean return.
     fn episode(&mut self, end: &crate::train::EpisodeEnd<'_>) -> anyhow::Result<()> {
-        TrainProgress::episode(self, end.record);
+        self.bar.inc(end.record.length);
+        let mut recent = self
+            .recent
+            .lock()
+            .expect("no panics while holding the lock");
+        recent.0 += 1;
+        recent.1.push_back(end.record.ret);
+        if recent.1.len() > RECENT_EPISODES {
+            recent.1.pop_front();
+        }
+        let mean = recent.1.iter().sum::<f64>() / recent.1.len() as f64;
+        self.bar.set_message(format!(
+            "{:.0} steps/s, {} episodes, recent return {mean:.2}",
+            self.bar.per_sec(),
+            recent.0
+        ));
         Ok(())
     }
+
+    /// Counts the steps of an episode the budget cut short.
     fn steps(&mut self, _seed: u64, n: u64) {
-        TrainProgress::steps(self, n);
+        self.bar.inc(n);
     }
 }
