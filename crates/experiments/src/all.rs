@@ -110,7 +110,7 @@ impl Part {
 }
 
 /// Runs taxi, cartpole, the three highway runs and highway-best, and writes the report.
-pub fn run(args: &AllArgs) -> Result<Summary<Value>> {
+pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
     let started = Instant::now();
     create_run_dir(&args.out)?;
     let mut done = Vec::new();
@@ -147,14 +147,7 @@ pub fn run(args: &AllArgs) -> Result<Summary<Value>> {
         .iter()
         .map(|p| Ok((p.name(), p.to_value()?)))
         .collect::<Result<Vec<_>>>()?;
-    let combined = Summary::combine("all", &parts, wall_seconds);
-    let summary = Summary {
-        experiment: combined.experiment,
-        passed: combined.passed,
-        checks: combined.checks,
-        wall_seconds,
-        metrics: serde_json::to_value(combined.metrics)?,
-    };
+    let summary = Summary::combine("all", &parts, wall_seconds);
     write_json(&args.out.join("summary.json"), &summary)?;
     println!(
         "\n{}: {} of {} experiments passed every check ({:.1} min); the report is {}",
