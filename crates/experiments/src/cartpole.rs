@@ -17,7 +17,7 @@ use serde_json::json;
 
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
-use crate::rollout::{Measures, NoMeasure, play};
+use crate::rollout::{EpisodeOutcome, Measures, NoMeasure, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::train::{
     self, EpisodeEnd, EpisodeRecord, Hooks, NoGuard, Outcome, StopRule, TrainObserver, TrainPlan,
@@ -172,18 +172,7 @@ impl StopRule for SolvedCheck<'_> {
         }
         self.last_check = done;
         let first = seeds::cartpole_check(self.seed, done as u64 - 1);
-        let mut greedy = GreedyPolicy::new(agent.network().clone());
-        let mut check_env = CartPole::new(CartPoleConfig::default());
-        // The greedy policy draws nothing from the generator.
-        let mut unused = rng_from_seed(0);
-        let outcomes = play(
-            &mut check_env,
-            &mut greedy,
-            CHECK_EPISODES,
-            first,
-            &mut unused,
-            NoMeasure,
-        )?;
+        let outcomes = greedy_episodes(agent, CHECK_EPISODES, first)?;
         let mean = outcomes.iter().map(|o| o.episode_return).sum::<f64>() / outcomes.len() as f64;
         self.bar.println(format!(
             "episode {done}: greedy check {mean:.1} over {CHECK_EPISODES} episodes"
@@ -197,6 +186,22 @@ impl StopRule for SolvedCheck<'_> {
         }
         Ok(false)
     }
+}
+
+/// Greedy episodes of `agent`'s network on CartPole-v1, reset from `first`, `first + 1`, ...
+fn greedy_episodes(agent: &Dqn, episodes: usize, first: u64) -> Result<Vec<EpisodeOutcome>> {
+    let mut greedy = GreedyPolicy::new(agent.network().clone());
+    let mut env = CartPole::new(CartPoleConfig::default());
+    // The greedy policy draws nothing from the generator.
+    let mut unused = rng_from_seed(0);
+    play(
+        &mut env,
+        &mut greedy,
+        episodes,
+        first,
+        &mut unused,
+        NoMeasure,
+    )
 }
 
 /// Trains until solved or out of episodes, evaluates on fresh seeds and writes the run folder.
@@ -282,17 +287,7 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     agent
         .save(&args.out.join("model"))
         .context("saving the model")?;
-    let mut greedy = GreedyPolicy::new(agent.network().clone());
-    let mut env = CartPole::new(CartPoleConfig::default());
-    let mut unused = rng_from_seed(0);
-    let outcomes = play(
-        &mut env,
-        &mut greedy,
-        args.eval_episodes,
-        seeds::cartpole_eval(args.seed),
-        &mut unused,
-        NoMeasure,
-    )?;
+    let outcomes = greedy_episodes(&agent, args.eval_episodes, seeds::cartpole_eval(args.seed))?;
     let eval = Measures::of(&outcomes);
 
     // Output.
