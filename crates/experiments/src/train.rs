@@ -158,12 +158,6 @@ pub trait Guard<E> {
     fn check(&mut self, env: &E, proposed: usize) -> (usize, bool);
 }
 
-impl<E, G: Guard<E> + ?Sized> Guard<E> for &mut G {
-    fn check(&mut self, env: &E, proposed: usize) -> (usize, bool) {
-        (**self).check(env, proposed)
-    }
-}
-
 /// No guard: every proposal is executed.
 #[derive(Debug, Clone, Copy)]
 pub struct NoGuard;
