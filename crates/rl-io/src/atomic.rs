@@ -5,6 +5,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::fault::fault_point;
 
 /// `path` with `suffix` appended to its file name (`a/b.json` -> `a/b.json.tmp`).
 pub fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
@@ -85,6 +86,7 @@ impl AtomicFile {
         file.sync_all()
             .map_err(|e| Error::new("syncing", &self.tmp, e))?;
         drop(file);
+        fault_point("file-rename", &self.path);
         std::fs::rename(&self.tmp, &self.path).map_err(|e| {
             Error::new(format!("renaming {} to", self.tmp.display()), &self.path, e)
         })?;
@@ -116,8 +118,18 @@ impl Drop for AtomicFile {
 /// `dir.old` whole, which a reader takes when `dir` is missing (see [`existing_dir`]).
 ///
 /// The files inside `new` must already be on disk (written with [`write_atomic`] or
-/// [`AtomicFile`]); `new` itself and the parent folder are synced here.
+/// [`AtomicFile`]); `new` itself and the parent folder are synced here. When the swap
+/// fails, `new` is removed (it is not needed: `dir` or `dir.old` is still the last whole
+/// folder), so that a full disk does not stay fuller for the failed attempt.
 pub fn replace_dir(new: &Path, dir: &Path) -> Result<()> {
+    let swapped = swap_dir(new, dir);
+    if swapped.is_err() && new.exists() {
+        let _ = std::fs::remove_dir_all(new);
+    }
+    swapped
+}
+
+fn swap_dir(new: &Path, dir: &Path) -> Result<()> {
     let old = with_suffix(dir, ".old");
     sync_dir(new)?;
     if dir.exists() {
@@ -126,11 +138,13 @@ pub fn replace_dir(new: &Path, dir: &Path) -> Result<()> {
         }
         std::fs::rename(dir, &old)
             .map_err(|e| Error::new(format!("renaming {} to", dir.display()), &old, e))?;
+        fault_point("dir-swap", dir);
     }
     std::fs::rename(new, dir)
         .map_err(|e| Error::new(format!("renaming {} to", new.display()), dir, e))?;
     sync_dir(parent(dir))?;
     if old.exists() {
+        fault_point("dir-cleanup", dir);
         std::fs::remove_dir_all(&old).map_err(|e| Error::new("removing", &old, e))?;
     }
     Ok(())
@@ -227,5 +241,22 @@ mod tests {
         let old = with_suffix(&target, ".old");
         std::fs::rename(&target, &old).unwrap();
         assert_eq!(existing_dir(&target), Some(old));
+    }
+
+    #[test]
+    fn a_failed_folder_swap_removes_the_new_folder_and_keeps_the_old_one() {
+        let dir = Scratch::new("failed-swap");
+        let target = dir.0.join("seed0");
+        std::fs::create_dir_all(&target).unwrap();
+        write_atomic(&target.join("state"), b"old").unwrap();
+        // A file where the swap wants to move the old folder: removing it as a folder fails.
+        write_atomic(&with_suffix(&target, ".old"), b"in the way").unwrap();
+        let new = with_suffix(&target, ".tmp");
+        std::fs::create_dir_all(&new).unwrap();
+        write_atomic(&new.join("state"), b"new").unwrap();
+        let err = replace_dir(&new, &target).unwrap_err().to_string();
+        assert!(err.contains("seed0.old"), "{err}");
+        assert!(!new.exists());
+        assert_eq!(std::fs::read(target.join("state")).unwrap(), b"old");
     }
 }

@@ -8,6 +8,9 @@
 //! beside the old one. [`crc32c`] is the checksum of TensorBoard's records and of
 //! the files that carry a checksum.
 //!
+//! For tests only, the environment variable [`FAULT_ENV`] makes the process abort itself at
+//! a chosen step of a write (see [`FAULT_POINTS`]), to check what such an interruption leaves.
+//!
 //! ```
 //! let dir = std::env::temp_dir().join(format!("rl-io-doc-{}", std::process::id()));
 //! std::fs::create_dir_all(&dir).unwrap();
@@ -20,7 +23,9 @@
 mod atomic;
 mod crc;
 mod error;
+mod fault;
 
 pub use atomic::{AtomicFile, existing_dir, replace_dir, sync_dir, with_suffix, write_atomic};
 pub use crc::crc32c;
 pub use error::{Error, Result};
+pub use fault::{FAULT_ENV, FAULT_POINTS};
