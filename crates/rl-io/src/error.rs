@@ -32,3 +32,19 @@ impl Error {
 
 /// The result of a file operation.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// Why [`crate::lock_dir`] did not lock a folder.
+#[derive(Debug, thiserror::Error)]
+pub enum LockError {
+    /// Another holder has the folder locked.
+    #[error("another process{} holds the lock on {}", pid.map(|p| format!(" (pid {p})")).unwrap_or_default(), dir.display())]
+    Busy {
+        /// The folder.
+        dir: PathBuf,
+        /// The holder's process id, as it wrote it into the lock file (if it had yet).
+        pid: Option<u32>,
+    },
+    /// The lock file could not be opened, locked or written.
+    #[error(transparent)]
+    File(#[from] Error),
+}
