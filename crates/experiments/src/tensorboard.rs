@@ -70,6 +70,7 @@ fn scalar_event(wall_time: f64, step: u64, tag: &str, value: f32) -> Vec<u8> {
 #[derive(Debug)]
 pub struct EventWriter {
     path: PathBuf,
+    name: String,
     out: AtomicFile,
 }
 
@@ -86,6 +87,7 @@ impl EventWriter {
         let mut writer = EventWriter {
             out: AtomicFile::create_via(&path, &tmp)?,
             path,
+            name: name.to_string(),
         };
         let first = event(now.as_secs_f64(), 0, |out| {
             bytes_field(out, 3, b"brain.Event:2");
@@ -119,9 +121,27 @@ impl EventWriter {
         self.record(&scalar_event(wall, step, tag, value as f32))
     }
 
-    /// Syncs the file and moves it into place.
+    /// Syncs the file and moves it into place, then removes the folder's older event files
+    /// of the same name: a run written again into its folder (a resumed run that had
+    /// already written its records before it was interrupted) leaves one file, not two
+    /// that TensorBoard would show as one doubled curve.
     pub fn finish(self) -> Result<PathBuf> {
         self.out.commit()?;
+        let dir = self.path.parent().unwrap_or(Path::new("."));
+        let suffix = format!(".{}", self.name);
+        let entries =
+            std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))?;
+        for entry in entries {
+            let entry = entry.with_context(|| format!("listing {}", dir.display()))?;
+            let file = entry.file_name().to_string_lossy().into_owned();
+            let stale = file.starts_with("events.out.tfevents.")
+                && file.ends_with(&suffix)
+                && entry.path() != self.path;
+            if stale {
+                std::fs::remove_file(entry.path())
+                    .with_context(|| format!("removing {}", entry.path().display()))?;
+            }
+        }
         Ok(self.path)
     }
 }
@@ -247,6 +267,28 @@ mod tests {
         std::fs::write(&path, &bytes).unwrap();
         let err = read_scalars(&path).unwrap_err().to_string();
         assert!(err.contains("checksum"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn writing_a_log_again_leaves_one_event_file_of_that_name() {
+        let dir = std::env::temp_dir().join(format!("tb-again-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // An event file of an earlier write, and one of another log that must stay.
+        std::fs::write(dir.join("events.out.tfevents.1.toy"), b"").unwrap();
+        std::fs::write(dir.join("events.out.tfevents.1.other"), b"").unwrap();
+        let mut w = EventWriter::create(&dir, "toy").unwrap();
+        w.scalar("a", 1, 2.0).unwrap();
+        let path = w.finish().unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        let kept = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert_eq!(names, vec!["events.out.tfevents.1.other".to_string(), kept]);
+        assert_eq!(read_scalars(&path).unwrap().len(), 1);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -381,7 +381,12 @@ where
         if let Some(c) = &plan.checkpoint
             && (state.t >= next_checkpoint || state.t == plan.steps)
         {
-            save(&c.dir, &agent, &rng, &state, best.as_ref())?;
+            if let Err(err) = save(&c.dir, &agent, &rng, &state, best.as_ref()) {
+                // A checkpoint that could not be written whole (a full disk) must not keep
+                // the space its part took; the previous one in `c.dir` is untouched.
+                let _ = std::fs::remove_dir_all(with_suffix(&c.dir, ".tmp"));
+                return Err(err);
+            }
             observer.checkpoint(seed, state.t, &c.dir);
             next_checkpoint = (state.t / every + 1).saturating_mul(every);
             if c.stop_after.is_some_and(|s| state.t >= s) && state.t < plan.steps {
