@@ -1,15 +1,28 @@
-//! Checkpoints: an interrupted highway run resumes to exactly the uninterrupted result.
+//! Checkpoints: a highway run interrupted from inside (`--stop-after`), killed from outside
+//! at random moments, or aborted at each of rl-io's fault points resumes to exactly the
+//! uninterrupted result.
 
 use crate::support::*;
+use rand::RngExt;
+use serde_json::Value;
+use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 
-fn highway_short(out: &Path, extra: &[&str]) -> std::process::Output {
-    runner()
+/// The short run's training steps per seed.
+const STEPS: u64 = 2400;
+
+/// The short highway run (2 seeds, 2,400 steps, a checkpoint every 600 steps) into `out`.
+pub fn highway_short_command(out: &Path, extra: &[&str]) -> Command {
+    let mut command = runner();
+    command
         .args([
             "reproduce",
             "highway-ddqn",
             "--steps",
-            "2400",
+            &STEPS.to_string(),
             "--seeds",
             "2",
             "--eval-episodes",
@@ -21,26 +34,81 @@ fn highway_short(out: &Path, extra: &[&str]) -> std::process::Output {
         ])
         .args(["--set", "learning_starts=200", "--out"])
         .arg(out)
-        .args(extra)
-        .output()
-        .unwrap()
+        .args(extra);
+    command
+}
+
+fn highway_short(out: &Path, extra: &[&str]) -> Output {
+    highway_short_command(out, extra).output().unwrap()
+}
+
+/// The short run, uninterrupted, once for every test that compares against it: its folder
+/// and exit code.
+pub fn uninterrupted() -> (&'static Path, Option<i32>) {
+    static RUN: OnceLock<(Scratch, Option<i32>)> = OnceLock::new();
+    let (dir, code) = RUN.get_or_init(|| {
+        let whole = Scratch::new("resume-whole");
+        let done = highway_short(&whole, &[]);
+        // Too short to learn: the checks may fail (exit 1), but the run must not error.
+        expect_code(&done, &[0, 1]);
+        (whole, done.status.code())
+    });
+    (dir.path(), *code)
+}
+
+/// The step of the checkpoint the run would resume `seed` from (0 without one).
+fn checkpoint_step(out: &Path, seed: u64) -> u64 {
+    let dir = out.join("checkpoints").join(format!("seed{seed}"));
+    rl_io::existing_dir(&dir)
+        .and_then(|d| std::fs::read_to_string(d.join("trainer.json")).ok())
+        .and_then(|text| serde_json::from_str::<Value>(&text).ok())
+        .and_then(|v| v["t"].as_u64())
+        .unwrap_or(0)
+}
+
+/// How far both seeds have come: the lower of their checkpoints' steps.
+fn progress(out: &Path) -> u64 {
+    checkpoint_step(out, 0).min(checkpoint_step(out, 1))
+}
+
+/// What an interruption left in a run folder: each seed's checkpoint step, and the
+/// temporary files and folders still there.
+fn landing(out: &Path) -> String {
+    let leftovers: Vec<String> = run_files(out)
+        .into_keys()
+        .filter(|f| f.contains(".tmp") || f.contains(".old"))
+        // A checkpoint folder counts once, not once per file in it.
+        .map(|f| match f.find(".tmp/").or_else(|| f.find(".old/")) {
+            Some(i) => f[..i + 5].to_string(),
+            None => f,
+        })
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    format!(
+        "checkpoints at steps {} and {}, summary {}, leftovers {leftovers:?}",
+        checkpoint_step(out, 0),
+        checkpoint_step(out, 1),
+        if out.join("summary.json").exists() {
+            "written"
+        } else {
+            "not yet"
+        }
+    )
 }
 
 #[test]
 fn an_interrupted_highway_run_resumes_to_exactly_the_uninterrupted_result() {
-    let whole = Scratch::new("resume-whole");
+    let (whole, code) = uninterrupted();
     let parts = Scratch::new("resume-parts");
-    let done = highway_short(&whole, &[]);
-    assert!(matches!(done.status.code(), Some(0 | 1)), "{done:?}");
 
     let stopped = highway_short(&parts, &["--stop-after", "1000"]);
     assert_eq!(stopped.status.code(), Some(2), "{stopped:?}");
     let stderr = String::from_utf8_lossy(&stopped.stderr);
     assert!(stderr.contains("--resume"), "{stderr}");
     assert!(!parts.join("summary.json").exists());
-    let trainer = read_json(&parts.join("checkpoints/seed0/trainer.json"));
-    let t = trainer["t"].as_u64().unwrap();
-    assert!((1000..2400).contains(&t), "stopped at step {t}");
+    let t = checkpoint_step(&parts, 0);
+    assert!((1000..STEPS).contains(&t), "stopped at step {t}");
 
     // Resuming against another budget is refused, with the reason.
     let other = runner()
@@ -64,34 +132,13 @@ fn an_interrupted_highway_run_resumes_to_exactly_the_uninterrupted_result() {
     );
 
     let resumed = highway_short(&parts, &["--resume"]);
-    assert_eq!(resumed.status.code(), done.status.code(), "{resumed:?}");
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
     assert!(String::from_utf8_lossy(&resumed.stdout).contains("resumed from checkpoints"));
-    for file in [
-        "metrics.jsonl",
-        "model_seed0/model.safetensors",
-        "model_seed1/model.safetensors",
-    ] {
-        assert!(
-            std::fs::read(whole.join(file)).unwrap() == std::fs::read(parts.join(file)).unwrap(),
-            "{file} differs after resuming"
-        );
-    }
-    let (a, b) = (
-        read_json(&whole.join("summary.json")),
-        read_json(&parts.join("summary.json")),
-    );
-    for key in [
-        "eval",
-        "eval_shielded",
-        "eval_default_reward",
-        "mean_curve",
-        "validations",
-        "selected_steps",
-    ] {
-        assert_eq!(a["metrics"][key], b["metrics"][key], "{key}");
-    }
+    assert_same_run(whole, &parts);
+
     // Validated every 500 steps, at episode ends: about five times per seed, and each
     // seed is evaluated with the network of its best validation.
+    let a = read_json(&whole.join("summary.json"));
     let validations = a["metrics"]["validations"].as_array().unwrap();
     assert_eq!(validations.len(), 2);
     for (seed, v) in validations.iter().enumerate() {
@@ -103,4 +150,138 @@ fn an_interrupted_highway_run_resumes_to_exactly_the_uninterrupted_result() {
             .unwrap();
         assert_eq!(a["metrics"]["selected_steps"][seed], best[0]);
     }
+}
+
+/// The kills the test aims to land.
+const KILLS: usize = 5;
+
+#[test]
+fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_result() {
+    let (whole, code) = uninterrupted();
+    let parts = Scratch::new("killed");
+    let mut rng = rl_core::rng_from_seed(2026);
+    let mut landed = Vec::new();
+    // While the run trains, each attempt waits for both seeds to write a checkpoint beyond
+    // the one it resumed from, so that the run gets on between kills however loaded the
+    // machine is, then for a random share of the time that took, and kills the run wherever
+    // it then is. Once training is done, the kills aim at the evaluation and the output.
+    for attempt in 0..2 * KILLS {
+        if landed.len() == KILLS {
+            break;
+        }
+        let before = progress(&parts);
+        let mut child = highway_short_command(&parts, &["--resume"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let started = Instant::now();
+        let waited = loop {
+            if before == STEPS || progress(&parts) > before {
+                break Ok(started.elapsed());
+            }
+            if let Some(status) = child.try_wait().unwrap() {
+                break Err(status);
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        let status = match waited {
+            Ok(waited) => {
+                let span = if before == STEPS {
+                    Duration::from_millis(300)
+                } else {
+                    waited
+                };
+                std::thread::sleep(span.mul_f64(rng.random_range(0.0..1.0)));
+                let _ = child.kill();
+                child.wait().unwrap()
+            }
+            Err(status) => status,
+        };
+        if status.signal() == Some(9) {
+            let where_ = landing(&parts);
+            println!(
+                "attempt {attempt}: resumed from step {before}, killed after {:?}: {where_}",
+                started.elapsed()
+            );
+            landed.push(where_);
+        } else {
+            // The run finished before the kill: only possible after training.
+            assert_eq!(before, STEPS, "attempt {attempt}: {status:?}");
+            assert_eq!(status.code(), code, "attempt {attempt}: {status:?}");
+            println!("attempt {attempt}: the run finished before the kill");
+            break;
+        }
+    }
+    assert!(landed.len() >= 3, "{landed:?}");
+
+    let resumed = highway_short(&parts, &["--resume"]);
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
+    assert_same_run(whole, &parts);
+}
+
+/// Runs the short run with `--resume`, aborted at `fault`; returns its standard error.
+fn aborted_at(out: &Path, fault: &str) -> String {
+    let run = highway_short_command(out, &["--resume"])
+        .env(rl_io::FAULT_ENV, fault)
+        .output()
+        .unwrap();
+    let stderr = stderr(&run);
+    assert_eq!(
+        run.status.signal(),
+        Some(6),
+        "{fault}: not aborted: {run:?}"
+    );
+    let point = fault.split(':').next().unwrap();
+    assert!(stderr.contains(&format!("aborting at {point}")), "{stderr}");
+    println!("{fault}: {}", landing(out));
+    stderr
+}
+
+/// The seed whose checkpoint folder is in the state `state` says, if any.
+fn seed_where(out: &Path, state: impl Fn(&Path, &Path) -> bool) -> Option<u64> {
+    (0..2).find(|seed| {
+        let dir = out.join("checkpoints").join(format!("seed{seed}"));
+        state(&dir, &rl_io::with_suffix(&dir, ".old"))
+    })
+}
+
+#[test]
+fn a_highway_run_aborted_at_each_fault_point_resumes_to_exactly_the_uninterrupted_result() {
+    let (whole, code) = uninterrupted();
+    let parts = Scratch::new("faults");
+
+    // In the first checkpoints: config.json is the first file renamed into place, then
+    // each seed writes four files into its checkpoint folder.
+    let stderr = aborted_at(&parts, "file-rename:6");
+    assert!(stderr.contains("checkpoints/seed"), "{stderr}");
+    assert!(!parts.join("summary.json").exists());
+
+    // Between the renames of a checkpoint swap: the seed's previous checkpoint is only
+    // `<seed>.old`, and that is what the resumed run must take.
+    aborted_at(&parts, "dir-swap:2");
+    let swapped = seed_where(&parts, |dir, old| !dir.exists() && old.exists());
+    assert!(swapped.is_some(), "{}", landing(&parts));
+
+    // After the swap, before the old folder is removed: both are there.
+    aborted_at(&parts, "dir-cleanup:2");
+    let both = seed_where(&parts, |dir, old| dir.exists() && old.exists());
+    assert!(both.is_some(), "{}", landing(&parts));
+
+    let resumed = highway_short(&parts, &["--resume"]);
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
+    assert_same_run(whole, &parts);
+
+    // Resumed once more, a finished run only writes its results again, one file after the
+    // other, the summary last: abort before that last rename, then finish.
+    let results = run_files(whole)
+        .keys()
+        .filter(|f| !f.starts_with("checkpoints/"))
+        .count();
+    let stderr = aborted_at(&parts, &format!("file-rename:{results}"));
+    assert!(stderr.contains("summary.json"), "{stderr}");
+    assert!(parts.join("summary.json.tmp").exists());
+    let resumed = highway_short(&parts, &["--resume"]);
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
+    assert_same_run(whole, &parts);
 }

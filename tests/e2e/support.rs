@@ -119,3 +119,83 @@ pub fn trained_highway() -> &'static Path {
     })
     .path()
 }
+
+/// The keys of a run's JSON files that measure wall-clock time, not results.
+const WALL_CLOCK_KEYS: &[&str] = &["wall_seconds", "train_seconds", "train_steps_per_second"];
+
+/// `value` without its wall-clock fields, at any depth.
+fn without_wall_clock(value: Value) -> Value {
+    match value {
+        Value::Object(map) => Value::Object(
+            map.into_iter()
+                .filter(|(k, _)| !WALL_CLOCK_KEYS.contains(&k.as_str()))
+                .map(|(k, v)| (k, without_wall_clock(v)))
+                .collect(),
+        ),
+        Value::Array(items) => Value::Array(items.into_iter().map(without_wall_clock).collect()),
+        other => other,
+    }
+}
+
+/// Every file under `dir` by its path relative to `dir`, with a TensorBoard event file's
+/// creation time (in its name) replaced by `*`; the run's lock file is left out.
+pub fn run_files(dir: &Path) -> std::collections::BTreeMap<String, PathBuf> {
+    fn walk(root: &Path, dir: &Path, out: &mut std::collections::BTreeMap<String, PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, out);
+                continue;
+            }
+            let relative = path
+                .strip_prefix(root)
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            if relative == rl_io::LOCK_FILE {
+                continue;
+            }
+            let key = match relative.split_once("events.out.tfevents.") {
+                Some((head, tail)) => {
+                    let name = tail.split_once('.').map_or(tail, |(_, name)| name);
+                    format!("{head}events.out.tfevents.*.{name}")
+                }
+                None => relative,
+            };
+            out.insert(key, path);
+        }
+    }
+    let mut files = std::collections::BTreeMap::new();
+    walk(dir, dir, &mut files);
+    files
+}
+
+/// Asserts that the run folder `actual` holds the same files as `expected`, each equal byte
+/// for byte, except what measures wall-clock time: the seconds and rates of JSON files and
+/// TensorBoard's `wall_time` (event files are compared by their scalars).
+pub fn assert_same_run(expected: &Path, actual: &Path) {
+    let (want, got) = (run_files(expected), run_files(actual));
+    assert_eq!(
+        want.keys().collect::<Vec<_>>(),
+        got.keys().collect::<Vec<_>>(),
+        "the two run folders hold different files"
+    );
+    for (name, a) in &want {
+        let b = &got[name];
+        if name.ends_with(".json") {
+            assert_eq!(
+                without_wall_clock(read_json(a)),
+                without_wall_clock(read_json(b)),
+                "{name} differs"
+            );
+        } else if name.contains("tfevents") {
+            let scalars = |p: &Path| experiments::tensorboard::read_scalars(p).unwrap();
+            assert!(scalars(a) == scalars(b), "{name} differs");
+        } else {
+            assert!(
+                std::fs::read(a).unwrap() == std::fs::read(b).unwrap(),
+                "{name} differs"
+            );
+        }
+    }
+}
