@@ -4,6 +4,7 @@
 
 mod cartpole;
 mod cli;
+mod concurrent;
 mod evaluate;
 mod golden;
 mod highway;

@@ -112,7 +112,7 @@ impl Part {
 /// Runs taxi, cartpole, the three highway runs and highway-best, and writes the report.
 pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
     let started = Instant::now();
-    create_run_dir(&args.out)?;
+    let _lock = create_run_dir(&args.out)?;
     let mut done = Vec::new();
     done.push(Part::Taxi(taxi::run(&taxi::TaxiArgs {
         seed: args.seed,
@@ -172,6 +172,8 @@ fn files(out: &Path, name: &str) -> String {
         .map(|entries| {
             entries
                 .filter_map(|e| e.ok())
+                // Hidden files (the run's lock) are not results.
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
                 .map(|e| {
                     let file = e.file_name().to_string_lossy().into_owned();
                     let slash = if e.path().is_dir() { "/" } else { "" };

@@ -216,7 +216,7 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     let episodes = args.episodes.unwrap_or(STUDY_EPISODES);
     config.total_timesteps = (episodes * 500) as u64;
     config.validate()?;
-    create_run_dir(&args.out)?;
+    let _lock = create_run_dir(&args.out)?;
     write_json(
         &args.out.join("config.json"),
         &json!({"experiment": "cartpole", "seed": args.seed, "episodes": episodes,

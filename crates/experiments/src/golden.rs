@@ -77,9 +77,13 @@ pub fn run(files: &[PathBuf], emit: Option<&Path>) -> Result<usize> {
     if files.is_empty() {
         bail!("no golden files given: pass one or more paths, e.g. data/golden/*.json");
     }
-    if let Some(dir) = emit {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
+    let _lock = match emit {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            Some(crate::report::lock_out_dir(dir, "--emit")?)
+        }
+        None => None,
+    };
     let (mut passed, mut failed) = (0, 0);
     for path in files {
         match replay_file(path) {

@@ -252,10 +252,27 @@ impl<M> Summary<M> {
     }
 }
 
-/// Creates the run folder (and its parents).
-pub fn create_run_dir(dir: &Path) -> Result<()> {
+/// Creates the run folder (and its parents) and locks it for this run: the lock lasts while
+/// the returned guard lives, or until the process ends however it ends. A folder another
+/// run is writing in is refused, naming that run, instead of interleaving both runs' files.
+pub fn create_run_dir(dir: &Path) -> Result<rl_io::DirLock> {
     std::fs::create_dir_all(dir)
-        .with_context(|| format!("creating the run folder {}", dir.display()))
+        .with_context(|| format!("creating the run folder {}", dir.display()))?;
+    lock_out_dir(dir, "--out")
+}
+
+/// Locks a folder this process writes into (see [`create_run_dir`]); `option` is the
+/// command-line option that chose the folder, for the refusal's advice.
+pub fn lock_out_dir(dir: &Path, option: &str) -> Result<rl_io::DirLock> {
+    match rl_io::lock_dir(dir) {
+        Ok(lock) => Ok(lock),
+        Err(rl_io::LockError::Busy { dir, pid }) => bail!(
+            "another run{} is writing in {}; wait for it to finish or choose another {option}",
+            pid.map(|p| format!(" (pid {p})")).unwrap_or_default(),
+            dir.display()
+        ),
+        Err(rl_io::LockError::File(e)) => Err(e.into()),
+    }
 }
 
 #[cfg(test)]
@@ -297,7 +314,7 @@ mod tests {
     fn atomic_writes_leave_no_temporary_file() {
         let dir = std::env::temp_dir().join(format!("experiments-report-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        create_run_dir(&dir).unwrap();
+        let _lock = create_run_dir(&dir).unwrap();
         let path = dir.join("x.json");
         write_json(&path, &json!({"k": 1})).unwrap();
         assert_eq!(

@@ -209,7 +209,7 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
         config.episodes = episodes;
     }
     config.validate()?;
-    create_run_dir(&args.out)?;
+    let _lock = create_run_dir(&args.out)?;
     write_json(
         &args.out.join("config.json"),
         &json!({"experiment": "taxi", "seed": args.seed, "eval_episodes": args.eval_episodes,

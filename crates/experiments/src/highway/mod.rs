@@ -443,7 +443,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
     dqn.validate()?;
     let steps = args.steps.unwrap_or(run.steps);
     let envs = EnvConfigs::new(run, &args.env_overrides)?;
-    create_run_dir(&out)?;
+    let _lock = create_run_dir(&out)?;
     let seeds: Vec<u64> = seeds::consecutive(args.seed, args.seeds as usize).collect();
     let shield_training = args.shield_training().or(run.shield_training);
     write_json(
@@ -562,7 +562,7 @@ pub fn run_all(
 ) -> Result<Summary<std::collections::BTreeMap<String, HighwayMetrics>>> {
     let started = Instant::now();
     let out = args.out_for("highway");
-    create_run_dir(&out)?;
+    let _lock = create_run_dir(&out)?;
     let mut summaries = Vec::new();
     for r in runs::runs() {
         let sub = HighwayArgs {
