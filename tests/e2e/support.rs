@@ -199,3 +199,60 @@ pub fn assert_same_run(expected: &Path, actual: &Path) {
         }
     }
 }
+
+/// A file system mounted for one test, unmounted on drop (the tests run as root; where
+/// mounting is not allowed, the constructors say why and the test skips).
+#[derive(Debug)]
+pub struct Mount(PathBuf);
+
+/// Runs `mount` with `args`; its complaint when it fails.
+fn mount(args: &[&std::ffi::OsStr]) -> Result<(), String> {
+    let out = Command::new("mount")
+        .args(args)
+        .output()
+        .map_err(|e| format!("running mount: {e}"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "mount {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ))
+    }
+}
+
+impl Mount {
+    /// A tmpfs of `size` bytes on the existing folder `dir`.
+    pub fn tmpfs(dir: &Path, size: u64) -> Result<Self, String> {
+        let options = format!("size={size}");
+        mount(&[
+            "-t".as_ref(),
+            "tmpfs".as_ref(),
+            "-o".as_ref(),
+            options.as_ref(),
+            "tmpfs".as_ref(),
+            dir.as_os_str(),
+        ])?;
+        Ok(Mount(dir.to_owned()))
+    }
+
+    /// The existing folder `dir` mounted over itself, read-only.
+    pub fn read_only(dir: &Path) -> Result<Self, String> {
+        mount(&["--bind".as_ref(), dir.as_os_str(), dir.as_os_str()])?;
+        let bound = Mount(dir.to_owned());
+        mount(&["-o".as_ref(), "remount,bind,ro".as_ref(), dir.as_os_str()])?;
+        Ok(bound)
+    }
+
+    /// Changes the mount's options (`size=...` of a tmpfs).
+    pub fn remount(&self, options: &str) {
+        let options = format!("remount,{options}");
+        mount(&["-o".as_ref(), options.as_ref(), self.0.as_os_str()]).unwrap();
+    }
+}
+
+impl Drop for Mount {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).output();
+    }
+}
