@@ -7,14 +7,16 @@ use crate::support::*;
 use std::path::Path;
 use std::process::Output;
 
-/// The run's standard error is one `error:` line that names `path` and says `cause`.
+/// The run's standard error is one `error:` line that names `path` and says `cause` once.
 fn assert_one_line_error(run: &Output, path: &str, cause: &str) {
     assert_eq!(run.status.code(), Some(2), "{run:?}");
     let stderr = stderr(run);
     let lines: Vec<&str> = stderr.trim().lines().collect();
     assert_eq!(lines.len(), 1, "{stderr}");
     assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(path) && lines[0].contains(cause),
+        lines[0].starts_with("error: ")
+            && lines[0].contains(path)
+            && lines[0].matches(cause).count() == 1,
         "{stderr}"
     );
     assert!(!stderr.contains("panicked"), "{stderr}");

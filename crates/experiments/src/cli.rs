@@ -169,6 +169,24 @@ fn options_of(experiment: &str) -> Option<String> {
     Some(options.join(", "))
 }
 
+/// An error and its causes on one line, outermost first, each joined by `: `. A cause whose
+/// text its wrapper already ends with (a file error that prints the system's reason and also
+/// reports it as its source) is said once.
+pub fn error_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if line.ends_with(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 /// What the command line says instead of a task: help, or an error, and the exit code.
 #[derive(Debug)]
 pub struct Refusal {
@@ -207,4 +225,23 @@ pub fn parse(args: Vec<String>) -> std::result::Result<Cli, Refusal> {
         text,
         code: u8::try_from(err.exit_code()).unwrap_or(2),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_error_line_says_each_cause_once() {
+        let full = std::io::Error::from(std::io::ErrorKind::StorageFull);
+        let reason = full.to_string();
+        let err = anyhow::Error::from(rl_io::Error::new("writing", "/run/a.tmp", full))
+            .context("writing a checkpoint in /run");
+        assert_eq!(
+            error_line(&err),
+            format!("writing a checkpoint in /run: writing /run/a.tmp: {reason}")
+        );
+        let plain = anyhow::anyhow!("no such file").context("reading x");
+        assert_eq!(error_line(&plain), "reading x: no such file");
+    }
 }
