@@ -182,7 +182,13 @@ pub fn assert_same_run(expected: &Path, actual: &Path) {
     );
     for (name, a) in &want {
         let b = &got[name];
-        if name.ends_with(".json") {
+        let timed = |p: &Path| {
+            let text = std::fs::read_to_string(p).unwrap_or_default();
+            WALL_CLOCK_KEYS
+                .iter()
+                .any(|k| text.contains(&format!("\"{k}\"")))
+        };
+        if name.ends_with(".json") && (timed(a) || timed(b)) {
             assert_eq!(
                 without_wall_clock(read_json(a)),
                 without_wall_clock(read_json(b)),
@@ -255,4 +261,31 @@ impl Drop for Mount {
     fn drop(&mut self) {
         let _ = Command::new("umount").arg(&self.0).output();
     }
+}
+
+#[test]
+fn the_run_comparison_ignores_wall_clock_time_only() {
+    let (a, b) = (
+        Scratch::new("compare-a").created(),
+        Scratch::new("compare-b").created(),
+    );
+    for (dir, seconds, created) in [(&a, 1.5, 100), (&b, 2.5, 200)] {
+        let summary = serde_json::json!({"wall_seconds": seconds, "metrics": {"train_seconds": seconds, "return": 3.0}});
+        rl_io::write_atomic(&dir.join("summary.json"), summary.to_string().as_bytes()).unwrap();
+        let mut board =
+            experiments::tensorboard::EventWriter::create(&dir.join("tb"), "run").unwrap();
+        board.scalar("return", 1, 3.0).unwrap();
+        let path = board.finish().unwrap();
+        let renamed = path.with_file_name(format!("events.out.tfevents.{created}.run"));
+        std::fs::rename(&path, renamed).unwrap();
+        rl_io::write_atomic(&dir.join("metrics.jsonl"), b"{\"return\":3.0}\n").unwrap();
+    }
+    rl_io::lock_dir(&b).unwrap();
+    assert_same_run(&a, &b);
+    rl_io::write_atomic(&b.join("metrics.jsonl"), b"{\"return\":3.5}\n").unwrap();
+    let differs = std::panic::catch_unwind(|| assert_same_run(&a, &b)).unwrap_err();
+    let message = differs.downcast_ref::<String>().unwrap();
+    assert!(message.contains("metrics.jsonl differs"), "{message}");
+    rl_io::write_atomic(&b.join("left.tmp"), b"").unwrap();
+    assert!(std::panic::catch_unwind(|| assert_same_run(&a, &b)).is_err());
 }
