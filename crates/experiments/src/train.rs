@@ -109,7 +109,7 @@ pub struct Trained {
     pub agent: Dqn,
     /// Every finished episode, in order.
     pub episodes: Vec<EpisodeRecord>,
-    /// Wall time of the steps trained in this process [s].
+    /// Wall time of the steps trained in this process \[s\].
     pub seconds: f64,
     /// Steps trained in this process (fewer than the plan's after a resume).
     pub steps_here: u64,
