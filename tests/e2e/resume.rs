@@ -16,6 +16,12 @@ const STEPS: u64 = 2400;
 
 /// The short highway run (2 seeds, 2,400 steps, a checkpoint every 600 steps) into `out`.
 pub fn highway_short_command(out: &Path, extra: &[&str]) -> Command {
+    highway_short_checkpointed(out, 600, extra)
+}
+
+/// The short run with a checkpoint every `every` steps: the checkpoints' spacing is not part
+/// of a run's result, so any spacing ends with the same files.
+fn highway_short_checkpointed(out: &Path, every: u64, extra: &[&str]) -> Command {
     let mut command = runner();
     command
         .args([
@@ -28,7 +34,7 @@ pub fn highway_short_command(out: &Path, extra: &[&str]) -> Command {
             "--eval-episodes",
             "2",
             "--checkpoint-every",
-            "600",
+            &every.to_string(),
             "--validate-every",
             "500",
         ])
@@ -152,8 +158,13 @@ fn an_interrupted_highway_run_resumes_to_exactly_the_uninterrupted_result() {
     }
 }
 
-/// The kills the test aims to land.
-const KILLS: usize = 5;
+/// Kills that land while the run trains, then kills aimed at its evaluation and output
+/// (which miss when the run finishes first).
+const TRAINING_KILLS: u64 = 4;
+const OUTPUT_KILLS: u64 = 2;
+/// The killed runs' checkpoint spacing: the uninterrupted run's is 600, and a finer one
+/// gives the kills more places to land.
+const KILLED_EVERY: u64 = 200;
 
 #[test]
 fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_result() {
@@ -161,24 +172,33 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
     let parts = Scratch::new("killed");
     let mut rng = rl_core::rng_from_seed(2026);
     let mut landed = Vec::new();
-    // While the run trains, each attempt waits for both seeds to write a checkpoint beyond
-    // the one it resumed from, so that the run gets on between kills however loaded the
-    // machine is, then for a random share of the time that took, and kills the run wherever
-    // it then is. Once training is done, the kills aim at the evaluation and the output.
-    for attempt in 0..2 * KILLS {
-        if landed.len() == KILLS {
-            break;
-        }
+    // Each kill in training waits for both seeds to checkpoint at or past a step drawn from
+    // those ahead (leaving room for the kills still to come), so that the run gets on
+    // between kills however loaded the machine is, then for a random share of the time one
+    // checkpoint interval took, and kills the run wherever it then is.
+    for kill in 0..TRAINING_KILLS + OUTPUT_KILLS {
         let before = progress(&parts);
-        let mut child = highway_short_command(&parts, &["--resume"])
+        let room = KILLED_EVERY * TRAINING_KILLS.saturating_sub(kill);
+        let target = if kill < TRAINING_KILLS {
+            rng.random_range(before + 1..=STEPS - room)
+        } else {
+            STEPS
+        };
+        let mut child = highway_short_checkpointed(&parts, KILLED_EVERY, &["--resume"])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
         let started = Instant::now();
+        let (mut seen, mut changed, mut interval) = (before, started, None);
         let waited = loop {
-            if before == STEPS || progress(&parts) > before {
-                break Ok(started.elapsed());
+            let now = progress(&parts);
+            if now != seen {
+                interval = Some(changed.elapsed());
+                (seen, changed) = (now, Instant::now());
+            }
+            if now >= target {
+                break Ok(interval.unwrap_or(Duration::from_millis(300)));
             }
             if let Some(status) = child.try_wait().unwrap() {
                 break Err(status);
@@ -186,13 +206,8 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
             std::thread::sleep(Duration::from_millis(2));
         };
         let status = match waited {
-            Ok(waited) => {
-                let span = if before == STEPS {
-                    Duration::from_millis(300)
-                } else {
-                    waited
-                };
-                std::thread::sleep(span.mul_f64(rng.random_range(0.0..1.0)));
+            Ok(interval) => {
+                std::thread::sleep(interval.mul_f64(rng.random_range(0.0..1.0)));
                 let _ = child.kill();
                 child.wait().unwrap()
             }
@@ -201,19 +216,19 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
         if status.signal() == Some(9) {
             let where_ = landing(&parts);
             println!(
-                "attempt {attempt}: resumed from step {before}, killed after {:?}: {where_}",
+                "kill {kill}: resumed from step {before}, waited for {target}, killed after {:?}: {where_}",
                 started.elapsed()
             );
             landed.push(where_);
         } else {
-            // The run finished before the kill: only possible after training.
-            assert_eq!(before, STEPS, "attempt {attempt}: {status:?}");
-            assert_eq!(status.code(), code, "attempt {attempt}: {status:?}");
-            println!("attempt {attempt}: the run finished before the kill");
+            // The run finished before the kill: only possible once training was done.
+            assert!(kill >= TRAINING_KILLS, "kill {kill} missed: {status:?}");
+            assert_eq!(status.code(), code, "kill {kill}: {status:?}");
+            println!("kill {kill}: the run finished first");
             break;
         }
     }
-    assert!(landed.len() >= 3, "{landed:?}");
+    assert!(landed.len() as u64 >= TRAINING_KILLS, "{landed:?}");
 
     let resumed = highway_short(&parts, &["--resume"]);
     assert_eq!(resumed.status.code(), code, "{resumed:?}");
