@@ -128,14 +128,18 @@ impl EventWriter {
     pub fn finish(self) -> Result<PathBuf> {
         self.out.commit()?;
         let dir = self.path.parent().unwrap_or(Path::new("."));
-        let suffix = format!(".{}", self.name);
         let entries =
             std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))?;
         for entry in entries {
             let entry = entry.with_context(|| format!("listing {}", dir.display()))?;
             let file = entry.file_name().to_string_lossy().into_owned();
-            let stale = file.starts_with("events.out.tfevents.")
-                && file.ends_with(&suffix)
+            // `events.out.tfevents.<seconds>.<name>`, as `create` names them.
+            let stale = file
+                .strip_prefix("events.out.tfevents.")
+                .and_then(|rest| rest.split_once('.'))
+                .is_some_and(|(secs, name)| {
+                    name == self.name && secs.bytes().all(|b| b.is_ascii_digit())
+                })
                 && entry.path() != self.path;
             if stale {
                 std::fs::remove_file(entry.path())
@@ -278,6 +282,7 @@ mod tests {
         // An event file of an earlier write, and one of another log that must stay.
         std::fs::write(dir.join("events.out.tfevents.1.toy"), b"").unwrap();
         std::fs::write(dir.join("events.out.tfevents.1.other"), b"").unwrap();
+        std::fs::write(dir.join("events.out.tfevents.1.x.toy"), b"").unwrap();
         let mut w = EventWriter::create(&dir, "toy").unwrap();
         w.scalar("a", 1, 2.0).unwrap();
         let path = w.finish().unwrap();
@@ -287,7 +292,14 @@ mod tests {
             .collect();
         names.sort();
         let kept = path.file_name().unwrap().to_string_lossy().into_owned();
-        assert_eq!(names, vec!["events.out.tfevents.1.other".to_string(), kept]);
+        assert_eq!(
+            names,
+            vec![
+                "events.out.tfevents.1.other".to_string(),
+                "events.out.tfevents.1.x.toy".to_string(),
+                kept
+            ]
+        );
         assert_eq!(read_scalars(&path).unwrap().len(), 1);
         std::fs::remove_dir_all(&dir).unwrap();
     }
