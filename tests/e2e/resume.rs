@@ -51,6 +51,8 @@ fn highway_short(out: &Path, extra: &[&str]) -> Output {
 /// The short run, uninterrupted, once for every test that compares against it: its folder
 /// and exit code.
 pub fn uninterrupted() -> (&'static Path, Option<i32>) {
+    // Like `trained_highway`'s, this folder outlives the tests (statics are never dropped),
+    // under cargo's folder for test files.
     static RUN: OnceLock<(Scratch, Option<i32>)> = OnceLock::new();
     let (dir, code) = RUN.get_or_init(|| {
         let whole = Scratch::new("resume-whole");
