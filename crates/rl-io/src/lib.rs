@@ -6,8 +6,12 @@
 //! the old file or the new one, never a part of one. [`AtomicFile`] streams a file
 //! the same way; [`replace_dir`] swaps in a whole folder (a checkpoint) written
 //! beside the old one. [`crc32c`] is the checksum of TensorBoard's records and of
-//! the files that carry a checksum. [`lock_dir`] keeps a second process from writing into a
-//! folder another one is writing in.
+//! the files written for reloading: [`seal_json`] and [`open_json`] seal a JSON
+//! document with it and verify it, [`IntegrityError`] is the refusal of a file that
+//! fails its check, and [`warn_no_checksum`] the warning for one written before
+//! checksums were recorded (through the `log` facade: this crate prints nothing).
+//! [`lock_dir`] keeps a second process from writing into a folder another one is
+//! writing in.
 //!
 //! For tests only, the environment variable [`FAULT_ENV`] makes the process abort itself at
 //! a chosen step of a write (see [`FAULT_POINTS`]), to check what such an interruption leaves.
@@ -25,10 +29,15 @@ mod atomic;
 mod crc;
 mod error;
 mod fault;
+mod integrity;
 mod lock;
 
 pub use atomic::{AtomicFile, existing_dir, replace_dir, sync_dir, with_suffix, write_atomic};
 pub use crc::crc32c;
 pub use error::{Error, LockError, Result};
 pub use fault::{FAULT_ENV, FAULT_POINTS};
+pub use integrity::{
+    CHECKSUM_KEY, Crc32c, IntegrityError, OpenedJson, open_json, seal_json, verify,
+    warn_no_checksum,
+};
 pub use lock::{DirLock, LOCK_FILE, lock_dir};
