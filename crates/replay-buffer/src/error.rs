@@ -50,6 +50,32 @@ pub enum Error {
         /// Number of TD errors.
         td_errors: usize,
     },
+    /// A buffer that would need more memory than [`crate::MAX_BYTES`] once full.
+    #[error(
+        "capacity: {capacity} transitions of 2 x {obs_dim} f32{extra} would need {needed}; the limit is {limit}"
+    )]
+    TooLarge {
+        /// Transitions asked for.
+        capacity: usize,
+        /// Length of one observation.
+        obs_dim: usize,
+        /// What else the buffer holds per transition, in words (priority trees), or empty.
+        extra: &'static str,
+        /// The memory it would need when full.
+        needed: crate::Bytes,
+        /// The most allowed.
+        limit: crate::Bytes,
+    },
+    /// A transition with a NaN or infinite observation entry or reward.
+    #[error("{field}[{index}] = {value} is not finite: a replay buffer stores finite numbers")]
+    NonFinite {
+        /// Which argument (`obs`, `next_obs` or `reward`).
+        field: &'static str,
+        /// Position in it.
+        index: usize,
+        /// The value given.
+        value: f32,
+    },
     /// Raw parts handed to `from_parts` do not describe a consistent buffer.
     #[error("inconsistent replay buffer parts: {0}")]
     Parts(String),

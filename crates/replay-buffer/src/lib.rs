@@ -22,6 +22,7 @@
 mod batch;
 mod error;
 mod prioritized;
+mod size;
 mod tree;
 mod uniform;
 
@@ -31,5 +32,6 @@ pub use prioritized::{
     DEFAULT_ALPHA, DEFAULT_BETA0, DEFAULT_EPS, PrioritizedParts, PrioritizedReplayBuffer,
     PrioritySampling,
 };
+pub use size::{Bytes, MAX_BYTES};
 pub use tree::{MinTree, SumTree};
 pub use uniform::{ReplayBuffer, ReplayParts, Transition};

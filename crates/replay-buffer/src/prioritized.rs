@@ -1,7 +1,8 @@
 //! Proportional prioritized replay (Schaul et al. 2016), as Stable-Baselines 2 offered it.
 
+use crate::size::trees_bytes;
 use crate::tree::{MinTree, SumTree};
-use crate::{Batch, Error, ReplayBuffer, ReplayParts, Result};
+use crate::{Batch, Bytes, Error, MAX_BYTES, ReplayBuffer, ReplayParts, Result};
 use rand::RngExt;
 use rl_core::Rng;
 
@@ -75,8 +76,20 @@ pub struct PrioritizedParts {
 }
 
 impl PrioritizedReplayBuffer {
-    /// An empty buffer; `alpha >= 0` and `eps > 0`.
+    /// An empty buffer; `alpha >= 0` and `eps > 0`. Its priority trees are allocated at
+    /// once, so a capacity whose full buffer would take more than [`MAX_BYTES`] is
+    /// refused before anything is allocated.
     pub fn new(capacity: usize, obs_dim: usize, alpha: f64, eps: f64) -> Result<Self> {
+        let needed = Self::bytes_when_full(capacity, obs_dim);
+        if needed > MAX_BYTES {
+            return Err(Error::TooLarge {
+                capacity,
+                obs_dim,
+                extra: " with priority trees",
+                needed,
+                limit: MAX_BYTES,
+            });
+        }
         let buffer = ReplayBuffer::new(capacity, obs_dim)?;
         if !(alpha.is_finite() && alpha >= 0.0) {
             return Err(Error::InvalidParameter {
@@ -101,6 +114,16 @@ impl PrioritizedReplayBuffer {
             sum_tree: SumTree::new(capacity),
             min_tree: MinTree::new(capacity),
         })
+    }
+
+    /// The memory a buffer of `capacity` transitions of `obs_dim` floats takes when full,
+    /// its priority trees included.
+    pub fn bytes_when_full(capacity: usize, obs_dim: usize) -> Bytes {
+        Bytes(
+            ReplayBuffer::bytes_when_full(capacity, obs_dim)
+                .0
+                .saturating_add(trees_bytes(capacity)),
+        )
     }
 
     /// The same buffer drawing its masses with `sampling`.

@@ -1,6 +1,7 @@
 //! The uniform ring buffer: transitions stored flat, one contiguous vector per field.
 
-use crate::{Batch, Error, Result};
+use crate::size::transition_bytes;
+use crate::{Batch, Bytes, Error, MAX_BYTES, Result};
 use rand::RngExt;
 use rl_core::Rng;
 
@@ -74,7 +75,8 @@ impl ReplayBuffer {
     /// An empty buffer for `capacity` transitions of observations of length `obs_dim`.
     ///
     /// Memory grows as transitions arrive, so a large capacity costs nothing
-    /// until it is used.
+    /// until it is used; a capacity whose full buffer would take more than
+    /// [`MAX_BYTES`] is refused all the same, before it fills the memory.
     pub fn new(capacity: usize, obs_dim: usize) -> Result<Self> {
         if capacity == 0 {
             return Err(Error::InvalidParameter {
@@ -90,6 +92,16 @@ impl ReplayBuffer {
                 allowed: "integers >= 1",
             });
         }
+        let needed = Self::bytes_when_full(capacity, obs_dim);
+        if needed > MAX_BYTES {
+            return Err(Error::TooLarge {
+                capacity,
+                obs_dim,
+                extra: "",
+                needed,
+                limit: MAX_BYTES,
+            });
+        }
         Ok(ReplayBuffer {
             capacity,
             obs_dim,
@@ -102,6 +114,11 @@ impl ReplayBuffer {
             terminated: Vec::new(),
             truncated: Vec::new(),
         })
+    }
+
+    /// The memory a buffer of `capacity` transitions of `obs_dim` floats takes when full.
+    pub fn bytes_when_full(capacity: usize, obs_dim: usize) -> Bytes {
+        Bytes((capacity as u128).saturating_mul(transition_bytes(obs_dim)))
     }
 
     /// Maximum number of transitions held.
@@ -146,6 +163,9 @@ impl ReplayBuffer {
     ) -> Result<usize> {
         self.check_obs("obs", obs)?;
         self.check_obs("next_obs", next_obs)?;
+        check_finite("obs", obs)?;
+        check_finite("next_obs", next_obs)?;
+        check_finite("reward", &[reward])?;
         let slot = self.position;
         if self.len < self.capacity {
             self.obs.extend_from_slice(obs);
@@ -282,6 +302,15 @@ impl ReplayBuffer {
                 return fail(format!("{name} has {got} entries, expected {len}"));
             }
         }
+        for (name, values) in [
+            ("obs", &parts.obs),
+            ("next_obs", &parts.next_obs),
+            ("rewards", &parts.rewards),
+        ] {
+            if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return fail(format!("{name}[{i}] = {v} is not finite"));
+            }
+        }
         let expected_position = if len < parts.capacity {
             len
         } else {
@@ -302,5 +331,18 @@ impl ReplayBuffer {
         empty.terminated = parts.terminated;
         empty.truncated = parts.truncated;
         Ok(empty)
+    }
+}
+
+/// Refuses a NaN or infinite entry of `values`: one would make every batch that draws
+/// it, and then the whole network, NaN.
+fn check_finite(field: &'static str, values: &[f32]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(Error::NonFinite {
+            field,
+            index,
+            value: values[index],
+        }),
     }
 }

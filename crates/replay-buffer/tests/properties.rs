@@ -324,3 +324,92 @@ fn uniform_sampling_is_value_stable() {
 
 /// The slots seed 42 draws from a buffer of 10 (ChaCha8, rand 0.10 `random_range`).
 const PINNED_INDICES: [usize; 6] = [2, 6, 1, 9, 7, 4];
+
+/// The largest capacity whose full buffer fits in `MAX_BYTES` is taken, the next one
+/// refused with both sizes: two observations of `dim` floats, an action, a reward and
+/// two flags per transition, and for prioritized replay two trees of `2 * leaves` floats.
+#[test]
+fn a_capacity_just_over_the_memory_limit_is_refused_with_the_sizes() {
+    let limit = replay_buffer::MAX_BYTES.0;
+    let dim = 25;
+    let per_transition = 2 * dim as u128 * 4 + 8 + 4 + 2;
+    let largest = (limit / per_transition) as usize;
+    assert!(ReplayBuffer::new(largest, dim).is_ok());
+    let err = ReplayBuffer::new(largest + 1, dim).unwrap_err();
+    assert!(matches!(err, Error::TooLarge { .. }));
+    let needed = (largest as u128 + 1) * per_transition;
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "capacity: {} transitions of 2 x 25 f32 would need 512.0 MiB ({needed} bytes); the limit is 512 MiB",
+            largest + 1
+        )
+    );
+
+    let dim = 1000;
+    let per_transition = 2 * dim as u128 * 4 + 8 + 4 + 2;
+    let prioritized_bytes = |capacity: usize| {
+        capacity as u128 * per_transition + 32 * (capacity as u128).next_power_of_two()
+    };
+    let largest = (1..)
+        .map(|k| k * 1000)
+        .take_while(|&c| prioritized_bytes(c) <= limit)
+        .last()
+        .unwrap();
+    let largest = (largest..)
+        .take_while(|&c| prioritized_bytes(c) <= limit)
+        .last()
+        .unwrap();
+    assert!(PrioritizedReplayBuffer::new(largest, dim, 0.6, 1e-6).is_ok());
+    let err = PrioritizedReplayBuffer::new(largest + 1, dim, 0.6, 1e-6)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&format!(
+            "{} transitions of 2 x 1000 f32 with priority trees would need",
+            largest + 1
+        )) && err.contains(&format!("({} bytes)", prioritized_bytes(largest + 1)))
+            && err.ends_with("the limit is 512 MiB"),
+        "{err}"
+    );
+    // An absurd capacity is refused too, without overflowing.
+    assert!(ReplayBuffer::new(usize::MAX, usize::MAX).is_err());
+}
+
+#[test]
+fn a_nan_or_infinite_transition_is_refused_and_nothing_is_stored() {
+    let mut buffer = ReplayBuffer::new(4, 2).unwrap();
+    let err = buffer
+        .push(&[0.0, f32::NAN], 0, 1.0, &[0.0, 0.0], false, false)
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "obs[1] = NaN is not finite: a replay buffer stores finite numbers"
+    );
+    let err = buffer
+        .push(&[0.0, 0.0], 0, f32::INFINITY, &[0.0, 0.0], false, false)
+        .unwrap_err();
+    assert_eq!(
+        err,
+        Error::NonFinite {
+            field: "reward",
+            index: 0,
+            value: f32::INFINITY
+        }
+    );
+    assert!(
+        buffer
+            .push(&[0.0, 0.0], 0, 1.0, &[f32::NEG_INFINITY, 0.0], false, false)
+            .is_err()
+    );
+    assert!(buffer.is_empty());
+
+    // Nor do parts holding one rebuild a buffer.
+    buffer
+        .push(&[0.0, 0.0], 0, 1.0, &[0.0, 0.0], false, false)
+        .unwrap();
+    let mut parts = buffer.to_parts();
+    parts.next_obs[1] = f32::NAN;
+    let err = ReplayBuffer::from_parts(parts).unwrap_err().to_string();
+    assert!(err.contains("next_obs[1] = NaN is not finite"), "{err}");
+}
