@@ -123,8 +123,11 @@ pub fn loss_and_grad(loss: Loss, delta: f32) -> (f32, f32) {
 
 impl Dqn {
     /// A new agent for observations of length `obs_dim` and `n_actions` actions.
+    ///
+    /// Refused, before anything is allocated, if the config is invalid or the agent
+    /// would take more memory or time than its limits ([`DqnConfig::validate_for`]).
     pub fn new(config: DqnConfig, obs_dim: usize, n_actions: usize) -> Result<Self> {
-        config.validate()?;
+        config.validate_for(obs_dim, n_actions)?;
         let shape = NetworkShape {
             obs_dim,
             n_actions,
@@ -138,8 +141,8 @@ impl Dqn {
 
     /// A new agent around an existing online network (the target starts as its copy).
     pub fn with_network(config: DqnConfig, online: QNetwork) -> Result<Self> {
-        config.validate()?;
         let shape = online.shape();
+        config.validate_for(shape.obs_dim, shape.n_actions)?;
         if shape.hidden_layers != config.hidden_layers || shape.dueling != config.dueling {
             return Err(Error::NetworkShape {
                 expected: format!(

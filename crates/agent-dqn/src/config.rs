@@ -1,7 +1,43 @@
 //! Every DQN hyperparameter in one struct, with the study's and Stable-Baselines' presets.
 
+use crate::network::NetworkShape;
 use crate::{Error, Result};
+use replay_buffer::{Bytes, PrioritizedReplayBuffer, ReplayBuffer};
 use serde::{Deserialize, Serialize};
+
+/// The most memory one agent may take: 1 GiB, its replay memory, networks, optimiser
+/// and update buffers together, so that several seeds train side by side on an ordinary
+/// machine and a fuzzer loading checkpoints stays under libFuzzer's 2 GB. It is split
+/// into [`replay_buffer::MAX_BYTES`] (512 MiB) for the replay memory when full, five
+/// arrays of [`MAX_NETWORK_PARAMS`] `f32`s (320 MiB) and [`MAX_UPDATE_BYTES`] (64 MiB).
+pub const MAX_AGENT_BYTES: Bytes = Bytes(1 << 30);
+
+/// The most parameters a Q-network may have: 2^24 (16.8 million, 64 MiB of `f32`).
+/// The agent holds five arrays of this size (the online and the target network, the
+/// gradient, Adam's two moments), 320 MiB; the study's largest network has 150,000.
+pub const MAX_NETWORK_PARAMS: u128 = 1 << 24;
+
+/// The most hidden layers a network may have: 64. Plain ReLU stacks this deep no longer
+/// train without residual connections or normalisation, which these networks have not;
+/// each layer also costs a few allocations per pass.
+pub const MAX_HIDDEN_LAYERS: usize = 64;
+
+/// The most memory the buffers of one update may take: 64 MiB for the sampled batch and
+/// every layer's activations of it, forward and backward (at batch 64, the study's
+/// networks take about 1 MiB).
+pub const MAX_UPDATE_BYTES: Bytes = Bytes(64 << 20);
+
+/// The most work of one training round, `gradient_steps` updates of `batch_size` rows
+/// through the network's parameters: 2^38 parameter-rows. An update runs at about
+/// 1.1e10 parameter-rows per second on one core here (64 rows through 150,000
+/// parameters in 0.9 ms), so a round takes at most about 25 s, between two environment
+/// steps the caller cannot interrupt.
+pub const MAX_ROUND_WORK: u128 = 1 << 38;
+
+const _: () = assert!(
+    replay_buffer::MAX_BYTES.0 + 5 * 4 * MAX_NETWORK_PARAMS + MAX_UPDATE_BYTES.0
+        <= MAX_AGENT_BYTES.0
+);
 
 /// The regression loss on the temporal-difference error `delta = Q(s, a) - y`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -336,8 +372,91 @@ impl DqnConfig {
         }
     }
 
-    /// Checks every field; the error names the field and its allowed values.
+    /// Checks every field; the error names the field and its allowed values, or the
+    /// memory or time it would need and the limit. Sizes that depend on the observation
+    /// are checked for the smallest one (one float, two actions); [`Dqn::new`] checks
+    /// them for the real one ([`DqnConfig::validate_for`]).
+    ///
+    /// [`Dqn::new`]: crate::Dqn::new
     pub fn validate(&self) -> Result<()> {
+        self.validate_fields()?;
+        self.check_sizes(1, 2)
+    }
+
+    /// [`DqnConfig::validate`], and the memory and time of an agent with observations
+    /// of `obs_dim` floats and `n_actions` actions, before anything is allocated: the
+    /// network's parameters, the replay memory when full, an update's buffers and a
+    /// training round's work.
+    pub fn validate_for(&self, obs_dim: usize, n_actions: usize) -> Result<()> {
+        self.validate_fields()?;
+        self.check_sizes(obs_dim, n_actions)
+    }
+
+    fn check_sizes(&self, obs_dim: usize, n_actions: usize) -> Result<()> {
+        let shape = NetworkShape {
+            obs_dim,
+            n_actions,
+            hidden_layers: self.hidden_layers.clone(),
+            dueling: self.dueling,
+        };
+        shape.check_size().map_err(|e| match e {
+            Error::Limit { need, limit, .. } => Error::Limit {
+                field: "hidden_layers",
+                need,
+                limit,
+            },
+            other => other,
+        })?;
+        let (replay, extra) = if self.prioritized_replay {
+            (
+                PrioritizedReplayBuffer::bytes_when_full(self.buffer_size, obs_dim),
+                " with priority trees",
+            )
+        } else {
+            (ReplayBuffer::bytes_when_full(self.buffer_size, obs_dim), "")
+        };
+        if replay > replay_buffer::MAX_BYTES {
+            return Err(Error::Limit {
+                field: "buffer_size",
+                need: format!(
+                    "{} transitions of 2 x {obs_dim} f32{extra} would need {replay}",
+                    self.buffer_size
+                ),
+                limit: replay_buffer::MAX_BYTES.to_string(),
+            });
+        }
+        let update =
+            Bytes((self.batch_size as u128).saturating_mul(shape.update_floats_per_row()) * 4);
+        if update > MAX_UPDATE_BYTES {
+            return Err(Error::Limit {
+                field: "batch_size",
+                need: format!(
+                    "batches of {} rows through a {shape} network would need {update}",
+                    self.batch_size
+                ),
+                limit: MAX_UPDATE_BYTES.to_string(),
+            });
+        }
+        let work = (self.gradient_steps as u128)
+            .saturating_mul(self.batch_size as u128)
+            .saturating_mul(shape.num_params());
+        if work > MAX_ROUND_WORK {
+            return Err(Error::Limit {
+                field: "gradient_steps",
+                need: format!(
+                    "{} gradient steps of {} rows through {} parameters per training round \
+                     would be {work} parameter-rows of work",
+                    self.gradient_steps,
+                    self.batch_size,
+                    shape.num_params()
+                ),
+                limit: format!("{MAX_ROUND_WORK} (about 25 s of one core)"),
+            });
+        }
+        Ok(())
+    }
+
+    fn validate_fields(&self) -> Result<()> {
         fn bad(field: &'static str, value: impl std::fmt::Debug, allowed: &str) -> Result<()> {
             Err(Error::Config {
                 field,

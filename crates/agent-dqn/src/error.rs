@@ -75,6 +75,33 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A file, or a tensor in it, does not match its recorded checksum.
+    #[error(transparent)]
+    Integrity(#[from] rl_io::IntegrityError),
+    /// A loaded weight, moment or stored value is NaN or infinite.
+    #[error(
+        "{path}: tensor `{name}` holds {value} at index {index}, but its values are finite numbers"
+    )]
+    NonFinite {
+        /// File read.
+        path: PathBuf,
+        /// Tensor name.
+        name: String,
+        /// Position of the value in the tensor, flat.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// A configuration value would need more memory or time than an agent may take.
+    #[error("{field}: {need}; the limit is {limit}")]
+    Limit {
+        /// The field's name in [`crate::DqnConfig`] (or `network shape`).
+        field: &'static str,
+        /// What the value asks for and would need, in words.
+        need: String,
+        /// The most allowed.
+        limit: String,
+    },
     /// Writing a file failed (nothing half-written is left).
     #[error(transparent)]
     File(#[from] rl_io::Error),

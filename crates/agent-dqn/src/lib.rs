@@ -67,7 +67,10 @@ mod policy;
 pub use adam::Adam;
 pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
 pub use checkpoint::{CHECKPOINT_STATE, CHECKPOINT_TENSORS};
-pub use config::{ClipScope, DqnConfig, Exploration, Init, Loss};
+pub use config::{
+    ClipScope, DqnConfig, Exploration, Init, Loss, MAX_AGENT_BYTES, MAX_HIDDEN_LAYERS,
+    MAX_NETWORK_PARAMS, MAX_ROUND_WORK, MAX_UPDATE_BYTES,
+};
 pub use error::{Error, Result};
 pub use io::{CONFIG_FILE, NamedTensor, WEIGHTS_FILE, load_network, read_config};
 pub use network::{NetworkShape, QNetwork};

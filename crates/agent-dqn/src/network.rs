@@ -2,7 +2,7 @@
 //! its parameters in one flat buffer, and an explicit backward pass.
 
 use crate::linalg::{View, matmul};
-use crate::{Error, Init, Result};
+use crate::{Error, Init, MAX_HIDDEN_LAYERS, MAX_NETWORK_PARAMS, Result};
 use rand::RngExt;
 use rl_core::Rng;
 use serde::{Deserialize, Serialize};
@@ -30,6 +30,69 @@ impl fmt::Display for NetworkShape {
         write!(f, "-{}", self.n_actions)?;
         if self.dueling {
             write!(f, " (dueling)")?;
+        }
+        Ok(())
+    }
+}
+
+impl NetworkShape {
+    /// The widths of each tower's layers, from the observation to its outputs: one tower
+    /// of `n_actions` outputs, or with `dueling` an advantage tower and a value tower of one.
+    fn tower_widths(&self) -> Vec<(&'static str, Vec<usize>)> {
+        let widths = |outputs: usize| {
+            let mut widths = vec![self.obs_dim];
+            widths.extend(&self.hidden_layers);
+            widths.push(outputs);
+            widths
+        };
+        if self.dueling {
+            vec![("advantage", widths(self.n_actions)), ("value", widths(1))]
+        } else {
+            vec![("q", widths(self.n_actions))]
+        }
+    }
+
+    /// Number of parameters (weights and biases), without overflow for any widths.
+    pub fn num_params(&self) -> u128 {
+        self.tower_widths()
+            .iter()
+            .flat_map(|(_, w)| w.windows(2).map(|l| (l[0] as u128 + 1) * l[1] as u128))
+            .fold(0, u128::saturating_add)
+    }
+
+    /// An upper estimate of the `f32`s one row of a batch takes in an update: the
+    /// sampled observation and next observation, the stacked pair of Double DQN, and
+    /// every layer's outputs in the online pass on both, the target pass and the
+    /// backward pass.
+    pub(crate) fn update_floats_per_row(&self) -> u128 {
+        let outputs: u128 = self
+            .tower_widths()
+            .iter()
+            .flat_map(|(_, w)| w[1..].iter().map(|&x| x as u128))
+            .fold(0, u128::saturating_add);
+        (4 * self.obs_dim as u128 + 8).saturating_add(outputs.saturating_mul(4))
+    }
+
+    /// Refuses a shape with more than [`MAX_HIDDEN_LAYERS`] hidden layers or
+    /// [`MAX_NETWORK_PARAMS`] parameters, with the size it would need.
+    pub fn check_size(&self) -> Result<()> {
+        if self.hidden_layers.len() > MAX_HIDDEN_LAYERS {
+            return Err(Error::Limit {
+                field: "network shape",
+                need: format!("{} hidden layers", self.hidden_layers.len()),
+                limit: MAX_HIDDEN_LAYERS.to_string(),
+            });
+        }
+        let params = self.num_params();
+        if params > MAX_NETWORK_PARAMS {
+            return Err(Error::Limit {
+                field: "network shape",
+                need: format!(
+                    "a {self} network would have {params} parameters, {} of f32",
+                    replay_buffer::Bytes(params.saturating_mul(4))
+                ),
+                limit: format!("{MAX_NETWORK_PARAMS} parameters"),
+            });
         }
         Ok(())
     }
@@ -97,11 +160,9 @@ impl QNetwork {
                 allowed: "obs_dim >= 1 and n_actions >= 1".into(),
             });
         }
+        shape.check_size()?;
         let mut offset = 0;
-        let mut tower = |name: &'static str, outputs: usize| {
-            let mut widths = vec![shape.obs_dim];
-            widths.extend(&shape.hidden_layers);
-            widths.push(outputs);
+        let mut tower = |name: &'static str, widths: &[usize]| {
             let layers = widths
                 .windows(2)
                 .map(|w| {
@@ -117,11 +178,11 @@ impl QNetwork {
                 .collect();
             Tower { name, layers }
         };
-        let towers = if shape.dueling {
-            vec![tower("advantage", shape.n_actions), tower("value", 1)]
-        } else {
-            vec![tower("q", shape.n_actions)]
-        };
+        let towers = shape
+            .tower_widths()
+            .iter()
+            .map(|(name, widths)| tower(name, widths))
+            .collect::<Vec<_>>();
         let mut params = vec![0.0; offset];
         for layer in towers.iter().flat_map(|t| &t.layers) {
             let (fan_in, fan_out) = (layer.fan_in as f32, layer.fan_out as f32);
