@@ -6,16 +6,32 @@
 //! epsilon, Adam's step count, the replay ring's position and priorities'
 //! scalars, and the generator's seed, stream and word position). Both files
 //! are written under temporary names and renamed into place.
+//!
+//! # Checksums
+//! `checkpoint.safetensors` records one CRC-32C per tensor in its metadata, as a
+//! model's weights do (see the `io` module). `checkpoint.json` records the CRC-32C of
+//! the whole tensor file as `tensors_crc32c`, so that a tensor file of another save
+//! (an interruption between the two writes) or a damaged one is refused before it is
+//! parsed, and is itself sealed with [`rl_io::seal_json`]. Before anything is
+//! allocated, the sizes the JSON declares are held to the agent's limits (the config
+//! through [`Dqn::new`], the replay length against its capacity) and the tensor file's
+//! length to what those sizes take. Every loaded weight, moment, observation and
+//! reward must be finite, and Adam's second moments not negative. A checkpoint written
+//! before checksums were recorded loads with a warning for each file.
 
 use crate::agent::Replay;
-use crate::io::{Raw, serialize, write_atomically};
-use crate::network::{NetworkShape, QNetwork};
+use crate::io::{
+    MAX_HEADER_BYTES, Raw, Tensors, finite_f32s, read_bounded, read_sealed_json, serialize,
+    write_atomically,
+};
+use crate::network::NetworkShape;
 use crate::{Dqn, DqnConfig, Error, Result};
 use rand::SeedableRng;
 use replay_buffer::{
     PrioritizedParts, PrioritizedReplayBuffer, PrioritySampling, ReplayBuffer, ReplayParts,
 };
 use rl_core::Rng;
+use rl_io::Crc32c;
 use safetensors::Dtype;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -58,6 +74,10 @@ struct CheckpointState {
     adam_steps: u64,
     replay: ReplayState,
     rng: RngState,
+    /// CRC-32C of `checkpoint.safetensors`, 8 hex digits; absent from checkpoints
+    /// written before checksums were recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tensors_crc32c: Option<String>,
 }
 
 fn format_err(path: &Path, message: String) -> Error {
@@ -67,27 +87,9 @@ fn format_err(path: &Path, message: String) -> Error {
     }
 }
 
-/// Reads one tensor of `dtype` and `len` elements, or says why not.
-fn read_tensor<'a>(
-    file: &'a safetensors::SafeTensors<'a>,
-    path: &Path,
-    name: &str,
-    dtype: Dtype,
-    len: usize,
-) -> Result<&'a [u8]> {
-    let view = file.tensor(name).map_err(|_| Error::MissingTensor {
-        name: name.into(),
-        path: path.to_path_buf(),
-    })?;
-    if view.dtype() != dtype {
-        return Err(format_err(
-            path,
-            format!(
-                "tensor `{name}` has dtype {:?}, expected {dtype:?}",
-                view.dtype()
-            ),
-        ));
-    }
+/// Reads one tensor of `dtype` and `len` elements, checked against its checksum, or says why not.
+fn read_tensor<'a>(file: &Tensors<'a>, name: &str, dtype: Dtype, len: usize) -> Result<&'a [u8]> {
+    let view = file.get(name, dtype)?;
     let elements: usize = view.shape().iter().product();
     if elements != len {
         return Err(Error::ShapeMismatch {
@@ -99,18 +101,20 @@ fn read_tensor<'a>(
     Ok(view.data())
 }
 
-fn f32s(bytes: &[u8]) -> Vec<f32> {
-    bytes
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect()
-}
-
 fn f64s(bytes: &[u8]) -> Vec<f64> {
     bytes
         .chunks_exact(8)
         .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
         .collect()
+}
+
+/// Bytes of the tensors of a checkpoint with `params` parameters per array and `len`
+/// stored transitions of `obs_dim` floats, priorities if `prioritized`: what its
+/// tensor file holds besides the header.
+fn tensor_bytes(params: usize, len: usize, obs_dim: usize, prioritized: bool) -> u128 {
+    let (params, len, obs_dim) = (params as u128, len as u128, obs_dim as u128);
+    let priorities = if prioritized { 8 } else { 0 };
+    4 * 4 * params + len * (2 * 4 * obs_dim + 8 + 4 + 2 + priorities)
 }
 
 impl Dqn {
@@ -191,6 +195,7 @@ impl Dqn {
         let tensors_path = dir.join(CHECKPOINT_TENSORS);
         let bytes = serialize(&tensors, &tensors_path)?;
         write_atomically(&tensors_path, &bytes)?;
+        let tensors_crc32c = Some(Crc32c::of(&bytes).to_string());
 
         let state = CheckpointState {
             format: FORMAT.into(),
@@ -207,20 +212,23 @@ impl Dqn {
                 stream: rng.get_stream(),
                 word_pos: rng.get_word_pos().to_string(),
             },
+            tensors_crc32c,
         };
         let state_path = dir.join(CHECKPOINT_STATE);
         let json = serde_json::to_string_pretty(&state)
             .map_err(|e| format_err(&state_path, e.to_string()))?;
-        write_atomically(&state_path, json.as_bytes())
+        write_atomically(&state_path, rl_io::seal_json(&json).as_bytes())
     }
 
     /// Restores an agent and the caller's generator from [`Dqn::save_checkpoint`].
+    ///
+    /// Refused, with the reason and the file, if either file does not match its
+    /// checksum (the error gives both), the declared sizes exceed the agent's limits or
+    /// disagree with the tensor file's length, a tensor is missing or of another shape,
+    /// or a weight, moment, observation or reward is not finite.
     pub fn load_checkpoint(dir: &Path) -> Result<(Dqn, Rng)> {
         let state_path = dir.join(CHECKPOINT_STATE);
-        let text = std::fs::read_to_string(&state_path).map_err(|source| Error::Io {
-            path: state_path.clone(),
-            source,
-        })?;
+        let text = read_sealed_json(&state_path, "a DQN checkpoint's state")?;
         let state: CheckpointState = serde_json::from_str(&text)
             .map_err(|e| format_err(&state_path, format!("not a DQN checkpoint ({e})")))?;
         if state.format != FORMAT {
@@ -229,16 +237,39 @@ impl Dqn {
                 format!("format `{}`, expected `{FORMAT}`", state.format),
             ));
         }
-        let tensors_path = dir.join(CHECKPOINT_TENSORS);
-        let bytes = std::fs::read(&tensors_path).map_err(|source| Error::Io {
-            path: tensors_path.clone(),
-            source,
-        })?;
-        let file = safetensors::SafeTensors::deserialize(&bytes).map_err(|e| {
-            format_err(&tensors_path, format!("not a valid safetensors file ({e})"))
-        })?;
+        if !(0.0..=1.0).contains(&state.epsilon) {
+            return Err(format_err(
+                &state_path,
+                format!("epsilon {} is not in [0, 1]", state.epsilon),
+            ));
+        }
+        let recorded = match &state.tensors_crc32c {
+            None => None,
+            Some(hex) => Some(Crc32c::parse(hex).ok_or_else(|| {
+                format_err(
+                    &state_path,
+                    format!("tensors_crc32c `{hex}` is not 8 hex digits"),
+                )
+            })?),
+        };
+        let r = &state.replay;
+        if r.capacity != state.config.buffer_size || r.len > r.capacity {
+            return Err(format_err(
+                &state_path,
+                format!(
+                    "a replay memory of {} transitions in a capacity of {} does not fit buffer_size {}",
+                    r.len, r.capacity, state.config.buffer_size
+                ),
+            ));
+        }
 
-        let mut agent = Dqn::new(state.config, state.network.obs_dim, state.network.n_actions)?;
+        // The config, and so the capacity and the network, within the limits before
+        // anything is allocated; then the tensor file no longer than they take.
+        let mut agent = Dqn::new(
+            state.config.clone(),
+            state.network.obs_dim,
+            state.network.n_actions,
+        )?;
         if agent.online.shape() != &state.network {
             return Err(Error::NetworkShape {
                 expected: agent.online.shape().to_string(),
@@ -246,18 +277,48 @@ impl Dqn {
             });
         }
         let n = agent.online.num_params();
-        let read = |name: &str, dtype: Dtype, len: usize| {
-            read_tensor(&file, &tensors_path, name, dtype, len)
+        let tensors_path = dir.join(CHECKPOINT_TENSORS);
+        let max = tensor_bytes(n, r.len, state.network.obs_dim, r.prioritized)
+            + u128::from(MAX_HEADER_BYTES);
+        let bytes = read_bounded(
+            &tensors_path,
+            u64::try_from(max).unwrap_or(u64::MAX),
+            "the checkpoint its checkpoint.json describes",
+        )?;
+        // Without the file's checksum (a checkpoint written before they were recorded),
+        // its tensors' own are still checked if it has them, and it is warned about if not.
+        if let Some(expected) = recorded {
+            rl_io::verify(&tensors_path, "", &bytes, expected)?;
+        }
+        let file = Tensors::parse(&bytes, &tensors_path)?;
+        let read = |name: &str, dtype: Dtype, len: usize| read_tensor(&file, name, dtype, len);
+        let finite = |name: &str, len: usize| -> Result<Vec<f32>> {
+            finite_f32s(read(name, Dtype::F32, len)?, &tensors_path, name)
         };
-        let load_net = |net: &mut QNetwork, name: &str| -> Result<()> {
-            net.params_mut()
-                .copy_from_slice(&f32s(read(name, Dtype::F32, n)?));
-            Ok(())
-        };
-        load_net(&mut agent.online, "online")?;
-        load_net(&mut agent.target, "target")?;
-        agent.optimizer.m = f32s(read("adam.m", Dtype::F32, n)?);
-        agent.optimizer.v = f32s(read("adam.v", Dtype::F32, n)?);
+        agent
+            .online
+            .params_mut()
+            .copy_from_slice(&finite("online", n)?);
+        agent
+            .target
+            .params_mut()
+            .copy_from_slice(&finite("target", n)?);
+        agent.optimizer.m = finite("adam.m", n)?;
+        agent.optimizer.v = finite("adam.v", n)?;
+        if let Some((index, &value)) = agent
+            .optimizer
+            .v
+            .iter()
+            .enumerate()
+            .find(|(_, v)| **v < 0.0)
+        {
+            return Err(format_err(
+                &tensors_path,
+                format!(
+                    "tensor `adam.v` holds {value} at index {index}, but second moments are >= 0"
+                ),
+            ));
+        }
         agent.optimizer.t = state.adam_steps;
 
         let r = &state.replay;
@@ -266,13 +327,13 @@ impl Dqn {
             capacity: r.capacity,
             obs_dim: dim,
             position: r.position,
-            obs: f32s(read("replay.obs", Dtype::F32, r.len * dim)?),
-            next_obs: f32s(read("replay.next_obs", Dtype::F32, r.len * dim)?),
+            obs: finite("replay.obs", r.len * dim)?,
+            next_obs: finite("replay.next_obs", r.len * dim)?,
             actions: read("replay.actions", Dtype::U64, r.len)?
                 .chunks_exact(8)
                 .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize)
                 .collect(),
-            rewards: f32s(read("replay.rewards", Dtype::F32, r.len)?),
+            rewards: finite("replay.rewards", r.len)?,
             terminated: read("replay.terminated", Dtype::U8, r.len)?
                 .iter()
                 .map(|&b| b != 0)

@@ -1,4 +1,4 @@
-//! candle as the oracle: its autograd gives our backward pass's gradients, and it reads and writes our weights files byte for byte.
+//! candle as the oracle: its autograd gives our backward pass's gradients, and it reads our weights files and writes the same tensors byte for byte.
 //!
 //! Built only with the `candle-oracle` feature (`cargo test -p agent-dqn
 //! --features candle-oracle`), since candle takes minutes to build.
@@ -99,7 +99,17 @@ fn backward_pass_matches_candle_autograd() {
     }
 }
 
-/// candle loads the weights file we write, and writes the same bytes for the same tensors.
+/// A safetensors file's header as JSON, and its data section.
+fn header_and_data(bytes: &[u8]) -> (serde_json::Value, &[u8]) {
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    let header = serde_json::from_slice(&bytes[8..8 + n]).unwrap();
+    (header, &bytes[8 + n..])
+}
+
+/// candle loads the weights file we write, and writes the same tensors byte for byte:
+/// the same data section and the same header entries; our header adds the metadata
+/// (the tensors' checksums), which candle does not write. Our loader reads candle's file
+/// (one without checksums) to the same weights.
 #[test]
 fn candle_reads_our_weights_and_writes_the_same_bytes() {
     let dir = std::env::temp_dir().join(format!("agent-dqn-oracle-{}", std::process::id()));
@@ -125,10 +135,39 @@ fn candle_reads_our_weights_and_writes_the_same_bytes() {
             .map(|t| (t.name.clone(), to_candle(t)))
             .collect();
         candle_core::safetensors::save(&by_name, &theirs).unwrap();
-        assert!(
-            std::fs::read(&ours).unwrap() == std::fs::read(&theirs).unwrap(),
-            "dueling {dueling}: candle writes other bytes"
+        let (ours_bytes, theirs_bytes) = (
+            std::fs::read(&ours).unwrap(),
+            std::fs::read(&theirs).unwrap(),
         );
+        let (mut our_header, our_data) = header_and_data(&ours_bytes);
+        let (their_header, their_data) = header_and_data(&theirs_bytes);
+        assert!(
+            our_data == their_data,
+            "dueling {dueling}: candle writes other tensor bytes"
+        );
+        let metadata = our_header
+            .as_object_mut()
+            .unwrap()
+            .remove("__metadata__")
+            .unwrap();
+        assert_eq!(
+            metadata.as_object().unwrap().keys().collect::<Vec<_>>(),
+            ["crc32c"]
+        );
+        assert_eq!(
+            our_header, their_header,
+            "dueling {dueling}: candle writes other header entries"
+        );
+
+        let mut fresh = QNetwork::new(
+            net.shape().clone(),
+            Init::GlorotUniform,
+            &mut rng_from_seed(1),
+        )
+        .unwrap();
+        assert_ne!(fresh.params(), net.params());
+        fresh.load_safetensors(&theirs).unwrap();
+        assert_eq!(fresh.params(), net.params(), "dueling {dueling}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
