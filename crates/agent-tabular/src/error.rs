@@ -23,6 +23,17 @@ pub enum Error {
         /// Why it was refused.
         reason: String,
     },
+    /// A saved table fails its checksum.
+    #[error(transparent)]
+    Integrity(#[from] rl_io::IntegrityError),
+    /// A table to save or loaded holds an entry that is NaN or infinite.
+    #[error("{}: {entry} is not finite, but Q-values are finite numbers", path.display())]
+    NonFinite {
+        /// The file.
+        path: PathBuf,
+        /// The entry, as `Q[state, action] = value`.
+        entry: String,
+    },
     /// An env cannot be stepped on its transition table.
     #[error("cannot step the env on its table: {reason}")]
     NotTabular {

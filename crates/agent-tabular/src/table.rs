@@ -1,4 +1,13 @@
 //! The Q-table: one row of action values per state, saved as JSON with its shape and env.
+//!
+//! The file is sealed with [`rl_io::seal_json`]: its first member `crc32c` is the
+//! CRC-32C of the rest of its text, so that an altered or damaged table is refused with
+//! both checksums; a table written before checksums were recorded loads with a warning
+//! through the `log` facade. Every entry is finite, as Q-learning from zeros with finite
+//! rewards and value iteration keep them, and JSON can hold no other: saving a NaN or
+//! infinite entry is refused, and so is loading one. Nothing is allocated from the
+//! counts the file declares: they are compared with the caller's, and the values are
+//! the arrays parsed from the file.
 
 use std::path::Path;
 
@@ -92,8 +101,15 @@ impl QTable {
         max_of(self.row(state))
     }
 
-    /// Writes the table as JSON, atomically (a temporary file synced and renamed into place).
+    /// Writes the table as sealed JSON, atomically (a temporary file synced and renamed
+    /// into place); refused if an entry is NaN or infinite, which JSON cannot hold.
     pub fn save(&self, path: &Path) -> Result<()> {
+        if let Some(entry) = self.first_non_finite() {
+            return Err(Error::NonFinite {
+                path: path.to_owned(),
+                entry,
+            });
+        }
         let saved = Saved {
             format: FORMAT.into(),
             env: self.env_id.clone(),
@@ -102,7 +118,22 @@ impl QTable {
             values: self.values.rows().into_iter().map(|r| r.to_vec()).collect(),
         };
         let text = serde_json::to_string(&saved).expect("a table always serialises");
-        Ok(rl_io::write_atomic(path, text.as_bytes())?)
+        Ok(rl_io::write_atomic(
+            path,
+            rl_io::seal_json(&text).as_bytes(),
+        )?)
+    }
+
+    /// The first entry that is NaN or infinite, as `Q[state, action] = value`.
+    fn first_non_finite(&self) -> Option<String> {
+        let n = self.num_actions();
+        let index = self.as_slice().iter().position(|v| !v.is_finite())?;
+        Some(format!(
+            "Q[{}, {}] = {}",
+            index / n,
+            index % n,
+            self.as_slice()[index]
+        ))
     }
 
     /// Reads a table saved by [`QTable::save`] and checks it fits: it must belong to
@@ -117,6 +148,7 @@ impl QTable {
             path: path.to_owned(),
             source,
         })?;
+        let text = rl_io::open_json(path, text)?.text;
         let saved: Saved =
             serde_json::from_str(&text).map_err(|e| refuse(format!("not a Q-table file: {e}")))?;
         if saved.format != FORMAT {
@@ -143,15 +175,19 @@ impl QTable {
             )));
         }
         let flat: Vec<f64> = saved.values.into_iter().flatten().collect();
-        if flat.iter().any(|v| !v.is_finite()) {
-            return Err(refuse("it holds a value that is not finite".into()));
-        }
         let values = Array2::from_shape_vec((num_states, num_actions), flat)
             .expect("the shape was checked above");
-        Ok(QTable {
+        let table = QTable {
             values,
             env_id: saved.env,
-        })
+        };
+        match table.first_non_finite() {
+            Some(entry) => Err(Error::NonFinite {
+                path: path.to_owned(),
+                entry,
+            }),
+            None => Ok(table),
+        }
     }
 }
 
@@ -295,6 +331,46 @@ mod tests {
         );
     }
 
+    use std::sync::{Mutex, Once};
+
+    /// Every warning logged in this test binary.
+    static WARNINGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+    struct Capture;
+
+    impl log::Log for Capture {
+        fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
+            metadata.level() <= log::Level::Warn
+        }
+        fn log(&self, record: &log::Record<'_>) {
+            if self.enabled(record.metadata()) {
+                WARNINGS.lock().unwrap().push(record.args().to_string());
+            }
+        }
+        fn flush(&self) {}
+    }
+
+    /// Routes this test binary's warnings to [`WARNINGS`].
+    fn capture_warnings() {
+        static INSTALL: Once = Once::new();
+        INSTALL.call_once(|| {
+            log::set_logger(&Capture).unwrap();
+            log::set_max_level(log::LevelFilter::Warn);
+        });
+    }
+
+    /// The warnings logged so far that name `path`.
+    fn warnings_about(path: &Path) -> Vec<String> {
+        let name = path.display().to_string();
+        WARNINGS
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|w| w.contains(&name))
+            .cloned()
+            .collect()
+    }
+
     fn temp_path(name: &str) -> std::path::PathBuf {
         let dir = std::env::temp_dir().join(format!("agent-tabular-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -335,5 +411,81 @@ mod tests {
         .unwrap();
         let err = QTable::load(&path, "Toy", 2, 2).unwrap_err().to_string();
         assert!(err.contains("do not form 2 rows of 2"), "{err}");
+    }
+
+    fn toy_table() -> QTable {
+        let mut t = QTable::zeros(3, 2, "Toy");
+        t.values_mut()[[1, 1]] = -2.5;
+        t.values_mut()[[2, 0]] = 0.125;
+        t
+    }
+
+    #[test]
+    fn an_altered_or_damaged_table_is_refused_with_the_file_and_both_checksums() {
+        let path = temp_path("altered");
+        toy_table().save(&path).unwrap();
+        let sealed = std::fs::read_to_string(&path).unwrap();
+        let opened = rl_io::open_json(&path, sealed.clone()).unwrap();
+        let expected = opened.checksum.unwrap();
+        assert_eq!(expected, rl_io::Crc32c::of(opened.text.as_bytes()));
+
+        // A value overwritten with NaN (not even JSON), another with a flipped bit.
+        let nan = sealed.replacen("-2.5", "NaN", 1);
+        let mut flipped = sealed.clone().into_bytes();
+        let at = sealed.find("0.125").unwrap() + 2;
+        flipped[at] ^= 0x01;
+        let flipped = String::from_utf8(flipped).unwrap();
+        for damaged in [nan, flipped] {
+            assert_ne!(damaged, sealed);
+            std::fs::write(&path, &damaged).unwrap();
+            let found = rl_io::Crc32c::of(
+                format!("{{{}", &damaged["{\"crc32c\":\"12345678\",".len()..]).as_bytes(),
+            );
+            let err = QTable::load(&path, "Toy", 3, 2).unwrap_err();
+            assert!(
+                matches!(&err, Error::Integrity(rl_io::IntegrityError::Mismatch { expected: e, found: f, .. })
+                    if (*e, *f) == (expected, found)),
+                "{err}"
+            );
+            let message = err.to_string();
+            assert!(
+                message.contains("q.json")
+                    && message.contains(&format!("expected CRC-32C {expected}, found {found}")),
+                "{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_table_written_before_checksums_loads_with_a_warning_naming_it() {
+        capture_warnings();
+        let path = temp_path("legacy");
+        let t = toy_table();
+        t.save(&path).unwrap();
+        let sealed = std::fs::read_to_string(&path).unwrap();
+        assert!(warnings_about(&path).is_empty());
+        let unsealed = rl_io::open_json(&path, sealed).unwrap().text;
+        assert!(!unsealed.contains("crc32c"));
+        std::fs::write(&path, unsealed).unwrap();
+        assert_eq!(QTable::load(&path, "Toy", 3, 2).unwrap(), t);
+        let warnings = warnings_about(&path);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains("carries no checksum"), "{warnings:?}");
+    }
+
+    #[test]
+    fn a_non_finite_entry_is_neither_saved_nor_loaded() {
+        let path = temp_path("non-finite");
+        let mut t = toy_table();
+        t.values_mut()[[2, 1]] = f64::NEG_INFINITY;
+        let err = t.save(&path).unwrap_err().to_string();
+        assert!(
+            err.ends_with("q.json: Q[2, 1] = -inf is not finite, but Q-values are finite numbers"),
+            "{err}"
+        );
+        // JSON holds no infinity: a number too large for an f64 is refused, checksum or not.
+        let text = r#"{"format":"q-table/v1","env":"Toy","num_states":1,"num_actions":2,"values":[[0,1e999]]}"#;
+        std::fs::write(&path, rl_io::seal_json(text)).unwrap();
+        assert!(QTable::load(&path, "Toy", 1, 2).is_err());
     }
 }
