@@ -10,6 +10,7 @@ mod disk;
 mod evaluate;
 mod golden;
 mod highway;
+mod integrity;
 mod resume;
 mod support;
 mod taxi;

@@ -2,7 +2,30 @@
 
 use std::process::ExitCode;
 
+/// Prints the libraries' warnings (a file loaded without a checksum, say) to standard
+/// error as `warning: ...`, as the runner's own errors are; quieter records are dropped.
+struct StderrLogger;
+
+impl log::Log for StderrLogger {
+    fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
+        metadata.level() <= log::Level::Warn
+    }
+
+    fn log(&self, record: &log::Record<'_>) {
+        if self.enabled(record.metadata()) {
+            let level = record.level().as_str().to_ascii_lowercase();
+            eprintln!("{level}: {}", record.args());
+        }
+    }
+
+    fn flush(&self) {}
+}
+
 fn main() -> ExitCode {
+    // The only logger this process installs, so this cannot fail.
+    if log::set_logger(&StderrLogger).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
     let cli = match experiments::cli::parse(std::env::args().collect()) {
         Ok(cli) => cli,
         Err(refusal) if refusal.code == 0 => {

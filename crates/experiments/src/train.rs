@@ -21,7 +21,7 @@ use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::report::{with_suffix, write_json};
+use crate::report::with_suffix;
 use crate::rollout::{self, Measure};
 use crate::seeds::TrainSeeds;
 
@@ -456,7 +456,10 @@ fn save(
             .save_safetensors(&tmp.join(BEST_FILE))
             .with_context(|| format!("writing the best network in {}", tmp.display()))?;
     }
-    write_json(&tmp.join(TRAINER_FILE), state)?;
+    // Sealed with its checksum (rl_io::seal_json), as every file written for reloading is.
+    let text = serde_json::to_string_pretty(state).context("serialising the trainer state")?;
+    let path = tmp.join(TRAINER_FILE);
+    rl_io::write_atomic(&path, rl_io::seal_json(&format!("{text}\n")).as_bytes())?;
     rl_io::replace_dir(&tmp, dir)?;
     Ok(())
 }
@@ -472,6 +475,7 @@ fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
     let path = dir.join(TRAINER_FILE);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("reading the checkpoint's {}", path.display()))?;
+    let text = rl_io::open_json(&path, text)?.text;
     let state: TrainerState = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a trainer checkpoint", path.display()))?;
     let refuse = |what: &str, found: String, wanted: String| -> Result<()> {
