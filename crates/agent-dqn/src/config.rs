@@ -32,6 +32,10 @@ pub const MAX_UPDATE_BYTES: Bytes = Bytes(64 << 20);
 /// 1.1e10 parameter-rows per second on one core here (64 rows through 150,000
 /// parameters in 0.9 ms), so a round takes at most about 25 s, between two environment
 /// steps the caller cannot interrupt.
+///
+/// `train_freq`, `learning_starts`, `target_update_interval` and `total_timesteps`
+/// size neither memory nor a round's time: they say when training happens, not how
+/// much of it (a large `train_freq` trains less), so they have no limit.
 pub const MAX_ROUND_WORK: u128 = 1 << 38;
 
 const _: () = assert!(
