@@ -13,7 +13,10 @@ impl log::Log for StderrLogger {
 
     fn log(&self, record: &log::Record<'_>) {
         if self.enabled(record.metadata()) {
-            let level = record.level().as_str().to_ascii_lowercase();
+            let level = match record.level() {
+                log::Level::Error => "error",
+                _ => "warning",
+            };
             eprintln!("{level}: {}", record.args());
         }
     }
