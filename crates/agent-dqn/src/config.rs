@@ -384,7 +384,14 @@ impl DqnConfig {
     /// [`Dqn::new`]: crate::Dqn::new
     pub fn validate(&self) -> Result<()> {
         self.validate_fields()?;
-        self.check_sizes(1, 2)
+        self.check_sizes(1, 2).map_err(|e| match e {
+            Error::Limit { field, need, limit } => Error::Limit {
+                field,
+                need: format!("{need}, even with the smallest observation (one float)"),
+                limit,
+            },
+            other => other,
+        })
     }
 
     /// [`DqnConfig::validate`], and the memory and time of an agent with observations

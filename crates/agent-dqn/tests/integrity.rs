@@ -488,7 +488,11 @@ fn each_limit_refuses_just_above_it_with_the_sizes() {
     assert!(config(largest + 1).validate().is_ok());
     let err = config((limit / 22) as usize + 1).validate().unwrap_err();
     assert!(
-        err.to_string().contains("transitions of 2 x 1 f32"),
+        err.to_string()
+            .contains("transitions of 2 x 1 f32 would need 512.0 MiB")
+            && err.to_string().contains(
+                "bytes), even with the smallest observation (one float); the limit is 512 MiB"
+            ),
         "{err}"
     );
 
