@@ -582,3 +582,61 @@ fn each_limit_refuses_just_above_it_with_the_sizes() {
         })
     ));
 }
+
+/// Every number a checkpoint.json declares, set to extreme values with a valid seal, is
+/// loaded or refused, never a panic or an allocation beyond the limits: what a fuzzer
+/// that gets past the checksums would try first.
+#[test]
+fn extreme_declared_values_are_refused_without_a_panic() {
+    for prioritized in [false, true] {
+        let dir = scratch_dir(&format!("extremes-{prioritized}"));
+        trained_agent(small(prioritized))
+            .save_checkpoint(&dir, &rng_from_seed(3))
+            .unwrap();
+        let original = checkpoint_json(&dir);
+        let mut numbers = Vec::new();
+        collect_numbers(&original, String::new(), &mut numbers);
+        assert!(numbers.len() > 40, "{numbers:?}");
+        let extremes: [serde_json::Value; 6] = [
+            0.into(),
+            1.into(),
+            (1u64 << 40).into(),
+            u64::MAX.into(),
+            (-1).into(),
+            1e300.into(),
+        ];
+        let mut refused = 0;
+        for pointer in &numbers {
+            for value in &extremes {
+                let mut state = original.clone();
+                *state.pointer_mut(pointer).unwrap() = value.clone();
+                write_checkpoint_json(&dir, &state, true);
+                let outcome = std::panic::catch_unwind(|| Dqn::load_checkpoint(&dir).is_err());
+                match outcome {
+                    Ok(is_err) => refused += usize::from(is_err),
+                    Err(_) => panic!("{pointer} = {value} panicked"),
+                }
+            }
+        }
+        assert!(refused > numbers.len(), "{refused} refusals");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// The JSON pointers of every number in `value`.
+fn collect_numbers(value: &serde_json::Value, at: String, out: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Number(_) => out.push(at),
+        serde_json::Value::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                collect_numbers(item, format!("{at}/{i}"), out);
+            }
+        }
+        serde_json::Value::Object(map) => {
+            for (key, item) in map {
+                collect_numbers(item, format!("{at}/{key}"), out);
+            }
+        }
+        _ => {}
+    }
+}
