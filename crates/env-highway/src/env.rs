@@ -377,19 +377,17 @@ fn action_table(config: &HighwayConfig) -> Vec<MetaAction> {
     }
 }
 
-/// `create_random`'s longitudinal placement: past the furthest vehicle by
+/// `create_random`'s longitudinal placement: past the furthest vehicle so far (the
+/// largest x, `None` on an empty road) by
 /// `spacing * (12 + speed) * exp(-5/40 * lanes) * U(0.9, 1.1)`, or three gaps from the start.
-fn spawn_x(vehicles: &[Vehicle], spacing: f64, speed: f64, lanes: usize, rng: &mut Rng) -> f64 {
+///
+/// The reference takes the maximum over every vehicle for each new one; the caller keeps
+/// it as a running maximum instead, the same number (`f64::max` is associative and
+/// commutative), so that creating a scene is linear in the number of vehicles.
+fn spawn_x(furthest: Option<f64>, spacing: f64, speed: f64, lanes: usize, rng: &mut Rng) -> f64 {
     let default_spacing = SPAWN_GAP[0] + SPAWN_GAP[1] * speed;
     let offset = spacing * default_spacing * (SPAWN_LANE_DECAY * lanes as f64).exp();
-    let mut x0 = if vehicles.is_empty() {
-        3.0 * offset
-    } else {
-        vehicles
-            .iter()
-            .map(|v| v.position[0])
-            .fold(f64::NEG_INFINITY, f64::max)
-    };
+    let mut x0 = furthest.unwrap_or(3.0 * offset);
     x0 += offset * rng.random_range(SPAWN_JITTER[0]..SPAWN_JITTER[1]);
     x0
 }
@@ -405,7 +403,7 @@ fn create_road(config: &HighwayConfig, rng: &mut Rng) -> Road {
         .initial_lane_id
         .unwrap_or_else(|| rng.random_range(0..lanes));
     let lane = network.lane(LaneIndex(lane_id));
-    let x0 = spawn_x(&vehicles, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
+    let x0 = spawn_x(None, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
     let ego = Vehicle::new_mdp(
         &network,
         lane.position(x0, 0.0),
@@ -413,6 +411,8 @@ fn create_road(config: &HighwayConfig, rng: &mut Rng) -> Road {
         EGO_INITIAL_SPEED,
         &config.action.target_speeds,
     );
+    // The reference's `max(v.position[0] for v in road.vehicles)`, kept as it grows.
+    let mut furthest = f64::NEG_INFINITY.max(ego.position[0]);
     vehicles.push(ego);
     let spacing = 1.0 / config.vehicles_density;
     for _ in 0..config.vehicles_count {
@@ -421,7 +421,56 @@ fn create_road(config: &HighwayConfig, rng: &mut Rng) -> Road {
             TRAFFIC_SPEED_FRACTIONS[0] * lane.speed_limit
                 ..TRAFFIC_SPEED_FRACTIONS[1] * lane.speed_limit,
         );
-        let x0 = spawn_x(&vehicles, spacing, speed, lanes, rng);
+        let x0 = spawn_x(Some(furthest), spacing, speed, lanes, rng);
+        let mut v = Vehicle::new_idm(&network, lane.position(x0, 0.0), lane.heading_at(x0), speed);
+        v.delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
+        v.check_collisions = config.traffic_check_collisions;
+        furthest = furthest.max(v.position[0]);
+        vehicles.push(v);
+    }
+    Road::new(network, vehicles)
+}
+
+/// The reference's placement, the maximum taken over every vehicle for each new one
+/// (quadratic): what [`create_road`]'s running maximum must reproduce.
+#[cfg(test)]
+fn create_road_by_full_scans(config: &HighwayConfig, rng: &mut Rng) -> Road {
+    let network = RoadNetwork::highway(config.lanes_count);
+    let lanes = config.lanes_count;
+    let furthest = |vehicles: &[Vehicle]| {
+        (!vehicles.is_empty()).then(|| {
+            vehicles
+                .iter()
+                .map(|v| v.position[0])
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+    };
+    let mut vehicles: Vec<Vehicle> = Vec::new();
+    let lane_id = config
+        .initial_lane_id
+        .unwrap_or_else(|| rng.random_range(0..lanes));
+    let lane = network.lane(LaneIndex(lane_id));
+    let x0 = spawn_x(None, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
+    vehicles.push(Vehicle::new_mdp(
+        &network,
+        lane.position(x0, 0.0),
+        lane.heading_at(x0),
+        EGO_INITIAL_SPEED,
+        &config.action.target_speeds,
+    ));
+    for _ in 0..config.vehicles_count {
+        let lane = network.lane(LaneIndex(rng.random_range(0..lanes)));
+        let speed = rng.random_range(
+            TRAFFIC_SPEED_FRACTIONS[0] * lane.speed_limit
+                ..TRAFFIC_SPEED_FRACTIONS[1] * lane.speed_limit,
+        );
+        let x0 = spawn_x(
+            furthest(&vehicles),
+            1.0 / config.vehicles_density,
+            speed,
+            lanes,
+            rng,
+        );
         let mut v = Vehicle::new_idm(&network, lane.position(x0, 0.0), lane.heading_at(x0), speed);
         v.delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
         v.check_collisions = config.traffic_check_collisions;
@@ -458,5 +507,27 @@ impl Env for HighwayEnv {
 
     fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
         self.step_with_frames(action, |_| {})
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_running_maximum_places_vehicles_as_the_full_scans_do() {
+        for (lanes, count, density, seed) in [(4, 50, 1.0, 0), (3, 300, 4.0, 1), (12, 200, 0.5, 2)]
+        {
+            let config = HighwayConfig {
+                lanes_count: lanes,
+                vehicles_count: count,
+                vehicles_density: density,
+                ..HighwayConfig::highway_v0()
+            };
+            let fast = create_road(&config, &mut rng_from_seed(seed));
+            let reference = create_road_by_full_scans(&config, &mut rng_from_seed(seed));
+            assert_eq!(fast.vehicles.len(), count + 1);
+            assert_eq!(fast, reference, "lanes {lanes}, {count} vehicles");
+        }
     }
 }
