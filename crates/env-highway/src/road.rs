@@ -11,6 +11,10 @@ pub const LANE_VEHICLE_LENGTH: f64 = 5.0;
 pub const ROAD_LENGTH: f64 = 10_000.0;
 /// Speed limit of the highway's lanes \[m/s\] (`HighwayEnv._create_road`).
 pub const SPEED_LIMIT: f64 = 30.0;
+/// Coordinates up to this magnitude \[m\] let [`RoadNetwork::lanes_near`] pick the few
+/// lanes near a position instead of looking at every lane (rounding at this size is
+/// below 1e-6 m, far below the 4 m between lanes).
+pub const MAX_INDEXED_COORDINATE: f64 = 1e9;
 /// Origin node name of every highway lane.
 pub const FROM_NODE: &str = "0";
 /// Destination node name of every highway lane.
@@ -209,13 +213,33 @@ impl RoadNetwork {
 
     /// The lane closest to a position and heading (`get_closest_lane_index`):
     /// the first lane of smallest `distance_with_heading`.
+    ///
+    /// Only the lanes of [`RoadNetwork::lanes_near`] can be closest, so only they
+    /// are compared: the cost does not grow with the number of lanes.
     pub fn closest_lane_index(&self, position: [f64; 2], heading: f64) -> LaneIndex {
+        let candidates = if heading.is_finite() {
+            self.lanes_near(position, 2)
+        } else {
+            0..self.lanes.len()
+        };
+        self.closest_lane_among(candidates, position, heading)
+    }
+
+    /// [`RoadNetwork::closest_lane_index`] over the lanes of `candidates`, as the
+    /// reference compares them all.
+    fn closest_lane_among(
+        &self,
+        candidates: std::ops::Range<usize>,
+        position: [f64; 2],
+        heading: f64,
+    ) -> LaneIndex {
         // Every lane of the highway has heading 0: the angle term is common to all
         // lanes, computed once and added last, as `distance_with_heading` does.
         let angle = wrap_to_pi(heading - 0.0).abs();
-        let mut best = 0;
+        let mut best = candidates.start;
         let mut best_distance = f64::INFINITY;
-        for (i, lane) in self.lanes.iter().enumerate() {
+        for i in candidates {
+            let lane = &self.lanes[i];
             let (s, r) = lane.local_coordinates(position);
             let d = r.abs() + py_max0(s - lane.length) + py_max0(0.0 - s) + angle;
             // numpy's argmin keeps the first minimum (and a NaN wins).
@@ -225,6 +249,27 @@ impl RoadNetwork {
             }
         }
         LaneIndex(best)
+    }
+
+    /// The lanes whose centre line is at most `reach` lanes from the one nearest to
+    /// `position` laterally: ids `c - reach ..= c + reach` where `c` is the nearest, or
+    /// every lane when the position is not finite or beyond `MAX_INDEXED_COORDINATE`.
+    ///
+    /// Every lane starts at x = 0, has the same length and lies `LANE_WIDTH` beside the
+    /// previous one, so a lane `k` ids further from the position than lane `c` is at
+    /// least `4 (k - 1)` m further laterally and differs in nothing else: with
+    /// coordinates below `MAX_INDEXED_COORDINATE`, rounding (below 1e-6 m) cannot
+    /// close that gap for `k >= 2`.
+    pub fn lanes_near(&self, position: [f64; 2], reach: usize) -> std::ops::Range<usize> {
+        let n = self.lanes.len();
+        let moderate = |c: f64| c.is_finite() && c.abs() <= MAX_INDEXED_COORDINATE;
+        if !(moderate(position[0]) && moderate(position[1])) {
+            return 0..n;
+        }
+        let nearest = (position[1] / LANE_WIDTH)
+            .round()
+            .clamp(0.0, (n - 1) as f64) as usize;
+        nearest.saturating_sub(reach)..(nearest + reach + 1).min(n)
     }
 
     /// The lanes next to a lane, left (id - 1) first, then right (`side_lanes`).
@@ -270,6 +315,40 @@ mod tests {
         assert_eq!(net.closest_lane_index([10.0, 2.0001], 0.0), LaneIndex(1));
         assert_eq!(net.closest_lane_index([10.0, 30.0], 0.3), LaneIndex(2));
         assert_eq!(net.closest_lane_index([10.0, -3.0], 0.0), LaneIndex(0));
+    }
+
+    #[test]
+    fn the_nearby_lanes_give_the_closest_lane_of_a_scan_of_every_lane() {
+        use rl_core::rand::RngExt;
+        let mut rng = rl_core::rng_from_seed(3);
+        let mut checked = 0;
+        for lanes in [1, 2, 3, 7, 40] {
+            let net = RoadNetwork::highway(lanes);
+            let width = lanes as f64 * LANE_WIDTH;
+            let mut positions = vec![
+                [10.0, 2.0],
+                [10.0, 6.0],
+                [-3.0, -2.0],
+                [1e9, 4.0 * lanes as f64 + 2.0],
+                [f64::NAN, 1.0],
+                [1.0, f64::INFINITY],
+                [1e12, 2.0],
+            ];
+            for _ in 0..2000 {
+                let x = rng.random_range(-50.0..10_100.0);
+                // Coarse values make exact ties between two lanes common.
+                let y = (rng.random_range(-40.0..width + 40.0) * 4.0_f64).round() / 4.0;
+                positions.push([x, y]);
+            }
+            for p in positions {
+                for heading in [0.0, 0.3, -2.0, f64::NAN] {
+                    let all = net.closest_lane_among(0..lanes, p, heading);
+                    assert_eq!(net.closest_lane_index(p, heading), all, "{p:?} {heading}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 40_000);
     }
 
     #[test]
