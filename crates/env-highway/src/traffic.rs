@@ -18,6 +18,47 @@ const NEIGHBOUR_LANE_MARGIN: f64 = 1.0;
 /// Extra distance kept by the broad phases so that rounding can never hide a candidate \[m\].
 const BROAD_PHASE_MARGIN: f64 = 1.0;
 
+/// The order of the index: by x, then road index; a NaN x before every number
+/// (and NaNs kept in the order they had).
+#[inline]
+fn key_less(a: (f64, usize), b: (f64, usize)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1) || (a.0.is_nan() && !b.0.is_nan())
+}
+
+/// Sort the index keys by [`key_less`], stably.
+///
+/// Between two frames the order barely changes, and an insertion sort is linear in
+/// the keys plus the moves; when the moves exceed a few per key (the first build, a
+/// scene listed in any order, a pile-up) a merge sort takes over from where the
+/// insertion sort stopped. Both are stable, so NaN keys keep their order either way
+/// and the result is the same.
+fn sort_keys(keys: &mut [(f64, usize)]) {
+    let mut moves_left = 4 * keys.len() + 64;
+    for i in 1..keys.len() {
+        let key = keys[i];
+        let mut j = i;
+        while j > 0 && key_less(key, keys[j - 1]) {
+            if moves_left == 0 {
+                keys[j] = key;
+                keys.sort_by(|&a, &b| {
+                    if key_less(a, b) {
+                        std::cmp::Ordering::Less
+                    } else if key_less(b, a) {
+                        std::cmp::Ordering::Greater
+                    } else {
+                        std::cmp::Ordering::Equal
+                    }
+                });
+                return;
+            }
+            moves_left -= 1;
+            keys[j] = keys[j - 1];
+            j -= 1;
+        }
+        keys[j] = key;
+    }
+}
+
 /// A road network and the vehicles driving on it.
 ///
 /// [`Road::act`] and [`Road::step`] keep the longitudinal index up to date; after
@@ -39,6 +80,11 @@ pub struct Road {
     indexed_positions: Vec<[f64; 2]>,
     /// Where each vehicle sits in the member list of its own lane, if it is a member.
     own_lane_rank: Vec<Option<usize>>,
+    /// Where each vehicle sits in `order`.
+    rank: Vec<usize>,
+    /// The largest speed magnitude at the last [`Road::act`] \[m/s\]: bounds the gaps
+    /// the lane-change abort looks at.
+    max_abs_speed: f64,
 }
 
 impl Road {
@@ -51,6 +97,8 @@ impl Road {
             lane_members: Vec::new(),
             indexed_positions: Vec::new(),
             own_lane_rank: Vec::new(),
+            rank: Vec::new(),
+            max_abs_speed: 0.0,
         };
         road.reindex();
         road
@@ -82,18 +130,10 @@ impl Road {
         for key in &mut self.order {
             key.0 = self.vehicles[key.1].position[0];
         }
-        // Insertion sort: the order barely changes between frames.
-        let less = |a: (f64, usize), b: (f64, usize)| {
-            a.0 < b.0 || (a.0 == b.0 && a.1 < b.1) || (a.0.is_nan() && !b.0.is_nan())
-        };
-        for i in 1..self.order.len() {
-            let key = self.order[i];
-            let mut j = i;
-            while j > 0 && less(key, self.order[j - 1]) {
-                self.order[j] = self.order[j - 1];
-                j -= 1;
-            }
-            self.order[j] = key;
+        sort_keys(&mut self.order);
+        self.rank.resize(self.vehicles.len(), 0);
+        for (p, key) in self.order.iter().enumerate() {
+            self.rank[key.1] = p;
         }
         let lanes = self.network.lanes();
         self.lane_members.resize_with(lanes.len(), Vec::new);
@@ -104,7 +144,10 @@ impl Road {
         self.own_lane_rank.resize(self.vehicles.len(), None);
         for &key in &self.order {
             let v = &self.vehicles[key.1];
-            for (l, (lane, members)) in lanes.iter().zip(&mut self.lane_members).enumerate() {
+            // A lane two ids away is at least 4 m from the vehicle beyond the lane
+            // within 1 m of the vehicle's: never within the 3 m of membership.
+            for l in self.network.lanes_near(v.position, 1) {
+                let (lane, members) = (&lanes[l], &mut self.lane_members[l]);
                 let (s, r) = lane.local_coordinates(v.position);
                 if lane.on_lane_local(s, r, NEIGHBOUR_LANE_MARGIN) {
                     if v.lane_index.0 == l {
@@ -114,6 +157,33 @@ impl Road {
                 }
             }
         }
+    }
+
+    /// The vehicles with `x0 < x <= x1`, from the index when it is up to date, in
+    /// longitudinal order; `None` when it is not (the caller then scans every vehicle).
+    pub(crate) fn vehicles_between(
+        &self,
+        x0: f64,
+        x1: f64,
+    ) -> Option<impl Iterator<Item = usize> + '_> {
+        if self.order.len() != self.vehicles.len()
+            || self.indexed_positions.len() != self.vehicles.len()
+        {
+            return None;
+        }
+        // NaN keys sort first, and are not above x0.
+        let start = self.order.partition_point(|key| key.0.is_nan() || key.0 <= x0);
+        Some(
+            self.order[start..]
+                .iter()
+                .take_while(move |key| key.0 <= x1)
+                .map(|key| key.1),
+        )
+    }
+
+    /// The largest speed magnitude at the last [`Road::act`] \[m/s\].
+    pub(crate) fn max_abs_speed(&self) -> f64 {
+        self.max_abs_speed
     }
 
     /// Vehicle indices sorted by longitudinal position.
@@ -266,6 +336,11 @@ impl Road {
     /// Every vehicle decides its command, in road order (`Road.act`).
     pub fn act(&mut self) {
         self.reindex();
+        self.max_abs_speed = self
+            .vehicles
+            .iter()
+            .map(|v| v.speed.abs())
+            .fold(0.0, f64::max);
         for i in 0..self.vehicles.len() {
             match self.vehicles[i].kind {
                 VehicleKind::Mdp => {
@@ -287,43 +362,89 @@ impl Road {
         self.handle_collisions(dt);
     }
 
-    /// The pairs `(i, j)`, `i < j` in road order, that the reference would test and
-    /// that can possibly touch, in the reference's order.
-    fn collision_candidates(&self, dt: f64) -> Vec<(usize, usize)> {
+    /// How far apart in x two vehicles can be and still touch within `dt` \[m\].
+    fn collision_reach(&self, dt: f64) -> f64 {
         let max_reach = self
             .vehicles
             .iter()
             .map(|v| v.speed * dt)
             .fold(0.0_f64, |a, b| if b > a { b } else { a });
-        let reach = diagonal() + max_reach + BROAD_PHASE_MARGIN;
-        let mut pairs = Vec::new();
-        for (p, &(xa, a)) in self.order.iter().enumerate() {
-            for &(xb, b) in &self.order[p + 1..] {
-                if xb - xa > reach {
-                    break;
-                }
-                let (i, j) = if a < b { (a, b) } else { (b, a) };
-                if self.vehicles[i].check_collisions || self.vehicles[j].check_collisions {
-                    pairs.push((i, j));
-                }
+        diagonal() + max_reach + BROAD_PHASE_MARGIN
+    }
+
+    /// The vehicles `j > i` in road order that vehicle `i` can possibly touch within
+    /// `dt` (the reference tests every pair), into `out`, in road order.
+    ///
+    /// They are the vehicles within `reach` of `i` in x, found on both sides of `i` in
+    /// the index, and those of NaN x (which the reference's rectangle test finds
+    /// touching anything); a vehicle further than `reach` in y cannot touch either.
+    fn collision_partners(&self, i: usize, reach: f64, out: &mut Vec<usize>) {
+        out.clear();
+        let p = self.rank[i];
+        let me = &self.vehicles[i];
+        let x = self.order[p].0;
+        let mut take = |j: usize| {
+            let v = &self.vehicles[j];
+            let far = (v.position[1] - me.position[1]).abs() > reach;
+            if j > i && !far && (me.check_collisions || v.check_collisions) {
+                out.push(j);
             }
+        };
+        for &(xj, j) in &self.order[p + 1..] {
+            if xj - x > reach {
+                break;
+            }
+            take(j);
         }
-        pairs.sort_unstable();
+        let mut before = self.order[..p].iter().rev();
+        for &(xj, j) in before.by_ref() {
+            if x - xj > reach {
+                break;
+            }
+            take(j);
+        }
+        // NaN keys sort first: those the backward scan stopped short of.
+        for &(xj, j) in before.rev().take_while(|key| key.0.is_nan()) {
+            debug_assert!(xj.is_nan());
+            take(j);
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    /// The pairs `(i, j)`, `i < j` in road order, that the reference would test and
+    /// that can possibly touch, in the reference's order.
+    #[cfg(test)]
+    fn collision_candidates(&self, dt: f64) -> Vec<(usize, usize)> {
+        let reach = self.collision_reach(dt);
+        let mut pairs = Vec::new();
+        let mut partners = Vec::new();
+        for i in 0..self.vehicles.len() {
+            self.collision_partners(i, reach, &mut partners);
+            pairs.extend(partners.iter().map(|&j| (i, j)));
+        }
         pairs
     }
 
+    /// Every pair that can touch, tested in the reference's order: `(i, j)`, `i < j`,
+    /// sorted (a later impact on a vehicle replaces an earlier one).
     fn handle_collisions(&mut self, dt: f64) {
-        for (i, j) in self.collision_candidates(dt) {
-            let test = is_colliding(&self.vehicles[i], &self.vehicles[j], dt);
-            if test.will_intersect
-                && let Some(t) = test.translation
-            {
-                self.vehicles[i].impact = Some([t[0] / 2.0, t[1] / 2.0]);
-                self.vehicles[j].impact = Some([-t[0] / 2.0, -t[1] / 2.0]);
-            }
-            if test.intersecting {
-                self.vehicles[i].crashed = true;
-                self.vehicles[j].crashed = true;
+        let reach = self.collision_reach(dt);
+        let mut partners = Vec::new();
+        for i in 0..self.vehicles.len() {
+            self.collision_partners(i, reach, &mut partners);
+            for &j in &partners {
+                let test = is_colliding(&self.vehicles[i], &self.vehicles[j], dt);
+                if test.will_intersect
+                    && let Some(t) = test.translation
+                {
+                    self.vehicles[i].impact = Some([t[0] / 2.0, t[1] / 2.0]);
+                    self.vehicles[j].impact = Some([-t[0] / 2.0, -t[1] / 2.0]);
+                }
+                if test.intersecting {
+                    self.vehicles[i].crashed = true;
+                    self.vehicles[j].crashed = true;
+                }
             }
         }
     }
@@ -373,7 +494,7 @@ mod tests {
         let mut touching = 0;
         for round in 0..20 {
             let net = RoadNetwork::highway(3);
-            let vehicles: Vec<Vehicle> = (0..40)
+            let mut vehicles: Vec<Vehicle> = (0..40)
                 .map(|_| {
                     let p = [rng.random_range(0.0..80.0), rng.random_range(-2.0..10.0)];
                     let mut v = Vehicle::new_idm(
@@ -386,6 +507,11 @@ mod tests {
                     v
                 })
                 .collect();
+            if round % 4 == 0 {
+                // A vehicle at NaN touches everything in the rectangle test.
+                let k = rng.random_range(0..vehicles.len());
+                vehicles[k].position[0] = f64::NAN;
+            }
             let road = Road::new(net, vehicles);
             let dt = 1.0 / 15.0;
             let candidates = road.collision_candidates(dt);
@@ -414,6 +540,60 @@ mod tests {
             touching > 100,
             "the scenes are dense enough to test: {touching}"
         );
+    }
+
+    /// The index's sort as it was, an insertion sort: what [`sort_keys`] must give.
+    fn insertion_sorted(mut keys: Vec<(f64, usize)>) -> Vec<(f64, usize)> {
+        for i in 1..keys.len() {
+            let key = keys[i];
+            let mut j = i;
+            while j > 0 && key_less(key, keys[j - 1]) {
+                keys[j] = keys[j - 1];
+                j -= 1;
+            }
+            keys[j] = key;
+        }
+        keys
+    }
+
+    #[test]
+    fn sorting_the_index_gives_the_insertion_sort_in_every_case() {
+        use rl_core::rand::RngExt;
+        let mut rng = rl_core::rng_from_seed(4);
+        let mut merged = 0;
+        for round in 0..200 {
+            let n = rng.random_range(0..300);
+            let mut keys: Vec<(f64, usize)> = (0..n)
+                .map(|k| {
+                    let x = match rng.random_range(0..20) {
+                        0 => f64::NAN,
+                        1 => -0.0,
+                        2 => 0.0,
+                        _ => (rng.random_range(0..50) as f64) * 0.5,
+                    };
+                    (x, k)
+                })
+                .collect();
+            if round % 2 == 0 {
+                // Nearly sorted, as between two frames.
+                keys = insertion_sorted(keys);
+                for _ in 0..3 {
+                    if n > 1 {
+                        let k = rng.random_range(0..n - 1);
+                        keys[k].0 += 0.75;
+                    }
+                }
+            }
+            let mut sorted = keys.clone();
+            sort_keys(&mut sorted);
+            let expected = insertion_sorted(keys);
+            let bits = |v: &[(f64, usize)]| -> Vec<(u64, usize)> {
+                v.iter().map(|k| (k.0.to_bits(), k.1)).collect()
+            };
+            assert_eq!(bits(&sorted), bits(&expected), "round {round}");
+            merged += usize::from(round % 2 == 1 && n > 100);
+        }
+        assert!(merged > 20, "{merged} rounds scrambled enough for the merge sort");
     }
 
     #[test]
