@@ -108,6 +108,16 @@ pub fn desired_gap(ego: &Vehicle, front: &Vehicle) -> f64 {
     DISTANCE_WANTED + ego.speed * TIME_WANTED + ego.speed * dv / (2.0 * ab.sqrt())
 }
 
+/// An upper bound of [`desired_gap`] for an ego at `speed` behind any vehicle of speed
+/// magnitude at most `max_abs_speed`, with room for rounding; `None` when not finite.
+fn max_desired_gap(speed: f64, max_abs_speed: f64) -> Option<f64> {
+    let ab = -COMFORT_ACC_MAX * COMFORT_ACC_MIN;
+    let s = speed.abs();
+    let gap = DISTANCE_WANTED + s * TIME_WANTED + s * (s + max_abs_speed) / (2.0 * ab.sqrt());
+    let bound = gap * 1.01 + 1.0;
+    bound.is_finite().then_some(bound)
+}
+
 impl Road {
     /// `IDMVehicle.act` for vehicle `i`: MOBIL lane change, lane keeping, IDM on the
     /// current lane (and the target lane during a lane change).
@@ -152,14 +162,7 @@ impl Road {
     fn change_lane_policy(&mut self, i: usize) {
         let me = &self.vehicles[i];
         if me.lane_index != me.target_lane_index {
-            let target = me.target_lane_index;
-            let abort = self.vehicles.iter().enumerate().any(|(j, v)| {
-                j != i && v.lane_index != target && v.target_lane_index == target && {
-                    let d = me.lane_distance_to(v, &self.network);
-                    let d_star = desired_gap(me, v);
-                    0.0 < d && d < d_star
-                }
-            });
+            let abort = self.lane_change_aborted(i);
             if abort {
                 let lane = self.vehicles[i].lane_index;
                 self.vehicles[i].target_lane_index = lane;
@@ -182,6 +185,35 @@ impl Road {
             if self.mobil(i, candidate) {
                 self.vehicles[i].target_lane_index = candidate;
             }
+        }
+    }
+
+    /// Whether vehicle `i`, changing lanes, gives way: another vehicle not yet on the
+    /// target lane is changing into it ahead of `i`, closer than the desired gap.
+    fn lane_change_aborted(&self, i: usize) -> bool {
+        let me = &self.vehicles[i];
+        let cuts_in = |j: usize| self.cuts_in(i, j);
+        // Only vehicles ahead within the largest desired gap can cut in: look them up
+        // in the index (every lane starts at x = 0, so the lane distance is the gap in x).
+        let nearby = max_desired_gap(me.speed, self.max_abs_speed())
+            .map(|gap| (me.position[0], me.position[0] + gap))
+            .filter(|(x0, x1)| x0.is_finite() && x1.is_finite())
+            .and_then(|(x0, x1)| self.vehicles_between(x0, x1));
+        match nearby {
+            Some(mut nearby) => nearby.any(cuts_in),
+            None => (0..self.vehicles.len()).any(cuts_in),
+        }
+    }
+
+    /// Whether vehicle `j` cuts in ahead of vehicle `i`, as `change_lane_policy` tests it.
+    fn cuts_in(&self, i: usize, j: usize) -> bool {
+        let me = &self.vehicles[i];
+        let v = &self.vehicles[j];
+        let target = me.target_lane_index;
+        j != i && v.lane_index != target && v.target_lane_index == target && {
+            let d = me.lane_distance_to(v, &self.network);
+            let d_star = desired_gap(me, v);
+            0.0 < d && d < d_star
         }
     }
 
@@ -210,5 +242,45 @@ impl Road {
                 * (new_following_pred_a - new_following_a + old_following_pred_a - old_following_a);
         let too_small = jerk < LANE_CHANGE_MIN_ACC_GAIN;
         !too_small
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rl_core::rand::RngExt;
+
+    #[test]
+    fn the_lane_change_abort_sees_what_a_scan_of_every_vehicle_sees() {
+        let mut rng = rl_core::rng_from_seed(8);
+        let (mut aborted, mut kept) = (0, 0);
+        for _ in 0..30 {
+            let net = RoadNetwork::highway(4);
+            let vehicles = (0..80)
+                .map(|_| {
+                    let p = [rng.random_range(0.0..300.0), rng.random_range(-1.0..13.0)];
+                    Vehicle::new_idm(&net, p, 0.0, rng.random_range(-5.0..45.0))
+                })
+                .collect();
+            let mut road = Road::new(net, vehicles);
+            // Acting indexes the road and notes the top speed; it moves nobody.
+            road.act();
+            for v in &mut road.vehicles {
+                v.target_lane_index = LaneIndex(rng.random_range(0..4));
+            }
+            for i in 0..road.vehicles.len() {
+                if road.vehicles[i].lane_index == road.vehicles[i].target_lane_index {
+                    continue;
+                }
+                let scan = (0..road.vehicles.len()).any(|j| road.cuts_in(i, j));
+                assert_eq!(road.lane_change_aborted(i), scan, "vehicle {i}");
+                if scan {
+                    aborted += 1;
+                } else {
+                    kept += 1;
+                }
+            }
+        }
+        assert!(aborted > 20 && kept > 20, "{aborted} aborted, {kept} kept");
     }
 }
