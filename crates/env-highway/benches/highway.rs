@@ -1,8 +1,9 @@
-//! Speed of highway-v0 and highway-fast-v0: one policy step, and scene creation.
+//! Speed of highway-v0 and highway-fast-v0: one policy step, and scene creation;
+//! and how both grow with the number of vehicles (`scale`).
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use env_highway::{HighwayConfig, HighwayEnv};
 use rl_core::Env;
 
@@ -38,9 +39,59 @@ fn bench(c: &mut Criterion) {
     });
 }
 
+/// highway-v0 with `vehicles` vehicles on a road kept as full as highway-v0's: 4 lanes
+/// up to 500 vehicles, then one lane per 125 vehicles, with the density that spaces
+/// the vehicles of one lane about 80 m apart (highway-v0's spacing) over the 10 km road.
+fn scaled(vehicles: usize) -> HighwayConfig {
+    let lanes = (vehicles / 125).max(4);
+    // Mean spawn gap (12 + 22.5 m/s) exp(-lanes / 8) / density, one lane in `lanes`.
+    let density = if lanes == 4 {
+        1.0
+    } else {
+        34.5 * (-(lanes as f64) / 8.0).exp() * lanes as f64 / 80.0
+    };
+    HighwayConfig {
+        vehicles_count: vehicles,
+        lanes_count: lanes,
+        vehicles_density: density,
+        ..HighwayConfig::highway_v0()
+    }
+}
+
+fn scale(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scale");
+    group.sample_size(10);
+    for vehicles in [50, 500, 5_000, 50_000] {
+        let mut env = HighwayEnv::new(scaled(vehicles)).unwrap();
+        group.throughput(Throughput::Elements(vehicles as u64));
+        let mut seed = 0;
+        group.bench_with_input(BenchmarkId::new("reset", vehicles), &vehicles, |b, _| {
+            b.iter(|| {
+                seed += 1;
+                black_box(env.reset(Some(seed)))
+            })
+        });
+        env.reset(Some(0));
+        let mut t = 0;
+        let actions = [1, 3, 1, 0, 1, 2, 4, 1];
+        group.bench_with_input(BenchmarkId::new("step", vehicles), &vehicles, |b, _| {
+            b.iter(|| {
+                let s = env.step(black_box(actions[t % actions.len()])).unwrap();
+                t += 1;
+                if s.done() {
+                    seed += 1;
+                    env.reset(Some(seed));
+                }
+                black_box(s.reward)
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30);
-    targets = bench
+    targets = bench, scale
 }
 criterion_main!(benches);

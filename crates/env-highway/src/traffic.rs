@@ -172,7 +172,9 @@ impl Road {
             return None;
         }
         // NaN keys sort first, and are not above x0.
-        let start = self.order.partition_point(|key| key.0.is_nan() || key.0 <= x0);
+        let start = self
+            .order
+            .partition_point(|key| key.0.is_nan() || key.0 <= x0);
         Some(
             self.order[start..]
                 .iter()
@@ -362,30 +364,26 @@ impl Road {
         self.handle_collisions(dt);
     }
 
-    /// How far apart in x two vehicles can be and still touch within `dt` \[m\].
-    fn collision_reach(&self, dt: f64) -> f64 {
-        let max_reach = self
-            .vehicles
-            .iter()
-            .map(|v| v.speed * dt)
-            .fold(0.0_f64, |a, b| if b > a { b } else { a });
-        diagonal() + max_reach + BROAD_PHASE_MARGIN
-    }
-
     /// The vehicles `j > i` in road order that vehicle `i` can possibly touch within
     /// `dt` (the reference tests every pair), into `out`, in road order.
     ///
-    /// They are the vehicles within `reach` of `i` in x, found on both sides of `i` in
-    /// the index, and those of NaN x (which the reference's rectangle test finds
-    /// touching anything); a vehicle further than `reach` in y cannot touch either.
-    fn collision_partners(&self, i: usize, reach: f64, out: &mut Vec<usize>) {
+    /// The reference's test of a pair `(i, j)` first rejects `j` further than the
+    /// diagonal plus `i`'s travel over `dt`; the reach adds a margin. The partners
+    /// are the vehicles within reach of `i` in x, found on both sides of `i` in the
+    /// index, and those of NaN x (which the rectangle test finds touching anything);
+    /// a vehicle further than the reach in y is left out (when neither x is NaN).
+    fn collision_partners(&self, i: usize, dt: f64, out: &mut Vec<usize>) {
         out.clear();
         let p = self.rank[i];
         let me = &self.vehicles[i];
+        let reach = diagonal() + me.speed * dt + BROAD_PHASE_MARGIN;
         let x = self.order[p].0;
         let mut take = |j: usize| {
             let v = &self.vehicles[j];
-            let far = (v.position[1] - me.position[1]).abs() > reach;
+            // Beyond the reach in y, the distance check rejects the pair, unless a NaN
+            // x makes the distance NaN (and the rectangle test then finds a touch).
+            let dx = v.position[0] - me.position[0];
+            let far = !dx.is_nan() && (v.position[1] - me.position[1]).abs() > reach;
             if j > i && !far && (me.check_collisions || v.check_collisions) {
                 out.push(j);
             }
@@ -416,11 +414,10 @@ impl Road {
     /// that can possibly touch, in the reference's order.
     #[cfg(test)]
     fn collision_candidates(&self, dt: f64) -> Vec<(usize, usize)> {
-        let reach = self.collision_reach(dt);
         let mut pairs = Vec::new();
         let mut partners = Vec::new();
         for i in 0..self.vehicles.len() {
-            self.collision_partners(i, reach, &mut partners);
+            self.collision_partners(i, dt, &mut partners);
             pairs.extend(partners.iter().map(|&j| (i, j)));
         }
         pairs
@@ -429,10 +426,9 @@ impl Road {
     /// Every pair that can touch, tested in the reference's order: `(i, j)`, `i < j`,
     /// sorted (a later impact on a vehicle replaces an earlier one).
     fn handle_collisions(&mut self, dt: f64) {
-        let reach = self.collision_reach(dt);
         let mut partners = Vec::new();
         for i in 0..self.vehicles.len() {
-            self.collision_partners(i, reach, &mut partners);
+            self.collision_partners(i, dt, &mut partners);
             for &j in &partners {
                 let test = is_colliding(&self.vehicles[i], &self.vehicles[j], dt);
                 if test.will_intersect
@@ -593,7 +589,10 @@ mod tests {
             assert_eq!(bits(&sorted), bits(&expected), "round {round}");
             merged += usize::from(round % 2 == 1 && n > 100);
         }
-        assert!(merged > 20, "{merged} rounds scrambled enough for the merge sort");
+        assert!(
+            merged > 20,
+            "{merged} rounds scrambled enough for the merge sort"
+        );
     }
 
     #[test]
