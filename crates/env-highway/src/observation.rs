@@ -14,6 +14,10 @@ use crate::vehicle::{MAX_SPEED, Vehicle};
 /// The maximum distance of an observed vehicle \[m\] (`AbstractEnv.PERCEPTION_DISTANCE = 5 MAX_SPEED`).
 pub const PERCEPTION_DISTANCE: f64 = 5.0 * MAX_SPEED;
 
+/// How far the `on_road` layer samples each lane ahead of and behind the ego \[m\]
+/// (`OccupancyGridObservation.fill_road_layer_by_lanes`: `lane_perception_distance = 100`).
+pub const LANE_PERCEPTION_DISTANCE: f64 = 100.0;
+
 /// `utils.lmap`: map `v` from `[x0, x1]` to `[y0, y1]`.
 #[inline]
 pub fn lmap(v: f64, x: [f64; 2], y: [f64; 2]) -> f64 {
@@ -162,7 +166,10 @@ pub fn occupancy_grid(road: &Road, ego: usize, cfg: &OccupancyGridConfig) -> Vec
             let spacing = cfg.grid_step[0].min(cfg.grid_step[1]);
             for lane in road.network.lanes() {
                 let (origin, _) = lane.local_coordinates(me.position);
-                let (start, stop) = (origin - 100.0, origin + 100.0);
+                let (start, stop) = (
+                    origin - LANE_PERCEPTION_DISTANCE,
+                    origin + LANE_PERCEPTION_DISTANCE,
+                );
                 let count = ((stop - start) / spacing).ceil().max(0.0) as usize;
                 for k in 0..count {
                     let w = crate::vehicle::clip(start + k as f64 * spacing, 0.0, lane.length);

@@ -6,6 +6,7 @@
 //! `traffic_check_collisions` is a key of ours, not highway-env's.
 
 mod action;
+pub mod limits;
 mod observation;
 mod read;
 #[cfg(test)]

@@ -62,7 +62,7 @@ impl Feature {
         }
     }
 
-    const ALL: [Feature; 14] = [
+    pub(crate) const ALL: [Feature; 14] = [
         Feature::Presence,
         Feature::X,
         Feature::Y,

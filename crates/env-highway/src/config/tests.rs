@@ -383,3 +383,245 @@ fn serde_alone_loses_the_key_path_inside_an_internally_tagged_dict() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The key and message of the error `value` gives.
+fn refusal(value: &Value) -> (String, String) {
+    match HighwayConfig::from_json(value) {
+        Err(Error::Config { key, message }) => (key, message),
+        other => panic!("{value} gave {other:?}"),
+    }
+}
+
+/// `value` is refused on `key` with a message holding each of `parts`.
+fn refused(value: Value, key: &str, parts: &[&str]) {
+    let (k, message) = refusal(&value);
+    assert_eq!(k, key, "{value}: {message}");
+    for part in parts {
+        assert!(
+            message.contains(part),
+            "{value}: `{message}` lacks `{part}`"
+        );
+    }
+}
+
+/// `value` is accepted, and reads back unchanged through its dict.
+fn accepted(value: Value) -> HighwayConfig {
+    let c = HighwayConfig::from_json(&value).unwrap_or_else(|e| panic!("{value}: {e}"));
+    assert_eq!(HighwayConfig::from_json(&c.to_json()).unwrap(), c);
+    c
+}
+
+#[test]
+fn a_grid_too_fine_for_memory_is_refused_with_its_size_and_the_limit() {
+    // 55,000 x 55,000 cells of 4 layers: 45 GiB, which aborted on the allocation.
+    let fine = nested(
+        "observation",
+        "OccupancyGrid",
+        json!({"grid_step": [0.001, 0.001]}),
+    );
+    let cells = "the grid would have 55,000 x 55,000 cells x 4 layers = 12,100,000,000 values";
+    let limit = "the limit is 4,194,304 values (16.0 MiB) per observation";
+    refused(
+        fine,
+        "observation.grid_step",
+        &[cells, "45.1 GiB of f32", limit],
+    );
+    let grid = |nx: u32| {
+        nested(
+            "observation",
+            "OccupancyGrid",
+            json!({"grid_size": [[0, nx], [0, 512]], "grid_step": [1, 1]}),
+        )
+    };
+    refused(grid(2049), "observation.grid_step", &["2,049 x 512 cells"]);
+    // At the limit, the grid works.
+    let c = accepted(grid(2048));
+    let mut env = crate::HighwayEnv::new(c).unwrap();
+    assert_eq!(rl_core::Env::reset(&mut env, Some(0)).len(), 1 << 22);
+}
+
+#[test]
+fn kinematics_rows_beyond_memory_are_refused_with_their_size_and_the_limit() {
+    // This one hung, allocating rows for a million million vehicles.
+    let rows = |n: u64| nested("observation", "Kinematics", json!({"vehicles_count": n}));
+    refused(
+        rows(1_000_000_000_000),
+        "observation.vehicles_count",
+        &[
+            "1,000,000,000,000 rows x 5 features = 5,000,000,000,000 values",
+            "18.2 TiB of f32",
+            "the limit is 4,194,304 values",
+        ],
+    );
+    let four = |n: u64| {
+        nested(
+            "observation",
+            "Kinematics",
+            json!({"vehicles_count": n, "features": ["presence", "x", "y", "vx"]}),
+        )
+    };
+    refused(
+        four((1 << 20) + 1),
+        "observation.vehicles_count",
+        &["1,048,577 rows"],
+    );
+    accepted(four(1 << 20));
+}
+
+#[test]
+fn the_vehicle_count_is_bounded_and_a_large_legal_one_resets() {
+    refused(
+        json!({"vehicles_count": limits::MAX_VEHICLES + 1}),
+        "vehicles_count",
+        &[
+            "100,001 vehicles would need 183.1 MiB",
+            "the limit is 100,000 vehicles",
+        ],
+    );
+    refused(
+        json!({"vehicles_count": 1e12}),
+        "vehicles_count",
+        &["1,000,000,000,000 vehicles"],
+    );
+    // 100,000 vehicles hung in scene creation; now they reset (linearly: see env.rs's tests).
+    let c = accepted(json!({"vehicles_count": limits::MAX_VEHICLES}));
+    let mut env = crate::HighwayEnv::new(c).unwrap();
+    rl_core::Env::reset(&mut env, Some(1));
+    assert_eq!(env.road().vehicles.len(), limits::MAX_VEHICLES + 1);
+}
+
+#[test]
+fn each_work_and_memory_budget_refuses_just_above_its_limit() {
+    // Lanes.
+    refused(
+        json!({"lanes_count": 1001}),
+        "lanes_count",
+        &["1,001 lanes", "limit is 1,000"],
+    );
+    accepted(json!({"lanes_count": 1000}));
+    // Episode length.
+    refused(
+        json!({"duration": 50_000.5, "policy_frequency": 2, "simulation_frequency": 30}),
+        "duration",
+        &["= 100,001 steps per episode", "the limit is 100,000 steps"],
+    );
+    accepted(json!({"duration": 50_000, "policy_frequency": 2, "simulation_frequency": 30}));
+    // Frames per step x (vehicles + ego + lanes): 20 x 100,000 is the limit.
+    refused(
+        json!({"simulation_frequency": 21, "vehicles_count": 99_995}),
+        "simulation_frequency",
+        &[
+            "21 frames per step",
+            "= 2,100,000 vehicle-frames per step",
+            "limit is 2,000,000",
+        ],
+    );
+    accepted(json!({"simulation_frequency": 20, "vehicles_count": 99_995}));
+    refused(
+        json!({"simulation_frequency": 4_000_000_000_u32}),
+        "simulation_frequency",
+        &["4,000,000,000 frames per step"],
+    );
+    // Screen.
+    refused(
+        json!({"screen_width": 3841, "screen_height": 2160}),
+        "screen_width",
+        &[
+            "3841 x 2160 pixels = 8,296,560 pixels",
+            "limit is 8,294,400 pixels",
+        ],
+    );
+    refused(
+        json!({"screen_width": 100_000, "screen_height": 100_000}),
+        "screen_width",
+        &["55.9 GiB per rendered frame"],
+    );
+    accepted(json!({"screen_width": 3840, "screen_height": 2160}));
+    // Target speeds.
+    let speeds = |top: f64| {
+        nested(
+            "action",
+            "DiscreteMetaAction",
+            json!({"target_speeds": [20, top]}),
+        )
+    };
+    refused(
+        speeds(400.5),
+        "action.target_speeds",
+        &["400.5 m/s", "limit is 400 m/s"],
+    );
+    accepted(speeds(400.0));
+    // Ranges: one per feature at most (a dict cannot name a feature twice).
+    let mut c = HighwayConfig::highway_v0();
+    let ObservationConfig::Kinematics(k) = &mut c.observation else {
+        unreachable!("highway-v0 observes kinematics")
+    };
+    k.features_range = Some(vec![(Feature::X, [-1.0, 1.0]); 15]);
+    let Err(Error::Config { key, .. }) = c.validate() else {
+        panic!("15 ranges accepted")
+    };
+    assert_eq!(key, "observation.features_range");
+}
+
+#[test]
+fn spawning_a_pile_up_is_refused_by_the_broad_phase_budgets() {
+    // Every vehicle within a few centimetres: each frame would test every pair.
+    refused(
+        json!({"vehicles_count": 1000, "vehicles_density": 1e9}),
+        "vehicles_density",
+        &[
+            "1.801e-8 m apart",
+            "up to 1,001 vehicles within",
+            "7,515,008 rectangle tests per step",
+            "limit is 5,000,000",
+        ],
+    );
+    accepted(json!({"vehicles_count": 500, "vehicles_density": 1e9}));
+    // Many lanes, dense: look-ups of vehicles side by side in x on other lanes.
+    let wide = |density: f64| json!({"vehicles_count": 50_000, "lanes_count": 400, "vehicles_density": density});
+    let bench = 34.5 * (-50.0_f64).exp() * 5.0;
+    accepted(wide(bench));
+    refused(
+        wide(2.0 * bench),
+        "vehicles_density",
+        &["collision look-ups per step", "limit is 100,000,000"],
+    );
+    // Sensible dense traffic stays legal: highway-v0 at three times its density, 100,000 vehicles.
+    accepted(json!({"vehicles_count": 100_000, "vehicles_density": 3}));
+}
+
+#[test]
+fn grid_work_is_bounded_per_observation() {
+    let layers = |n: usize| {
+        nested(
+            "observation",
+            "OccupancyGrid",
+            json!({"features": vec!["presence"; n]}),
+        )
+    };
+    let mut many = layers(100);
+    many["vehicles_count"] = json!(100_000);
+    refused(
+        many,
+        "observation.features",
+        &[
+            "100 vehicle layers x 100,001 vehicles",
+            "= 10,000,100 visits",
+            "limit is 10,000,000",
+        ],
+    );
+    let mut fewer = layers(99);
+    fewer["vehicles_count"] = json!(100_000);
+    accepted(fewer);
+    let mut road = nested(
+        "observation",
+        "OccupancyGrid",
+        json!({"features": ["on_road"], "grid_size": [[-0.5, 0.5], [-0.5, 0.5]], "grid_step": [0.01, 0.01]}),
+    );
+    road["lanes_count"] = json!(1000);
+    refused(
+        road,
+        "observation.features",
+        &["1 on_road layers x 1,000 lanes x 20,000 samples"],
+    );
+}

@@ -1,7 +1,15 @@
-//! Checks of a configuration against what the environment supports.
+//! Checks of a configuration against what the environment supports, and against the
+//! budgets of memory and work of [`super::limits`].
 
-use super::{Feature, FeatureRanges, HighwayConfig, IDM_VEHICLE_TYPE, ObservationConfig};
+use super::limits::{self, bytes, count};
+use super::{
+    Feature, FeatureRanges, HighwayConfig, IDM_VEHICLE_TYPE, ObservationConfig, OccupancyGridConfig,
+};
+use crate::env::{SPAWN_GAP, SPAWN_JITTER, SPAWN_LANE_DECAY, TRAFFIC_SPEED_FRACTIONS};
 use crate::error::{Error, Result};
+use crate::observation::LANE_PERCEPTION_DISTANCE;
+use crate::road::{LANE_WIDTH, SPEED_LIMIT};
+use crate::vehicle::{MAX_SPEED, diagonal};
 
 /// An error naming `key` unless `ok`.
 fn ensure(ok: bool, key: &str, message: impl Into<String>) -> Result<()> {
@@ -10,6 +18,15 @@ fn ensure(ok: bool, key: &str, message: impl Into<String>) -> Result<()> {
     } else {
         Err(Error::config(key, message))
     }
+}
+
+/// The observation budget, for messages.
+fn observation_limit() -> String {
+    format!(
+        "the limit is {} values ({}) per observation",
+        count(limits::MAX_OBSERVATION_VALUES as f64),
+        bytes(4.0 * limits::MAX_OBSERVATION_VALUES as f64)
+    )
 }
 
 /// A positive, finite number.
@@ -94,11 +111,202 @@ impl HighwayConfig {
         let manual = "manual control is not supported; use false";
         ensure(!self.manual_control, "manual_control", manual)?;
         self.validate_observation()?;
-        self.validate_action()
+        self.validate_action()?;
+        self.validate_budgets()
+    }
+
+    /// Check the keys that size memory or work against [`super::limits`], in f64 so
+    /// that no product overflows.
+    fn validate_budgets(&self) -> Result<()> {
+        let vehicles = self.vehicles_count as f64;
+        let lanes = self.lanes_count as f64;
+        let road_bytes = |n: f64| (limits::ROAD_COPIES * limits::BYTES_PER_VEHICLE) as f64 * n;
+        ensure(
+            self.vehicles_count <= limits::MAX_VEHICLES,
+            "vehicles_count",
+            format!(
+                "{} vehicles would need {} ({} B each, {} copies of the road); the limit is {} vehicles ({})",
+                count(vehicles),
+                bytes(road_bytes(vehicles)),
+                limits::BYTES_PER_VEHICLE,
+                limits::ROAD_COPIES,
+                count(limits::MAX_VEHICLES as f64),
+                bytes(road_bytes(limits::MAX_VEHICLES as f64)),
+            ),
+        )?;
+        ensure(
+            self.lanes_count <= limits::MAX_LANES,
+            "lanes_count",
+            format!(
+                "{} lanes would make a road {} m wide; the limit is {} lanes",
+                count(lanes),
+                count(lanes * LANE_WIDTH),
+                count(limits::MAX_LANES as f64)
+            ),
+        )?;
+        let steps = self.duration * f64::from(self.policy_frequency);
+        ensure(
+            steps <= limits::MAX_EPISODE_STEPS,
+            "duration",
+            format!(
+                "{} s x {} steps per second (policy_frequency) = {} steps per episode; the limit is {} steps",
+                self.duration,
+                self.policy_frequency,
+                count(steps.ceil()),
+                count(limits::MAX_EPISODE_STEPS)
+            ),
+        )?;
+        let frames = f64::from(self.frames_per_action());
+        let frame_work = frames * (vehicles + 1.0 + lanes);
+        ensure(
+            frame_work <= limits::MAX_VEHICLE_FRAMES_PER_STEP as f64,
+            "simulation_frequency",
+            format!(
+                "{} frames per step (simulation_frequency / policy_frequency) x ({} vehicles + ego + {} lanes) = {} vehicle-frames per step; the limit is {} (about a second of work)",
+                count(frames),
+                count(vehicles),
+                count(lanes),
+                count(frame_work),
+                count(limits::MAX_VEHICLE_FRAMES_PER_STEP as f64)
+            ),
+        )?;
+        self.validate_broad_phase(frames)?;
+        let pixels = u64::from(self.screen_width) * u64::from(self.screen_height);
+        ensure(
+            pixels <= limits::MAX_SCREEN_PIXELS,
+            "screen_width",
+            format!(
+                "{} x {} pixels = {} pixels ({} per rendered frame); the limit is {} pixels (3840 x 2160)",
+                self.screen_width,
+                self.screen_height,
+                count(pixels as f64),
+                bytes((pixels * limits::BYTES_PER_PIXEL) as f64),
+                count(limits::MAX_SCREEN_PIXELS as f64)
+            ),
+        )?;
+        match &self.observation {
+            ObservationConfig::Kinematics(k) => {
+                let values = k.vehicles_count as f64 * k.features.len() as f64;
+                ensure(
+                    values <= limits::MAX_OBSERVATION_VALUES as f64,
+                    "observation.vehicles_count",
+                    format!(
+                        "the observation would have {} rows x {} features = {} values ({} of f32); {}",
+                        count(k.vehicles_count as f64),
+                        k.features.len(),
+                        count(values),
+                        bytes(4.0 * values),
+                        observation_limit()
+                    ),
+                )
+            }
+            ObservationConfig::OccupancyGrid(g) => self.validate_grid_budget(g),
+        }
+    }
+
+    /// The collision broad phase's work, estimated from the smallest spawn gap:
+    /// how many vehicles can be within collision reach of one another.
+    fn validate_broad_phase(&self, frames: f64) -> Result<()> {
+        let vehicles = self.vehicles_count as f64 + 1.0;
+        let lanes = self.lanes_count as f64;
+        let slowest = TRAFFIC_SPEED_FRACTIONS[0] * SPEED_LIMIT;
+        let smallest_gap = (SPAWN_GAP[0] + SPAWN_GAP[1] * slowest)
+            * (SPAWN_LANE_DECAY * lanes).exp()
+            * SPAWN_JITTER[0]
+            / self.vehicles_density;
+        // The reach of a traffic vehicle: its diagonal, a frame at the top speed, the margin.
+        let reach = diagonal() + MAX_SPEED / f64::from(self.simulation_frequency) + 1.0;
+        let within_reach = (2.0 * reach / smallest_gap + 1.0).min(vehicles);
+        let visits = frames * vehicles * within_reach;
+        let lanes_in_reach = ((2.0 * reach / LANE_WIDTH + 1.0) / lanes).min(1.0);
+        let close_pairs = visits / 2.0 * lanes_in_reach;
+        let gap = if smallest_gap >= 1e-3 {
+            format!("{smallest_gap:.3}")
+        } else {
+            format!("{smallest_gap:.3e}")
+        };
+        let spawn = format!(
+            "traffic spawned as little as {gap} m apart (vehicles_density {}, {} lanes) puts up to {} vehicles within {reach:.1} m of each other",
+            self.vehicles_density,
+            count(lanes),
+            count(within_reach.ceil()),
+        );
+        ensure(
+            visits <= limits::MAX_BROAD_PHASE_VISITS_PER_STEP,
+            "vehicles_density",
+            format!(
+                "{spawn}: about {} collision look-ups per step ({} frames x {} vehicles); the limit is {} (about half a second of work)",
+                count(visits),
+                count(frames),
+                count(vehicles),
+                count(limits::MAX_BROAD_PHASE_VISITS_PER_STEP)
+            ),
+        )?;
+        ensure(
+            close_pairs <= limits::MAX_CLOSE_PAIRS_PER_STEP,
+            "vehicles_density",
+            format!(
+                "{spawn}: about {} rectangle tests per step; the limit is {} (about 0.75 s of work)",
+                count(close_pairs),
+                count(limits::MAX_CLOSE_PAIRS_PER_STEP)
+            ),
+        )
+    }
+
+    /// The size of the grid and the work of one grid observation.
+    fn validate_grid_budget(&self, g: &OccupancyGridConfig) -> Result<()> {
+        let cells = |k: usize| ((g.grid_size[k][1] - g.grid_size[k][0]) / g.grid_step[k]).floor();
+        let (nx, ny) = (cells(0), cells(1));
+        let layers = g.features.len() as f64;
+        let values = nx * ny * layers;
+        ensure(
+            values <= limits::MAX_OBSERVATION_VALUES as f64,
+            "observation.grid_step",
+            format!(
+                "the grid would have {} x {} cells x {} layers = {} values ({} of f32); {}",
+                count(nx),
+                count(ny),
+                count(layers),
+                count(values),
+                bytes(4.0 * values),
+                observation_limit()
+            ),
+        )?;
+        let road_layers = g.features.iter().filter(|&&f| f == Feature::OnRoad).count() as f64;
+        let spacing = g.grid_step[0].min(g.grid_step[1]);
+        let samples = (2.0 * LANE_PERCEPTION_DISTANCE / spacing).ceil();
+        let vehicle_visits = (layers - road_layers) * (self.vehicles_count as f64 + 1.0);
+        let road_visits = road_layers * self.lanes_count as f64 * samples;
+        let work = vehicle_visits + road_visits;
+        ensure(
+            work <= limits::MAX_GRID_WORK,
+            "observation.features",
+            format!(
+                "{} vehicle layers x {} vehicles + {} on_road layers x {} lanes x {} samples = {} visits per observation; the limit is {}",
+                count(layers - road_layers),
+                count(self.vehicles_count as f64 + 1.0),
+                count(road_layers),
+                count(self.lanes_count as f64),
+                count(samples),
+                count(work),
+                count(limits::MAX_GRID_WORK)
+            ),
+        )
     }
 
     fn validate_observation(&self) -> Result<()> {
         let check_ranges = |ranges: &Option<FeatureRanges>| {
+            // A dict names each feature once; the observation looks each range up.
+            let n = ranges.as_ref().map_or(0, Vec::len);
+            ensure(
+                n <= Feature::ALL.len(),
+                "observation.features_range",
+                format!(
+                    "{} ranges for {} features; the limit is one per feature",
+                    count(n as f64),
+                    Feature::ALL.len()
+                ),
+            )?;
             ranges.iter().flatten().try_for_each(|(f, [lo, hi])| {
                 ensure(
                     lo.is_finite() && hi.is_finite() && lo != hi,
@@ -151,6 +359,15 @@ impl HighwayConfig {
             ts.len() >= 2 && ts.iter().all(|s| s.is_finite()) && ts.windows(2).all(|w| w[0] < w[1]),
             "action.target_speeds",
             "must be at least two finite, increasing speeds",
+        )?;
+        let fastest = ts.iter().fold(0.0_f64, |m, s| m.max(s.abs()));
+        ensure(
+            fastest <= limits::MAX_TARGET_SPEED,
+            "action.target_speeds",
+            format!(
+                "a target speed of {fastest} m/s is beyond the vehicle's reach; the limit is {} m/s in magnitude",
+                limits::MAX_TARGET_SPEED
+            ),
         )
     }
 }
