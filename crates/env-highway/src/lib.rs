@@ -61,11 +61,20 @@
 //! - a Kinematics `vehicles_count` of 1 observes only the ego (the reference's
 //!   slicing would then return every close vehicle).
 //!
+//! # Limits
+//! A configuration is checked against budgets of memory and work before anything is
+//! allocated ([`config::limits`]): observation values, vehicles, lanes, episode steps,
+//! frames and collision tests per step, grid work, screen pixels. What would exceed
+//! one is refused with the size it would need and the limit; a legal configuration
+//! needs under 1 GiB and does at most about a second of work per `step`. The presets
+//! use a tiny fraction of each, and 100,000 vehicles or hundreds of lanes stay legal.
+//!
 //! # Speed
 //! Vehicles keep the reference's road order (it decides tie-breaks and which
 //! collision pair is tested first) while [`traffic::Road`] keeps them indexed by
 //! longitudinal position, per lane: neighbour search and collision tests look
-//! only at nearby vehicles. [`HighwayEnv`] is `Clone`, and
+//! only at nearby vehicles, so scene creation and a step grow linearly with the number
+//! of vehicles (docs/benchmarks.md). [`HighwayEnv`] is `Clone`, and
 //! [`HighwayEnv::simulate_action`] looks ahead on a copy (for a safety shield).
 //!
 //! # Pictures

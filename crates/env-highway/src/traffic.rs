@@ -82,6 +82,10 @@ pub struct Road {
     own_lane_rank: Vec<Option<usize>>,
     /// Where each vehicle sits in `order`.
     rank: Vec<usize>,
+    /// The y of each entry of `order` (its x is in the entry).
+    order_y: Vec<f64>,
+    /// The vehicles at a non-finite position, in road order.
+    wild: Vec<usize>,
     /// The largest speed magnitude at the last [`Road::act`] \[m/s\]: bounds the gaps
     /// the lane-change abort looks at.
     max_abs_speed: f64,
@@ -98,6 +102,8 @@ impl Road {
             indexed_positions: Vec::new(),
             own_lane_rank: Vec::new(),
             rank: Vec::new(),
+            order_y: Vec::new(),
+            wild: Vec::new(),
             max_abs_speed: 0.0,
         };
         road.reindex();
@@ -132,9 +138,15 @@ impl Road {
         }
         sort_keys(&mut self.order);
         self.rank.resize(self.vehicles.len(), 0);
+        self.order_y.clear();
         for (p, key) in self.order.iter().enumerate() {
             self.rank[key.1] = p;
+            self.order_y.push(self.vehicles[key.1].position[1]);
         }
+        self.wild.clear();
+        let finite = |v: &Vehicle| v.position.iter().all(|c| c.is_finite());
+        let wild = self.vehicles.iter().enumerate().filter(|(_, v)| !finite(v));
+        self.wild.extend(wild.map(|(k, _)| k));
         let lanes = self.network.lanes();
         self.lane_members.resize_with(lanes.len(), Vec::new);
         for members in &mut self.lane_members {
@@ -370,42 +382,42 @@ impl Road {
     /// The reference's test of a pair `(i, j)` first rejects `j` further than the
     /// diagonal plus `i`'s travel over `dt`; the reach adds a margin. The partners
     /// are the vehicles within reach of `i` in x, found on both sides of `i` in the
-    /// index, and those of NaN x (which the rectangle test finds touching anything);
-    /// a vehicle further than the reach in y is left out (when neither x is NaN).
+    /// index, less those further than the reach in y. A vehicle at a non-finite
+    /// position can make the distance NaN, which the check lets through and the
+    /// rectangle test may find touching at any distance: it pairs with every vehicle.
     fn collision_partners(&self, i: usize, dt: f64, out: &mut Vec<usize>) {
         out.clear();
-        let p = self.rank[i];
         let me = &self.vehicles[i];
+        let flagged = |j: usize| me.check_collisions || self.vehicles[j].check_collisions;
+        if self.wild.binary_search(&i).is_ok() {
+            out.extend((i + 1..self.vehicles.len()).filter(|&j| flagged(j)));
+            return;
+        }
+        let p = self.rank[i];
         let reach = diagonal() + me.speed * dt + BROAD_PHASE_MARGIN;
-        let x = self.order[p].0;
-        let mut take = |j: usize| {
-            let v = &self.vehicles[j];
-            // Beyond the reach in y, the distance check rejects the pair, unless a NaN
-            // x makes the distance NaN (and the rectangle test then finds a touch).
-            let dx = v.position[0] - me.position[0];
-            let far = !dx.is_nan() && (v.position[1] - me.position[1]).abs() > reach;
-            if j > i && !far && (me.check_collisions || v.check_collisions) {
+        let (x, y) = (self.order[p].0, self.order_y[p]);
+        // `a > b` is false when either is NaN: a NaN speed's reach takes in everyone.
+        let beyond = |distance: f64| distance > reach;
+        // Only `j > i` is kept; the index's y saves a look at the vehicles that are far.
+        let mut take = |q: usize| {
+            let j = self.order[q].1;
+            if j > i && !beyond((self.order_y[q] - y).abs()) && flagged(j) {
                 out.push(j);
             }
         };
-        for &(xj, j) in &self.order[p + 1..] {
-            if xj - x > reach {
-                break;
-            }
-            take(j);
+        let n = self.order.len();
+        let mut q = p + 1;
+        while q < n && !beyond(self.order[q].0 - x) {
+            take(q);
+            q += 1;
         }
-        let mut before = self.order[..p].iter().rev();
-        for &(xj, j) in before.by_ref() {
-            if x - xj > reach {
-                break;
-            }
-            take(j);
+        let mut q = p;
+        while q > 0 && !beyond(x - self.order[q - 1].0) {
+            take(q - 1);
+            q -= 1;
         }
-        // NaN keys sort first: those the backward scan stopped short of.
-        for &(xj, j) in before.rev().take_while(|key| key.0.is_nan()) {
-            debug_assert!(xj.is_nan());
-            take(j);
-        }
+        let first_wild = self.wild.partition_point(|&j| j <= i);
+        out.extend(self.wild[first_wild..].iter().filter(|&&j| flagged(j)));
         out.sort_unstable();
         out.dedup();
     }
@@ -503,10 +515,18 @@ mod tests {
                     v
                 })
                 .collect();
-            if round % 4 == 0 {
-                // A vehicle at NaN touches everything in the rectangle test.
-                let k = rng.random_range(0..vehicles.len());
-                vehicles[k].position[0] = f64::NAN;
+            // A vehicle at a NaN x or y touches everything in the rectangle test, two
+            // at an infinite y may touch at any x; a NaN speed lets the distance pass.
+            let (k, l) = (rng.random_range(0..20), rng.random_range(20..40));
+            match round % 5 {
+                0 => vehicles[k].position[0] = f64::NAN,
+                1 => vehicles[k].position[1] = f64::NAN,
+                2 => vehicles[k].speed = f64::NAN,
+                3 => {
+                    vehicles[k].position = [0.0, f64::INFINITY];
+                    vehicles[l].position = [80.0, f64::INFINITY];
+                }
+                _ => {}
             }
             let road = Road::new(net, vehicles);
             let dt = 1.0 / 15.0;
