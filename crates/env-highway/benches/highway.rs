@@ -58,11 +58,21 @@ fn scaled(vehicles: usize) -> HighwayConfig {
     }
 }
 
-fn scale(c: &mut Criterion) {
-    let mut group = c.benchmark_group("scale");
+/// highway-v0 with `vehicles` vehicles and nothing else changed: 4 lanes, so past
+/// about 480 vehicles the traffic runs on beyond the 10 km lanes' end.
+fn four_lanes(vehicles: usize) -> HighwayConfig {
+    HighwayConfig {
+        vehicles_count: vehicles,
+        ..HighwayConfig::highway_v0()
+    }
+}
+
+/// Reset and step times of `config(n)` for each number of vehicles `n`.
+fn scale_group(c: &mut Criterion, name: &str, config: fn(usize) -> HighwayConfig) {
+    let mut group = c.benchmark_group(name);
     group.sample_size(10);
     for vehicles in [50, 500, 5_000, 50_000] {
-        let mut env = HighwayEnv::new(scaled(vehicles)).unwrap();
+        let mut env = HighwayEnv::new(config(vehicles)).unwrap();
         group.throughput(Throughput::Elements(vehicles as u64));
         let mut seed = 0;
         group.bench_with_input(BenchmarkId::new("reset", vehicles), &vehicles, |b, _| {
@@ -87,6 +97,11 @@ fn scale(c: &mut Criterion) {
         });
     }
     group.finish();
+}
+
+fn scale(c: &mut Criterion) {
+    scale_group(c, "scale", scaled);
+    scale_group(c, "scale-4-lanes", four_lanes);
 }
 
 criterion_group! {
