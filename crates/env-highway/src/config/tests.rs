@@ -570,7 +570,7 @@ fn spawning_a_pile_up_is_refused_by_the_broad_phase_budgets() {
         json!({"vehicles_count": 1000, "vehicles_density": 1e9}),
         "vehicles_density",
         &[
-            "1.801e-8 m apart",
+            "1.801e-8 m apart (vehicles_density 1e9, 4 lanes)",
             "up to 1,001 vehicles within",
             "7,515,008 rectangle tests per step",
             "limit is 5,000,000",

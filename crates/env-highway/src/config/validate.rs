@@ -227,7 +227,11 @@ impl HighwayConfig {
         };
         let spawn = format!(
             "traffic spawned as little as {gap} m apart (vehicles_density {}, {} lanes) puts up to {} vehicles within {reach:.1} m of each other",
-            self.vehicles_density,
+            if (1e-3..1e6).contains(&self.vehicles_density) {
+                format!("{}", self.vehicles_density)
+            } else {
+                format!("{:e}", self.vehicles_density)
+            },
             count(lanes),
             count(within_reach.ceil()),
         );
