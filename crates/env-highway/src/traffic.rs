@@ -156,8 +156,9 @@ impl Road {
         self.own_lane_rank.resize(self.vehicles.len(), None);
         for &key in &self.order {
             let v = &self.vehicles[key.1];
-            // A lane two ids away is at least 4 m from the vehicle beyond the lane
-            // within 1 m of the vehicle's: never within the 3 m of membership.
+            // Membership needs |r| <= 3 m; a lane two ids from the nearest one is at
+            // least 6 m away (4 m apart, at most 2 m to the nearest), so only the
+            // nearest lane and its neighbours can count the vehicle.
             for l in self.network.lanes_near(v.position, 1) {
                 let (lane, members) = (&lanes[l], &mut self.lane_members[l]);
                 let (s, r) = lane.local_coordinates(v.position);

@@ -35,7 +35,9 @@ fn positive(x: f64) -> bool {
 }
 
 impl HighwayConfig {
-    /// Check every value against what the environment supports.
+    /// Check every value against what the environment supports, and the keys that
+    /// size memory or work against the budgets of [`super::limits`] (an error then
+    /// gives the size the configuration would need and the limit).
     pub fn validate(&self) -> Result<()> {
         ensure(self.lanes_count > 0, "lanes_count", "must be at least 1")?;
         let only_one = "only 1 controlled vehicle is supported";
