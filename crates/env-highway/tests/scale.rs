@@ -77,12 +77,11 @@ fn scrambled_scene_hash(steps: usize) -> u64 {
     .unwrap();
     let mut env = HighwayEnv::new(config.clone()).unwrap();
     env.reset(Some(6));
-    let mut vehicles = env.road().vehicles.clone();
+    let vehicles = &env.road().vehicles;
     // A fixed permutation: i -> 7 i mod n (n = 401 is prime).
     let n = vehicles.len();
     let scrambled: Vec<Vehicle> = (0..n).map(|i| vehicles[7 * i % n].clone()).collect();
-    vehicles = scrambled;
-    let mut env = HighwayEnv::from_scene(config, vehicles).unwrap();
+    let mut env = HighwayEnv::from_scene(config, scrambled).unwrap();
     let mut h = Fnv::new();
     for t in 0..steps {
         let s = env.step([1, 3, 2, 1][t % 4]).unwrap();
