@@ -20,6 +20,8 @@ const INTERNAL: &[&str] = &[
     "replay-buffer",
     "safety-shield",
     "experiments",
+    // A test tool, last: nothing may depend on it.
+    "fuzz-harness",
 ];
 
 /// The internal crates each crate may depend on (`experiments` composes them all).
@@ -30,7 +32,16 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "replay-buffer" => &["rl-core"],
         "agent-tabular" | "agent-dqn" => &["rl-core", "rl-io", "replay-buffer"],
         "safety-shield" => &["rl-core", "env-highway"],
-        "experiments" => INTERNAL,
+        // Every crate but the fuzz harness, which nothing depends on.
+        "experiments" => &INTERNAL[..INTERNAL.len() - 1],
+        "fuzz-harness" => &[
+            "rl-core",
+            "env-taxi",
+            "env-cartpole",
+            "env-highway",
+            "agent-tabular",
+            "agent-dqn",
+        ],
         other => {
             panic!("crate `{other}` has no entry in the tidy test: add its allowed dependencies")
         }
@@ -142,7 +153,7 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
 fn every_rust_file_opens_with_a_line_saying_what_it_is_for() {
     let root = workspace();
     let mut files = Vec::new();
-    for dir in ["crates", "tests", "xtask"] {
+    for dir in ["crates", "tests", "xtask", "fuzz"] {
         files.extend(rust_files(&root.join(dir)));
     }
     assert!(files.len() > 50, "found only {} files", files.len());

@@ -7,6 +7,9 @@
 //! - `reproduce <experiment>`: reproduce one of the study's experiments and check it.
 //! - `golden <file>...`: replay golden traces through the Rust environments.
 //! - `evaluate --env <env> --policy <policy> ...`: run a fixed policy and summarise it.
+//! - `fuzz [TARGET] [--seconds N]`: run the fuzz targets (cargo-fuzz, nightly).
+
+mod fuzz;
 
 use std::process::{Command, ExitCode};
 
@@ -22,6 +25,10 @@ const TASKS: &[(&str, &str)] = &[
     (
         "evaluate",
         "run a fixed policy or a saved agent on an environment and summarise it",
+    ),
+    (
+        "fuzz",
+        "run the fuzz targets with cargo-fuzz (needs the nightly toolchain)",
     ),
 ];
 
@@ -64,6 +71,16 @@ fn main() -> ExitCode {
             usage()
         );
         return ExitCode::from(2);
+    }
+
+    if task == "fuzz" {
+        return match fuzz::main(&args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err((code, message)) => {
+                eprintln!("error: {message}");
+                ExitCode::from(code)
+            }
+        };
     }
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());

@@ -1,0 +1,146 @@
+//! Writes the seed corpus of every fuzz target into `fuzz/seeds/<target>/`:
+//! `cargo run -p fuzz-harness --example write_seeds`. Run it again when a file format changes.
+
+use std::path::{Path, PathBuf};
+
+use agent_dqn::{CHECKPOINT_STATE, CHECKPOINT_TENSORS, CONFIG_FILE, Dqn, DqnConfig, WEIGHTS_FILE};
+use agent_tabular::QTable;
+use serde_json::{Value, json};
+
+fn seeds_dir(target: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/seeds")
+        .join(target)
+}
+
+fn write(target: &str, name: &str, bytes: &[u8]) {
+    let dir = seeds_dir(target);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(name), bytes).unwrap();
+}
+
+/// Keeps the first three entries of the long lists of a golden file.
+fn shortened(mut doc: Value) -> Value {
+    fn shorten(v: &mut Value) {
+        match v {
+            Value::Object(map) => {
+                for (key, x) in map.iter_mut() {
+                    if let (
+                        "steps" | "episodes" | "transitions" | "initial_states",
+                        Value::Array(a),
+                    ) = (key.as_str(), &mut *x)
+                    {
+                        a.truncate(3);
+                    }
+                    shorten(x);
+                }
+            }
+            Value::Array(a) => a.iter_mut().for_each(shorten),
+            _ => {}
+        }
+    }
+    shorten(&mut doc);
+    doc
+}
+
+fn golden_and_configs(root: &Path) {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("data/golden"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let doc: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        if let Some(config) = doc.get("config").filter(|_| name.starts_with("highway")) {
+            write("highway_config", &name, config.to_string().as_bytes());
+        }
+        write("golden", &name, shortened(doc).to_string().as_bytes());
+    }
+    for (name, config) in [
+        ("empty.json", json!({})),
+        (
+            "grid.json",
+            json!({"observation": {"type": "OccupancyGrid"}}),
+        ),
+        (
+            "grid_image.json",
+            json!({"observation": {"type": "OccupancyGrid", "as_image": true, "grid_step": [2.5, 2.5]}}),
+        ),
+        (
+            "kinematics.json",
+            json!({"observation": {"type": "Kinematics", "vehicles_count": 7, "absolute": true,
+                   "features": ["presence", "x", "y", "vx", "vy", "heading", "cos_h", "sin_h"],
+                   "order": "shuffled", "see_behind": true}, "lanes_count": 3, "vehicles_count": 20}),
+        ),
+        (
+            "big.json",
+            json!({"lanes_count": 8, "vehicles_count": 1000, "duration": 400}),
+        ),
+    ] {
+        write("highway_config", name, config.to_string().as_bytes());
+    }
+}
+
+fn agent_files() {
+    let dir = std::env::temp_dir().join(format!("write-seeds-{}", std::process::id()));
+    let config = DqnConfig {
+        hidden_layers: vec![8],
+        buffer_size: 64,
+        batch_size: 4,
+        learning_starts: 8,
+        ..DqnConfig::study_cartpole()
+    };
+    let mut agent = Dqn::new(config, 4, 2).unwrap();
+    let mut rng = rl_core::rng_from_seed(7);
+    for t in 0..40 {
+        let obs = [t as f32 * 0.01, -0.02, 0.03, 0.04];
+        let action = agent.act(&obs, &mut rng).unwrap();
+        let next = [obs[0] + 0.01, -0.01, 0.02, 0.05];
+        agent
+            .observe(&obs, action, 1.0, &next, t % 13 == 12, false, &mut rng)
+            .unwrap();
+    }
+    agent.save(&dir).unwrap();
+    let read = |name: &str| std::fs::read(dir.join(name)).unwrap();
+    let packed = fuzz_harness::pack(&read(CONFIG_FILE), &read(WEIGHTS_FILE));
+    write("saved_agent", "cartpole_small.bin", &packed);
+    agent.save_checkpoint(&dir, &rng).unwrap();
+    let packed = fuzz_harness::pack(&read(CHECKPOINT_STATE), &read(CHECKPOINT_TENSORS));
+    write("checkpoint", "cartpole_small.bin", &packed);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn q_table() {
+    let mut table = QTable::zeros(500, 6, "Taxi-v3");
+    for (k, v) in table.values_mut().iter_mut().enumerate() {
+        *v = ((k * 37) % 101) as f64 / 10.0 - 5.0;
+    }
+    let path = std::env::temp_dir().join(format!("write-seeds-q-{}.json", std::process::id()));
+    table.save(&path).unwrap();
+    write("q_table", "taxi.json", &std::fs::read(&path).unwrap());
+    std::fs::remove_file(&path).unwrap();
+}
+
+/// A few inputs of flags, seed and actions for the step targets.
+fn step_inputs() {
+    for target in ["taxi_step", "cartpole_step", "highway_step"] {
+        for flags in [0u8, 1, 6, 9, 0x2b] {
+            let mut input = vec![flags, 3, 40];
+            input.extend_from_slice(&(u64::from(flags) * 7919).to_le_bytes());
+            input.push(0);
+            input.extend((0..60u32).map(|k| ((k * 31 + u32::from(flags)) % 7) as u8));
+            write(target, &format!("flags{flags:02x}.bin"), &input);
+        }
+    }
+}
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    golden_and_configs(&root);
+    agent_files();
+    q_table();
+    step_inputs();
+    println!("wrote the seeds into {}", root.join("fuzz/seeds").display());
+}

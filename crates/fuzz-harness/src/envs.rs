@@ -1,0 +1,318 @@
+//! Targets that drive the environments: a highway config from JSON, the golden-trace
+//! readers, and each env stepped with arbitrary seeds, options and actions.
+
+use env_cartpole::{CartPole, CartPoleConfig, CartPoleVec, KinematicsIntegrator, VecStep};
+use env_highway::{HighwayConfig, HighwayEnv, ObservationConfig};
+use env_taxi::TaxiConfig;
+use rl_core::{Env, Space, Step};
+use serde_json::Value;
+
+use crate::Bytes;
+
+/// The most vehicles a target builds a scene with. Larger legal counts are checked by
+/// the config's validation (the target parses them) but not simulated, so that one
+/// input stays within libFuzzer's time and memory limits.
+const MAX_VEHICLES: usize = 120;
+/// The most lanes a target builds a road with.
+const MAX_LANES: usize = 12;
+/// The most simulation frames per policy step a target simulates.
+const MAX_FRAMES_PER_ACTION: u32 = 30;
+/// The most observation values a target builds an env with.
+const MAX_OBSERVATION_VALUES: usize = 1 << 16;
+/// The most steps one input plays.
+const MAX_STEPS: usize = 400;
+
+/// One step's result, as compared between two plays of the same input.
+type Trace = Vec<(Vec<f64>, u64, bool, bool)>;
+
+fn record<O>(step: &Step<O>, values: fn(&O) -> Vec<f64>) -> (Vec<f64>, u64, bool, bool) {
+    (
+        values(&step.obs),
+        step.reward.to_bits(),
+        step.terminated,
+        step.truncated,
+    )
+}
+
+/// Steps `env` with the actions the bytes give, checking what every env promises: an
+/// action outside the action space is refused, an accepted one returns an observation
+/// inside the observation space and a finite reward. A step that ends the episode is
+/// followed by a reset unless the next byte asks to step on. Returns what it saw.
+fn play<E>(
+    env: &mut E,
+    n_actions: usize,
+    b: &mut Bytes<'_>,
+    values: fn(&E::Obs) -> Vec<f64>,
+) -> Trace
+where
+    E: Env<Action = usize>,
+{
+    let mut trace = Trace::new();
+    let seed = b.u64();
+    if b.u8() & 1 == 0 {
+        let obs = env.reset(Some(seed));
+        assert!(
+            env.observation_space().contains(&obs),
+            "reset left the space"
+        );
+    }
+    for _ in 0..MAX_STEPS {
+        if b.is_empty() {
+            break;
+        }
+        let byte = b.u8();
+        if byte == u8::MAX {
+            let obs = env.reset(None);
+            assert!(
+                env.observation_space().contains(&obs),
+                "reset left the space"
+            );
+            continue;
+        }
+        // Mostly legal actions, and now and then one past the end.
+        let action = byte as usize % (n_actions + 2);
+        match env.step(action) {
+            Ok(step) => {
+                assert!(
+                    action < n_actions,
+                    "action {action} of {n_actions} accepted"
+                );
+                assert!(
+                    env.observation_space().contains(&step.obs),
+                    "obs left the space"
+                );
+                assert!(step.reward.is_finite(), "reward {}", step.reward);
+                let done = step.done();
+                trace.push(record(&step, values));
+                if done && b.u8() & 1 == 0 {
+                    env.reset(None);
+                }
+            }
+            Err(rl_core::Error::InvalidAction { .. }) if action >= n_actions => {}
+            // Stepping before the first reset is refused, as Gymnasium's `OrderEnforcing`.
+            Err(_) => {}
+        }
+    }
+    trace
+}
+
+/// Plays the input twice on two fresh envs and checks both plays agree (same seed, same results).
+fn play_twice<E>(
+    make: impl Fn() -> E,
+    n_actions: usize,
+    data: &[u8],
+    values: fn(&E::Obs) -> Vec<f64>,
+) where
+    E: Env<Action = usize>,
+{
+    let first = play(&mut make(), n_actions, &mut Bytes::new(data), values);
+    let second = play(&mut make(), n_actions, &mut Bytes::new(data), values);
+    assert_eq!(first, second, "the same input played twice gave two traces");
+}
+
+/// Taxi under its options, stepped through [`env_taxi::make`]'s time limit.
+pub fn taxi_step(data: &[u8]) {
+    let mut b = Bytes::new(data);
+    let flags = b.u8();
+    let config = TaxiConfig {
+        is_rainy: flags & 1 != 0,
+        fickle_passenger: flags & 2 != 0,
+    };
+    let rest = b.rest();
+    play_twice(|| env_taxi::make(config), 6, rest, |&s| vec![s as f64]);
+}
+
+fn cartpole_config(flags: u8) -> CartPoleConfig {
+    CartPoleConfig {
+        sutton_barto_reward: flags & 1 != 0,
+        max_episode_steps: (flags & 2 == 0).then_some(500),
+        kinematics_integrator: if flags & 4 == 0 {
+            KinematicsIntegrator::Euler
+        } else {
+            KinematicsIntegrator::SemiImplicitEuler
+        },
+    }
+}
+
+/// CartPole under its options; with the 8 flag, its vector env against single envs.
+pub fn cartpole_step(data: &[u8]) {
+    let mut b = Bytes::new(data);
+    let flags = b.u8();
+    let config = cartpole_config(flags);
+    if flags & 8 == 0 {
+        play_twice(
+            || CartPole::new(config),
+            2,
+            b.rest(),
+            |a| a.iter().map(|&x| f64::from(x)).collect(),
+        );
+    } else {
+        vector_matches_single_envs(config, &mut b);
+    }
+}
+
+/// A vector env of up to eight CartPoles gives what each CartPole alone gives.
+fn vector_matches_single_envs(config: CartPoleConfig, b: &mut Bytes<'_>) {
+    let n = 1 + (b.u8() % 8) as usize;
+    let seed = b.u64();
+    let mut vector = CartPoleVec::new(n, config).expect("one to eight envs");
+    let mut singles: Vec<CartPole> = (0..n).map(|_| CartPole::new(config)).collect();
+    let mut ended = vec![false; n];
+    let mut out = VecStep::new(n);
+    vector.reset(Some(seed));
+    for (i, env) in singles.iter_mut().enumerate() {
+        env.reset(Some(seed.wrapping_add(i as u64)));
+    }
+    for _ in 0..MAX_STEPS / n {
+        if b.is_empty() {
+            break;
+        }
+        let actions: Vec<usize> = (0..n).map(|_| (b.u8() % 3) as usize).collect();
+        if vector.step(&actions, &mut out).is_err() {
+            assert!(
+                actions.iter().any(|&a| a > 1),
+                "legal actions {actions:?} refused"
+            );
+            continue;
+        }
+        assert!(
+            actions.iter().all(|&a| a < 2),
+            "actions {actions:?} accepted"
+        );
+        for (i, env) in singles.iter_mut().enumerate() {
+            if ended[i] {
+                // The vector env resets an env whose episode ended, ignoring its action.
+                let obs = env.reset(None);
+                assert_eq!(out.obs()[i], obs, "env {i} after its autoreset");
+                ended[i] = false;
+                continue;
+            }
+            let step = env.step(actions[i]).expect("a legal action");
+            assert_eq!(out.obs()[i], step.obs, "env {i}");
+            assert_eq!(out.rewards()[i].to_bits(), step.reward.to_bits(), "env {i}");
+            assert_eq!(out.terminated()[i], step.terminated, "env {i}");
+            assert_eq!(out.truncated()[i], step.truncated, "env {i}");
+            ended[i] = step.done();
+        }
+    }
+}
+
+/// highway-v0 or highway-fast-v0 with one of several observation and action settings.
+pub fn highway_step(data: &[u8]) {
+    let mut b = Bytes::new(data);
+    let flags = b.u8();
+    let mut config = if flags & 1 == 0 {
+        HighwayConfig::highway_fast_v0()
+    } else {
+        HighwayConfig::highway_v0()
+    };
+    let mut changes = serde_json::Map::new();
+    if flags & 2 != 0 {
+        changes.insert(
+            "observation".into(),
+            serde_json::json!({"type": "OccupancyGrid"}),
+        );
+    }
+    if flags & 4 != 0 {
+        let (lateral, longitudinal) = [(true, false), (false, true)][(flags as usize >> 3) & 1];
+        changes.insert(
+            "action".into(),
+            serde_json::json!({"type": "DiscreteMetaAction", "lateral": lateral, "longitudinal": longitudinal}),
+        );
+    }
+    config.lanes_count = 1 + (b.u8() % 6) as usize;
+    config.vehicles_count = (b.u8() as usize) % 60;
+    config.traffic_check_collisions = flags & 16 != 0;
+    config.normalize_reward = flags & 32 == 0;
+    config.offroad_terminal = flags & 64 != 0;
+    let config = config
+        .updated(&Value::Object(changes))
+        .expect("a preset with a known observation and action type");
+    let n_actions = HighwayEnv::new(config.clone())
+        .expect("a preset builds")
+        .action_space()
+        .n;
+    let rest = b.rest();
+    play_twice(
+        || HighwayEnv::new(config.clone()).expect("a preset builds"),
+        n_actions,
+        rest,
+        |v| v.iter().map(|&x| f64::from(x)).collect(),
+    );
+}
+
+/// A highway config from JSON: parse it (any size the validation accepts), and when it
+/// is within the target's caps, build the env, reset it, step it a few times, and check
+/// that the config reads back from its JSON unchanged.
+pub fn highway_config(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(value) = serde_json::from_str::<Value>(text) else {
+        return;
+    };
+    let Ok(config) = HighwayConfig::from_json(&value) else {
+        return;
+    };
+    let back = HighwayConfig::from_json(&config.to_json()).expect("a config's own JSON reads back");
+    assert_eq!(back, config, "the config changed on its way through JSON");
+    if !within_caps(&config) {
+        return;
+    }
+    let mut env = HighwayEnv::new(config).expect("a validated config builds");
+    let n_actions = env.action_space().n;
+    let obs = env.reset(Some(text.len() as u64));
+    assert!(
+        env.observation_space().contains(&obs),
+        "reset left the space"
+    );
+    for k in 0..4 {
+        let step = env.step(k % n_actions).expect("a legal action");
+        assert!(
+            env.observation_space().contains(&step.obs),
+            "obs left the space"
+        );
+        assert!(step.reward.is_finite(), "reward {}", step.reward);
+        if step.done() {
+            break;
+        }
+    }
+    assert!(
+        env.step(n_actions).is_err(),
+        "an action past the end was accepted"
+    );
+}
+
+fn within_caps(config: &HighwayConfig) -> bool {
+    let values = match &config.observation {
+        ObservationConfig::Kinematics(k) => k.vehicles_count.saturating_mul(k.features.len()),
+        ObservationConfig::OccupancyGrid(g) => {
+            let [w, h] = g.grid_shape();
+            w.saturating_mul(h).saturating_mul(g.features.len())
+        }
+    };
+    config.vehicles_count <= MAX_VEHICLES
+        && config.lanes_count <= MAX_LANES
+        && config.frames_per_action() <= MAX_FRAMES_PER_ACTION
+        && values <= MAX_OBSERVATION_VALUES
+}
+
+/// Each env's golden-trace reader on a JSON document: it may refuse the document,
+/// never panic. A highway trace is replayed only within the target's caps.
+pub fn golden(data: &[u8]) {
+    let Ok(doc) = serde_json::from_slice::<Value>(data) else {
+        return;
+    };
+    if env_taxi::golden::recognises(&doc) {
+        let _ = env_taxi::golden::replay(&doc);
+    }
+    if env_cartpole::golden::recognises(&doc) {
+        let _ = env_cartpole::golden::replay(&doc);
+    }
+    if env_highway::golden::recognises(&doc) {
+        let within = env_highway::golden::config_of(&doc).is_ok_and(|c| within_caps(&c));
+        if within {
+            let _ = env_highway::golden::replay(&doc);
+        }
+    }
+}

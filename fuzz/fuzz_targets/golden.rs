@@ -1,0 +1,6 @@
+//! Fuzz target `golden`: its body is `fuzz_harness::target("golden")`.
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    (fuzz_harness::target("golden").expect("a target of the harness").run)(data)
+});
