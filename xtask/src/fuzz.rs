@@ -5,6 +5,7 @@
 //! `fuzz/seeds/<target>/` and the stored defects in `fuzz/regressions/<target>/`, and
 //! writes what makes the target fail into `target/fuzz/artifacts/<target>/`. Such an
 //! input belongs in `fuzz/regressions/<target>/`, where the stable test suite replays it.
+//! A target that reads a format has a dictionary of its tokens in `fuzz/dicts/`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -131,6 +132,7 @@ fn run_one(root: &Path, target: &str, seconds: u64) -> Result<(), String> {
         .arg(format!("-rss_limit_mb={RSS_LIMIT_MB}"))
         .arg(format!("-artifact_prefix={}/", artifacts.display()))
         .arg("-print_final_stats=1")
+        .args(dict)
         .env_remove("RUSTUP_TOOLCHAIN")
         .status()
         .map_err(|e| format!("could not run cargo: {e}"))?;

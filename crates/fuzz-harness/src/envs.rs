@@ -2,7 +2,7 @@
 //! readers, and each env stepped with arbitrary seeds, options and actions.
 
 use env_cartpole::{CartPole, CartPoleConfig, CartPoleVec, KinematicsIntegrator, VecStep};
-use env_highway::{HighwayConfig, HighwayEnv, ObservationConfig};
+use env_highway::{HighwayConfig, HighwayEnv};
 use env_taxi::TaxiConfig;
 use rl_core::{Env, Space, Step};
 use serde_json::Value;
@@ -10,15 +10,11 @@ use serde_json::Value;
 use crate::Bytes;
 
 /// The most vehicles a target builds a scene with. Larger legal counts are checked by
-/// the config's validation (the target parses them) but not simulated, so that one
-/// input stays within libFuzzer's time and memory limits.
+/// the config's validation (the target parses them) but simulated with fewer vehicles,
+/// so that one input stays fast.
 const MAX_VEHICLES: usize = 120;
-/// The most lanes a target builds a road with.
-const MAX_LANES: usize = 12;
-/// The most simulation frames per policy step a target simulates.
+/// The most simulation frames per policy step a target simulates, for the same reason.
 const MAX_FRAMES_PER_ACTION: u32 = 30;
-/// The most observation values a target builds an env with.
-const MAX_OBSERVATION_VALUES: usize = 1 << 16;
 /// The most steps one input plays.
 const MAX_STEPS: usize = 400;
 
@@ -36,8 +32,9 @@ fn record<O>(step: &Step<O>, values: fn(&O) -> Vec<f64>) -> (Vec<f64>, u64, bool
 
 /// Steps `env` with the actions the bytes give, checking what every env promises: an
 /// action outside the action space is refused, an accepted one returns an observation
-/// inside the observation space and a finite reward. A step that ends the episode is
-/// followed by a reset unless the next byte asks to step on. Returns what it saw.
+/// inside the observation space (until the episode ends) and a finite reward. A step
+/// that ends the episode is followed by a reset unless the next byte asks to step on.
+/// Returns what it saw.
 fn play<E>(
     env: &mut E,
     n_actions: usize,
@@ -48,8 +45,11 @@ where
     E: Env<Action = usize>,
 {
     let mut trace = Trace::new();
+    // The episode has ended and has not been reset since.
+    let mut over = false;
     let seed = b.u64();
-    if b.u8() & 1 == 0 {
+    let mut started = b.u8() & 1 == 0;
+    if started {
         let obs = env.reset(Some(seed));
         assert!(
             env.observation_space().contains(&obs),
@@ -67,6 +67,7 @@ where
                 env.observation_space().contains(&obs),
                 "reset left the space"
             );
+            over = false;
             continue;
         }
         // Mostly legal actions, and now and then one past the end.
@@ -77,20 +78,22 @@ where
                     action < n_actions,
                     "action {action} of {n_actions} accepted"
                 );
-                assert!(
-                    env.observation_space().contains(&step.obs),
-                    "obs left the space"
-                );
+                // Stepped on past its end, an episode may leave the space, as in
+                // Gymnasium (CartPole's cart runs off its bounds).
+                let inside = env.observation_space().contains(&step.obs);
+                assert!(inside || over, "obs left the space");
                 assert!(step.reward.is_finite(), "reward {}", step.reward);
-                let done = step.done();
+                over |= step.done();
                 trace.push(record(&step, values));
-                if done && b.u8() & 1 == 0 {
+                if over && b.u8() & 1 == 0 {
                     env.reset(None);
+                    over = false;
                 }
             }
             Err(rl_core::Error::InvalidAction { .. }) if action >= n_actions => {}
             // Stepping before the first reset is refused, as Gymnasium's `OrderEnforcing`.
-            Err(_) => {}
+            Err(rl_core::Error::NotReset) if !started => {}
+            Err(e) => panic!("action {action} of {n_actions} refused: {e}"),
         }
     }
     trace
@@ -241,9 +244,11 @@ pub fn highway_step(data: &[u8]) {
     );
 }
 
-/// A highway config from JSON: parse it (any size the validation accepts), and when it
-/// is within the target's caps, build the env, reset it, step it a few times, and check
-/// that the config reads back from its JSON unchanged.
+/// A highway config from JSON: parse it (any size the validation accepts), check that it
+/// reads back from its own JSON unchanged, then build the env, reset it and step it a few
+/// times. The vehicle count and the frames per step are clamped to the target's caps
+/// first (they cost time, not memory); every other size is built as validated, so a
+/// size the validation lets through but the machine cannot hold fails the target.
 pub fn highway_config(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
@@ -251,15 +256,13 @@ pub fn highway_config(data: &[u8]) {
     let Ok(value) = serde_json::from_str::<Value>(text) else {
         return;
     };
-    let Ok(config) = HighwayConfig::from_json(&value) else {
+    let Ok(mut config) = HighwayConfig::from_json(&value) else {
         return;
     };
     let back = HighwayConfig::from_json(&config.to_json()).expect("a config's own JSON reads back");
     assert_eq!(back, config, "the config changed on its way through JSON");
-    if !within_caps(&config) {
-        return;
-    }
-    let mut env = HighwayEnv::new(config).expect("a validated config builds");
+    clamp(&mut config);
+    let mut env = HighwayEnv::new(config).expect("a validated config, clamped, builds");
     let n_actions = env.action_space().n;
     let obs = env.reset(Some(text.len() as u64));
     assert!(
@@ -283,18 +286,12 @@ pub fn highway_config(data: &[u8]) {
     );
 }
 
-fn within_caps(config: &HighwayConfig) -> bool {
-    let values = match &config.observation {
-        ObservationConfig::Kinematics(k) => k.vehicles_count.saturating_mul(k.features.len()),
-        ObservationConfig::OccupancyGrid(g) => {
-            let [w, h] = g.grid_shape();
-            w.saturating_mul(h).saturating_mul(g.features.len())
-        }
-    };
-    config.vehicles_count <= MAX_VEHICLES
-        && config.lanes_count <= MAX_LANES
-        && config.frames_per_action() <= MAX_FRAMES_PER_ACTION
-        && values <= MAX_OBSERVATION_VALUES
+/// Brings the vehicle count and the frames per policy step within the target's caps.
+fn clamp(config: &mut HighwayConfig) {
+    config.vehicles_count = config.vehicles_count.min(MAX_VEHICLES);
+    if config.frames_per_action() > MAX_FRAMES_PER_ACTION {
+        config.simulation_frequency = config.policy_frequency * MAX_FRAMES_PER_ACTION;
+    }
 }
 
 /// Each env's golden-trace reader on a JSON document: it may refuse the document,
@@ -310,7 +307,9 @@ pub fn golden(data: &[u8]) {
         let _ = env_cartpole::golden::replay(&doc);
     }
     if env_highway::golden::recognises(&doc) {
-        let within = env_highway::golden::config_of(&doc).is_ok_and(|c| within_caps(&c));
+        // A trace's scene holds its own vehicles; only its frames per step cost time.
+        let within = env_highway::golden::config_of(&doc)
+            .is_ok_and(|c| c.frames_per_action() <= MAX_FRAMES_PER_ACTION);
         if within {
             let _ = env_highway::golden::replay(&doc);
         }
