@@ -110,6 +110,9 @@ fn run_one(root: &Path, target: &str, seconds: u64) -> Result<(), String> {
     if regressions.is_dir() {
         read_only.push(regressions);
     }
+    // The tokens of the target's formats, where it reads one.
+    let dict = root.join("fuzz/dicts").join(format!("{target}.dict"));
+    let dict = dict.is_file().then(|| format!("-dict={}", dict.display()));
     eprintln!(
         "fuzzing `{target}` for {seconds} s (corpus {})",
         corpus.display()

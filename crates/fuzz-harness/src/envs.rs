@@ -17,6 +17,11 @@ const MAX_VEHICLES: usize = 120;
 const MAX_FRAMES_PER_ACTION: u32 = 30;
 /// The most steps one input plays.
 const MAX_STEPS: usize = 400;
+/// The most highway steps one input plays: a step simulates every vehicle for a
+/// second of traffic, and 60 steps are one and a half highway-v0 episodes.
+const MAX_HIGHWAY_STEPS: usize = 60;
+/// The most vehicles of the highway step target's scenes.
+const MAX_STEP_VEHICLES: usize = 40;
 
 /// One step's result, as compared between two plays of the same input.
 type Trace = Vec<(Vec<f64>, u64, bool, bool)>;
@@ -30,14 +35,15 @@ fn record<O>(step: &Step<O>, values: fn(&O) -> Vec<f64>) -> (Vec<f64>, u64, bool
     )
 }
 
-/// Steps `env` with the actions the bytes give, checking what every env promises: an
+/// Steps `env` (with `n_actions` actions) at most `max_steps` times with the actions
+/// the bytes give, checking what every env promises: an
 /// action outside the action space is refused, an accepted one returns an observation
 /// inside the observation space (until the episode ends) and a finite reward. A step
 /// that ends the episode is followed by a reset unless the next byte asks to step on.
 /// Returns what it saw.
 fn play<E>(
     env: &mut E,
-    n_actions: usize,
+    (n_actions, max_steps): (usize, usize),
     b: &mut Bytes<'_>,
     values: fn(&E::Obs) -> Vec<f64>,
 ) -> Trace
@@ -56,7 +62,7 @@ where
             "reset left the space"
         );
     }
-    for _ in 0..MAX_STEPS {
+    for _ in 0..max_steps {
         if b.is_empty() {
             break;
         }
@@ -67,7 +73,7 @@ where
                 env.observation_space().contains(&obs),
                 "reset left the space"
             );
-            over = false;
+            (started, over) = (true, false);
             continue;
         }
         // Mostly legal actions, and now and then one past the end.
@@ -102,14 +108,14 @@ where
 /// Plays the input twice on two fresh envs and checks both plays agree (same seed, same results).
 fn play_twice<E>(
     make: impl Fn() -> E,
-    n_actions: usize,
+    limits: (usize, usize),
     data: &[u8],
     values: fn(&E::Obs) -> Vec<f64>,
 ) where
     E: Env<Action = usize>,
 {
-    let first = play(&mut make(), n_actions, &mut Bytes::new(data), values);
-    let second = play(&mut make(), n_actions, &mut Bytes::new(data), values);
+    let first = play(&mut make(), limits, &mut Bytes::new(data), values);
+    let second = play(&mut make(), limits, &mut Bytes::new(data), values);
     assert_eq!(first, second, "the same input played twice gave two traces");
 }
 
@@ -122,7 +128,12 @@ pub fn taxi_step(data: &[u8]) {
         fickle_passenger: flags & 2 != 0,
     };
     let rest = b.rest();
-    play_twice(|| env_taxi::make(config), 6, rest, |&s| vec![s as f64]);
+    play_twice(
+        || env_taxi::make(config),
+        (6, MAX_STEPS),
+        rest,
+        |&s| vec![s as f64],
+    );
 }
 
 fn cartpole_config(flags: u8) -> CartPoleConfig {
@@ -145,7 +156,7 @@ pub fn cartpole_step(data: &[u8]) {
     if flags & 8 == 0 {
         play_twice(
             || CartPole::new(config),
-            2,
+            (2, MAX_STEPS),
             b.rest(),
             |a| a.iter().map(|&x| f64::from(x)).collect(),
         );
@@ -224,7 +235,7 @@ pub fn highway_step(data: &[u8]) {
         );
     }
     config.lanes_count = 1 + (b.u8() % 6) as usize;
-    config.vehicles_count = (b.u8() as usize) % 60;
+    config.vehicles_count = (b.u8() as usize) % (MAX_STEP_VEHICLES + 1);
     config.traffic_check_collisions = flags & 16 != 0;
     config.normalize_reward = flags & 32 == 0;
     config.offroad_terminal = flags & 64 != 0;
@@ -238,7 +249,7 @@ pub fn highway_step(data: &[u8]) {
     let rest = b.rest();
     play_twice(
         || HighwayEnv::new(config.clone()).expect("a preset builds"),
-        n_actions,
+        (n_actions, MAX_HIGHWAY_STEPS),
         rest,
         |v| v.iter().map(|&x| f64::from(x)).collect(),
     );
