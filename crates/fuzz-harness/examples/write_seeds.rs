@@ -19,6 +19,23 @@ fn write(target: &str, name: &str, bytes: &[u8]) {
     std::fs::write(dir.join(name), bytes).unwrap();
 }
 
+/// The golden files whose shortened copies seed the `golden` target: each env, and
+/// highway traces of each observation and action kind (every highway file's config
+/// seeds `highway_config`).
+const GOLDEN_SEEDS: &[&str] = &[
+    "taxi_v3",
+    "taxi_v4",
+    "cartpole",
+    "grid_image",
+    "grid_custom",
+    "kin_custom",
+    "lateral_only",
+    "longitudinal",
+    "pf5",
+    "v0_seed0",
+    "dense",
+];
+
 /// Keeps the first three entries of the long lists of a golden file.
 fn shortened(mut doc: Value) -> Value {
     fn shorten(v: &mut Value) {
@@ -56,7 +73,9 @@ fn golden_and_configs(root: &Path) {
         if let Some(config) = doc.get("config").filter(|_| name.starts_with("highway")) {
             write("highway_config", &name, config.to_string().as_bytes());
         }
-        write("golden", &name, shortened(doc).to_string().as_bytes());
+        if GOLDEN_SEEDS.iter().any(|k| name.contains(k)) {
+            write("golden", &name, shortened(doc).to_string().as_bytes());
+        }
     }
     for (name, config) in [
         ("empty.json", json!({})),
