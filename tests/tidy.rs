@@ -36,6 +36,7 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "experiments" => &INTERNAL[..INTERNAL.len() - 1],
         "fuzz-harness" => &[
             "rl-core",
+            "rl-io",
             "env-taxi",
             "env-cartpole",
             "env-highway",

@@ -123,11 +123,30 @@ fn agent_files() {
     }
     agent.save(&dir).unwrap();
     let read = |name: &str| std::fs::read(dir.join(name)).unwrap();
+    // Mode 1: the target seals the mutated files anew; mode 0: as they are.
     let packed = fuzz_harness::pack(&read(CONFIG_FILE), &read(WEIGHTS_FILE));
-    write("saved_agent", "cartpole_small.bin", &packed);
+    write(
+        "saved_agent",
+        "cartpole_small.bin",
+        &[&[1], &packed[..]].concat(),
+    );
+    write(
+        "saved_agent",
+        "cartpole_small_raw.bin",
+        &[&[0], &packed[..]].concat(),
+    );
     agent.save_checkpoint(&dir, &rng).unwrap();
     let packed = fuzz_harness::pack(&read(CHECKPOINT_STATE), &read(CHECKPOINT_TENSORS));
-    write("checkpoint", "cartpole_small.bin", &packed);
+    write(
+        "checkpoint",
+        "cartpole_small.bin",
+        &[&[1], &packed[..]].concat(),
+    );
+    write(
+        "checkpoint",
+        "cartpole_small_raw.bin",
+        &[&[0], &packed[..]].concat(),
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -138,7 +157,9 @@ fn q_table() {
     }
     let path = std::env::temp_dir().join(format!("write-seeds-q-{}.json", std::process::id()));
     table.save(&path).unwrap();
-    write("q_table", "taxi.json", &std::fs::read(&path).unwrap());
+    let file = std::fs::read(&path).unwrap();
+    write("q_table", "taxi.bin", &[&[1], &file[..]].concat());
+    write("q_table", "taxi_raw.bin", &[&[0], &file[..]].concat());
     std::fs::remove_file(&path).unwrap();
 }
 

@@ -44,7 +44,7 @@ impl<'a> Bytes<'a> {
         head
     }
 
-    /// A part prefixed by its length in two bytes: how [`split`] packs two files.
+    /// A part prefixed by its length in two bytes: how [`pack`] packs the first of two files.
     pub fn part(&mut self) -> &'a [u8] {
         let n = self.u16() as usize;
         self.take(n)
@@ -71,14 +71,6 @@ pub fn pack(first: &[u8], second: &[u8]) -> Vec<u8> {
     out
 }
 
-/// The two files of an input made by [`pack`] (or of any input: a short one gives
-/// empty files).
-pub fn split(data: &[u8]) -> (&[u8], &[u8]) {
-    let mut b = Bytes::new(data);
-    let first = b.part();
-    (first, b.rest())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,8 +78,13 @@ mod tests {
     #[test]
     fn packed_files_split_back() {
         let packed = pack(b"{\"a\": 1}", b"\x00\x01\x02");
-        assert_eq!(split(&packed), (&b"{\"a\": 1}"[..], &b"\x00\x01\x02"[..]));
-        assert_eq!(split(&[5]), (&b""[..], &b""[..]));
+        let mut b = Bytes::new(&packed);
+        assert_eq!(
+            (b.part(), b.rest()),
+            (&b"{\"a\": 1}"[..], &b"\x00\x01\x02"[..])
+        );
+        let mut b = Bytes::new(&[5]);
+        assert_eq!((b.part(), b.rest()), (&b""[..], &b""[..]));
         let mut b = Bytes::new(&[1, 2, 3]);
         assert_eq!(b.u16(), 0x0201);
         assert_eq!(b.u64(), 3);

@@ -13,7 +13,8 @@ mod bytes;
 mod envs;
 mod files;
 
-pub use bytes::{Bytes, pack, split};
+pub use bytes::{Bytes, pack};
+pub use files::{reseal_json, reseal_safetensors};
 
 /// One fuzz target: its name (the file in `fuzz/fuzz_targets/`) and its body.
 #[derive(Debug, Clone, Copy)]
