@@ -208,7 +208,7 @@ pub fn reseal_safetensors(bytes: &[u8]) -> Vec<u8> {
     header.insert("__metadata__".into(), metadata);
     let mut text = serde_json::Value::Object(header).to_string().into_bytes();
     // The reader wants the data to start on an 8-byte boundary, as the writer pads it.
-    while text.len() % 8 != 0 {
+    while !text.len().is_multiple_of(8) {
         text.push(b' ');
     }
     let mut out = (text.len() as u64).to_le_bytes().to_vec();
