@@ -73,3 +73,26 @@ fn a_damaged_saved_agent_is_refused_with_the_file_and_both_checksums() {
         "{stderr}"
     );
 }
+
+#[test]
+fn an_edited_env_file_beside_a_saved_agent_is_refused_naming_it() {
+    let scratch = Scratch::new("integrity-env").created();
+    let agent = copy_of_saved_agent(&scratch);
+    let env_file = agent.join("env.json");
+    let sealed =
+        std::fs::read_to_string(trained_highway().join("model_seed0").join("env.json")).unwrap();
+    assert!(sealed.starts_with("{\"crc32c\":\""), "{sealed}");
+    std::fs::write(
+        &env_file,
+        sealed.replace("\"lanes_count\": 4", "\"lanes_count\": 3"),
+    )
+    .unwrap();
+
+    let result = evaluate(&agent);
+    assert_eq!(result.status.code(), Some(2), "{result:?}");
+    let stderr = stderr(&result);
+    assert!(
+        stderr.contains("env.json") && stderr.contains("checksum"),
+        "{stderr}"
+    );
+}

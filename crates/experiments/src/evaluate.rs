@@ -401,7 +401,12 @@ fn with_agent_interface(
     if !path.exists() {
         return Ok(config);
     }
-    let saved = read_config(Some(&path))?;
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    // Sealed with its checksum since the checksums came in; an older one loads with a warning.
+    let opened = rl_io::open_json(&path, text)?;
+    let saved: Map<String, Value> = serde_json::from_str(&opened.text)
+        .with_context(|| format!("{} is not a JSON object", path.display()))?;
     let interface: Map<String, Value> = saved
         .into_iter()
         .filter(|(k, _)| k == "observation" || k == "action")

@@ -24,7 +24,9 @@ use serde_json::{Value, json};
 
 use crate::plot::{Series, line_chart};
 use crate::progress::TrainProgress;
-use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_atomic, write_json};
+use crate::report::{
+    Expected, JsonLines, Summary, create_run_dir, write_atomic, write_json, write_sealed_json,
+};
 use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::tensorboard::EventWriter;
@@ -545,7 +547,7 @@ fn write_training_records(
         }
         let model_dir = out.join(format!("model_seed{}", r.seed));
         r.agent.save(&model_dir).context("saving a model")?;
-        write_json(
+        write_sealed_json(
             &model_dir.join(crate::evaluate::AGENT_ENV_FILE),
             &train_env.to_json(),
         )?;
