@@ -126,6 +126,47 @@ fn evaluate_runs_highway_with_a_config_and_names_a_bad_key() {
     );
 }
 
+/// The configs that once aborted the process on a failed allocation or hung it are
+/// refused at once, with the key, the size they would need and the limit.
+#[test]
+fn configs_past_the_memory_and_work_budgets_are_refused_with_their_sizes() {
+    let dir = Scratch::new("evaluate-limits").created();
+    let config = dir.join("config.json");
+    for (json, key, size) in [
+        (
+            r#"{"observation": {"type": "OccupancyGrid", "grid_step": [0.001, 0.001]}}"#,
+            "observation.grid_step",
+            "GiB",
+        ),
+        (
+            r#"{"observation": {"type": "Kinematics", "vehicles_count": 1000000000000}}"#,
+            "observation.vehicles_count",
+            "TiB",
+        ),
+        (r#"{"vehicles_count": 100001}"#, "vehicles_count", "100,000"),
+    ] {
+        std::fs::write(&config, json).unwrap();
+        let out = runner()
+            .args([
+                "evaluate",
+                "--env",
+                "highway-v0",
+                "--policy",
+                "idle",
+                "--config",
+            ])
+            .arg(&config)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{json}: {stderr}");
+        assert!(
+            stderr.contains(key) && stderr.contains(size) && stderr.contains("limit"),
+            "{json}: {stderr}"
+        );
+    }
+}
+
 #[test]
 fn evaluate_draws_a_gif_of_a_highway_episode() {
     let dir = Scratch::new("gif");
