@@ -1,6 +1,4 @@
 //! Fuzz target `checkpoint`: its body is `fuzz_harness::target("checkpoint")`.
 #![no_main]
 
-libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    (fuzz_harness::target("checkpoint").expect("a target of the harness").run)(data)
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| fuzz_harness::run("checkpoint", data));

@@ -75,3 +75,13 @@ pub const TARGETS: &[Target] = &[
 pub fn target(name: &str) -> Option<&'static Target> {
     TARGETS.iter().find(|t| t.name == name)
 }
+
+/// Runs the target called `name` on `data`: what each cargo-fuzz target calls.
+///
+/// # Panics
+/// If there is no such target (a test checks every file in `fuzz/` names one), or
+/// where the target finds a defect.
+pub fn run(name: &str, data: &[u8]) {
+    let target = target(name).unwrap_or_else(|| panic!("no fuzz target `{name}`"));
+    (target.run)(data)
+}

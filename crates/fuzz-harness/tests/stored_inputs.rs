@@ -58,7 +58,7 @@ fn every_target_has_a_fuzz_target_file() {
         let file = dir.join(format!("{}.rs", target.name));
         let text = std::fs::read_to_string(&file).unwrap_or_default();
         assert!(
-            text.contains(&format!("fuzz_harness::target(\"{}\")", target.name)),
+            text.contains(&format!("fuzz_harness::run(\"{}\", data)", target.name)),
             "{} does not run the `{}` body",
             file.display(),
             target.name
