@@ -299,6 +299,8 @@ fn bad_values_name_the_key() {
         (kin(json!({"features": ["speed"]})), "observation.features"),
         (kin(json!({"features": "x"})), "observation.features"),
         (kin(json!({"features": ["x", 3]})), "observation.features"),
+        // Found by the highway_config fuzz target: the reference returns 10 columns for 8.
+        (kin(json!({"features": ["presence", "x", "x", "vx"]})), "observation.features"),
         (kin(json!({"features": ["x", "on_road"]})), "observation.features"),
         (kin(json!({"vehicles_count": 1.5})), "observation.vehicles_count"),
         (kin(json!({"order": "random"})), "observation.order"),

@@ -332,6 +332,24 @@ impl HighwayConfig {
                     "observation.features",
                     "`on_road` is an OccupancyGrid layer, not a Kinematics feature",
                 )?;
+                // highway-env selects the features from a table by name, so a name
+                // listed twice selects its column twice over, twice: the observation
+                // then has more columns than its space declares.
+                let repeated = k
+                    .features
+                    .iter()
+                    .enumerate()
+                    .find(|(i, f)| k.features[..*i].contains(f));
+                if let Some((_, f)) = repeated {
+                    return Err(Error::config(
+                        "observation.features",
+                        format!(
+                            "lists `{}` twice; each feature may appear once (highway-env would \
+                             return more columns than its observation space declares)",
+                            f.name()
+                        ),
+                    ));
+                }
                 check_ranges(&k.features_range)
             }
             ObservationConfig::OccupancyGrid(g) => {
