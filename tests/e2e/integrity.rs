@@ -82,6 +82,10 @@ fn an_edited_env_file_beside_a_saved_agent_is_refused_naming_it() {
     let sealed =
         std::fs::read_to_string(trained_highway().join("model_seed0").join("env.json")).unwrap();
     assert!(sealed.starts_with("{\"crc32c\":\""), "{sealed}");
+    std::fs::write(&env_file, &sealed).unwrap();
+    let result = evaluate(&agent);
+    assert!(result.status.success(), "as written, it loads: {result:?}");
+
     std::fs::write(
         &env_file,
         sealed.replace("\"lanes_count\": 4", "\"lanes_count\": 3"),
@@ -92,7 +96,7 @@ fn an_edited_env_file_beside_a_saved_agent_is_refused_naming_it() {
     assert_eq!(result.status.code(), Some(2), "{result:?}");
     let stderr = stderr(&result);
     assert!(
-        stderr.contains("env.json") && stderr.contains("checksum"),
+        stderr.contains("env.json: the file does not match its recorded checksum"),
         "{stderr}"
     );
 }

@@ -27,10 +27,10 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
 /// Writes `value` as pretty JSON sealed with its checksum ([`rl_io::seal_json`]): for a
 /// file that is read back (the env config beside a saved agent).
 pub fn write_sealed_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).context("serialising JSON")?;
-    let mut text = rl_io::seal_json(&text);
+    let mut text = serde_json::to_string_pretty(value).context("serialising JSON")?;
+    // The seal covers the whole text as written, its last newline too.
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    write_atomic(path, rl_io::seal_json(&text).as_bytes())
 }
 
 /// A JSON-lines file written through a temporary name and moved into place on `finish`.
