@@ -5,49 +5,11 @@ use agent_dqn::{
     MAX_NETWORK_PARAMS, MAX_ROUND_WORK, MAX_UPDATE_BYTES, NetworkShape, WEIGHTS_FILE,
 };
 use rl_core::rng_from_seed;
+use rl_io::testing::{capture_warnings, warnings_about};
 use rl_io::{Crc32c, IntegrityError};
 use safetensors::{Dtype, SafeTensors};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, Once};
-
-/// Every warning logged in this test binary.
-static WARNINGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
-
-struct Capture;
-
-impl log::Log for Capture {
-    fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
-        metadata.level() <= log::Level::Warn
-    }
-    fn log(&self, record: &log::Record<'_>) {
-        if self.enabled(record.metadata()) {
-            WARNINGS.lock().unwrap().push(record.args().to_string());
-        }
-    }
-    fn flush(&self) {}
-}
-
-/// Routes this test binary's warnings to [`WARNINGS`].
-fn capture_warnings() {
-    static INSTALL: Once = Once::new();
-    INSTALL.call_once(|| {
-        log::set_logger(&Capture).unwrap();
-        log::set_max_level(log::LevelFilter::Warn);
-    });
-}
-
-/// The warnings logged so far that name `path`.
-fn warnings_about(path: &Path) -> Vec<String> {
-    let name = path.display().to_string();
-    WARNINGS
-        .lock()
-        .unwrap()
-        .iter()
-        .filter(|w| w.contains(&name))
-        .cloned()
-        .collect()
-}
 
 fn scratch_dir(name: &str) -> PathBuf {
     let dir =

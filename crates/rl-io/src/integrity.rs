@@ -199,45 +199,7 @@ fn has_checksum_member(text: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::{Mutex, Once};
-
-    /// Every warning logged in this test binary, as `path: message`.
-    static WARNINGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
-
-    struct Capture;
-
-    impl log::Log for Capture {
-        fn enabled(&self, metadata: &log::Metadata<'_>) -> bool {
-            metadata.level() <= log::Level::Warn
-        }
-        fn log(&self, record: &log::Record<'_>) {
-            if self.enabled(record.metadata()) {
-                WARNINGS.lock().unwrap().push(record.args().to_string());
-            }
-        }
-        fn flush(&self) {}
-    }
-
-    /// Routes the warnings of this test binary to [`WARNINGS`].
-    fn capture_warnings() {
-        static INSTALL: Once = Once::new();
-        INSTALL.call_once(|| {
-            log::set_logger(&Capture).unwrap();
-            log::set_max_level(log::LevelFilter::Warn);
-        });
-    }
-
-    /// The warnings logged so far that name `path`.
-    fn warnings_about(path: &Path) -> Vec<String> {
-        let name = path.display().to_string();
-        WARNINGS
-            .lock()
-            .unwrap()
-            .iter()
-            .filter(|w| w.contains(&name))
-            .cloned()
-            .collect()
-    }
+    use crate::testing::{capture_warnings, warnings_about};
 
     #[test]
     fn a_checksum_shows_and_parses_as_8_hex_digits() {

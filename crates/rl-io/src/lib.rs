@@ -31,6 +31,8 @@ mod error;
 mod fault;
 mod integrity;
 mod lock;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 
 pub use atomic::{AtomicFile, existing_dir, replace_dir, sync_dir, with_suffix, write_atomic};
 pub use crc::crc32c;
