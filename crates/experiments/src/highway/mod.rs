@@ -9,10 +9,10 @@
 
 pub mod metrics;
 pub mod output;
+mod parallel;
 pub mod runs;
 
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::time::Instant;
 
 use agent_dqn::{DqnConfig, GreedyPolicy};
@@ -252,8 +252,6 @@ fn train_seeds(
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(seeds.len());
-    let queue = Mutex::new(seeds.to_vec());
-    let results = Mutex::new(Vec::new());
     let shield_training = args.shield_training().or(run.shield_training);
     let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn,
                          "shield_training": shield_training.map(|s| format!("{s:?}"))});
@@ -285,42 +283,29 @@ fn train_seeds(
         mode: shield_training,
     };
     let started = Instant::now();
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| {
-                loop {
-                    // The guard must drop before training: a `while let` on the lock
-                    // would hold it through the loop body and run the seeds one by one.
-                    let next = queue
-                        .lock()
-                        .expect("no panics while holding the lock")
-                        .pop();
-                    let Some(seed) = next else { break };
-                    let hooks = Hooks {
-                        guard: guard.clone(),
-                        measure: CrashAndSpeed,
-                        stop: NoStop,
-                    };
-                    let result = train(
-                        dqn,
-                        || Ok(HighwayEnv::new(train_env.clone())?),
-                        &plan(seed),
-                        hooks,
-                        &mut &progress,
-                    );
-                    results
-                        .lock()
-                        .expect("no panics while holding the lock")
-                        .push(result);
-                }
-            });
-        }
+    let outcomes = parallel::train_seeds(seeds, threads, |seed, failed| {
+        let hooks = Hooks {
+            guard: guard.clone(),
+            measure: CrashAndSpeed,
+            stop: NoStop,
+        };
+        let mut observer = parallel::UnlessFailed {
+            inner: &progress,
+            failed,
+        };
+        train(
+            dqn,
+            || Ok(HighwayEnv::new(train_env.clone())?),
+            &plan(seed),
+            hooks,
+            &mut observer,
+        )
     });
     let seconds = started.elapsed().as_secs_f64();
     progress.finish();
     let mut trained = Vec::new();
-    for outcome in results.into_inner().expect("threads joined") {
-        match outcome? {
+    for outcome in outcomes? {
+        match outcome {
             Outcome::Finished(t) => trained.push(*t),
             Outcome::Stopped { at } => bail!(
                 "stopped at the checkpoint of step {at}, as --stop-after asked; continue with --resume"
