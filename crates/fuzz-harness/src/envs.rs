@@ -4,7 +4,7 @@
 use env_cartpole::{CartPole, CartPoleConfig, CartPoleVec, KinematicsIntegrator, VecStep};
 use env_highway::{HighwayConfig, HighwayEnv};
 use env_taxi::TaxiConfig;
-use rl_core::{Env, Space, Step};
+use rl_core::{Discrete, Env, Space, Step};
 use serde_json::Value;
 
 use crate::Bytes;
@@ -35,32 +35,37 @@ fn record<O>(step: &Step<O>, values: fn(&O) -> Vec<f64>) -> (Vec<f64>, u64, bool
     )
 }
 
-/// Steps `env` (with `n_actions` actions) at most `max_steps` times with the actions
-/// the bytes give, checking what every env promises: an
-/// action outside the action space is refused, an accepted one returns an observation
-/// inside the observation space (until the episode ends) and a finite reward. A step
-/// that ends the episode is followed by a reset unless the next byte asks to step on.
-/// Returns what it saw.
+/// Resets `env` and checks that its first observation lies in its space.
+fn reset_in_space<E: Env>(env: &mut E, seed: Option<u64>) {
+    let obs = env.reset(seed);
+    assert!(
+        env.observation_space().contains(&obs),
+        "reset left the space"
+    );
+}
+
+/// Steps `env` at most `max_steps` times with the actions the bytes give, checking
+/// what every env promises: an action outside the action space is refused, an accepted
+/// one returns an observation inside the observation space (until the episode ends)
+/// and a finite reward. A step that ends the episode is followed by a reset unless the
+/// next byte asks to step on. Returns what it saw.
 fn play<E>(
     env: &mut E,
-    (n_actions, max_steps): (usize, usize),
+    max_steps: usize,
     b: &mut Bytes<'_>,
     values: fn(&E::Obs) -> Vec<f64>,
 ) -> Trace
 where
-    E: Env<Action = usize>,
+    E: Env<Action = usize, ActSpace = Discrete>,
 {
+    let n_actions = env.action_space().n;
     let mut trace = Trace::new();
     // The episode has ended and has not been reset since.
     let mut over = false;
     let seed = b.u64();
     let mut started = b.u8() & 1 == 0;
     if started {
-        let obs = env.reset(Some(seed));
-        assert!(
-            env.observation_space().contains(&obs),
-            "reset left the space"
-        );
+        reset_in_space(env, Some(seed));
     }
     for _ in 0..max_steps {
         if b.is_empty() {
@@ -68,11 +73,7 @@ where
         }
         let byte = b.u8();
         if byte == u8::MAX {
-            let obs = env.reset(None);
-            assert!(
-                env.observation_space().contains(&obs),
-                "reset left the space"
-            );
+            reset_in_space(env, None);
             (started, over) = (true, false);
             continue;
         }
@@ -92,7 +93,7 @@ where
                 over |= step.done();
                 trace.push(record(&step, values));
                 if over && b.u8() & 1 == 0 {
-                    env.reset(None);
+                    reset_in_space(env, None);
                     over = false;
                 }
             }
@@ -108,14 +109,14 @@ where
 /// Plays the input twice on two fresh envs and checks both plays agree (same seed, same results).
 fn play_twice<E>(
     make: impl Fn() -> E,
-    limits: (usize, usize),
+    max_steps: usize,
     data: &[u8],
     values: fn(&E::Obs) -> Vec<f64>,
 ) where
-    E: Env<Action = usize>,
+    E: Env<Action = usize, ActSpace = Discrete>,
 {
-    let first = play(&mut make(), limits, &mut Bytes::new(data), values);
-    let second = play(&mut make(), limits, &mut Bytes::new(data), values);
+    let first = play(&mut make(), max_steps, &mut Bytes::new(data), values);
+    let second = play(&mut make(), max_steps, &mut Bytes::new(data), values);
     assert_eq!(first, second, "the same input played twice gave two traces");
 }
 
@@ -130,7 +131,7 @@ pub fn taxi_step(data: &[u8]) {
     let rest = b.rest();
     play_twice(
         || env_taxi::make(config),
-        (6, MAX_STEPS),
+        MAX_STEPS,
         rest,
         |&s| vec![s as f64],
     );
@@ -156,7 +157,7 @@ pub fn cartpole_step(data: &[u8]) {
     if flags & 8 == 0 {
         play_twice(
             || CartPole::new(config),
-            (2, MAX_STEPS),
+            MAX_STEPS,
             b.rest(),
             |a| a.iter().map(|&x| f64::from(x)).collect(),
         );
@@ -242,14 +243,10 @@ pub fn highway_step(data: &[u8]) {
     let config = config
         .updated(&Value::Object(changes))
         .expect("a preset with a known observation and action type");
-    let n_actions = HighwayEnv::new(config.clone())
-        .expect("a preset builds")
-        .action_space()
-        .n;
     let rest = b.rest();
     play_twice(
         || HighwayEnv::new(config.clone()).expect("a preset builds"),
-        (n_actions, MAX_HIGHWAY_STEPS),
+        MAX_HIGHWAY_STEPS,
         rest,
         |v| v.iter().map(|&x| f64::from(x)).collect(),
     );
@@ -275,11 +272,7 @@ pub fn highway_config(data: &[u8]) {
     clamp(&mut config);
     let mut env = HighwayEnv::new(config).expect("a validated config, clamped, builds");
     let n_actions = env.action_space().n;
-    let obs = env.reset(Some(text.len() as u64));
-    assert!(
-        env.observation_space().contains(&obs),
-        "reset left the space"
-    );
+    reset_in_space(&mut env, Some(text.len() as u64));
     for k in 0..4 {
         let step = env.step(k % n_actions).expect("a legal action");
         assert!(
