@@ -10,6 +10,7 @@ use safety_shield::{SafetyShield, ShieldedPolicy};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use crate::report::read_sealed_json;
 use crate::rollout::{
     CrashAndSpeed, EpisodeOutcome, Measure, Measures, NoMeasure, play, record_gif,
 };
@@ -401,11 +402,7 @@ fn with_agent_interface(
     if !path.exists() {
         return Ok(config);
     }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    // Sealed with its checksum since the checksums came in; an older one loads with a warning.
-    let opened = rl_io::open_json(&path, text)?;
-    let saved: Map<String, Value> = serde_json::from_str(&opened.text)
+    let saved: Map<String, Value> = serde_json::from_str(&read_sealed_json(&path)?)
         .with_context(|| format!("{} is not a JSON object", path.display()))?;
     let interface: Map<String, Value> = saved
         .into_iter()

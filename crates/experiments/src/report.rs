@@ -17,20 +17,31 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     Ok(rl_io::write_atomic(path, contents)?)
 }
 
-/// Writes `value` as pretty JSON, atomically.
-pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+/// `value` as pretty JSON with a last newline.
+fn pretty_json(value: &impl Serialize) -> Result<String> {
     let mut text = serde_json::to_string_pretty(value).context("serialising JSON")?;
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    Ok(text)
 }
 
-/// Writes `value` as pretty JSON sealed with its checksum ([`rl_io::seal_json`]): for a
-/// file that is read back (the env config beside a saved agent).
+/// Writes `value` as pretty JSON, atomically.
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    write_atomic(path, pretty_json(value)?.as_bytes())
+}
+
+/// Writes `value` as pretty JSON sealed with its checksum ([`rl_io::seal_json`], over the
+/// whole text, its last newline too): for a file that is read back (a trainer
+/// checkpoint's state, the env config beside a saved agent).
 pub fn write_sealed_json(path: &Path, value: &impl Serialize) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(value).context("serialising JSON")?;
-    // The seal covers the whole text as written, its last newline too.
-    text.push('\n');
-    write_atomic(path, rl_io::seal_json(&text).as_bytes())
+    write_atomic(path, rl_io::seal_json(&pretty_json(value)?).as_bytes())
+}
+
+/// The text of a file written by [`write_sealed_json`], its checksum verified and taken
+/// out ([`rl_io::open_json`]; a file written before checksums loads with a warning).
+pub fn read_sealed_json(path: &Path) -> Result<String> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(rl_io::open_json(path, text)?.text)
 }
 
 /// A JSON-lines file written through a temporary name and moved into place on `finish`.

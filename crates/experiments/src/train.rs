@@ -21,7 +21,7 @@ use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::report::with_suffix;
+use crate::report::{read_sealed_json, with_suffix, write_sealed_json};
 use crate::rollout::{self, Measure};
 use crate::seeds::TrainSeeds;
 
@@ -456,10 +456,8 @@ fn save(
             .save_safetensors(&tmp.join(BEST_FILE))
             .with_context(|| format!("writing the best network in {}", tmp.display()))?;
     }
-    // Sealed with its checksum (rl_io::seal_json), as every file written for reloading is.
-    let text = serde_json::to_string_pretty(state).context("serialising the trainer state")?;
-    let path = tmp.join(TRAINER_FILE);
-    rl_io::write_atomic(&path, rl_io::seal_json(&format!("{text}\n")).as_bytes())?;
+    // Sealed with its checksum, as every file written for reloading is.
+    write_sealed_json(&tmp.join(TRAINER_FILE), state)?;
     rl_io::replace_dir(&tmp, dir)?;
     Ok(())
 }
@@ -473,9 +471,7 @@ fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
         return Ok(None);
     };
     let path = dir.join(TRAINER_FILE);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("reading the checkpoint's {}", path.display()))?;
-    let text = rl_io::open_json(&path, text)?.text;
+    let text = read_sealed_json(&path)?;
     let state: TrainerState = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a trainer checkpoint", path.display()))?;
     let refuse = |what: &str, found: String, wanted: String| -> Result<()> {
