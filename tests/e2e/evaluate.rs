@@ -39,31 +39,23 @@ fn evaluate_writes_the_summary_and_refuses_bad_input() {
         assert!(summary[key].is_f64(), "{key}");
     }
 
-    let bad = runner()
-        .args(["evaluate", "--env", "taxi", "--policy", "actions:1,9"])
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(
-        stderr(&bad).contains("action 9 does not exist in taxi: its actions are 0 to 5"),
-        "{}",
-        stderr(&bad)
-    );
-    let bad = runner()
-        .args(["evaluate", "--env", "tax", "--policy", "random"])
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(
-        stderr(&bad).contains("possible values: taxi, cartpole, highway-v0, highway-fast-v0"),
-        "{}",
-        stderr(&bad)
-    );
-    let bad = runner()
-        .args(["evaluate", "--env", "taxi", "--policy", "idle"])
-        .output()
-        .unwrap();
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("not defined for taxi"));
+    for (args, message) in [
+        (
+            ["--env", "taxi", "--policy", "actions:1,9"],
+            "action 9 does not exist in taxi: its actions are 0 to 5",
+        ),
+        (
+            ["--env", "tax", "--policy", "random"],
+            "possible values: taxi, cartpole, highway-v0, highway-fast-v0",
+        ),
+        (
+            ["--env", "taxi", "--policy", "idle"],
+            "not defined for taxi",
+        ),
+    ] {
+        let bad = refusal(&runner().arg("evaluate").args(args).output().unwrap());
+        assert!(bad.contains(message), "{bad}");
+    }
 }
 
 #[test]
@@ -118,12 +110,8 @@ fn evaluate_runs_highway_with_a_config_and_names_a_bad_key() {
         .arg(&config)
         .output()
         .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("lanes_cont"),
-        "{}",
-        String::from_utf8_lossy(&bad.stderr)
-    );
+    let bad = refusal(&bad);
+    assert!(bad.contains("lanes_cont"), "{bad}");
 }
 
 /// The configs that once aborted the process on a failed allocation or hung it are
@@ -158,8 +146,7 @@ fn configs_past_the_memory_and_work_budgets_are_refused_with_their_sizes() {
             .arg(&config)
             .output()
             .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{json}: {stderr}");
+        let stderr = refusal(&out);
         assert!(
             stderr.contains(key) && stderr.contains(size) && stderr.contains("limit"),
             "{json}: {stderr}"

@@ -1,6 +1,6 @@
 //! Saved files checked on load: a damaged model is refused with its file and both checksums, and one written before checksums plays with a warning on standard error.
 
-use crate::support::{Scratch, runner, stderr, trained_highway};
+use crate::support::{Scratch, refusal, runner, stderr, trained_highway};
 
 /// A copy of the trained run's first saved agent in `scratch`.
 fn copy_of_saved_agent(scratch: &Scratch) -> std::path::PathBuf {
@@ -64,9 +64,7 @@ fn a_damaged_saved_agent_is_refused_with_the_file_and_both_checksums() {
     bytes[last] ^= 0x04;
     std::fs::write(&weights, &bytes).unwrap();
 
-    let result = evaluate(&agent);
-    assert_eq!(result.status.code(), Some(2), "{result:?}");
-    let stderr = stderr(&result);
+    let stderr = refusal(&evaluate(&agent));
     assert!(
         stderr.contains("model.safetensors: tensor `")
             && stderr.contains("does not match its recorded checksum: expected CRC-32C "),
@@ -92,9 +90,7 @@ fn an_edited_env_file_beside_a_saved_agent_is_refused_naming_it() {
     )
     .unwrap();
 
-    let result = evaluate(&agent);
-    assert_eq!(result.status.code(), Some(2), "{result:?}");
-    let stderr = stderr(&result);
+    let stderr = refusal(&evaluate(&agent));
     assert!(
         stderr.contains("env.json: the file does not match its recorded checksum"),
         "{stderr}"

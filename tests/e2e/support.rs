@@ -90,6 +90,12 @@ pub fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// The standard error of a run the runner refused: it must have exited with code 2.
+pub fn refusal(output: &Output) -> String {
+    expect_code(output, &[2]);
+    stderr(output)
+}
+
 /// One short highway-ddqn run (2 seeds, 1,200 steps), trained once for every test that
 /// needs a trained run: its folder, kept until the test process ends.
 pub fn trained_highway() -> &'static Path {
