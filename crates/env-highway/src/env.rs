@@ -126,7 +126,7 @@ impl HighwayEnv {
     }
 
     fn assemble(config: HighwayConfig, road: Road, ego: usize, rng: Rng) -> Self {
-        let observation_space = observation::space(&config.observation, config.lanes_count);
+        let observation_space = observation::space(&config.observation);
         let actions = action_table(&config);
         let action_space = Discrete::new(actions.len());
         let mut env = HighwayEnv {
@@ -149,7 +149,7 @@ impl HighwayEnv {
     /// The spaces change at once; the scene, its lanes and vehicles, at the next reset.
     pub fn configure(&mut self, value: &serde_json::Value) -> Result<()> {
         let config = self.config.clone().updated(value)?;
-        self.observation_space = observation::space(&config.observation, config.lanes_count);
+        self.observation_space = observation::space(&config.observation);
         self.actions = action_table(&config);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;

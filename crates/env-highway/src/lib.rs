@@ -54,8 +54,6 @@
 //! and compares every observation, reward, flag and vehicle state (1e-6).
 //! Differences from the reference, all outside the dynamics:
 //! - scenes come from ChaCha8, not numpy: same distribution, other numbers;
-//! - the Kinematics space declares [-1, 1] on its bounded columns (the
-//!   reference declares the whole box unbounded; the values are identical);
 //! - `info.action` is `None` after a reset (the reference samples an action);
 //! - only one controlled vehicle, only IDM traffic, no manual control;
 //! - a Kinematics `vehicles_count` of 1 observes only the ego (the reference's

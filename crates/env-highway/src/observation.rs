@@ -208,58 +208,24 @@ pub fn occupancy_grid(road: &Road, ego: usize, cfg: &OccupancyGridConfig) -> Vec
         .collect()
 }
 
-/// The observation space of a configuration.
+/// The observation space of a configuration, as the reference declares it
+/// (`KinematicObservation.space`, `OccupancyGridObservation.space`).
 ///
-/// Kinematics: shape `[vehicles_count, features]`; normalised and clipped columns,
-/// presence and the cosines and sines lie in [-1, 1], other columns are unbounded.
-/// (The reference declares the whole box unbounded; the values are the same.)
-/// OccupancyGrid: shape `[layers, nx, ny]`, [-1, 1] when clipped, [0, 255] as an image.
-pub fn space(cfg: &ObservationConfig, lanes_count: usize) -> BoxSpace<Vec<f32>> {
+/// Kinematics: `Box(-inf, inf, [vehicles_count, features])`, even where the
+/// values are normalised and clipped. OccupancyGrid: `Box(-inf, inf, [layers, nx, ny])`,
+/// or `[0, 255]` as an image (whose values the reference returns as `uint8`).
+pub fn space(cfg: &ObservationConfig) -> BoxSpace<Vec<f32>> {
     match cfg {
-        ObservationConfig::Kinematics(k) => {
-            let ranged: Vec<Feature> = if k.normalize && k.clip {
-                k.features_range
-                    .clone()
-                    .unwrap_or_else(|| default_kinematics_ranges(lanes_count))
-                    .into_iter()
-                    .map(|(f, _)| f)
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            let bounded = |f: Feature| {
-                ranged.contains(&f)
-                    || matches!(
-                        f,
-                        Feature::Presence
-                            | Feature::CosH
-                            | Feature::SinH
-                            | Feature::CosD
-                            | Feature::SinD
-                    )
-            };
-            let mut low = Vec::new();
-            let mut high = Vec::new();
-            for _ in 0..k.vehicles_count {
-                for &f in &k.features {
-                    let (l, h) = if bounded(f) {
-                        (-1.0, 1.0)
-                    } else {
-                        (f32::NEG_INFINITY, f32::INFINITY)
-                    };
-                    low.push(l);
-                    high.push(h);
-                }
-            }
-            BoxSpace::new(low, high, vec![k.vehicles_count, k.features.len()])
-        }
+        ObservationConfig::Kinematics(k) => BoxSpace::uniform(
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            vec![k.vehicles_count, k.features.len()],
+        ),
         ObservationConfig::OccupancyGrid(g) => {
             let [nx, ny] = g.grid_shape();
             let shape = vec![g.features.len(), nx, ny];
             if g.as_image {
                 BoxSpace::uniform(0.0, 255.0, shape)
-            } else if g.clip {
-                BoxSpace::uniform(-1.0, 1.0, shape)
             } else {
                 BoxSpace::uniform(f32::NEG_INFINITY, f32::INFINITY, shape)
             }

@@ -120,6 +120,10 @@ fn configure_takes_a_config_dict_and_applies_it_at_reset() {
     env.configure(&json!({"lanes_count": 2, "vehicles_count": 5, "observation": {"type": "Kinematics", "vehicles_count": 3}}))
         .unwrap();
     assert_eq!(env.observation_space().shape(), &[3, 5]);
+    // As highway-env declares it: `Box(-inf, inf, (3, 5), float32)`, though the values are clipped.
+    let space = env.observation_space();
+    assert!(space.low().iter().all(|&l| l == f32::NEG_INFINITY));
+    assert!(space.high().iter().all(|&h| h == f32::INFINITY));
     let obs = env.reset(Some(1));
     assert_eq!(obs.len(), 15);
     assert_eq!(env.road().network.lanes_count(), 2);
