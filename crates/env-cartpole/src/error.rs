@@ -25,6 +25,14 @@ pub enum Error {
         /// The number of actions given.
         got: usize,
     },
+    /// Step buffers sized for another number of envs than the vector env's.
+    #[error("the step buffers hold {got} envs, the vector env has {expected}")]
+    BufferSize {
+        /// The number of envs.
+        expected: usize,
+        /// The number of envs the buffers hold.
+        got: usize,
+    },
     /// A vector step given an action outside one env's action space.
     #[error("invalid action {action} for env {index}: the action space is {space}")]
     InvalidVecAction {

@@ -238,6 +238,31 @@ impl CartPoleVec {
         Ok(())
     }
 
+    /// Reset at once every env whose last step ended its episode, writing its
+    /// starting observation over its final one in `out` (Gymnasium's
+    /// `AutoresetMode.SAME_STEP`: the final observation must be read from `out`
+    /// before this call). Rewards and flags in `out` stay those of the step
+    /// that ended; the next `step` then steps these envs instead of resetting them.
+    /// Returns how many envs were reset. `out` must be the buffers of the last step.
+    pub fn reset_finished(&mut self, out: &mut VecStep) -> Result<usize> {
+        let n = self.num_envs();
+        if out.len() != n {
+            return Err(Error::BufferSize {
+                expected: n,
+                got: out.len(),
+            });
+        }
+        let mut count = 0;
+        for i in 0..n {
+            if self.autoreset[i] {
+                out.obs[i] = self.reset_lane(i);
+                self.autoreset[i] = false;
+                count += 1;
+            }
+        }
+        Ok(count)
+    }
+
     /// The loop of `step` over the lanes, on validated input.
     #[inline(always)]
     fn step_lanes(

@@ -286,3 +286,49 @@ fn a_step_resizes_an_output_of_the_wrong_size() {
         assert_eq!(out.rewards(), [1.0; 3]);
     }
 }
+
+#[test]
+fn reset_finished_resets_the_ended_envs_within_the_step() {
+    let mut env = CartPoleVec::new(2, CartPoleConfig::default()).unwrap();
+    env.reset(Some(3));
+    let mut single = CartPole::default();
+    single.reset(Some(3));
+    let mut out = VecStep::default();
+    // Lane 0 always pushes right and ends its episode; lane 1 alternates.
+    let mut t = 0;
+    loop {
+        env.step(&[1, t % 2], &mut out).unwrap();
+        let s = single.step(1).unwrap();
+        assert_eq!(bits(&out.obs()[0]), bits(&s.obs));
+        t += 1;
+        if out.terminated()[0] {
+            break;
+        }
+        assert_eq!(
+            env.reset_finished(&mut out).unwrap(),
+            0,
+            "nothing ended yet"
+        );
+    }
+    let lane1 = out.obs()[1];
+    assert_eq!(env.reset_finished(&mut out).unwrap(), 1);
+    // The ended lane now shows its next episode's start, the other is untouched,
+    // and the step's reward and flags stay.
+    assert_eq!(bits(&out.obs()[0]), bits(&single.reset(None)));
+    assert_eq!(bits(&out.obs()[1]), bits(&lane1));
+    assert!(out.terminated()[0]);
+    assert_eq!(out.rewards()[0], 1.0);
+    assert_eq!(env.elapsed_steps(0), 0);
+    // The next step steps lane 0 from that start instead of resetting it again.
+    env.step(&[0, 0], &mut out).unwrap();
+    assert_eq!(bits(&out.obs()[0]), bits(&single.step(0).unwrap().obs));
+    assert_eq!(env.elapsed_steps(0), 1);
+    let mut wrong = VecStep::new(3);
+    assert_eq!(
+        env.reset_finished(&mut wrong),
+        Err(Error::BufferSize {
+            expected: 2,
+            got: 3
+        })
+    );
+}
