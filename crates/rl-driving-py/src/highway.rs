@@ -1,0 +1,241 @@
+//! `HighwayCore`: one highway-v0 / highway-fast-v0 env, configured by a highway-env config dict in JSON.
+
+use env_highway::config::ObservationConfig;
+use env_highway::{HighwayConfig, HighwayEnv, Info, RoadNetwork, golden, render, scene};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use rl_core::Env;
+use serde_json::Value;
+
+use crate::{core_error, discrete_action, value_error};
+
+/// The defaults of an env id (`highway-v0`, `highway-fast-v0`) as a highway-env config dict in JSON.
+#[pyfunction]
+pub fn highway_default_config(env_id: &str) -> PyResult<String> {
+    let config = HighwayConfig::for_env_id(env_id).map_err(value_error)?;
+    Ok(config.to_json().to_string())
+}
+
+/// Parse a JSON text handed over by the Python side.
+pub(crate) fn parse_json(text: &str) -> PyResult<Value> {
+    serde_json::from_str(text).map_err(|e| value_error(format!("not a JSON document: {e}")))
+}
+
+/// A whole configuration from a highway-env config dict: the highway-v0
+/// defaults updated with every key of the dict.
+pub(crate) fn config_from_json(text: &str) -> PyResult<HighwayConfig> {
+    HighwayConfig::from_json(&parse_json(text)?).map_err(value_error)
+}
+
+/// How observations cross to numpy: float32, or uint8 for an OccupancyGrid `as_image`
+/// (the reference returns those as `uint8`).
+pub(crate) fn obs_is_image(config: &HighwayConfig) -> bool {
+    matches!(&config.observation, ObservationConfig::OccupancyGrid(g) if g.as_image)
+}
+
+/// Observations (`rows` of `shape` each, flat) as one numpy array of shape `lead + shape`.
+pub(crate) fn obs_array<'py>(
+    py: Python<'py>,
+    values: &[f32],
+    lead: &[usize],
+    shape: &[usize],
+    image: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let full: Vec<usize> = lead.iter().chain(shape).copied().collect();
+    if image {
+        // The values are already whole numbers in [0, 255].
+        let bytes: Vec<u8> = values.iter().map(|&v| v as u8).collect();
+        Ok(PyArray1::from_vec(py, bytes).reshape(full)?.into_any())
+    } else {
+        Ok(PyArray1::from_slice(py, values).reshape(full)?.into_any())
+    }
+}
+
+/// highway-env's `info`: `speed`, `crashed`, `action` (absent after a reset) and
+/// `rewards`, the dict of reward terms.
+pub(crate) fn info_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(intern!(py, "speed"), info.speed)?;
+    d.set_item(intern!(py, "crashed"), info.crashed)?;
+    if let Some(a) = info.action {
+        d.set_item(intern!(py, "action"), a)?;
+    }
+    let r = PyDict::new(py);
+    r.set_item(
+        intern!(py, "collision_reward"),
+        info.rewards.collision_reward,
+    )?;
+    r.set_item(
+        intern!(py, "right_lane_reward"),
+        info.rewards.right_lane_reward,
+    )?;
+    r.set_item(
+        intern!(py, "high_speed_reward"),
+        info.rewards.high_speed_reward,
+    )?;
+    r.set_item(intern!(py, "on_road_reward"), info.rewards.on_road_reward)?;
+    d.set_item(intern!(py, "rewards"), r)?;
+    Ok(d)
+}
+
+/// The observation space of a configuration as `(low, high, shape, dtype)` for a
+/// `gymnasium.spaces.Box`.
+pub(crate) fn space_parts<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyTuple>> {
+    let space = env.observation_space();
+    let shape = space.shape().to_vec();
+    let image = obs_is_image(env.config());
+    let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
+    let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
+    let dtype = if image { "uint8" } else { "float32" };
+    (low, high, shape, dtype).into_pyobject(py)
+}
+
+/// The env built from a scene document: a golden file (its `config`,
+/// `observation_config` and `action_config` over the defaults of its `env_id`)
+/// or `{"vehicles": [...]}` alone, which keeps `config`.
+pub(crate) fn env_from_scene(doc: &Value, config: &HighwayConfig) -> PyResult<HighwayEnv> {
+    let vehicles = doc
+        .get("vehicles")
+        .ok_or_else(|| value_error("scene: needs `vehicles`, the list of the scene's vehicles"))?;
+    let config = if doc.get("config").is_some() {
+        golden::config_of(doc).map_err(value_error)?
+    } else {
+        config.clone()
+    };
+    let network = RoadNetwork::highway(config.lanes_count);
+    let vehicles = scene::vehicles_from_json(vehicles, &network).map_err(value_error)?;
+    HighwayEnv::from_scene(config, vehicles).map_err(value_error)
+}
+
+/// One highway env. The Python `rl_driving.HighwayEnv` wraps it.
+#[pyclass(module = "rl_driving._native")]
+#[derive(Debug, Clone)]
+pub struct HighwayCore {
+    env: HighwayEnv,
+    /// `shape` of one observation and whether it crosses as `uint8`.
+    shape: Vec<usize>,
+    image: bool,
+}
+
+impl HighwayCore {
+    fn with_env(env: HighwayEnv) -> Self {
+        let shape = env.observation_space().shape().to_vec();
+        let image = obs_is_image(env.config());
+        HighwayCore { env, shape, image }
+    }
+
+    fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
+        obs_array(py, values, &[], &self.shape, self.image)
+    }
+}
+
+#[pymethods]
+impl HighwayCore {
+    /// A new env from a whole highway-env config dict in JSON.
+    #[new]
+    fn new(config_json: &str) -> PyResult<Self> {
+        let env = HighwayEnv::new(config_from_json(config_json)?).map_err(value_error)?;
+        Ok(Self::with_env(env))
+    }
+
+    /// Update the configuration with a (partial) config dict in JSON; the scene
+    /// changes at the next reset, the spaces at once.
+    fn configure(&mut self, config_json: &str) -> PyResult<()> {
+        let value = parse_json(config_json)?;
+        self.env.configure(&value).map_err(value_error)?;
+        *self = Self::with_env(self.env.clone());
+        Ok(())
+    }
+
+    /// The whole configuration as a highway-env config dict in JSON.
+    fn config_json(&self) -> String {
+        self.env.config().to_json().to_string()
+    }
+
+    /// A new scene: reseeded from `seed` first when given.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<i128>) -> PyResult<Bound<'py, PyAny>> {
+        let seed = crate::seed(seed)?;
+        let obs = py.detach(|| self.env.reset(seed));
+        self.obs(py, &obs)
+    }
+
+    /// Start from a recorded scene (a golden file's JSON, or `{"vehicles": [...]}`).
+    fn reset_to_scene<'py>(
+        &mut self,
+        py: Python<'py>,
+        doc_json: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let doc = parse_json(doc_json)?;
+        let env = env_from_scene(&doc, self.env.config())?;
+        *self = Self::with_env(env);
+        let obs = self.env.observe();
+        self.obs(py, &obs)
+    }
+
+    /// One policy step: `(obs, reward, terminated, truncated, info)`.
+    fn step<'py>(&mut self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
+        let action = discrete_action(action, self.env.action_space().n)?;
+        let step = py.detach(|| self.env.step(action)).map_err(core_error)?;
+        let info = info_dict(py, self.env.info())?;
+        (
+            self.obs(py, &step.obs)?,
+            step.reward,
+            step.terminated,
+            step.truncated,
+            info,
+        )
+            .into_pyobject(py)
+    }
+
+    /// The `info` of the last reset or step.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        info_dict(py, self.env.info())
+    }
+
+    /// The observation space as `(low, high, shape, dtype)`.
+    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        space_parts(py, &self.env)
+    }
+
+    /// The number of discrete actions.
+    fn action_count(&self) -> usize {
+        self.env.action_space().n
+    }
+
+    /// The actions that change something now (`get_available_actions`).
+    fn available_actions(&self) -> Vec<usize> {
+        self.env.get_available_actions()
+    }
+
+    /// The simulated time of the episode \[s\].
+    fn time(&self) -> f64 {
+        self.env.time()
+    }
+
+    /// The scene as the golden files' `vehicles` list, in JSON.
+    fn scene_json(&self) -> String {
+        scene::road_to_json(self.env.road()).to_string()
+    }
+
+    /// The current frame, `(screen_height, screen_width, 3)` `uint8`, drawn without a display.
+    fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let frame = py.detach(|| render::render(&self.env));
+        let shape = [frame.height as usize, frame.width as usize, 3];
+        Ok(PyArray1::from_vec(py, frame.pixels)
+            .reshape(shape)?
+            .into_any())
+    }
+
+    /// An exact copy: the same scene, generator and time.
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// An exact copy (`copy.deepcopy`), as planners copy the env to look ahead.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+}

@@ -1,0 +1,73 @@
+//! `rl_driving._native`: the environments of the workspace as Python classes.
+//!
+//! The binding is thin: it converts at the boundary (JSON config dicts to
+//! configs, numpy arrays to and from slices) and calls the library crates; no
+//! simulation logic lives here. The pure-Python package `rl_driving` (in
+//! `python/`) wraps these classes into Gymnasium envs and vector envs.
+//!
+//! Errors cross as Python exceptions with the Rust message: `ValueError` for a
+//! bad value (a config, an action out of range), `TypeError` for a wrong type,
+//! `RuntimeError` for a call out of order. A vector step releases the GIL and
+//! steps its envs on a rayon thread pool.
+
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+mod cartpole;
+mod highway;
+mod taxi;
+mod vector;
+
+/// A Rust error as a Python `ValueError` with the same message.
+pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// An error of the environment contract as a Python exception: `RuntimeError`
+/// for a step before the first reset, `ValueError` for the rest (a bad action).
+pub(crate) fn core_error(e: rl_core::Error) -> PyErr {
+    match e {
+        rl_core::Error::NotReset => {
+            PyRuntimeError::new_err("step called before reset: call reset() first")
+        }
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+/// An action given from Python as a discrete action index of a space of `n`
+/// actions: any integer, range-checked here so that a negative or too large
+/// one is a `ValueError` naming the space.
+pub(crate) fn discrete_action(action: i64, n: usize) -> PyResult<usize> {
+    if action < 0 || action as u64 >= n as u64 {
+        return Err(PyValueError::new_err(format!(
+            "invalid action {action}: the action space is Discrete({n})"
+        )));
+    }
+    Ok(action as usize)
+}
+
+/// A seed from Python: a non-negative integer below 2^64.
+pub(crate) fn seed(seed: Option<i128>) -> PyResult<Option<u64>> {
+    seed.map(|s| {
+        u64::try_from(s).map_err(|_| {
+            PyValueError::new_err(format!(
+                "invalid seed {s}: a seed is an integer in [0, 2^64)"
+            ))
+        })
+    })
+    .transpose()
+}
+
+/// The module `rl_driving._native`.
+#[pymodule]
+#[pyo3(name = "_native")]
+fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<highway::HighwayCore>()?;
+    m.add_class::<vector::HighwayVecCore>()?;
+    m.add_class::<cartpole::CartPoleCore>()?;
+    m.add_class::<cartpole::CartPoleVecCore>()?;
+    m.add_class::<taxi::TaxiCore>()?;
+    m.add_function(wrap_pyfunction!(highway::highway_default_config, m)?)?;
+    Ok(())
+}

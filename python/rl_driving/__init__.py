@@ -1,0 +1,74 @@
+"""Fast, faithful driving and control environments for Gymnasium, simulated in Rust.
+
+Importing the package registers, in its own namespace:
+
+- ``rl_driving/highway-v0`` and ``rl_driving/highway-fast-v0``: highway-env 1.12.1's
+  environments, configured by the same config dicts;
+- ``rl_driving/Taxi-v3`` (the deterministic Taxi) and ``rl_driving/Taxi-v4`` (Gymnasium 1.4's
+  name, with ``is_rainy`` and ``fickle_passenger``), 200 steps per episode;
+- ``rl_driving/CartPole-v1``, 500 steps per episode.
+
+``gymnasium.make("rl_driving:rl_driving/highway-v0")`` imports the package itself, which is what
+lets the child processes of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` find the envs.
+The highway and CartPole ids have a native vector env:
+``gymnasium.make_vec(id, num_envs, vectorization_mode="vector_entry_point")``.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from rl_driving._native import __version__
+from rl_driving.classic import CartPoleEnv, TaxiEnv
+from rl_driving.highway import HighwayEnv, HighwayFastEnv, load_scene
+from rl_driving.vector import CartPoleVectorEnv, HighwayFastVectorEnv, HighwayVectorEnv
+
+__all__ = [
+    "CartPoleEnv",
+    "CartPoleVectorEnv",
+    "HighwayEnv",
+    "HighwayFastEnv",
+    "HighwayFastVectorEnv",
+    "HighwayVectorEnv",
+    "TaxiEnv",
+    "__version__",
+    "load_scene",
+]
+
+# (id, entry point, vector entry point, max_episode_steps, reward_threshold), as Gymnasium and
+# highway-env register the originals: highway-env sets no step limit (the episode is truncated
+# after `duration` seconds by the env itself).
+_ENVS = [
+    (
+        "highway-v0",
+        "rl_driving.highway:HighwayEnv",
+        "rl_driving.vector:HighwayVectorEnv",
+        None,
+        None,
+    ),
+    (
+        "highway-fast-v0",
+        "rl_driving.highway:HighwayFastEnv",
+        "rl_driving.vector:HighwayFastVectorEnv",
+        None,
+        None,
+    ),
+    ("Taxi-v3", "rl_driving.classic:TaxiEnv", None, 200, 8),
+    ("Taxi-v4", "rl_driving.classic:TaxiEnv", None, 200, 8),
+    (
+        "CartPole-v1",
+        "rl_driving.classic:CartPoleEnv",
+        "rl_driving.vector:CartPoleVectorEnv",
+        500,
+        475.0,
+    ),
+]
+
+for _name, _entry, _vector, _steps, _threshold in _ENVS:
+    _id = f"rl_driving/{_name}"
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point=_entry,
+            vector_entry_point=_vector,
+            max_episode_steps=_steps,
+            reward_threshold=_threshold,
+        )

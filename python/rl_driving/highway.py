@@ -1,0 +1,179 @@
+"""highway-v0 and highway-fast-v0 as Gymnasium envs, configured as highway-env configures them."""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from rl_driving import _native
+from rl_driving._json import dumps
+
+
+def load_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict[str, Any]:
+    """A recorded scene, to start an episode from with ``env.reset(options={"scene": scene})``.
+
+    ``source`` is a path to a JSON file or an already loaded dict. A golden file of
+    ``data/golden/`` (``vehicles`` plus the ``config``, ``observation_config`` and
+    ``action_config`` it was recorded with, over the defaults of its ``env_id``) also sets
+    the configuration; a bare ``{"vehicles": [...]}`` keeps the env's.
+    """
+    if isinstance(source, dict):
+        scene = source
+    else:
+        with open(source, encoding="utf-8") as f:
+            scene = json.load(f)
+    if not isinstance(scene, dict) or not isinstance(scene.get("vehicles"), list):
+        raise ValueError("a scene is a JSON object with `vehicles`, the list of its vehicles")
+    return scene
+
+
+def _box(parts: tuple[Any, Any, list[int], str]) -> spaces.Box:
+    low, high, shape, dtype = parts
+    dtype = np.dtype(dtype)
+    return spaces.Box(
+        low=low.astype(dtype), high=high.astype(dtype), shape=tuple(shape), dtype=dtype
+    )
+
+
+class HighwayEnv(gym.Env):
+    """highway-env's ``highway-v0``: a multi-lane highway, IDM and MOBIL traffic.
+
+    ``config`` is a highway-env config dict (the same keys, nested ``observation`` and
+    ``action`` dicts), applied over :meth:`default_config`. Unlike highway-env, an unknown key
+    or a bad value raises a ``ValueError`` naming the key and what is allowed.
+
+    ``self.config`` is live: :meth:`configure` and assignments such as
+    ``env.unwrapped.config["lanes_count"] = 3`` take effect at the next :meth:`reset`, which
+    raises a ``ValueError`` if the dict has become invalid.
+
+    Seeds draw scenes from ChaCha8, not numpy: the same distribution as highway-env, other
+    numbers. To start from a scene recorded with highway-env, pass it to
+    ``reset(options={"scene": load_scene(path)})``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}  # noqa: RUF012
+    ENV_ID = "highway-v0"
+
+    def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode {render_mode!r} is not supported; allowed: None, "
+                + ", ".join(repr(m) for m in self.metadata["render_modes"])
+            )
+        self.render_mode = render_mode
+        self.config: dict[str, Any] = self.default_config()
+        if config is not None:
+            self._check_dict(config)
+            self.config.update(config)
+        self._core = _native.HighwayCore(dumps(self.config))
+        self._adopt_config()
+        self._seeded = False
+
+    @classmethod
+    def default_config(cls) -> dict[str, Any]:
+        """The defaults of this env id as a highway-env config dict (a new dict each call)."""
+        return json.loads(_native.highway_default_config(cls.ENV_ID))
+
+    @staticmethod
+    def _check_dict(config: Any) -> None:
+        if not isinstance(config, dict):
+            raise TypeError(f"config must be a dict, got {type(config).__name__}")
+
+    def configure(self, config: dict[str, Any]) -> None:
+        """Update ``self.config`` with ``config`` (checked now; applied at the next reset)."""
+        self._check_dict(config)
+        merged = {**self.config, **config}
+        _native.HighwayCore(dumps(merged))  # raises ValueError naming a bad key
+        self.config.update(config)
+
+    def _adopt_config(self) -> None:
+        """Take the core's whole configuration as the live dict, and its spaces."""
+        self.config = json.loads(self._core.config_json())
+        self._applied = copy.deepcopy(self.config)
+        self.observation_space = _box(self._core.observation_space())
+        self.action_space = spaces.Discrete(self._core.action_count())
+
+    def _sync_config(self) -> None:
+        """Apply edits made to ``self.config`` since the last reset."""
+        if self.config != self._applied:
+            self._core.configure(dumps(self.config))
+            self._adopt_config()
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """A new scene; ``options={"scene": scene}`` starts from a recorded one instead."""
+        super().reset(seed=seed)
+        options = dict(options or {})
+        scene = options.pop("scene", None)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; allowed: scene")
+        self._sync_config()
+        if scene is not None:
+            obs = self._core.reset_to_scene(dumps(load_scene(scene)))
+            self._adopt_config()
+        else:
+            if seed is None and not self._seeded:
+                # Gymnasium's convention: the first reset without a seed draws one at random.
+                seed = int(self.np_random.integers(2**63))
+            obs = self._core.reset(seed)
+        self._seeded = True
+        return obs, self._core.info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One decision of the ego, ``1 / policy_frequency`` seconds of simulation."""
+        return self._core.step(action)
+
+    def render(self) -> np.ndarray | None:
+        """The scene seen from above, ``(screen_height, screen_width, 3)`` ``uint8``, headless."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() was called without a render_mode; "
+                'make the env with render_mode="rgb_array"'
+            )
+            return None
+        return self._core.render()
+
+    def get_available_actions(self) -> list[int]:
+        """The actions that change something in the current state (highway-env's method)."""
+        return self._core.available_actions()
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the reset."""
+        return self._core.time()
+
+    def scene(self) -> dict[str, Any]:
+        """The current scene in the golden files' ``vehicles`` shape."""
+        return {"vehicles": json.loads(self._core.scene_json())}
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> HighwayEnv:
+        """An exact copy: the same scene, generator and time (as planners copy the env)."""
+        clone = type(self).__new__(type(self))
+        memo[id(self)] = clone
+        for key, value in self.__dict__.items():
+            setattr(clone, key, copy.deepcopy(value, memo))
+        return clone
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle the configuration, as ``EzPickle`` envs do: unpickled, it needs a reset."""
+        return {"config": copy.deepcopy(self.config), "render_mode": self.render_mode}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Rebuild from a pickled configuration."""
+        type(self).__init__(self, config=state["config"], render_mode=state["render_mode"])
+
+
+class HighwayFastEnv(HighwayEnv):
+    """highway-env's ``highway-fast-v0``: 5 Hz simulation, 3 lanes, 20 vehicles, 30 s.
+
+    Only the controlled vehicle checks collisions (``traffic_check_collisions`` false).
+    """
+
+    ENV_ID = "highway-fast-v0"
