@@ -183,9 +183,10 @@ class HighwayVectorEnv(VectorEnv):
             self._adopt_config()
             self._ready = False
         seeds = _seeds(seed, self.num_envs)
-        if seed is None and not self._seeded:
+        if not self._seeded:
+            # Gymnasium's convention: an env first reset without a seed draws one at random.
             base = int(self.np_random.integers(2**62))
-            seeds = [base + i for i in range(self.num_envs)]
+            seeds = [base + i if s is None else s for i, s in enumerate(seeds)]
         self._seeded = True
         obs, parts = self._core.reset(seeds, None if mask is None else mask.tolist())
         self._ready = True
@@ -310,13 +311,38 @@ class CartPoleVectorEnv(VectorEnv):
                 f"unknown reset options {sorted(options)}; the CartPole vector env takes none"
             )
         if seed is not None and not isinstance(seed, (int, np.integer)):
-            raise TypeError("the CartPole vector env takes one integer seed (env i gets seed + i)")
+            seed = self._base_seed(list(seed))
         super().reset(seed=seed)
         if seed is None and not self._seeded:
             seed = int(self.np_random.integers(2**62))
         self._seeded = True
         self._ready = True
         return self._core.reset(seed), {}
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """An attribute of each env: ``render_mode``, the spaces, ``metadata`` or ``spec``."""
+        single = {
+            "render_mode": None,
+            "observation_space": self.single_observation_space,
+            "action_space": self.single_action_space,
+            "metadata": {"render_modes": [], "render_fps": 50},
+            "spec": self.spec,
+        }
+        if name not in single:
+            raise AttributeError(
+                f"the envs have no attribute {name!r} here; available: " + ", ".join(single)
+            )
+        return (single[name],) * self.num_envs
+
+    def _base_seed(self, seeds: list[int | None]) -> int | None:
+        """One seed per env as the one seed the envs are seeded from (env ``i``: ``seed + i``)."""
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"expected one seed per env ({self.num_envs}), got {len(seeds)}")
+        if all(s is None for s in seeds):
+            return None
+        if any(s is None for s in seeds) or any(s != seeds[0] + i for i, s in enumerate(seeds)):
+            raise ValueError("the CartPole vector env seeds env i with seed + i: give one seed")
+        return int(seeds[0])
 
     def step(
         self, actions: Any
