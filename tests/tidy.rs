@@ -20,7 +20,9 @@ const INTERNAL: &[&str] = &[
     "replay-buffer",
     "safety-shield",
     "experiments",
-    // A test tool, last: nothing may depend on it.
+    // Two leaves, last: nothing may depend on them. The Python binding (a cdylib) ...
+    "rl-driving-py",
+    // ... and a test tool.
     "fuzz-harness",
 ];
 
@@ -32,8 +34,10 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "replay-buffer" => &["rl-core"],
         "agent-tabular" | "agent-dqn" => &["rl-core", "rl-io", "replay-buffer"],
         "safety-shield" => &["rl-core", "env-highway"],
-        // Every crate but the fuzz harness, which nothing depends on.
-        "experiments" => &INTERNAL[..INTERNAL.len() - 1],
+        // Every crate but the two leaves, which nothing depends on.
+        "experiments" => &INTERNAL[..INTERNAL.len() - 2],
+        // The environments alone: the binding converts at the boundary and calls them.
+        "rl-driving-py" => &["rl-core", "env-taxi", "env-cartpole", "env-highway"],
         "fuzz-harness" => &[
             "rl-core",
             "rl-io",
