@@ -8,13 +8,14 @@ import numpy.typing as npt
 __version__: str
 
 _Space = tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], list[int], str]
-# (speed, crashed, action, has_action, rewards (n, 4)) of a vector env's infos.
+_F64 = npt.NDArray[np.float64]
+# (speed, crashed, action, has_action, the four reward terms) of a vector env's infos.
 _InfoArrays = tuple[
-    npt.NDArray[np.float64],
+    _F64,
     npt.NDArray[np.bool_],
     npt.NDArray[np.int64],
     npt.NDArray[np.bool_],
-    npt.NDArray[np.float64],
+    tuple[_F64, _F64, _F64, _F64],
 ]
 
 def highway_default_config(env_id: str) -> str: ...

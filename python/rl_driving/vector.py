@@ -93,7 +93,7 @@ def _highway_info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
     if has_action.any():
         info["action"] = action
         info["_action"] = has_action
-    rewards = {name: np.ascontiguousarray(terms[:, k]) for k, name in enumerate(_TERMS)}
+    rewards = dict(zip(_TERMS, terms, strict=True))
     info["rewards"] = _masked(rewards, mask)
     info["_rewards"] = mask.copy()
     return info

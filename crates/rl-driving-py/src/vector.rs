@@ -6,7 +6,7 @@
 //! same arrays every step (`copy=False` on the Python side).
 
 use env_highway::{HighwayConfig, HighwayEnv, Info};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -128,7 +128,7 @@ impl HighwayVecCore {
     }
 
     /// `(speed, crashed, action, has_action, rewards)` of the infos chosen by `pick`,
-    /// `rewards` an `(N, 4)` array of the terms in highway-env's order.
+    /// `rewards` the four arrays of the reward terms in highway-env's order.
     fn info_arrays<'py>(
         &self,
         py: Python<'py>,
@@ -138,25 +138,15 @@ impl HighwayVecCore {
         let crashed = self.bools(py, |l| pick(l).crashed);
         let action = PyArray1::from_iter(
             py,
-            self.lanes
-                .iter()
-                .map(|l| pick(l).action.map_or(0, |a| a as i64)),
+            self.lanes.iter().map(|l| pick(l).action.map_or(0, |a| a as i64)),
         );
         let has_action = self.bools(py, |l| pick(l).action.is_some());
-        let terms: Vec<Vec<f64>> = self
-            .lanes
-            .iter()
-            .map(|l| {
-                let r = pick(l).rewards;
-                vec![
-                    r.collision_reward,
-                    r.right_lane_reward,
-                    r.high_speed_reward,
-                    r.on_road_reward,
-                ]
-            })
-            .collect();
-        let terms = PyArray2::from_vec2(py, &terms).map_err(value_error)?;
+        let terms = (
+            self.f64s(py, |l| pick(l).rewards.collision_reward),
+            self.f64s(py, |l| pick(l).rewards.right_lane_reward),
+            self.f64s(py, |l| pick(l).rewards.high_speed_reward),
+            self.f64s(py, |l| pick(l).rewards.on_road_reward),
+        );
         (speed, crashed, action, has_action, terms).into_pyobject(py)
     }
 }
