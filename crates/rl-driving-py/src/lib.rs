@@ -71,3 +71,49 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(highway::highway_default_config, m)?)?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pyo3::exceptions::{PyRuntimeError, PyValueError};
+
+    fn message(e: &PyErr) -> String {
+        Python::attach(|py| e.value(py).to_string())
+    }
+
+    #[test]
+    fn errors_cross_as_the_python_exceptions_the_docs_name() {
+        Python::initialize();
+        Python::attach(|py| {
+            let e = discrete_action(5, 5).unwrap_err();
+            assert!(e.is_instance_of::<PyValueError>(py));
+            assert_eq!(
+                message(&e),
+                "invalid action 5: the action space is Discrete(5)"
+            );
+            assert!(discrete_action(-1, 5).is_err());
+            assert_eq!(discrete_action(4, 5).unwrap(), 4);
+            let e = core_error(rl_core::Error::NotReset);
+            assert!(e.is_instance_of::<PyRuntimeError>(py));
+            assert!(seed(Some(-1)).is_err());
+            assert!(seed(Some(1 << 64)).is_err());
+            assert_eq!(seed(Some((1 << 64) - 1)).unwrap(), Some(u64::MAX));
+        });
+    }
+
+    #[test]
+    fn a_bad_config_is_a_value_error_naming_the_key() {
+        Python::initialize();
+        let e = highway::config_from_json(r#"{"lanes_count": 0}"#).unwrap_err();
+        Python::attach(|py| assert!(e.is_instance_of::<PyValueError>(py)));
+        assert!(message(&e).contains("lanes_count"), "{}", message(&e));
+        let e = highway::config_from_json("{").unwrap_err();
+        assert!(
+            message(&e).starts_with("not a JSON document"),
+            "{}",
+            message(&e)
+        );
+        let e = vector::Autoreset::parse("sometimes").unwrap_err();
+        assert!(message(&e).contains("next_step, same_step, disabled"));
+    }
+}

@@ -138,7 +138,9 @@ impl HighwayVecCore {
         let crashed = self.bools(py, |l| pick(l).crashed);
         let action = PyArray1::from_iter(
             py,
-            self.lanes.iter().map(|l| pick(l).action.map_or(0, |a| a as i64)),
+            self.lanes
+                .iter()
+                .map(|l| pick(l).action.map_or(0, |a| a as i64)),
         );
         let has_action = self.bools(py, |l| pick(l).action.is_some());
         let terms = (
