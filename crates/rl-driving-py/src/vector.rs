@@ -16,6 +16,14 @@ use rl_core::Env;
 use crate::highway::{config_from_json, obs_array, obs_is_image, parse_json};
 use crate::value_error;
 
+/// The least simulation (vehicles times frames over all envs) that a call hands to
+/// the thread pool: about 100 us of work at 0.12 us per vehicle-frame. Smaller
+/// batches (highway-fast-v0 below 8 envs) step on the calling thread.
+const PARALLEL_MIN_WORK: usize = 800;
+/// The least simulation per pool task, in vehicle-frames: one env of highway-fast-v0
+/// (larger tasks balanced worse at 8 envs and gained nothing at 256).
+const PARALLEL_TASK_WORK: usize = 100;
+
 /// When an env whose episode ended is reset (Gymnasium's `AutoresetMode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Autoreset {
@@ -39,6 +47,29 @@ impl Autoreset {
         }
     }
 }
+
+/// What a reset hands each env: the env, its observation slot, results and
+/// autoreset state, and its seed and mask entry.
+type ResetItem<'a> = (
+    (
+        ((&'a mut HighwayEnv, &'a mut [f32]), &'a mut Lane),
+        (&'a mut bool, &'a mut u64),
+    ),
+    (&'a Option<u64>, &'a bool),
+);
+
+/// What a step hands each env: the env, its observation and final-observation
+/// slots, results and autoreset state, and its action.
+type StepItem<'a> = (
+    (
+        (
+            ((&'a mut HighwayEnv, &'a mut [f32]), &'a mut [f32]),
+            &'a mut Lane,
+        ),
+        (&'a mut bool, &'a mut u64),
+    ),
+    &'a i64,
+);
 
 /// The scalar results of one env in one step.
 #[derive(Debug, Clone, Copy, Default)]
@@ -106,10 +137,25 @@ impl HighwayVecCore {
         }
     }
 
-    /// Run `f` on the pool (or inline for one env).
-    fn run<F: FnOnce() + Send>(pool: &Option<rayon::ThreadPool>, n: usize, f: F) {
+    /// How a call over every env runs: `None` on the calling thread (the GIL
+    /// released), or `Some(min_len)` on the pool with at least `min_len` envs per
+    /// task. Handing work to the pool costs tens of microseconds (waking its
+    /// threads), so only batches of enough simulation go there: at least
+    /// [`PARALLEL_MIN_WORK`] vehicle-frames, and [`PARALLEL_TASK_WORK`] per task.
+    fn split(&self) -> Option<usize> {
+        let threads = self
+            .pool
+            .as_ref()
+            .map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+        let config = self.envs[0].config();
+        let per_env = (config.frames_per_action() as usize).max(1) * (config.vehicles_count + 1);
+        let work = per_env.saturating_mul(self.n());
+        (threads > 1 && work >= PARALLEL_MIN_WORK).then(|| PARALLEL_TASK_WORK.div_ceil(per_env))
+    }
+
+    /// Run `f` on this vector env's pool, or on rayon's global pool.
+    fn on_pool<R: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
         match pool {
-            _ if n == 1 => f(),
             Some(p) => p.install(f),
             None => f(),
         }
@@ -257,6 +303,7 @@ impl HighwayVecCore {
             ));
         }
         let obs_len = self.obs_len;
+        let split = self.split();
         let (envs, obs, lanes, pending, elapsed) = (
             &mut self.envs,
             &mut self.obs,
@@ -265,25 +312,34 @@ impl HighwayVecCore {
             &mut self.elapsed,
         );
         let pool = &self.pool;
-        py.detach(|| {
-            Self::run(pool, n, || {
+        let reset_one = |((((env, o), lane), (pending, elapsed)), (seed, &on)): ResetItem<'_>| {
+            if on {
+                o.copy_from_slice(&env.reset(*seed));
+                *lane = Lane {
+                    info: *env.info(),
+                    ..Lane::default()
+                };
+                *pending = false;
+                *elapsed = 0;
+            }
+        };
+        py.detach(|| match split {
+            Some(min_len) => Self::on_pool(pool, || {
                 envs.par_iter_mut()
                     .zip(obs.par_chunks_mut(obs_len))
                     .zip(lanes.par_iter_mut())
                     .zip(pending.par_iter_mut().zip(elapsed.par_iter_mut()))
                     .zip(seeds.par_iter().zip(mask.par_iter()))
-                    .for_each(|((((env, o), lane), (pending, elapsed)), (seed, &on))| {
-                        if on {
-                            o.copy_from_slice(&env.reset(*seed));
-                            *lane = Lane {
-                                info: *env.info(),
-                                ..Lane::default()
-                            };
-                            *pending = false;
-                            *elapsed = 0;
-                        }
-                    });
-            })
+                    .with_min_len(min_len)
+                    .for_each(reset_one)
+            }),
+            None => envs
+                .iter_mut()
+                .zip(obs.chunks_mut(obs_len))
+                .zip(lanes.iter_mut())
+                .zip(pending.iter_mut().zip(elapsed.iter_mut()))
+                .zip(seeds.iter().zip(mask.iter()))
+                .for_each(reset_one),
         });
         self.ready = true;
         let n = [self.n()];
@@ -326,6 +382,7 @@ impl HighwayVecCore {
         }
         let (obs_len, mode) = (self.obs_len, self.mode);
         let limit = self.max_episode_steps.unwrap_or(u64::MAX);
+        let split = self.split();
         let (envs, obs, final_obs, lanes, pending, elapsed) = (
             &mut self.envs,
             &mut self.obs,
@@ -335,54 +392,61 @@ impl HighwayVecCore {
             &mut self.elapsed,
         );
         let pool = &self.pool;
-        let result: Result<(), rl_core::Error> = py.detach(|| {
-            let mut result = Ok(());
-            Self::run(pool, n, || {
-                result = envs
-                    .par_iter_mut()
+        let step_one = |(((((env, o), fo), lane), (pending, elapsed)), &a): StepItem<'_>| {
+            if mode == Autoreset::NextStep && *pending {
+                o.copy_from_slice(&env.reset(None));
+                *lane = Lane {
+                    info: *env.info(),
+                    ..Lane::default()
+                };
+                *pending = false;
+                *elapsed = 0;
+                return Ok(());
+            }
+            let step = env.step(a as usize)?;
+            *elapsed += 1;
+            let truncated = step.truncated || *elapsed >= limit;
+            let done = step.terminated || truncated;
+            *lane = Lane {
+                reward: step.reward,
+                terminated: step.terminated,
+                truncated,
+                info: *env.info(),
+                ended: false,
+                final_info: Info::default(),
+            };
+            if done && mode == Autoreset::SameStep {
+                fo.copy_from_slice(&step.obs);
+                lane.final_info = lane.info;
+                lane.ended = true;
+                o.copy_from_slice(&env.reset(None));
+                lane.info = *env.info();
+                *elapsed = 0;
+            } else {
+                o.copy_from_slice(&step.obs);
+            }
+            *pending = done;
+            Ok::<(), rl_core::Error>(())
+        };
+        let result = py.detach(|| match split {
+            Some(min_len) => Self::on_pool(pool, || {
+                envs.par_iter_mut()
                     .zip(obs.par_chunks_mut(obs_len))
                     .zip(final_obs.par_chunks_mut(obs_len))
                     .zip(lanes.par_iter_mut())
                     .zip(pending.par_iter_mut().zip(elapsed.par_iter_mut()))
                     .zip(actions.par_iter())
-                    .try_for_each(|(((((env, o), fo), lane), (pending, elapsed)), &a)| {
-                        if mode == Autoreset::NextStep && *pending {
-                            o.copy_from_slice(&env.reset(None));
-                            *lane = Lane {
-                                info: *env.info(),
-                                ..Lane::default()
-                            };
-                            *pending = false;
-                            *elapsed = 0;
-                            return Ok(());
-                        }
-                        let step = env.step(a as usize)?;
-                        *elapsed += 1;
-                        let truncated = step.truncated || *elapsed >= limit;
-                        let done = step.terminated || truncated;
-                        *lane = Lane {
-                            reward: step.reward,
-                            terminated: step.terminated,
-                            truncated,
-                            info: *env.info(),
-                            ended: false,
-                            final_info: Info::default(),
-                        };
-                        if done && mode == Autoreset::SameStep {
-                            fo.copy_from_slice(&step.obs);
-                            lane.final_info = lane.info;
-                            lane.ended = true;
-                            o.copy_from_slice(&env.reset(None));
-                            lane.info = *env.info();
-                            *elapsed = 0;
-                        } else {
-                            o.copy_from_slice(&step.obs);
-                        }
-                        *pending = done;
-                        Ok(())
-                    });
-            });
-            result
+                    .with_min_len(min_len)
+                    .try_for_each(step_one)
+            }),
+            None => envs
+                .iter_mut()
+                .zip(obs.chunks_mut(obs_len))
+                .zip(final_obs.chunks_mut(obs_len))
+                .zip(lanes.iter_mut())
+                .zip(pending.iter_mut().zip(elapsed.iter_mut()))
+                .zip(actions.iter())
+                .try_for_each(step_one),
         });
         result.map_err(crate::core_error)?;
         let lead = [n];
