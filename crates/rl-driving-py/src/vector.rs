@@ -21,7 +21,7 @@ use crate::value_error;
 /// batches (highway-fast-v0 below 8 envs) step on the calling thread.
 const PARALLEL_MIN_WORK: usize = 800;
 /// The least simulation per pool task, in vehicle-frames: one env of highway-fast-v0
-/// (larger tasks balanced worse at 8 envs and gained nothing at 256).
+/// (tasks of 4 envs balanced worse at 8 envs).
 const PARALLEL_TASK_WORK: usize = 100;
 
 /// When an env whose episode ended is reset (Gymnasium's `AutoresetMode`).
@@ -141,7 +141,9 @@ impl HighwayVecCore {
     /// released), or `Some(min_len)` on the pool with at least `min_len` envs per
     /// task. Handing work to the pool costs tens of microseconds (waking its
     /// threads), so only batches of enough simulation go there: at least
-    /// [`PARALLEL_MIN_WORK`] vehicle-frames, and [`PARALLEL_TASK_WORK`] per task.
+    /// [`PARALLEL_MIN_WORK`] vehicle-frames, and [`PARALLEL_TASK_WORK`] per task,
+    /// in no more than four tasks per thread (an env then stays on one thread more
+    /// often; 4% faster at 256 envs than one task per env).
     fn split(&self) -> Option<usize> {
         let threads = self
             .pool
@@ -150,7 +152,11 @@ impl HighwayVecCore {
         let config = self.envs[0].config();
         let per_env = (config.frames_per_action() as usize).max(1) * (config.vehicles_count + 1);
         let work = per_env.saturating_mul(self.n());
-        (threads > 1 && work >= PARALLEL_MIN_WORK).then(|| PARALLEL_TASK_WORK.div_ceil(per_env))
+        (threads > 1 && work >= PARALLEL_MIN_WORK).then(|| {
+            PARALLEL_TASK_WORK
+                .div_ceil(per_env)
+                .max(self.n() / (4 * threads))
+        })
     }
 
     /// Run `f` on this vector env's pool, or on rayon's global pool.
