@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from typing import Any
 
 import gymnasium as gym
@@ -10,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rl_driving import _native
+from rl_driving._copy import Copyable
 
 # CartPole-v1's bounds (gymnasium/envs/classic_control/cartpole.py): the observation space is
 # twice the termination thresholds in x and theta, unbounded in the velocities.
@@ -17,26 +17,7 @@ _X_THRESHOLD = 2.4
 _THETA_THRESHOLD = 12 * 2 * np.pi / 360
 
 
-class _Copyable(gym.Env):
-    """Exact ``copy.deepcopy``; pickling keeps the constructor arguments (``EzPickle``)."""
-
-    _init_kwargs: dict[str, Any]
-
-    def __deepcopy__(self, memo: dict[int, Any]) -> Any:
-        clone = type(self).__new__(type(self))
-        memo[id(self)] = clone
-        for key, value in self.__dict__.items():
-            setattr(clone, key, copy.deepcopy(value, memo))
-        return clone
-
-    def __getstate__(self) -> dict[str, Any]:
-        return dict(self._init_kwargs)
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        type(self).__init__(self, **state)
-
-
-class TaxiEnv(_Copyable):
+class TaxiEnv(Copyable):
     """Gymnasium's Taxi: ``Taxi-v3`` (deterministic) or ``Taxi-v4`` with its two options.
 
     Observations are state indices in ``Discrete(500)``, actions ``Discrete(6)``; ``info`` has
@@ -91,7 +72,7 @@ class TaxiEnv(_Copyable):
         return self._core.state()
 
 
-class CartPoleEnv(_Copyable):
+class CartPoleEnv(Copyable):
     """Gymnasium's CartPole-v1 (float64 physics, float32 observations, Euler integration)."""
 
     metadata = {"render_modes": [], "render_fps": 50}  # noqa: RUF012

@@ -12,6 +12,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rl_driving import _native
+from rl_driving._copy import Copyable
 from rl_driving._json import dumps
 
 
@@ -41,7 +42,7 @@ def _box(parts: tuple[Any, Any, list[int], str]) -> spaces.Box:
     )
 
 
-class HighwayEnv(gym.Env):
+class HighwayEnv(Copyable):
     """highway-env's ``highway-v0``: a multi-lane highway, IDM and MOBIL traffic.
 
     ``config`` is a highway-env config dict (the same keys, nested ``observation`` and
@@ -153,21 +154,9 @@ class HighwayEnv(gym.Env):
         """The current scene in the golden files' ``vehicles`` shape."""
         return {"vehicles": json.loads(self._core.scene_json())}
 
-    def __deepcopy__(self, memo: dict[int, Any]) -> HighwayEnv:
-        """An exact copy: the same scene, generator and time (as planners copy the env)."""
-        clone = type(self).__new__(type(self))
-        memo[id(self)] = clone
-        for key, value in self.__dict__.items():
-            setattr(clone, key, copy.deepcopy(value, memo))
-        return clone
-
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the configuration, as ``EzPickle`` envs do: unpickled, it needs a reset."""
         return {"config": copy.deepcopy(self.config), "render_mode": self.render_mode}
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        """Rebuild from a pickled configuration."""
-        type(self).__init__(self, config=state["config"], render_mode=state["render_mode"])
 
 
 class HighwayFastEnv(HighwayEnv):
