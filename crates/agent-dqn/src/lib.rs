@@ -9,6 +9,7 @@
 //!   or Polyak-averaged, Double DQN targets, a dueling head, prioritized
 //!   replay from the `replay-buffer` crate; [`Dqn::save`] / [`Dqn::load`]
 //!   for models, [`Dqn::save_checkpoint`] / [`Dqn::load_checkpoint`] to resume training.
+//! - [`Supervised`]: the same network fitted to a teacher's values or actions (imitation).
 //! - [`QNetwork`]: the MLP, with an explicit backward pass; [`GreedyPolicy`]
 //!   wraps one as an `rl_core::Policy` for evaluation.
 //!
@@ -63,6 +64,7 @@ mod io;
 mod linalg;
 mod network;
 mod policy;
+mod supervised;
 
 pub use adam::Adam;
 pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
@@ -75,3 +77,4 @@ pub use error::{Error, Result};
 pub use io::{CONFIG_FILE, NamedTensor, WEIGHTS_FILE, load_network, read_config};
 pub use network::{NetworkShape, QNetwork};
 pub use policy::GreedyPolicy;
+pub use supervised::{FitStats, Supervised, Targets};
