@@ -19,6 +19,7 @@ const INTERNAL: &[&str] = &[
     "agent-dqn",
     "replay-buffer",
     "safety-shield",
+    "highway-planner",
     "experiments",
     // Two leaves, last: nothing may depend on them. The Python binding (a cdylib) ...
     "rl-driving-py",
@@ -33,7 +34,7 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "env-taxi" | "env-cartpole" | "env-highway" => &["rl-core", "rl-io"],
         "replay-buffer" => &["rl-core"],
         "agent-tabular" | "agent-dqn" => &["rl-core", "rl-io", "replay-buffer"],
-        "safety-shield" => &["rl-core", "env-highway"],
+        "safety-shield" | "highway-planner" => &["rl-core", "env-highway"],
         // Every crate but the two leaves, which nothing depends on.
         "experiments" => &INTERNAL[..INTERNAL.len() - 2],
         // The environments alone: the binding converts at the boundary and calls them.
