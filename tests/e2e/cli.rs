@@ -26,6 +26,7 @@ fn the_unknown_experiment_message_lists_every_experiment() {
         "highway-reward",
         "highway",
         "highway-best",
+        "highway-planner",
     ] {
         assert!(
             err.contains(&format!("\n  {name} ")),

@@ -11,6 +11,7 @@ mod evaluate;
 mod golden;
 mod highway;
 mod integrity;
+mod planner;
 mod resume;
 mod support;
 mod taxi;

@@ -11,6 +11,7 @@ use serde_json::Value;
 
 use crate::cartpole::{self, CartPoleMetrics};
 use crate::highway::{self, metrics::HighwayMetrics, output::common_measures_table};
+use crate::planner::{self, PlannerMetrics};
 use crate::report::{Check, Summary, create_run_dir, write_atomic, write_json};
 use crate::taxi::{self, TaxiMetrics};
 
@@ -42,6 +43,8 @@ pub enum Part {
     Highway(Summary<BTreeMap<String, HighwayMetrics>>),
     /// `reproduce highway-best`.
     HighwayBest(Summary<HighwayMetrics>),
+    /// `reproduce highway-planner`.
+    HighwayPlanner(Summary<PlannerMetrics>),
 }
 
 /// The study's three highway runs, in the order of its Table 3.1.
@@ -55,6 +58,7 @@ impl Part {
             Part::CartPole(_) => "cartpole",
             Part::Highway(_) => "highway",
             Part::HighwayBest(_) => "highway-best",
+            Part::HighwayPlanner(_) => "highway-planner",
         }
     }
 
@@ -65,6 +69,7 @@ impl Part {
             Part::CartPole(s) => s.to_value(),
             Part::Highway(s) => s.to_value(),
             Part::HighwayBest(s) => s.to_value(),
+            Part::HighwayPlanner(s) => s.to_value(),
         }
     }
 
@@ -78,6 +83,7 @@ impl Part {
             Part::CartPole(s) => &s.checks,
             Part::Highway(s) => &s.checks,
             Part::HighwayBest(s) => &s.checks,
+            Part::HighwayPlanner(s) => &s.checks,
         }
     }
 
@@ -87,6 +93,7 @@ impl Part {
             Part::CartPole(s) => s.wall_seconds,
             Part::Highway(s) => s.wall_seconds,
             Part::HighwayBest(s) => s.wall_seconds,
+            Part::HighwayPlanner(s) => s.wall_seconds,
         }
     }
 
@@ -105,11 +112,14 @@ impl Part {
                 .collect::<Vec<_>>()
                 .join(" / "),
             Part::HighwayBest(s) => format!("{:.0}", s.metrics.train_steps_per_second),
+            // It trains nothing.
+            Part::HighwayPlanner(_) => "-".into(),
         }
     }
 }
 
-/// Runs taxi, cartpole, the three highway runs and highway-best, and writes the report.
+/// Runs taxi, cartpole, the three highway runs, highway-best and highway-planner, and
+/// writes the report.
 pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
     let started = Instant::now();
     let _lock = create_run_dir(&args.out)?;
@@ -138,6 +148,15 @@ pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
         &highway::runs::best(),
         &highway_args("highway-best"),
     )?));
+    println!();
+    // As many episodes as the highway runs evaluate per agent: one set per training seed.
+    done.push(Part::HighwayPlanner(planner::run(&planner::PlannerArgs {
+        seed: args.seed,
+        episodes: (args.eval_episodes as u64)
+            .saturating_mul(args.seeds)
+            .max(1),
+        ..planner::PlannerArgs::new(args.out.join("highway-planner"))
+    })?));
 
     let wall_seconds = started.elapsed().as_secs_f64();
     let report = render(&args.out, &done, wall_seconds);
@@ -325,6 +344,11 @@ fn render_best(r: &mut String, m: &HighwayMetrics) {
     r.push_str("\nOne evaluation episode: [`highway-best/episode.gif`](highway-best/episode.gif), and with the shield [`highway-best/episode_shielded.gif`](highway-best/episode_shielded.gif).\n");
 }
 
+fn render_planner(r: &mut String, m: &PlannerMetrics) {
+    r.push_str("The tree-search planner of `highway-planner` on copies of the env: it knows the scene's exact future, so this is the reference of what the simulator allows, not a baseline for agents of the observation.\n\n");
+    r.push_str(&planner::table(m));
+}
+
 fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
     let mut r = String::new();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -363,6 +387,7 @@ fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
             Part::CartPole(s) => render_cartpole(&mut r, &s.metrics),
             Part::Highway(s) => render_highway(&mut r, &s.metrics),
             Part::HighwayBest(s) => render_best(&mut r, &s.metrics),
+            Part::HighwayPlanner(s) => render_planner(&mut r, &s.metrics),
         }
         r.push('\n');
         checks(&mut r, part.checks());

@@ -15,10 +15,12 @@ use crate::cartpole::CartPoleArgs;
 use crate::evaluate::EvaluateArgs;
 #[cfg(feature = "full")]
 use crate::highway::{self, HighwayArgs};
+#[cfg(feature = "full")]
+use crate::planner::PlannerArgs;
 use crate::taxi;
 use crate::taxi::TaxiArgs;
 #[cfg(feature = "full")]
-use crate::{all, cartpole, evaluate, golden, report};
+use crate::{all, cartpole, evaluate, golden, planner, report};
 
 /// `cargo xtask <task>`.
 #[derive(Parser, Debug)]
@@ -87,6 +89,9 @@ pub enum Experiment {
     /// This project's recommended DQN settings on highway-v0, with and without the safety shield.
     #[cfg(feature = "full")]
     HighwayBest(HighwayArgs),
+    /// A tree-search planner on copies of highway-v0 at several budgets: the reference of exact prediction.
+    #[cfg(feature = "full")]
+    HighwayPlanner(PlannerArgs),
 }
 
 impl Experiment {
@@ -113,6 +118,8 @@ impl Experiment {
             Experiment::Highway(args) => Ok(highway::run_all(args)?.passed),
             #[cfg(feature = "full")]
             Experiment::HighwayBest(args) => single("highway-best", args),
+            #[cfg(feature = "full")]
+            Experiment::HighwayPlanner(args) => Ok(planner::run(args)?.passed),
         }
     }
 }

@@ -5,11 +5,13 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use env_highway::HighwayEnv;
+use highway_planner::{Planner, PlannerConfig};
 use rl_core::{Discrete, Env, EnvPolicy, Policy, Rng, Space, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldedPolicy};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use crate::planner::PlannerPolicy;
 use crate::report::read_sealed_json;
 use crate::rollout::{
     CrashAndSpeed, EpisodeOutcome, Measure, Measures, NoMeasure, play, record_gif,
@@ -46,7 +48,7 @@ impl EnvId {
     }
 }
 
-/// A fixed policy, as written on the command line.
+/// A built-in policy, as written on the command line.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FixedPolicy {
     /// Uniformly random actions.
@@ -55,7 +57,13 @@ pub enum FixedPolicy {
     Idle,
     /// This sequence of action indices, the last one repeated; restarted every episode.
     Actions(Vec<usize>),
+    /// The tree-search planner of `highway-planner` on copies of the env (highway envs),
+    /// with this budget of env steps per decision, or [`DEFAULT_PLANNER_BUDGET`].
+    Planner(Option<usize>),
 }
+
+/// The planner's budget \[env steps per decision\] when `planner` names none.
+pub const DEFAULT_PLANNER_BUDGET: usize = 200;
 
 impl std::fmt::Display for FixedPolicy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -66,6 +74,8 @@ impl std::fmt::Display for FixedPolicy {
                 let list: Vec<String> = list.iter().map(usize::to_string).collect();
                 write!(f, "actions:{}", list.join(","))
             }
+            FixedPolicy::Planner(None) => f.write_str("planner"),
+            FixedPolicy::Planner(Some(budget)) => write!(f, "planner:{budget}"),
         }
     }
 }
@@ -76,10 +86,22 @@ impl std::str::FromStr for FixedPolicy {
         match s {
             "random" => Ok(FixedPolicy::Random),
             "idle" => Ok(FixedPolicy::Idle),
+            "planner" => Ok(FixedPolicy::Planner(None)),
             _ => {
+                if let Some(budget) = s.strip_prefix("planner:") {
+                    let (lo, hi) = (highway_planner::MIN_BUDGET, highway_planner::MAX_BUDGET);
+                    return match budget.trim().parse::<usize>() {
+                        Ok(b) if (lo..=hi).contains(&b) => Ok(FixedPolicy::Planner(Some(b))),
+                        _ => Err(format!(
+                            "`{budget}` in `{s}` is not a planner budget: give env steps per \
+                             decision, a whole number from {lo} to {hi}"
+                        )),
+                    };
+                }
                 let Some(list) = s.strip_prefix("actions:") else {
                     return Err(format!(
-                        "unknown policy `{s}`: use random, idle or actions:A,B,C (action indices)"
+                        "unknown policy `{s}`: use random, idle, actions:A,B,C (action indices) \
+                         or planner[:BUDGET] (highway)"
                     ));
                 };
                 let actions = list
@@ -105,7 +127,9 @@ pub struct EvaluateArgs {
     /// The environment.
     #[arg(long, value_enum)]
     pub env: EnvId,
-    /// `random`, `idle` or `actions:A,B,C` (the last action repeated; restarted every episode).
+    /// `random`, `idle`, `actions:A,B,C` (the last action repeated; restarted every episode)
+    /// or `planner[:BUDGET]` (highway: tree search on copies of the env, BUDGET env steps per
+    /// decision, default 200).
     #[arg(long, required_unless_present = "agent", conflicts_with = "agent")]
     pub policy: Option<FixedPolicy>,
     /// A saved DQN agent (a `model_seed*` folder of a run) to play greedily.
@@ -171,6 +195,9 @@ pub struct EvalSummary {
     /// Share of decisions the safety shield changed (with `--shield`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shield_intervention_rate: Option<f64>,
+    /// The planner's mean env steps per decision (with `--policy planner`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planner_env_steps_per_decision: Option<f64>,
 }
 
 impl EvalSummary {
@@ -195,6 +222,7 @@ impl EvalSummary {
             mean_speed: has_crashes.then_some(m.mean_speed),
             steps_per_second: m.steps() / seconds.max(1e-12),
             shield_intervention_rate: None,
+            planner_env_steps_per_decision: None,
         }
     }
 }
@@ -215,6 +243,7 @@ impl<O, S: Space<Item = usize>> Policy<O, usize> for Fixed<S> {
             FixedPolicy::Random => self.space.sample(rng),
             FixedPolicy::Idle => self.idle.expect("checked before the run"),
             FixedPolicy::Actions(list) => list[self.t.min(list.len() - 1)],
+            FixedPolicy::Planner(_) => unreachable!("refused by `fixed`"),
         };
         self.t += 1;
         a
@@ -234,6 +263,11 @@ fn fixed<S: Space<Item = usize>>(
     idle: Option<usize>,
     env: &str,
 ) -> Result<Fixed<S>> {
+    if let FixedPolicy::Planner(_) = policy {
+        bail!(
+            "policy `planner` searches on copies of the highway env; it is not defined for {env}"
+        );
+    }
     if *policy == FixedPolicy::Idle && idle.is_none() {
         bail!(
             "policy `idle` is not defined for {env}: it has no do-nothing action; use random or actions:..."
@@ -296,6 +330,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
         bail!("--agent loads DQN agents (highway, cartpole); a taxi agent is a Q-table");
     }
     let mut shield_rate = None;
+    let mut planner_steps = None;
     // Only the evaluation episodes are timed: not building the env, not drawing a GIF.
     let (outcomes, seconds) = match args.env {
         EnvId::Taxi => {
@@ -347,34 +382,56 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                 })
             };
             let shield = || SafetyShield::new(Default::default());
-            if let Some(path) = &args.gif {
-                let mut gif_rng = rng_from_seed(args.seed);
-                if args.shield {
-                    let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
-                    record_gif(&mut env, &mut p, args.seed, &mut gif_rng, path)?;
-                } else {
+            if let Some(FixedPolicy::Planner(budget)) = &args.policy {
+                let config = PlannerConfig::with_budget(budget.unwrap_or(DEFAULT_PLANNER_BUDGET));
+                let mut planned = PlannerPolicy {
+                    planner: Planner::new(config)?,
+                    shield: if args.shield { Some(shield()?) } else { None },
+                };
+                if let Some(path) = &args.gif {
+                    let mut gif_rng = rng_from_seed(args.seed);
                     record_gif(
                         &mut env,
-                        &mut *make_policy()?,
+                        &mut planned.clone(),
                         args.seed,
                         &mut gif_rng,
                         path,
                     )?;
                 }
-            }
-            if args.shield {
-                let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
-                let played = timed_play(&mut env, &mut p, args, &mut rng, CrashAndSpeed)?;
-                shield_rate = Some(p.shield.stats().intervention_rate());
+                let played = timed_play(&mut env, &mut planned, args, &mut rng, CrashAndSpeed)?;
+                shield_rate = planned.shield.map(|s| s.stats().intervention_rate());
+                planner_steps = Some(planned.planner.stats().env_steps_per_decision());
                 played
             } else {
-                timed_play(
-                    &mut env,
-                    &mut *make_policy()?,
-                    args,
-                    &mut rng,
-                    CrashAndSpeed,
-                )?
+                if let Some(path) = &args.gif {
+                    let mut gif_rng = rng_from_seed(args.seed);
+                    if args.shield {
+                        let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
+                        record_gif(&mut env, &mut p, args.seed, &mut gif_rng, path)?;
+                    } else {
+                        record_gif(
+                            &mut env,
+                            &mut *make_policy()?,
+                            args.seed,
+                            &mut gif_rng,
+                            path,
+                        )?;
+                    }
+                }
+                if args.shield {
+                    let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
+                    let played = timed_play(&mut env, &mut p, args, &mut rng, CrashAndSpeed)?;
+                    shield_rate = Some(p.shield.stats().intervention_rate());
+                    played
+                } else {
+                    timed_play(
+                        &mut env,
+                        &mut *make_policy()?,
+                        args,
+                        &mut rng,
+                        CrashAndSpeed,
+                    )?
+                }
             }
         }
     };
@@ -386,6 +443,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
         args.env.is_highway(),
     );
     summary.shield_intervention_rate = shield_rate;
+    summary.planner_env_steps_per_decision = planner_steps;
     Ok(summary)
 }
 
@@ -473,5 +531,31 @@ mod tests {
                 .unwrap_err()
                 .contains("unknown policy `fast`")
         );
+    }
+
+    #[test]
+    fn the_planner_parses_with_or_without_a_budget_and_a_bad_budget_says_why() {
+        assert_eq!("planner".parse(), Ok(FixedPolicy::Planner(None)));
+        assert_eq!("planner:400".parse(), Ok(FixedPolicy::Planner(Some(400))));
+        assert_eq!(FixedPolicy::Planner(Some(400)).to_string(), "planner:400");
+        assert_eq!(FixedPolicy::Planner(None).to_string(), "planner");
+        for bad in [
+            "planner:",
+            "planner:x",
+            "planner:4",
+            "planner:-5",
+            "planner:2000000",
+        ] {
+            let err = bad.parse::<FixedPolicy>().unwrap_err();
+            assert!(
+                err.contains("is not a planner budget") && err.contains("5 to 1000000"),
+                "{bad}: {err}"
+            );
+        }
+        let mut env = env_taxi::make(env_taxi::TaxiConfig::default());
+        let space = *env.action_space();
+        env.reset(Some(0));
+        let err = fixed(&FixedPolicy::Planner(None), space, space.n, None, "taxi").unwrap_err();
+        assert!(err.to_string().contains("not defined for taxi"), "{err}");
     }
 }

@@ -17,6 +17,8 @@ pub mod golden;
 #[cfg(feature = "full")]
 pub mod highway;
 pub mod overrides;
+#[cfg(feature = "full")]
+pub mod planner;
 pub mod plot;
 pub mod progress;
 pub mod report;

@@ -1,0 +1,308 @@
+//! `reproduce highway-planner`: the planner of `highway-planner` over fresh highway-v0
+//! evaluation episodes at several budgets, beside always-SLOWER: what exact prediction
+//! of the simulator allows, and what each budget costs per decision.
+//!
+//! [`run`] reads top to bottom: config, seeds, env, the planner at each budget (the
+//! episodes split over the cores), the baseline, the table and the checks.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
+use highway_planner::{Planner, PlannerConfig, PlannerStats};
+use rl_core::{Env, EnvPolicy, FnPolicy, Rng, rng_from_seed};
+use safety_shield::SafetyShield;
+use serde::{Deserialize, Serialize};
+
+use crate::report::{Expected, Summary, create_run_dir, write_atomic, write_json};
+use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play, play_episode};
+use crate::seeds;
+
+const EXPECTED: &str = include_str!("../../../data/expected/highway-planner.json");
+
+/// The budgets \[env steps per decision\] `reproduce highway-planner` plays by default.
+pub const DEFAULT_BUDGETS: [usize; 4] = [25, 50, 100, 200];
+
+/// Options of `reproduce highway-planner`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlannerArgs {
+    /// The run folder.
+    #[arg(long, default_value = "results/highway-planner")]
+    pub out: PathBuf,
+    /// Seed of the run: the evaluation episodes start at its evaluation seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Evaluation episodes per budget.
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub episodes: u64,
+    /// The budgets in env steps per decision, comma-separated (each 5 to 1,000,000).
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_BUDGETS)]
+    pub budgets: Vec<usize>,
+}
+
+impl PlannerArgs {
+    /// The command line's defaults with the run folder `out`.
+    pub fn new(out: PathBuf) -> Self {
+        PlannerArgs {
+            out,
+            seed: 0,
+            episodes: 300,
+            budgets: DEFAULT_BUDGETS.to_vec(),
+        }
+    }
+}
+
+/// The planner at one budget over the evaluation episodes.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct BudgetMetrics {
+    /// Env steps per decision allowed.
+    pub budget: usize,
+    /// Return, crash rate, speed, length.
+    pub eval: Measures,
+    /// Decisions taken.
+    pub decisions: u64,
+    /// Mean env steps per decision taken.
+    pub env_steps_per_decision: f64,
+    /// The most env steps one decision took.
+    pub max_env_steps: u64,
+    /// Decisions that took more env steps than the budget (0 by construction).
+    pub decisions_over_budget: u64,
+    /// Mean deepest tree level per decision.
+    pub mean_depth: f64,
+    /// Decisions per second on one core (decisions over the summed thread time).
+    pub decisions_per_second: f64,
+    /// Milliseconds per decision on one core.
+    pub ms_per_decision: f64,
+}
+
+/// `metrics` of the run's `summary.json`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct PlannerMetrics {
+    /// Evaluation episodes per budget.
+    pub episodes: u64,
+    /// The reset seed of the first.
+    pub first_seed: u64,
+    /// Threads the episodes were split over.
+    pub threads: usize,
+    /// Every budget, in the order given.
+    pub budgets: Vec<BudgetMetrics>,
+    /// The largest budget's figures (what the checks read).
+    pub largest_budget: BudgetMetrics,
+    /// Always SLOWER over the same episodes.
+    pub always_slower: Measures,
+}
+
+/// A planner, optionally behind the safety shield, as one policy.
+#[derive(Debug, Clone)]
+pub struct PlannerPolicy {
+    /// The planner, with its statistics.
+    pub planner: Planner,
+    /// The shield its actions pass through, if any.
+    pub shield: Option<SafetyShield>,
+}
+
+impl EnvPolicy<HighwayEnv> for PlannerPolicy {
+    fn act_in(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+        let proposed = self.planner.act_in(env, obs, rng);
+        match &mut self.shield {
+            Some(shield) => shield.act(env, proposed),
+            None => proposed,
+        }
+    }
+}
+
+/// What one thread of [`play_split`] played: (episode number, outcome) pairs, the
+/// planner's statistics and the thread's seconds.
+type ThreadPlayed = (Vec<(u64, EpisodeOutcome)>, PlannerStats, f64);
+
+/// Plays the episodes from `first_seed` on `threads` threads, each with its own env and a
+/// fresh copy of `policy`; the outcomes come back in seed order, the policies' statistics
+/// merged, and the summed thread time in seconds.
+pub fn play_split(
+    config: &HighwayConfig,
+    policy: &PlannerPolicy,
+    episodes: u64,
+    first_seed: u64,
+    threads: usize,
+) -> Result<(Vec<EpisodeOutcome>, PlannerStats, f64)> {
+    let threads = threads.max(1) as u64;
+    let results: Vec<Result<ThreadPlayed>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let mut policy = policy.clone();
+                scope.spawn(move || {
+                    let started = Instant::now();
+                    let mut env = HighwayEnv::new(config.clone())?;
+                    let mut played = Vec::new();
+                    for k in (t..episodes).step_by(threads as usize) {
+                        let seed = seeds::nth(first_seed, k);
+                        let mut rng = rng_from_seed(seed);
+                        let obs = env.reset(Some(seed));
+                        let outcome = play_episode(
+                            &mut env,
+                            &mut policy,
+                            obs,
+                            &mut rng,
+                            usize::MAX,
+                            HighwayEnv::step,
+                            &mut CrashAndSpeed,
+                        )?;
+                        played.push((k, outcome));
+                    }
+                    let seconds = started.elapsed().as_secs_f64();
+                    Ok((played, policy.planner.stats().clone(), seconds))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| match h.join() {
+                Ok(result) => result,
+                Err(_) => bail!("an evaluation thread panicked"),
+            })
+            .collect()
+    });
+    let mut outcomes = Vec::new();
+    let mut stats = PlannerStats::default();
+    let mut seconds = 0.0;
+    for result in results {
+        let (played, s, secs) = result?;
+        outcomes.extend(played);
+        stats.merge(&s);
+        seconds += secs;
+    }
+    outcomes.sort_by_key(|(k, _)| *k);
+    Ok((
+        outcomes.into_iter().map(|(_, o)| o).collect(),
+        stats,
+        seconds,
+    ))
+}
+
+/// The table of the run, markdown.
+pub fn table(m: &PlannerMetrics) -> String {
+    let mut t = format!(
+        "highway-v0 defaults, {} evaluation episodes from seed {} per row; decisions per second \
+         and milliseconds per decision on one core.\n\n\
+         | policy | budget [env steps] | mean return | crash rate | mean speed [m/s] | env steps/decision | mean depth | decisions/s | ms/decision |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        m.episodes, m.first_seed
+    );
+    for b in &m.budgets {
+        let _ = writeln!(
+            t,
+            "| planner | {} | {:.2} | {:.3} | {:.2} | {:.1} | {:.2} | {:.0} | {:.2} |",
+            b.budget,
+            b.eval.mean_return,
+            b.eval.crash_rate,
+            b.eval.mean_speed,
+            b.env_steps_per_decision,
+            b.mean_depth,
+            b.decisions_per_second,
+            b.ms_per_decision
+        );
+    }
+    let s = &m.always_slower;
+    let _ = writeln!(
+        t,
+        "| always SLOWER | - | {:.2} | {:.3} | {:.2} | 0 | - | - | - |",
+        s.mean_return, s.crash_rate, s.mean_speed
+    );
+    t
+}
+
+/// Runs `reproduce highway-planner`.
+pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
+    let started = Instant::now();
+    let expected = Expected::parse(EXPECTED, "highway-planner")?;
+    if args.budgets.is_empty() {
+        bail!("--budgets needs at least one budget");
+    }
+    let configs = args
+        .budgets
+        .iter()
+        .map(|&b| {
+            let c = PlannerConfig::with_budget(b);
+            c.validate().with_context(|| format!("--budgets {b}"))?;
+            Ok(c)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let _lock = create_run_dir(&args.out)?;
+    let env_config = HighwayConfig::highway_v0();
+    let first_seed = seeds::highway_eval(args.seed);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!(
+        "highway-planner: {} episodes per budget from seed {first_seed}, on {threads} threads",
+        args.episodes
+    );
+
+    let mut budgets = Vec::new();
+    for config in configs {
+        let policy = PlannerPolicy {
+            planner: Planner::new(config)?,
+            shield: None,
+        };
+        let (outcomes, stats, seconds) =
+            play_split(&env_config, &policy, args.episodes, first_seed, threads)?;
+        let decisions = stats.decisions.max(1) as f64;
+        let b = BudgetMetrics {
+            budget: config.budget,
+            eval: Measures::of(&outcomes),
+            decisions: stats.decisions,
+            env_steps_per_decision: stats.env_steps_per_decision(),
+            max_env_steps: stats.max_env_steps,
+            decisions_over_budget: stats.over_budget,
+            mean_depth: stats.mean_depth(),
+            decisions_per_second: decisions / seconds.max(1e-12),
+            ms_per_decision: seconds / decisions * 1e3,
+        };
+        println!(
+            "  budget {:>5}: return {:.2}, crash rate {:.3}, speed {:.2} m/s, {:.1} ms per decision",
+            b.budget, b.eval.mean_return, b.eval.crash_rate, b.eval.mean_speed, b.ms_per_decision
+        );
+        budgets.push(b);
+    }
+
+    let mut env = HighwayEnv::new(env_config.clone())?;
+    let slower = env
+        .action_index(MetaAction::Slower)
+        .context("highway-v0 has SLOWER")?;
+    let mut rng = rng_from_seed(first_seed);
+    let always_slower = Measures::of(&play(
+        &mut env,
+        &mut FnPolicy(|_: &Vec<f32>| slower),
+        args.episodes as usize,
+        first_seed,
+        &mut rng,
+        CrashAndSpeed,
+    )?);
+
+    let largest_budget = budgets
+        .iter()
+        .max_by_key(|b| b.budget)
+        .cloned()
+        .unwrap_or_default();
+    let metrics = PlannerMetrics {
+        episodes: args.episodes,
+        first_seed,
+        threads,
+        budgets,
+        largest_budget,
+        always_slower,
+    };
+    let table = table(&metrics);
+    write_atomic(&args.out.join("table.md"), table.as_bytes())?;
+    println!("\n{table}");
+    let summary = Summary::new(
+        "highway-planner",
+        &expected,
+        metrics,
+        started.elapsed().as_secs_f64(),
+    )?;
+    write_json(&args.out.join("summary.json"), &summary)?;
+    summary.print_checks();
+    println!("results in {}", args.out.display());
+    Ok(summary)
+}
