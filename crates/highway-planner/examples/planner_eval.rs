@@ -1,10 +1,11 @@
 //! Return, crash rate, mean speed and decision rate of the planner on highway-v0, for
 //! tuning its settings.
 //!
-//! `cargo run --release -p highway-planner --example planner_eval -- budget=100
-//! [horizon=10] [discount=0.8] [check=3] [penalty=0] [expansion=best|opd]
-//! [episodes=100] [first_seed=0] [threads=2]`: episodes from reset seeds
-//! `first_seed..`, split over the threads.
+//! `cargo run --release -p highway-planner --example planner_eval -- [preset=opd|checked]
+//! [budget=100] [horizon=N] [discount=G] [check=N] [penalty=P] [expansion=best|opd]
+//! [episodes=100] [first_seed=0] [threads=2]`: the preset (`PlannerConfig::with_budget`, or
+//! `checked_best_first`) of the budget, then the settings given after it changed; episodes
+//! from reset seeds `first_seed..`, split over the threads.
 
 use std::time::Instant;
 
@@ -47,6 +48,16 @@ fn main() {
             })
         };
         match key {
+            "preset" => {
+                config = match value {
+                    "opd" => PlannerConfig::with_budget(config.budget),
+                    "checked" => PlannerConfig::checked_best_first(config.budget),
+                    _ => {
+                        eprintln!("planner_eval: preset `{value}`: use opd or checked");
+                        std::process::exit(2);
+                    }
+                }
+            }
             "budget" => config.budget = number() as usize,
             "horizon" => config.horizon = number() as usize,
             "discount" => config.discount = number(),
@@ -55,7 +66,11 @@ fn main() {
             "expansion" => {
                 config.expansion = match value {
                     "opd" => Expansion::Optimistic,
-                    _ => Expansion::BestFirst,
+                    "best" => Expansion::BestFirst,
+                    _ => {
+                        eprintln!("planner_eval: expansion `{value}`: use best or opd");
+                        std::process::exit(2);
+                    }
                 }
             }
             "episodes" => episodes = number() as u64,

@@ -7,12 +7,14 @@ use crate::error::{Error, Result};
 pub enum Expansion {
     /// The leaf with the highest estimate (the rewards along its path, then its last
     /// reward held for the rest of the episode, or what its safety check collected
-    /// before a crash): the search dives along the most promising plan.
-    #[default]
+    /// before a crash).
     BestFirst,
     /// Optimistic planning (OPD, Hren and Munos 2008): the leaf with the highest upper
-    /// bound, its path's rewards plus the largest reward (1) at every later step. The
-    /// tree grows nearly uniform, since highway rewards all lie close to 1.
+    /// bound, its path's rewards plus the largest reward (1) at every later step up to
+    /// the episode's end. Highway rewards lie close to 1 (exactly 1 at 30 m/s on the
+    /// right lane), so the bound of a fast safe path hardly falls and the search dives
+    /// along it, widening only where rewards drop or a crash ends a path.
+    #[default]
     Optimistic,
 }
 
@@ -60,11 +62,26 @@ impl Default for PlannerConfig {
 
 impl PlannerConfig {
     /// The settings tuned on highway-v0 (the crate docs have the measurements), with
-    /// `budget` env steps per decision: best-first expansion, horizon 10, discount 0.8,
-    /// crash penalty 0, and safety checks of 8 policy steps ([`LONG_CHECK`]) from a
-    /// budget of [`LONG_CHECK_BUDGET`] on, 3 ([`SHORT_CHECK`]) below it, where long checks
-    /// would leave no budget for the tree.
+    /// `budget` env steps per decision: optimistic expansion (OPD), discount 0.8, no
+    /// horizon but the episode's end ([`MAX_HORIZON`]), no safety checks, no crash
+    /// penalty. A crash is valued as the loss of every later reward.
     pub fn with_budget(budget: usize) -> Self {
+        PlannerConfig {
+            budget,
+            horizon: MAX_HORIZON,
+            discount: 0.8,
+            check_steps: 0,
+            crash_penalty: 0.0,
+            expansion: Expansion::Optimistic,
+        }
+    }
+
+    /// The alternative measured beside [`PlannerConfig::with_budget`]: best-first
+    /// expansion to a horizon of 10, discount 0.8, every new node checked for
+    /// [`LONG_CHECK`] policy steps from a budget of [`LONG_CHECK_BUDGET`] on (3,
+    /// [`SHORT_CHECK`], below it, where long checks leave no budget for the tree).
+    /// Safe, but slower and lower-scoring than OPD at every budget measured.
+    pub fn checked_best_first(budget: usize) -> Self {
         PlannerConfig {
             budget,
             horizon: 10,
@@ -76,19 +93,6 @@ impl PlannerConfig {
             },
             crash_penalty: 0.0,
             expansion: Expansion::BestFirst,
-        }
-    }
-
-    /// Optimistic planning as rl-agents' `DeterministicPlannerAgent` runs it: OPD
-    /// expansion, discount 0.8, no safety checks, no penalty, with `budget` env steps.
-    pub fn opd(budget: usize) -> Self {
-        PlannerConfig {
-            budget,
-            horizon: MAX_HORIZON,
-            discount: 0.8,
-            check_steps: 0,
-            crash_penalty: 0.0,
-            expansion: Expansion::Optimistic,
         }
     }
 
@@ -147,18 +151,18 @@ mod tests {
         assert!(c.validate().is_ok());
         assert_eq!(
             (c.budget, c.horizon, c.discount, c.check_steps),
-            (100, 10, 0.8, 8)
+            (100, 100, 0.8, 0)
         );
-        assert_eq!(PlannerConfig::with_budget(49).check_steps, 3);
-        assert_eq!(PlannerConfig::with_budget(50).check_steps, 8);
-        assert_eq!((c.crash_penalty, c.expansion), (0.0, Expansion::BestFirst));
-        let o = PlannerConfig::opd(200);
-        assert!(o.validate().is_ok());
+        assert_eq!((c.crash_penalty, c.expansion), (0.0, Expansion::Optimistic));
+        let b = PlannerConfig::checked_best_first(200);
+        assert!(b.validate().is_ok());
         assert_eq!(
-            (o.budget, o.horizon, o.discount, o.check_steps),
-            (200, 100, 0.8, 0)
+            (b.budget, b.horizon, b.discount, b.check_steps),
+            (200, 10, 0.8, 8)
         );
-        assert_eq!(o.expansion, Expansion::Optimistic);
+        assert_eq!((b.crash_penalty, b.expansion), (0.0, Expansion::BestFirst));
+        assert_eq!(PlannerConfig::checked_best_first(49).check_steps, 3);
+        assert_eq!(PlannerConfig::checked_best_first(50).check_steps, 8);
     }
 
     #[test]

@@ -25,26 +25,56 @@
 //! after an action sequence, and a node's children are its available actions
 //! ([`env_highway::HighwayEnv::get_available_actions`]: useless ones, such as FASTER at
 //! the top speed, are left out), each one env step from the parent's copy, so
-//! sequences share their prefixes. Every new node gets a safety check: SLOWER held for
-//! [`PlannerConfig::check_steps`] more steps, then IDLE if SLOWER crashed.
+//! sequences share their prefixes. Values are discounted sums of the rewards along a
+//! sequence; a crash ends the episode and so loses every later reward (less
+//! [`PlannerConfig::crash_penalty`] more), and nothing is valued beyond the episode's
+//! time limit (read from the env's `time` and `duration`, [`steps_left`]).
 //!
-//! A node's *estimate* is the discounted sum of the rewards along its sequence, plus
-//! - when a check survives: the node's last reward held for every step left in the
-//!   episode (discounted; nothing beyond the time limit, read from the env's
-//!   `time` and `duration`);
-//! - when both checks crash: the better check's rewards until its crash, and nothing
-//!   after; a crash in the tree itself ends the sequence's value there. Either way a
-//!   crash loses the rest of the episode, less [`PlannerConfig::crash_penalty`].
+//! The default, [`PlannerConfig::with_budget`], is optimistic planning (OPD,
+//! [`Expansion::Optimistic`], the search of rl-agents' `DeterministicPlannerAgent`):
+//! while the budget allows, it expands the leaf whose upper bound, its sum plus the
+//! largest reward (1) at every later step to the episode's end, is highest (older
+//! leaves first on ties). An expanded node's value is the best of its children's; a
+//! leaf's is its estimate, its sum plus its last reward held to the end. The decision
+//! is the root action of the best value; ties go to the first available action in the
+//! env's order. Highway rewards lie close to 1, so the bound of a fast, safe sequence
+//! hardly falls: the tree dives along it (13 levels on average at 100 env steps) and
+//! widens where rewards drop or a crash ends a sequence.
 //!
-//! The search expands, while the budget allows, the leaf of the highest estimate
-//! ([`Expansion::BestFirst`]) or of the highest optimistic bound
-//! ([`Expansion::Optimistic`], OPD), older leaves first on ties, down to
-//! [`PlannerConfig::horizon`]. It takes the root action behind the best estimate
-//! in the tree; ties go to the first available action in the env's order. Every
-//! env step of a copy counts against [`PlannerConfig::budget`], and the budget is
+//! The alternative, [`PlannerConfig::checked_best_first`], expands the leaf of the
+//! highest estimate instead and checks every new node by holding SLOWER (then IDLE,
+//! when SLOWER crashes) for [`PlannerConfig::check_steps`] more steps; a node whose
+//! checks both crash is valued by what they collect until the crash.
+//!
+//! Every env step of a copy counts against [`PlannerConfig::budget`], and the budget is
 //! never exceeded: an expansion starts only when its children and their checks fit
 //! (the root's children are always created, at most 5 steps). The search draws no
 //! random numbers, so the same scene gives the same action.
+//!
+//! # Measured
+//! highway-v0 defaults, 300 episodes from reset seeds 0 to 299 per row, from
+//! `cargo run --release -p highway-planner --example planner_eval` on a shared 2-core
+//! machine (other work running, so the times are high and vary by up to twice):
+//!
+//! | settings | budget | return | crash rate | speed \[m/s\] | env steps/decision | ms/decision |
+//! |---|---|---|---|---|---|---|
+//! | `with_budget` (OPD) | 25 | 38.84 | 0.030 | 29.77 | 22.9 | 4.4 |
+//! | `with_budget` (OPD) | 50 | 39.40 | 0.000 | 29.84 | 46.6 | 9.0 |
+//! | `with_budget` (OPD) | 100 | 39.45 | 0.000 | 29.87 | 92.9 | 14.5 |
+//! | `with_budget` (OPD) | 200 | 39.50 | 0.000 | 29.91 | 184.3 | 33.8 |
+//! | `checked_best_first` | 100 | 38.85 | 0.000 | 29.43 | 77.1 | 14.7 |
+//! | `checked_best_first` | 200 | 39.10 | 0.000 | 29.70 | 168.1 | 29.1 |
+//! | always SLOWER | - | 27.8 | 0.010 | 20.0 | - | - |
+//!
+//! An env step of highway-v0 costs about 80 us on an idle core, so 100 env steps is
+//! about 8 ms and 200 about 16 ms per decision. The checks cost budget (up to
+//! `check_steps` steps per node) that OPD spends on a deeper tree instead. An earlier
+//! version valued every node of a subtree by its own estimate, also after its
+//! children were known, so a node whose children all crash kept a safe-looking value:
+//! OPD then crashed in 93% of episodes and the checked search in 1 to 6% (checks of 3
+//! steps: 3.7% to 6.3% from 200 down to 25 env steps; of 8 steps: 1.0% to 2.3%); a
+//! crash penalty (5 or 20) changed nothing, since those crashes were not chosen but
+//! unseen. Backing values up from the children fixed both.
 //!
 //! [`Planner`] implements [`rl_core::EnvPolicy`], so a rollout plays it as any policy;
 //! [`Planner::stats`] counts decisions and env steps for decisions per second.

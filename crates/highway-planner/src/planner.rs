@@ -80,6 +80,10 @@ struct Node {
     env: Option<HighwayEnv>,
     /// The index among the root's children of the first action of its sequence.
     branch: usize,
+    /// The parent's index (the root's own is 0).
+    parent: usize,
+    /// Whether its children were created (then its value is theirs, not its estimate).
+    expanded: bool,
     depth: usize,
     /// Discounted rewards along the sequence.
     sum: f64,
@@ -174,6 +178,8 @@ impl Planner {
             nodes: vec![Node {
                 env: Some(env.clone()),
                 branch: usize::MAX,
+                parent: 0,
+                expanded: false,
                 depth: 0,
                 sum: 0.0,
                 estimate: 0.0,
@@ -197,10 +203,17 @@ impl Planner {
             search.frontier.pop();
             search.expand(index);
         }
+        // Backed-up values: a leaf's is its estimate, an expanded node's the best of its
+        // children's (children come after their parent, so one pass from the end does it).
+        let mut backed = vec![f64::NEG_INFINITY; search.nodes.len()];
         let mut best = vec![f64::NEG_INFINITY; root_actions.len()];
         let mut depth = 0;
-        for n in &search.nodes[1..] {
-            best[n.branch] = best[n.branch].max(n.estimate);
+        for (i, n) in search.nodes.iter().enumerate().skip(1).rev() {
+            let value = if n.expanded { backed[i] } else { n.estimate };
+            backed[n.parent] = backed[n.parent].max(value);
+            if n.parent == 0 {
+                best[n.branch] = value;
+            }
             depth = depth.max(n.depth);
         }
         let values: Vec<(usize, f64)> = root_actions.iter().copied().zip(best).collect();
@@ -256,6 +269,7 @@ impl Search<'_> {
             return;
         };
         self.expansions += 1;
+        self.nodes[index].expanded = true;
         let (depth, sum, steps_left, branch) = {
             let n = &self.nodes[index];
             (n.depth, n.sum, n.steps_left, n.branch)
@@ -284,6 +298,8 @@ impl Search<'_> {
             self.nodes.push(Node {
                 env: grows.then_some(child),
                 branch: if index == 0 { k } else { branch },
+                parent: index,
+                expanded: false,
                 depth,
                 sum,
                 estimate,
