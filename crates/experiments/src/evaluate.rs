@@ -63,7 +63,7 @@ pub enum FixedPolicy {
 }
 
 /// The planner's budget \[env steps per decision\] when `planner` names none.
-pub const DEFAULT_PLANNER_BUDGET: usize = 200;
+pub const DEFAULT_PLANNER_BUDGET: usize = 100;
 
 impl std::fmt::Display for FixedPolicy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -129,7 +129,7 @@ pub struct EvaluateArgs {
     pub env: EnvId,
     /// `random`, `idle`, `actions:A,B,C` (the last action repeated; restarted every episode)
     /// or `planner[:BUDGET]` (highway: tree search on copies of the env, BUDGET env steps per
-    /// decision, default 200).
+    /// decision, default 100).
     #[arg(long, required_unless_present = "agent", conflicts_with = "agent")]
     pub policy: Option<FixedPolicy>,
     /// A saved DQN agent (a `model_seed*` folder of a run) to play greedily.

@@ -22,8 +22,10 @@ use crate::seeds;
 
 const EXPECTED: &str = include_str!("../../../data/expected/highway-planner.json");
 
-/// The budgets \[env steps per decision\] `reproduce highway-planner` plays by default.
-pub const DEFAULT_BUDGETS: [usize; 4] = [25, 50, 100, 200];
+/// The budgets \[env steps per decision\] `reproduce highway-planner` plays by default: 100
+/// env steps take about 8 ms on an idle core (18 ms on this project's loaded 2-core
+/// machine), within the 20 ms per decision a planner may take; 200 doubles that.
+pub const DEFAULT_BUDGETS: [usize; 3] = [25, 50, 100];
 
 /// Options of `reproduce highway-planner`.
 #[derive(Debug, Clone, clap::Args)]
