@@ -10,7 +10,8 @@
 //! - every vehicle of the scene, not the five nearest;
 //! - the other drivers' parameters: the IDM exponent `delta` drawn for each vehicle
 //!   at its creation (uniform in [`env_highway::behavior::DELTA_RANGE`]), with which it
-//!   brakes and accelerates;
+//!   brakes and accelerates, and the IDM and MOBIL constants shared by all of them
+//!   (desired gap and time headway, politeness, the braking MOBIL may impose);
 //! - their lane-change timing: MOBIL decides only when a vehicle's timer passes
 //!   [`env_highway::behavior::LANE_CHANGE_DELAY`], a timer that started from a value
 //!   set by the vehicle's initial position, and whether it changes lanes then;
@@ -26,9 +27,10 @@
 //! ([`env_highway::HighwayEnv::get_available_actions`]: useless ones, such as FASTER at
 //! the top speed, are left out), each one env step from the parent's copy, so
 //! sequences share their prefixes. Values are discounted sums of the rewards along a
-//! sequence; a crash ends the episode and so loses every later reward (less
-//! [`PlannerConfig::crash_penalty`] more), and nothing is valued beyond the episode's
-//! time limit (read from the env's `time` and `duration`, [`steps_left`]).
+//! sequence; a crash ends the episode and so loses every later reward (and
+//! [`PlannerConfig::crash_penalty`] more, 0 in the presets), and nothing is valued
+//! beyond the episode's time limit (read from the env's `time` and `duration`,
+//! [`steps_left`]).
 //!
 //! The default, [`PlannerConfig::with_budget`], is optimistic planning (OPD,
 //! [`Expansion::Optimistic`], the search of rl-agents' `DeterministicPlannerAgent`):
