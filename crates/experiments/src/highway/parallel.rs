@@ -123,9 +123,60 @@ pub fn train_seeds<T: Send>(
     }
 }
 
+/// Runs jobs `0..jobs` on `threads` threads, each thread taking the next job not yet
+/// taken; the results in job order, or the first job's error.
+pub(super) fn map_on_threads<T: Send>(
+    jobs: usize,
+    threads: usize,
+    job: impl Fn(usize) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<Result<T>>>> = Mutex::new((0..jobs).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, jobs.max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= jobs {
+                        break;
+                    }
+                    let result = job(i);
+                    if let Ok(mut slots) = slots.lock() {
+                        slots[i] = Some(result);
+                    }
+                }
+            });
+        }
+    });
+    let slots = slots
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a worker thread failed"))?;
+    slots
+        .into_iter()
+        .map(|s| s.unwrap_or_else(|| anyhow::bail!("a worker thread did not finish")))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mapped_jobs_come_back_in_order_on_any_number_of_threads() {
+        for threads in [1, 2, 5] {
+            let out = map_on_threads(7, threads, |i| Ok(i * i)).unwrap();
+            assert_eq!(out, vec![0, 1, 4, 9, 16, 25, 36]);
+        }
+        assert!(map_on_threads(0, 2, Ok::<usize, anyhow::Error>).unwrap().is_empty());
+        let err = map_on_threads(4, 2, |i| {
+            if i == 2 {
+                anyhow::bail!("job {i} failed")
+            }
+            Ok(i)
+        })
+        .unwrap_err();
+        assert_eq!(err.to_string(), "job 2 failed");
+    }
 
     #[test]
     fn no_seed_starts_after_one_failed() {
