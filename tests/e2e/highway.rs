@@ -211,3 +211,30 @@ fn the_random_baseline_samples_the_env_s_own_actions() {
     let summary = read_json(&out.join("summary.json"));
     assert_eq!(summary["metrics"]["baselines"]["random"]["episodes"], 2);
 }
+
+#[test]
+fn highway_best_refuses_the_dqn_only_options_with_the_reason() {
+    let out = Scratch::new("best-refusals");
+    for (extra, says) in [
+        (&["--resume"][..], "--resume"),
+        (&["--stop-after", "10"][..], "--stop-after"),
+        (&["--shield-teacher", "0"][..], "--shield-teacher"),
+        (&["--validate-every", "100"][..], "--validate-every"),
+    ] {
+        let output = runner()
+            .args(["reproduce", "highway-best", "--out"])
+            .arg(out.path())
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = refusal(&output);
+        assert!(
+            err.contains(says) && err.contains("highway-best"),
+            "{extra:?}: {err}"
+        );
+        assert!(
+            !out.path().exists(),
+            "{extra:?}: nothing is written before the refusal"
+        );
+    }
+}

@@ -24,13 +24,17 @@ pub struct AllArgs {
     /// Seed of every experiment.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Evaluation episodes per agent (per seed for the highway runs).
-    #[arg(long, default_value_t = 100)]
-    pub eval_episodes: usize,
+    /// Evaluation episodes per agent (per seed for the highway runs); default 100, and
+    /// 300 per seed for highway-best.
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100_000))]
+    pub eval_episodes: Option<usize>,
     /// Training seeds of the highway runs.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub seeds: u64,
 }
+
+/// Evaluation episodes per agent unless `--eval-episodes` says otherwise.
+pub const DEFAULT_EVAL_EPISODES: usize = 100;
 
 /// One experiment's result, typed.
 #[derive(Debug, Clone)]
@@ -42,7 +46,7 @@ pub enum Part {
     /// `reproduce highway`: the study's three highway runs by name.
     Highway(Summary<BTreeMap<String, HighwayMetrics>>),
     /// `reproduce highway-best`.
-    HighwayBest(Summary<HighwayMetrics>),
+    HighwayBest(Box<Summary<HighwayMetrics>>),
     /// `reproduce highway-planner`.
     HighwayPlanner(Summary<PlannerMetrics>),
 }
@@ -126,13 +130,13 @@ pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
     let mut done = Vec::new();
     done.push(Part::Taxi(taxi::run(&taxi::TaxiArgs {
         seed: args.seed,
-        eval_episodes: args.eval_episodes,
+        eval_episodes: args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES),
         ..taxi::TaxiArgs::new(args.out.join("taxi"))
     })?));
     println!();
     done.push(Part::CartPole(cartpole::run(&cartpole::CartPoleArgs {
         seed: args.seed,
-        eval_episodes: args.eval_episodes,
+        eval_episodes: args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES),
         ..cartpole::CartPoleArgs::new(args.out.join("cartpole"))
     })?));
     println!();
@@ -144,15 +148,15 @@ pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
     };
     done.push(Part::Highway(highway::run_all(&highway_args("highway"))?));
     println!();
-    done.push(Part::HighwayBest(highway::run(
+    done.push(Part::HighwayBest(Box::new(highway::run(
         &highway::runs::best(),
         &highway_args("highway-best"),
-    )?));
+    )?)));
     println!();
     // As many episodes as the highway runs evaluate per agent: one set per training seed.
     done.push(Part::HighwayPlanner(planner::run(&planner::PlannerArgs {
         seed: args.seed,
-        episodes: (args.eval_episodes as u64)
+        episodes: (args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES) as u64)
             .saturating_mul(args.seeds)
             .max(1),
         ..planner::PlannerArgs::new(args.out.join("highway-planner"))
@@ -303,34 +307,39 @@ fn render_highway(r: &mut String, runs: &BTreeMap<String, HighwayMetrics>) {
     r.push_str("\nThe curves of the three runs: [`highway/reward_curves.svg`](highway/reward_curves.svg).\n");
 }
 
-fn render_best(r: &mut String, m: &HighwayMetrics) {
-    r.push_str("This project's recommended settings (`DqnConfig::highway_recommended`), measured against its goals.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
+fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetrics>) {
+    r.push_str("A network that learned from the planner (`highway::runs::best`: imitation with data aggregation), measured against its goals on highway-v0's default config and reward, fresh evaluation seeds.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
     let rows = [
         (
             "crash rate, no shield",
             m.eval_default_reward.crash_rate,
-            "<= 0.10 (rl-agents DQN: about 0.20)",
-            3,
-        ),
-        (
-            "crash rate, with the shield",
-            m.eval_default_reward_shielded.crash_rate,
             "<= 0.02",
             3,
         ),
         (
             "mean speed [m/s]",
             m.eval_default_reward.mean_speed,
-            ">= 23",
+            ">= 26",
             2,
         ),
         (
             "return, default reward",
             m.eval_default_reward.mean_return,
-            "well above IDLE",
+            ">= 34",
             2,
         ),
-        ("always-IDLE return", m.baselines.idle.mean_return, "", 2),
+        (
+            "crash rate, with the shield",
+            m.eval_default_reward_shielded.crash_rate,
+            "<= 0.003",
+            3,
+        ),
+        (
+            "mean speed lost to the shield [m/s]",
+            m.shielded_speed_drop,
+            "<= 0.5",
+            2,
+        ),
         (
             "shield interventions (share of decisions)",
             m.shield_intervention_rate,
@@ -340,6 +349,34 @@ fn render_best(r: &mut String, m: &HighwayMetrics) {
     ];
     for (label, value, goal, digits) in rows {
         let _ = writeln!(r, "| {label} | {goal} | {value:.digits$} |");
+    }
+    r.push_str("\nSide by side (mean return / crash rate / mean speed [m/s]; the planner over its own evaluation episodes):\n\n| policy | episodes | return | crash rate | speed |\n| --- | --- | --- | --- | --- |\n");
+    let mut side = Vec::new();
+    if let Some(p) = planner {
+        side.push((
+            format!(
+                "planner, {} env steps per decision",
+                p.largest_budget.budget
+            ),
+            p.largest_budget.eval,
+        ));
+    }
+    side.push(("the learned network".into(), m.eval_default_reward));
+    side.push((
+        "the learned network with the shield".into(),
+        m.eval_default_reward_shielded,
+    ));
+    if let Some(slower) = m.baselines.slower {
+        side.push(("always SLOWER".into(), slower));
+    }
+    side.push(("always IDLE".into(), m.baselines.idle));
+    side.push(("random".into(), m.baselines.random));
+    for (name, e) in side {
+        let _ = writeln!(
+            r,
+            "| {name} | {} | {:.2} | {:.3} | {:.2} |",
+            e.episodes, e.mean_return, e.crash_rate, e.mean_speed
+        );
     }
     r.push_str("\nOne evaluation episode: [`highway-best/episode.gif`](highway-best/episode.gif), and with the shield [`highway-best/episode_shielded.gif`](highway-best/episode_shielded.gif).\n");
 }
@@ -380,13 +417,17 @@ fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
          steps/s, so 50,000 steps took most of a day.\n",
     );
 
+    let planner = done.iter().find_map(|p| match p {
+        Part::HighwayPlanner(s) => Some(&s.metrics),
+        _ => None,
+    });
     for part in done {
         let _ = writeln!(r, "\n## {}\n", part.name());
         match part {
             Part::Taxi(s) => render_taxi(&mut r, &s.metrics),
             Part::CartPole(s) => render_cartpole(&mut r, &s.metrics),
             Part::Highway(s) => render_highway(&mut r, &s.metrics),
-            Part::HighwayBest(s) => render_best(&mut r, &s.metrics),
+            Part::HighwayBest(s) => render_best(&mut r, &s.metrics, planner),
             Part::HighwayPlanner(s) => render_planner(&mut r, &s.metrics),
         }
         r.push('\n');
@@ -428,7 +469,7 @@ mod tests {
         best.eval_default_reward.crash_rate = 0.25;
         let done = vec![
             Part::Taxi(summary("taxi", true, taxi)),
-            Part::HighwayBest(summary("highway-best", false, best)),
+            Part::HighwayBest(Box::new(summary("highway-best", false, best))),
         ];
         let text = render(Path::new("/nonexistent"), &done, 90.0);
         assert!(text.contains("1 of 2 experiments passed"), "{text}");

@@ -41,6 +41,8 @@ pub struct HighwayMetrics {
     pub eval_default_reward: Measures,
     /// The same behind the shield.
     pub eval_default_reward_shielded: Measures,
+    /// Mean speed without the shield minus with it, under the default reward \[m/s\].
+    pub shielded_speed_drop: f64,
     /// The study's other traffic configurations.
     pub eval_configs: EvalConfigs,
     /// Agent minus random policy, mean return.
@@ -56,6 +58,12 @@ pub struct HighwayMetrics {
 pub struct EvalConfigs {
     /// Appendix III.2: 3 lanes, 50 vehicles, density 1 (episodes capped at 200 s).
     pub study_appendix_iii_2: Measures,
+    /// highway-fast-v0 with the run's observation (imitation runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub highway_fast_v0: Option<Measures>,
+    /// The training config with `vehicles_density` 1.5 (imitation runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dense: Option<Measures>,
 }
 
 /// The fixed policies a learned agent must beat.
@@ -65,4 +73,7 @@ pub struct Baselines {
     pub random: Measures,
     /// Always IDLE.
     pub idle: Measures,
+    /// Always SLOWER (imitation runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slower: Option<Measures>,
 }

@@ -7,6 +7,7 @@
 //! The run table is in [`runs`], the typed results in [`metrics`], the figures and tables
 //! in [`output`].
 
+pub mod imitation;
 pub mod metrics;
 pub mod output;
 mod parallel;
@@ -34,11 +35,13 @@ use crate::train::{
     CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainPlan, Trained, Validation, train,
 };
 use metrics::{Baselines, EvalConfigs, HighwayMetrics};
-use runs::{Run, ShieldTraining, VALIDATION_EPISODES};
+use runs::{Imitation, Run, ShieldTraining, VALIDATION_EPISODES};
 
 /// The study's other configuration (appendix III.2) runs 1000 s episodes; evaluation
 /// caps them here so that 100 episodes per seed stay within seconds.
 pub const EVAL_CONFIG_DURATION: f64 = 200.0;
+/// `vehicles_density` of the denser road an imitation run is also evaluated on.
+pub const DENSE_TRAFFIC: f64 = 1.5;
 /// Steps between checkpoints unless told otherwise.
 pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
 
@@ -57,9 +60,9 @@ pub struct HighwayArgs {
     /// Training steps per seed instead of the run's number (for quick runs).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
-    /// Evaluation episodes per seed.
-    #[arg(long, default_value_t = 100)]
-    pub eval_episodes: usize,
+    /// Evaluation episodes per seed (default: 100 for the study's runs, 300 for highway-best).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100_000))]
+    pub eval_episodes: Option<usize>,
     /// Change one hyperparameter of the agent's preset (`--set batch_size=32`); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
@@ -94,7 +97,7 @@ impl HighwayArgs {
             seed: 0,
             seeds: 3,
             steps: None,
-            eval_episodes: 100,
+            eval_episodes: None,
             overrides: Vec::new(),
             env_overrides: Vec::new(),
             checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
@@ -158,6 +161,10 @@ struct EnvConfigs {
     train: HighwayConfig,
     default_reward: HighwayConfig,
     other_traffic: HighwayConfig,
+    /// highway-fast-v0 with the run's observation.
+    highway_fast: HighwayConfig,
+    /// The training config with `vehicles_density` 1.5.
+    dense: HighwayConfig,
 }
 
 impl EnvConfigs {
@@ -182,10 +189,17 @@ impl EnvConfigs {
         )?;
         let other_traffic = default_reward.clone().updated(&json!({
             "lanes_count": 3, "vehicles_count": 50, "vehicles_density": 1.0, "duration": EVAL_CONFIG_DURATION}))?;
+        let observation = json!({"observation": default_reward.to_json()["observation"].clone()});
+        let highway_fast = HighwayConfig::highway_fast_v0().updated(&observation)?;
+        let dense = train
+            .clone()
+            .updated(&json!({"vehicles_density": DENSE_TRAFFIC}))?;
         Ok(EnvConfigs {
             train,
             default_reward,
             other_traffic,
+            highway_fast,
+            dense,
         })
     }
 }
@@ -316,6 +330,81 @@ fn train_seeds(
     Ok((trained, seconds))
 }
 
+/// The options an imitation run cannot honour, refused with the reason.
+fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
+    if args.resume || args.stop_after.is_some() {
+        bail!(
+            "highway-best trains by imitation of the planner, which keeps no checkpoints: \
+             run it again without --resume or --stop-after"
+        );
+    }
+    if args.shielded_training.is_some() || args.shield_teacher.is_some() {
+        bail!(
+            "highway-best's teacher is the planner: --shielded-training and --shield-teacher \
+             apply to the DQN runs only"
+        );
+    }
+    if args.validate_every.is_some() {
+        bail!(
+            "highway-best validates after every imitation round: --validate-every applies to the DQN runs only"
+        );
+    }
+    Ok(())
+}
+
+/// Trains every seed by imitation of the planner, one seed after the other, each
+/// collecting on every core.
+fn imitate_seeds(
+    im: &Imitation,
+    dqn: &DqnConfig,
+    train_env: &HighwayConfig,
+    seeds: &[u64],
+    steps: u64,
+) -> Result<(Vec<Trained>, f64)> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let obs_dim = HighwayEnv::new(train_env.clone())?
+        .observation_space()
+        .shape()
+        .iter()
+        .product::<usize>();
+    let plan = imitation::ImitationPlan::new(im, dqn, steps)?;
+    let started = Instant::now();
+    let mut trained = Vec::new();
+    for &seed in seeds {
+        let agent = agent_dqn::Dqn::new(dqn.clone(), obs_dim, 5)?;
+        let out = imitation::imitate(
+            agent.network().clone(),
+            train_env,
+            &plan,
+            seed,
+            threads,
+            |round, m, secs| {
+                println!(
+                    "  seed {seed}, round {}/{}: validation return {:.2}, crashes {:.1}%, {:.1} m/s ({secs:.0} s)",
+                    round + 1,
+                    plan.rounds,
+                    m.mean_return,
+                    100.0 * m.crash_rate,
+                    m.mean_speed
+                );
+            },
+        )?;
+        let mut agent = agent;
+        agent.set_networks(out.last)?;
+        trained.push(Trained {
+            seed,
+            agent,
+            episodes: out.episodes,
+            seconds: out.seconds,
+            steps_here: out.labels,
+            resumed_from: None,
+            validations: out.validations,
+            best: Some(out.best),
+        });
+    }
+    Ok((trained, started.elapsed().as_secs_f64()))
+}
+
 /// Everything the evaluation of the trained seeds gathers.
 #[derive(Default)]
 struct Evaluations {
@@ -328,45 +417,97 @@ struct Evaluations {
     eval_other: Vec<EpisodeOutcome>,
     random: Vec<EpisodeOutcome>,
     idle: Vec<EpisodeOutcome>,
+    slower: Vec<EpisodeOutcome>,
+    eval_fast: Vec<EpisodeOutcome>,
+    eval_dense: Vec<EpisodeOutcome>,
 }
 
 /// Evaluates every trained seed on fresh episodes: in the trained config, with and without
 /// the shield, under highway-v0's default reward as a common measure, in the study's other
 /// traffic, and the fixed policies beside it.
-fn evaluate_seeds(trained: &[Trained], envs: &EnvConfigs, episodes: usize) -> Result<Evaluations> {
+fn evaluate_seeds(
+    trained: &[Trained],
+    envs: &EnvConfigs,
+    episodes: usize,
+    carry_over: bool,
+) -> Result<Evaluations> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let per_seed = parallel::map_on_threads(trained.len(), threads, |i| {
+        evaluate_seed(&trained[i], envs, episodes, carry_over)
+    })?;
+    let mut e = Evaluations::default();
+    for s in per_seed {
+        e.eval_per_seed.push(Measures::of(&s.eval));
+        e.eval.extend(s.eval);
+        e.eval_shielded.extend(s.eval_shielded);
+        e.interventions.extend(s.interventions);
+        e.eval_default.extend(s.eval_default);
+        e.eval_default_shielded.extend(s.eval_default_shielded);
+        e.eval_other.extend(s.eval_other);
+        e.random.extend(s.random);
+        e.idle.extend(s.idle);
+        e.slower.extend(s.slower);
+        e.eval_fast.extend(s.eval_fast);
+        e.eval_dense.extend(s.eval_dense);
+    }
+    Ok(e)
+}
+
+/// One seed's part of [`evaluate_seeds`]; where the default-reward config is the training
+/// config, its episodes are the training config's, not played twice.
+fn evaluate_seed(
+    r: &Trained,
+    envs: &EnvConfigs,
+    episodes: usize,
+    carry_over: bool,
+) -> Result<Evaluations> {
     let probe = HighwayEnv::new(envs.train.clone())?;
     let idle_action = probe
         .action_index(MetaAction::Idle)
         .context("IDLE is always available")?;
+    let slower_action = probe
+        .action_index(MetaAction::Slower)
+        .context("SLOWER is always available")?;
     let action_space = *probe.action_space();
-    let mut e = Evaluations::default();
-    for r in trained {
-        let mut greedy = GreedyPolicy::new(r.agent.network().clone());
-        let s = seeds::highway_eval(r.seed);
-        let own = evaluate_in(&envs.train, &mut greedy, episodes, s)?;
-        e.eval_per_seed.push(Measures::of(&own));
-        e.eval.extend(own);
-        let (shielded, rate) = evaluate_shielded(&envs.train, &mut greedy, episodes, s)?;
-        e.eval_shielded.extend(shielded);
-        e.interventions.push(rate);
-        e.eval_default
-            .extend(evaluate_in(&envs.default_reward, &mut greedy, episodes, s)?);
-        e.eval_default_shielded
-            .extend(evaluate_shielded(&envs.default_reward, &mut greedy, episodes, s)?.0);
-        e.eval_other
-            .extend(evaluate_in(&envs.other_traffic, &mut greedy, episodes, s)?);
-        e.random.extend(evaluate_in(
+    let mut greedy = GreedyPolicy::new(r.agent.network().clone());
+    let s = seeds::highway_eval(r.seed);
+    let mut e = Evaluations {
+        eval: evaluate_in(&envs.train, &mut greedy, episodes, s)?,
+        ..Evaluations::default()
+    };
+    let (shielded, rate) = evaluate_shielded(&envs.train, &mut greedy, episodes, s)?;
+    e.eval_shielded = shielded;
+    e.interventions.push(rate);
+    if envs.default_reward == envs.train {
+        e.eval_default = e.eval.clone();
+        e.eval_default_shielded = e.eval_shielded.clone();
+    } else {
+        e.eval_default = evaluate_in(&envs.default_reward, &mut greedy, episodes, s)?;
+        e.eval_default_shielded =
+            evaluate_shielded(&envs.default_reward, &mut greedy, episodes, s)?.0;
+    }
+    e.eval_other = evaluate_in(&envs.other_traffic, &mut greedy, episodes, s)?;
+    e.random = evaluate_in(
+        &envs.train,
+        &mut RandomPolicy::new(action_space),
+        episodes,
+        s,
+    )?;
+    e.idle = evaluate_in(
+        &envs.train,
+        &mut FnPolicy(|_: &Vec<f32>| idle_action),
+        episodes,
+        s,
+    )?;
+    if carry_over {
+        e.slower = evaluate_in(
             &envs.train,
-            &mut RandomPolicy::new(action_space),
+            &mut FnPolicy(|_: &Vec<f32>| slower_action),
             episodes,
             s,
-        )?);
-        e.idle.extend(evaluate_in(
-            &envs.train,
-            &mut FnPolicy(|_: &Vec<f32>| idle_action),
-            episodes,
-            s,
-        )?);
+        )?;
+        e.eval_fast = evaluate_in(&envs.highway_fast, &mut greedy, episodes, s)?;
+        e.eval_dense = evaluate_in(&envs.dense, &mut greedy, episodes, s)?;
     }
     Ok(e)
 }
@@ -408,14 +549,22 @@ fn collect_metrics(
         eval_shielded: Measures::of(&e.eval_shielded),
         shield_intervention_rate: e.interventions.iter().sum::<f64>()
             / e.interventions.len() as f64,
+        shielded_speed_drop: Measures::of(&e.eval_default).mean_speed
+            - Measures::of(&e.eval_default_shielded).mean_speed,
         eval_default_reward: Measures::of(&e.eval_default),
         eval_default_reward_shielded: Measures::of(&e.eval_default_shielded),
         eval_configs: EvalConfigs {
             study_appendix_iii_2: Measures::of(&e.eval_other),
+            highway_fast_v0: (!e.eval_fast.is_empty()).then(|| Measures::of(&e.eval_fast)),
+            dense: (!e.eval_dense.is_empty()).then(|| Measures::of(&e.eval_dense)),
         },
         eval_minus_random_return: eval.mean_return - random.mean_return,
         eval_minus_idle_return: eval.mean_return - idle.mean_return,
-        baselines: Baselines { random, idle },
+        baselines: Baselines {
+            random,
+            idle,
+            slower: (!e.slower.is_empty()).then(|| Measures::of(&e.slower)),
+        },
     }
 }
 
@@ -429,16 +578,20 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
     let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
     dqn.validate()?;
     let steps = args.steps.unwrap_or(run.steps);
+    let eval_episodes = args.eval_episodes.unwrap_or(run.eval_episodes);
     let envs = EnvConfigs::new(run, &args.env_overrides)?;
+    if run.imitation.is_some() {
+        imitation_refusals(args)?;
+    }
     let _lock = create_run_dir(&out)?;
     let seeds: Vec<u64> = seeds::consecutive(args.seed, args.seeds as usize).collect();
     let shield_training = args.shield_training().or(run.shield_training);
     write_json(
         &out.join("config.json"),
         &json!({"experiment": run.name, "about": run.about, "seeds": seeds, "train_steps": steps,
-                "eval_episodes_per_seed": args.eval_episodes, "env": envs.train.to_json(),
+                "eval_episodes_per_seed": eval_episodes, "env": envs.train.to_json(),
                 "eval_configs": {"default": envs.default_reward.to_json(), "study_appendix_iii_2": envs.other_traffic.to_json()},
-                "dqn": dqn, "shield_training": shield_training,
+                "dqn": dqn, "shield_training": shield_training, "imitation": run.imitation,
                 "validate_every": args.validate_every.or(run.validate_every)}),
     )?;
 
@@ -449,8 +602,10 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
         run.about,
         seeds.len()
     );
-    let (mut trained, train_seconds) =
-        train_seeds(run, args, &out, &dqn, &envs.train, &seeds, steps)?;
+    let (mut trained, train_seconds) = match &run.imitation {
+        Some(im) => imitate_seeds(im, &dqn, &envs.train, &seeds, steps)?,
+        None => train_seeds(run, args, &out, &dqn, &envs.train, &seeds, steps)?,
+    };
     // With validation, each seed is evaluated with its best-validated network.
     let mut selected_steps = Vec::new();
     for r in &mut trained {
@@ -473,7 +628,7 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
 
     // Training records, models, and evaluation on fresh seeds.
     write_training_records(&out, run.name, &trained, &envs.train)?;
-    let e = evaluate_seeds(&trained, &envs, args.eval_episodes)?;
+    let e = evaluate_seeds(&trained, &envs, eval_episodes, run.imitation.is_some())?;
     if run.gifs
         && let Some(r) = trained.first()
     {

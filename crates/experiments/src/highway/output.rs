@@ -171,8 +171,17 @@ pub fn print_table(m: &HighwayMetrics) {
         "agent, 3 lanes / 50 vehicles / 200 s",
         &m.eval_configs.study_appendix_iii_2,
     );
+    if let Some(e) = &m.eval_configs.highway_fast_v0 {
+        row("agent, highway-fast-v0", e);
+    }
+    if let Some(e) = &m.eval_configs.dense {
+        row("agent, vehicles_density 1.5", e);
+    }
     row("random policy", &m.baselines.random);
     row("always IDLE", &m.baselines.idle);
+    if let Some(e) = &m.baselines.slower {
+        row("always SLOWER", e);
+    }
 }
 
 /// The measures the study's runs share, one Markdown row per run: own and default-reward

@@ -5,6 +5,8 @@ use agent_dqn::DqnConfig;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use super::imitation::Labels;
+
 /// One highway run: the agent's preset, the env, the budget and the thresholds.
 #[derive(Debug, Clone)]
 pub struct Run {
@@ -31,6 +33,37 @@ pub struct Run {
     /// Validate the greedy agent every this many steps on validation seeds and keep the
     /// best network, as Stable-Baselines' `EvalCallback` keeps `best_model`.
     pub validate_every: Option<u64>,
+    /// Train by imitation of the planner instead of by DQN; `steps` are then labels.
+    pub imitation: Option<Imitation>,
+    /// Evaluation episodes per seed unless `--eval-episodes` says otherwise.
+    pub eval_episodes: usize,
+}
+
+/// How a run imitates the planner (`highway::imitation`): the DQN config gives the
+/// network (layers, dueling, initialisation) and the batch size.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Imitation {
+    /// Rounds of collection and fitting; each collects about `steps / rounds` labels.
+    pub rounds: usize,
+    /// The planner's budget per label \[env steps\] (`PlannerConfig::with_budget`).
+    pub teacher_budget: usize,
+    /// The planner drives a step of round `k` with probability `teacher_share^k`.
+    pub teacher_share: f64,
+    /// Gradient steps after each round.
+    pub updates_per_round: usize,
+    /// Adam's learning rate.
+    pub learning_rate: f32,
+    /// What the network learns from the planner.
+    pub labels: Labels,
+    /// The margins the teacher keeps: among the actions after which the safety shield's
+    /// look-ahead keeps at least this bumper gap \[m\] ...
+    pub margin_gap: f64,
+    /// ... and this time-to-collision \[s\], it takes the one the planner values most
+    /// (any action, when none keeps them).
+    pub margin_ttc: f64,
+    /// Each action that breaks the margins has its value label lowered by this much, so
+    /// the network learns to keep them too.
+    pub unsafe_penalty: f64,
 }
 
 fn study_dqn(double_q: bool) -> DqnConfig {
@@ -53,6 +86,8 @@ pub fn runs() -> Vec<Run> {
             gifs: false,
             shield_training: None,
             validate_every: None,
+            imitation: None,
+            eval_episodes: STUDY_EVAL_EPISODES,
         },
         Run {
             name: "highway-ddqn",
@@ -65,6 +100,8 @@ pub fn runs() -> Vec<Run> {
             gifs: false,
             shield_training: None,
             validate_every: None,
+            imitation: None,
+            eval_episodes: STUDY_EVAL_EPISODES,
         },
         Run {
             name: "highway-reward",
@@ -77,6 +114,8 @@ pub fn runs() -> Vec<Run> {
             gifs: false,
             shield_training: None,
             validate_every: None,
+            imitation: None,
+            eval_episodes: STUDY_EVAL_EPISODES,
         },
     ]
 }
@@ -98,22 +137,39 @@ pub fn best() -> Run {
     Run {
         name: "highway-best",
         expected: include_str!("../../../../data/expected/highway-best.json"),
-        about: "recommended settings: Double DQN, dueling, prioritized replay, discount 0.99, \
-                15 vehicles seen front and back with their headings, the shield as a teacher, \
-                the best of 8 validations, 40,000 steps",
+        about: "the planner as a teacher: DAgger on the planner's action values (50 env steps per \
+                label) with margins of 6 m and 2 s kept, an occupancy grid of 100 m x 5 lanes as \
+                the observation, a dueling [256, 256] network, 8 rounds, 30,000 labels, the best \
+                of 8 validations",
         dqn: DqnConfig::highway_recommended(),
-        env_changes: json!({"lanes_count": 4, "observation": {
-            "type": "Kinematics", "vehicles_count": 15, "see_behind": true,
-            "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"]}}),
+        env_changes: json!({"lanes_count": 4, "observation": best_observation()}),
         reward_changes: json!({}),
-        steps: 40_000,
+        steps: 30_000,
         gifs: true,
-        shield_training: Some(ShieldTraining {
-            guard: false,
-            veto_reward: 0.0,
+        shield_training: None,
+        validate_every: None,
+        imitation: Some(Imitation {
+            rounds: 8,
+            teacher_budget: 50,
+            teacher_share: 0.5,
+            updates_per_round: 3_000,
+            learning_rate: 5e-4,
+            labels: Labels::Values,
+            margin_gap: 6.0,
+            margin_ttc: 2.0,
+            unsafe_penalty: 5.0,
         }),
-        validate_every: Some(VALIDATE_EVERY),
+        eval_episodes: 300,
     }
+}
+
+/// `highway-best`'s observation: highway-env's OccupancyGrid, 50 m behind to 50 m ahead in
+/// cells of 5 m, two lanes either side (4 m cells), with each cell's presence, speed
+/// relative to the ego, and whether it is on the road. Unlike a list of the nearest
+/// vehicles, each cell keeps its place, so a plain network reads it without sorting.
+pub fn best_observation() -> Value {
+    json!({"type": "OccupancyGrid", "features": ["presence", "vx", "vy", "on_road"],
+           "grid_size": [[-50, 50], [-10, 10]], "grid_step": [5, 4], "absolute": false})
 }
 
 /// The safety shield during training.
@@ -127,7 +183,7 @@ pub struct ShieldTraining {
     pub veto_reward: f32,
 }
 
-/// Steps between validations of `highway-best`.
-pub const VALIDATE_EVERY: u64 = 5_000;
+/// Evaluation episodes per seed of the study's runs.
+pub const STUDY_EVAL_EPISODES: usize = 100;
 /// Greedy episodes per validation.
 pub const VALIDATION_EPISODES: usize = 30;
