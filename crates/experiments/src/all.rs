@@ -479,11 +479,12 @@ mod tests {
             "{text}"
         );
         assert!(
-            text.contains(
-                "| crash rate, no shield | <= 0.10 (rl-agents DQN: about 0.20) | 0.250 |"
-            ),
+            text.contains("| crash rate, no shield | <= 0.02 | 0.250 |"),
             "{text}"
         );
+        // Without the planner's part, the side-by-side table starts at the learned network.
+        assert!(!text.contains("| planner,"), "{text}");
+        assert!(text.contains("| the learned network | 0 | 0.00 | 0.250 |"), "{text}");
         assert!(text.contains("| **no** | the reason |"), "{text}");
         assert_eq!(text.matches("\n## ").count(), 2);
     }
