@@ -484,7 +484,10 @@ mod tests {
         );
         // Without the planner's part, the side-by-side table starts at the learned network.
         assert!(!text.contains("| planner,"), "{text}");
-        assert!(text.contains("| the learned network | 0 | 0.00 | 0.250 |"), "{text}");
+        assert!(
+            text.contains("| the learned network | 0 | 0.00 | 0.250 |"),
+            "{text}"
+        );
         assert!(text.contains("| **no** | the reason |"), "{text}");
         assert_eq!(text.matches("\n## ").count(), 2);
     }

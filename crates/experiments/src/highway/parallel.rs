@@ -167,7 +167,11 @@ mod tests {
             let out = map_on_threads(7, threads, |i| Ok(i * i)).unwrap();
             assert_eq!(out, vec![0, 1, 4, 9, 16, 25, 36]);
         }
-        assert!(map_on_threads(0, 2, Ok::<usize, anyhow::Error>).unwrap().is_empty());
+        assert!(
+            map_on_threads(0, 2, Ok::<usize, anyhow::Error>)
+                .unwrap()
+                .is_empty()
+        );
         let err = map_on_threads(4, 2, |i| {
             if i == 2 {
                 anyhow::bail!("job {i} failed")
