@@ -37,8 +37,16 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "safety-shield" | "highway-planner" => &["rl-core", "env-highway"],
         // Every crate but the two leaves, which nothing depends on.
         "experiments" => &INTERNAL[..INTERNAL.len() - 2],
-        // The environments alone: the binding converts at the boundary and calls them.
-        "rl-driving-py" => &["rl-core", "env-taxi", "env-cartpole", "env-highway"],
+        // The environments, and the DQN agent for playing saved agents: the binding
+        // converts at the boundary and calls them.
+        "rl-driving-py" => &[
+            "rl-core",
+            "rl-io",
+            "env-taxi",
+            "env-cartpole",
+            "env-highway",
+            "agent-dqn",
+        ],
         "fuzz-harness" => &[
             "rl-core",
             "rl-io",

@@ -17,11 +17,13 @@ The highway and CartPole ids have a native vector env:
 from gymnasium.envs.registration import register, registry
 
 from rl_driving._native import __version__
+from rl_driving.agents import Agent, load_agent
 from rl_driving.classic import CartPoleEnv, TaxiEnv
 from rl_driving.highway import HighwayEnv, HighwayFastEnv, load_scene
 from rl_driving.vector import CartPoleVectorEnv, HighwayFastVectorEnv, HighwayVectorEnv
 
 __all__ = [
+    "Agent",
     "CartPoleEnv",
     "CartPoleVectorEnv",
     "HighwayEnv",
@@ -30,6 +32,7 @@ __all__ = [
     "HighwayVectorEnv",
     "TaxiEnv",
     "__version__",
+    "load_agent",
     "load_scene",
 ]
 

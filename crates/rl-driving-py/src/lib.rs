@@ -2,7 +2,8 @@
 //!
 //! The binding is thin: it converts at the boundary (JSON config dicts to
 //! configs, numpy arrays to and from slices) and calls the library crates; no
-//! simulation logic lives here. The pure-Python package `rl_driving` (in
+//! simulation logic lives here. Saved agents (`AgentCore`) load through `agent-dqn`, with
+//! its checks. The pure-Python package `rl_driving` (in
 //! `python/`) wraps these classes into Gymnasium envs and vector envs.
 //!
 //! Errors cross as Python exceptions with the Rust message: `ValueError` for a
@@ -13,6 +14,7 @@
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
+mod agent;
 mod cartpole;
 mod highway;
 mod taxi;
@@ -68,6 +70,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<cartpole::CartPoleCore>()?;
     m.add_class::<cartpole::CartPoleVecCore>()?;
     m.add_class::<taxi::TaxiCore>()?;
+    m.add_class::<agent::AgentCore>()?;
     m.add_function(wrap_pyfunction!(highway::highway_default_config, m)?)?;
     Ok(())
 }
