@@ -35,6 +35,15 @@ fn highway_smoke_run_trains_every_seed_and_writes_the_summary() {
     let per_seed = m["eval_per_seed"].as_array().unwrap();
     assert_eq!(per_seed.len(), 2);
     assert!(per_seed.iter().all(|e| e["episodes"] == 2));
+    let table = std::fs::read_to_string(out.join("per_seed.md")).unwrap();
+    for (seed, e) in per_seed.iter().enumerate() {
+        let row = format!(
+            "| {seed} | last | 2 | {:.2} | {:.3} |",
+            e["mean_return"].as_f64().unwrap(),
+            e["crash_rate"].as_f64().unwrap()
+        );
+        assert!(table.contains(&row), "{row} in\n{table}");
+    }
     let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
     assert!(
         lines.lines().count() >= 2,

@@ -378,6 +378,8 @@ fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetri
             e.episodes, e.mean_return, e.crash_rate, e.mean_speed
         );
     }
+    r.push_str("\nPer training seed, the network alone:\n\n");
+    r.push_str(&highway::output::per_seed_table(m));
     r.push_str("\nOne evaluation episode: [`highway-best/episode.gif`](highway-best/episode.gif), and with the shield [`highway-best/episode_shielded.gif`](highway-best/episode_shielded.gif).\n");
 }
 

@@ -655,6 +655,9 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
     )?;
     write_json(&out.join("summary.json"), &summary)?;
     output::print_table(&summary.metrics);
+    let per_seed = output::per_seed_table(&summary.metrics);
+    write_atomic(&out.join("per_seed.md"), per_seed.as_bytes())?;
+    println!("\nper seed:\n{per_seed}");
     summary.print_checks();
     println!("results in {}", out.display());
     Ok(summary)

@@ -184,6 +184,25 @@ pub fn print_table(m: &HighwayMetrics) {
     }
 }
 
+/// One Markdown row per training seed: the step of the network evaluated (with
+/// validation) and its greedy evaluation in the training config.
+pub fn per_seed_table(m: &HighwayMetrics) -> String {
+    let mut table = String::from(
+        "| seed | network of step | episodes | return | crash rate | mean speed [m/s] |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (i, (seed, e)) in m.seeds.iter().zip(&m.eval_per_seed).enumerate() {
+        let step = m
+            .selected_steps
+            .get(i)
+            .map_or_else(|| "last".to_string(), |s| s.to_string());
+        table.push_str(&format!(
+            "| {seed} | {step} | {} | {:.2} | {:.3} | {:.2} |\n",
+            e.episodes, e.mean_return, e.crash_rate, e.mean_speed
+        ));
+    }
+    table
+}
+
 /// The measures the study's runs share, one Markdown row per run: own and default-reward
 /// return, crash rate, speed, crash rate with the shield and in the other traffic.
 pub fn common_measures_table(runs: &[(&str, &HighwayMetrics)]) -> String {
