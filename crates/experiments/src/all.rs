@@ -325,7 +325,7 @@ fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetri
         (
             "return, default reward",
             m.eval_default_reward.mean_return,
-            ">= 34",
+            ">= 35.5 (34, and 90% of the planner's 39.49)",
             2,
         ),
         (
