@@ -653,10 +653,11 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
         metrics,
         started.elapsed().as_secs_f64(),
     )?;
-    write_json(&out.join("summary.json"), &summary)?;
-    output::print_table(&summary.metrics);
+    // The summary is the last file written: a run with one is complete.
     let per_seed = output::per_seed_table(&summary.metrics);
     write_atomic(&out.join("per_seed.md"), per_seed.as_bytes())?;
+    write_json(&out.join("summary.json"), &summary)?;
+    output::print_table(&summary.metrics);
     println!("\nper seed:\n{per_seed}");
     summary.print_checks();
     println!("results in {}", out.display());
