@@ -277,6 +277,13 @@ impl QNetwork {
         Ok(argmax(&self.q_values(obs)?))
     }
 
+    /// The greedy action of each of `rows` observations stored row after row (the first
+    /// of tied maxima).
+    pub fn greedy_batch(&self, obs: &[f32], rows: usize) -> Result<Vec<usize>> {
+        let q = self.q_values_batch(obs, rows)?;
+        Ok(q.chunks_exact(self.shape.n_actions).map(argmax).collect())
+    }
+
     pub(crate) fn check_obs(&self, obs: &[f32]) -> Result<()> {
         if obs.len() == self.shape.obs_dim {
             Ok(())

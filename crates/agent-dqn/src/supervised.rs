@@ -251,6 +251,11 @@ mod tests {
         for (r, &a) in actions.iter().enumerate() {
             assert_eq!(net.greedy(&obs[r * 3..r * 3 + 3]).unwrap(), a);
         }
+        assert_eq!(net.greedy_batch(&obs, 4).unwrap(), actions);
+        assert!(
+            net.greedy_batch(&obs, 3).is_err(),
+            "12 values are not 3 rows"
+        );
     }
 
     #[test]

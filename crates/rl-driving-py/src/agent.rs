@@ -100,11 +100,10 @@ impl AgentCore {
         obs: PyReadonlyArrayDyn<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let (flat, rows) = self.rows(&obs)?;
-        let n = self.network.shape().n_actions;
         let q = py
             .detach(|| self.network.q_values_batch(&flat, rows))
             .map_err(value_error)?;
-        PyArray1::from_vec(py, q).reshape([rows, n])
+        PyArray1::from_vec(py, q).reshape([rows, self.network.shape().n_actions])
     }
 
     /// The greedy action of each observation (the first of tied maxima), `(rows,)`.
@@ -114,22 +113,12 @@ impl AgentCore {
         obs: PyReadonlyArrayDyn<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
         let (flat, rows) = self.rows(&obs)?;
-        let n = self.network.shape().n_actions;
-        let q = py
-            .detach(|| self.network.q_values_batch(&flat, rows))
+        let actions = py
+            .detach(|| self.network.greedy_batch(&flat, rows))
             .map_err(value_error)?;
-        let actions: Vec<i64> = q
-            .chunks_exact(n)
-            .map(|row| {
-                let mut best = 0;
-                for (k, v) in row.iter().enumerate() {
-                    if *v > row[best] {
-                        best = k;
-                    }
-                }
-                best as i64
-            })
-            .collect();
-        Ok(PyArray1::from_vec(py, actions))
+        Ok(PyArray1::from_vec(
+            py,
+            actions.into_iter().map(|a| a as i64).collect(),
+        ))
     }
 }
