@@ -16,6 +16,7 @@ use rl_core::{Env, EnvPolicy, FnPolicy, Rng, rng_from_seed};
 use safety_shield::SafetyShield;
 use serde::{Deserialize, Serialize};
 
+use crate::highway::parallel::map_on_threads;
 use crate::report::{Expected, Summary, create_run_dir, write_atomic, write_json};
 use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play, play_episode};
 use crate::seeds;
@@ -115,10 +116,6 @@ impl EnvPolicy<HighwayEnv> for PlannerPolicy {
     }
 }
 
-/// What one thread of [`play_split`] played: (episode number, outcome) pairs, the
-/// planner's statistics and the thread's seconds.
-type ThreadPlayed = (Vec<(u64, EpisodeOutcome)>, PlannerStats, f64);
-
 /// Plays the episodes from `first_seed` on `threads` threads, each with its own env and a
 /// fresh copy of `policy`; the outcomes come back in seed order, the policies' statistics
 /// merged, and the summed thread time in seconds.
@@ -129,48 +126,35 @@ pub fn play_split(
     first_seed: u64,
     threads: usize,
 ) -> Result<(Vec<EpisodeOutcome>, PlannerStats, f64)> {
-    let threads = threads.max(1) as u64;
-    let results: Vec<Result<ThreadPlayed>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let mut policy = policy.clone();
-                scope.spawn(move || {
-                    let started = Instant::now();
-                    let mut env = HighwayEnv::new(config.clone())?;
-                    let mut played = Vec::new();
-                    for k in (t..episodes).step_by(threads as usize) {
-                        let seed = seeds::nth(first_seed, k);
-                        let mut rng = rng_from_seed(seed);
-                        let obs = env.reset(Some(seed));
-                        let outcome = play_episode(
-                            &mut env,
-                            &mut policy,
-                            obs,
-                            &mut rng,
-                            usize::MAX,
-                            HighwayEnv::step,
-                            &mut CrashAndSpeed,
-                        )?;
-                        played.push((k, outcome));
-                    }
-                    let seconds = started.elapsed().as_secs_f64();
-                    Ok((played, policy.planner.stats().clone(), seconds))
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| match h.join() {
-                Ok(result) => result,
-                Err(_) => bail!("an evaluation thread panicked"),
-            })
-            .collect()
-    });
+    let threads = threads.max(1);
+    // Job `t` plays episodes t, t + threads, t + 2 threads, ...
+    let parts = map_on_threads(threads, threads, |t| {
+        let started = Instant::now();
+        let mut policy = policy.clone();
+        let mut env = HighwayEnv::new(config.clone())?;
+        let mut played = Vec::new();
+        for k in (t as u64..episodes).step_by(threads) {
+            let seed = seeds::nth(first_seed, k);
+            let mut rng = rng_from_seed(seed);
+            let obs = env.reset(Some(seed));
+            let outcome = play_episode(
+                &mut env,
+                &mut policy,
+                obs,
+                &mut rng,
+                usize::MAX,
+                HighwayEnv::step,
+                &mut CrashAndSpeed,
+            )?;
+            played.push((k, outcome));
+        }
+        let seconds = started.elapsed().as_secs_f64();
+        Ok((played, policy.planner.stats().clone(), seconds))
+    })?;
     let mut outcomes = Vec::new();
     let mut stats = PlannerStats::default();
     let mut seconds = 0.0;
-    for result in results {
-        let (played, s, secs) = result?;
+    for (played, s, secs) in parts {
         outcomes.extend(played);
         stats.merge(&s);
         seconds += secs;

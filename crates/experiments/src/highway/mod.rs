@@ -10,7 +10,7 @@
 pub mod imitation;
 pub mod metrics;
 pub mod output;
-mod parallel;
+pub(crate) mod parallel;
 pub mod runs;
 
 use std::path::PathBuf;
@@ -362,16 +362,14 @@ fn imitate_seeds(
     steps: u64,
 ) -> Result<(Vec<Trained>, f64)> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let obs_dim = HighwayEnv::new(train_env.clone())?
-        .observation_space()
-        .shape()
-        .iter()
-        .product::<usize>();
+    let probe = HighwayEnv::new(train_env.clone())?;
+    let obs_dim = probe.observation_space().shape().iter().product::<usize>();
+    let n_actions = probe.action_space().n;
     let plan = imitation::ImitationPlan::new(im, dqn, steps)?;
     let started = Instant::now();
     let mut trained = Vec::new();
     for &seed in seeds {
-        let agent = agent_dqn::Dqn::new(dqn.clone(), obs_dim, 5)?;
+        let agent = agent_dqn::Dqn::new(dqn.clone(), obs_dim, n_actions)?;
         let out = imitation::imitate(
             agent.network().clone(),
             train_env,

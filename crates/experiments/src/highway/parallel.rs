@@ -124,37 +124,40 @@ pub fn train_seeds<T: Send>(
 }
 
 /// Runs jobs `0..jobs` on `threads` threads, each thread taking the next job not yet
-/// taken; the results in job order, or the first job's error.
-pub(super) fn map_on_threads<T: Send>(
+/// taken; the results in job order, or the first job's error (a panicked thread is an
+/// error too).
+pub(crate) fn map_on_threads<T: Send>(
     jobs: usize,
     threads: usize,
     job: impl Fn(usize) -> Result<T> + Sync,
 ) -> Result<Vec<T>> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<Result<T>>>> = Mutex::new((0..jobs).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, jobs.max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= jobs {
-                        break;
+    let per_thread = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads.clamp(1, jobs.max(1)))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        if i >= jobs {
+                            return done;
+                        }
+                        done.push((i, job(i)));
                     }
-                    let result = job(i);
-                    if let Ok(mut slots) = slots.lock() {
-                        slots[i] = Some(result);
-                    }
-                }
-            });
-        }
-    });
-    let slots = slots
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a worker thread failed"))?;
-    slots
-        .into_iter()
-        .map(|s| s.unwrap_or_else(|| anyhow::bail!("a worker thread did not finish")))
-        .collect()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .map_err(|_| anyhow::anyhow!("a worker thread panicked"))
+            })
+            .collect::<Result<Vec<_>>>()
+    })?;
+    let mut results: Vec<(usize, Result<T>)> = per_thread.into_iter().flatten().collect();
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
 }
 
 #[cfg(test)]
