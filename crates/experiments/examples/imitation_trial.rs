@@ -57,7 +57,7 @@ fn main() -> anyhow::Result<()> {
         rounds,
         episodes_per_round: eps,
         teacher: PlannerConfig::with_budget(budget),
-        teacher_budget: budget,
+
         labels,
         teacher_share: share,
         updates_per_round: updates,

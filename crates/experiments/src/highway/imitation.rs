@@ -29,10 +29,10 @@ use anyhow::{Result, bail};
 use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
 use highway_planner::{Planner, PlannerConfig};
 use rand::RngExt;
-use rl_core::{Env, rng_from_seed};
+use rl_core::{Env, EnvPolicy, Policy, Rng, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig};
 
-use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play};
+use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play, play_episode};
 use crate::seeds::{self, TrainSeeds};
 use crate::train::{Best, EpisodeRecord};
 
@@ -48,17 +48,14 @@ pub enum Labels {
 }
 
 /// The settings of one imitation run.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone)]
 pub struct ImitationPlan {
     /// Rounds of collection and fitting (round 0: the planner drives).
     pub rounds: usize,
     /// Episodes played per round.
     pub episodes_per_round: usize,
     /// The teacher.
-    #[serde(skip)]
     pub teacher: PlannerConfig,
-    /// The teacher's budget (for the record).
-    pub teacher_budget: usize,
     /// What the network learns from each label.
     pub labels: Labels,
     /// The planner drives a step of round `k` with probability `teacher_share^k`.
@@ -74,7 +71,6 @@ pub struct ImitationPlan {
     /// Margins the teacher keeps: it takes the best of the actions a shield with these
     /// settings judges safe (all, when none is), and each unsafe action's value label is
     /// lowered by `unsafe_penalty`.
-    #[serde(skip)]
     pub margins: Option<ShieldConfig>,
     /// See `margins`.
     pub unsafe_penalty: f64,
@@ -101,7 +97,6 @@ impl ImitationPlan {
             rounds: im.rounds,
             episodes_per_round: per_round.div_ceil(EPISODE_STEPS).max(1) as usize,
             teacher,
-            teacher_budget: im.teacher_budget,
             labels: im.labels,
             teacher_share: im.teacher_share,
             updates_per_round: im.updates_per_round,
@@ -171,27 +166,21 @@ fn value_row(env: &HighwayEnv, values: &[(usize, f64)], n: usize) -> Vec<f32> {
     row
 }
 
-/// Plays one episode of round `round`, labelling every state.
-#[allow(clippy::too_many_arguments)]
-fn collect_episode(
-    env: &mut HighwayEnv,
-    planner: &Planner,
-    shield: Option<&SafetyShield>,
+/// The planner with the margins it keeps.
+struct Teacher {
+    planner: Planner,
+    shield: Option<SafetyShield>,
     unsafe_penalty: f64,
-    network: Option<&QNetwork>,
-    teacher_drives: f64,
-    reset_seed: u64,
-    rng_seed: u64,
-) -> Result<Collected> {
-    let n = env.action_space().n;
-    let mut rng = rng_from_seed(rng_seed);
-    let mut obs = env.reset(Some(reset_seed));
-    let mut data = Dataset::default();
-    let mut outcome = EpisodeOutcome::default();
-    loop {
-        let mut plan = planner.plan(env);
-        let mut teacher = plan.action;
-        if let Some(shield) = shield {
+}
+
+impl Teacher {
+    /// The teacher's action in `env`'s scene and its value of every available action:
+    /// the planner's, or, with margins, the best-valued action that keeps them, the
+    /// others' values lowered by the penalty (unchanged when no action keeps them).
+    fn label(&self, env: &HighwayEnv) -> (usize, Vec<(usize, f64)>) {
+        let mut plan = self.planner.plan(env);
+        let mut action = plan.action;
+        if let Some(shield) = &self.shield {
             let safe: Vec<bool> = plan
                 .values
                 .iter()
@@ -202,33 +191,41 @@ fn collect_episode(
                 for (&(a, v), &ok) in plan.values.iter().zip(&safe) {
                     if ok && v > best {
                         best = v;
-                        teacher = a;
+                        action = a;
                     }
                 }
                 for ((_, v), ok) in plan.values.iter_mut().zip(safe) {
                     if !ok {
-                        *v -= unsafe_penalty;
+                        *v -= self.unsafe_penalty;
                     }
                 }
             }
         }
-        data.obs.extend_from_slice(&obs);
-        data.values.extend(value_row(env, &plan.values, n));
-        data.actions.push(teacher);
-        let action = match network {
-            Some(net) if !rng.random_bool(teacher_drives) => net.greedy(&obs)?,
+        (action, plan.values)
+    }
+}
+
+/// The policy of a collection episode: the teacher labels every state; the network
+/// drives, or the teacher with probability `teacher_drives` (always without a network).
+struct Collector<'a> {
+    teacher: &'a Teacher,
+    network: Option<GreedyPolicy>,
+    teacher_drives: f64,
+    data: Dataset,
+}
+
+impl EnvPolicy<HighwayEnv> for Collector<'_> {
+    fn act_in(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+        let (teacher, values) = self.teacher.label(env);
+        self.data.obs.extend_from_slice(obs);
+        self.data
+            .values
+            .extend(value_row(env, &values, env.action_space().n));
+        self.data.actions.push(teacher);
+        match &mut self.network {
+            Some(net) if !rng.random_bool(self.teacher_drives) => net.act(obs, rng),
             _ => teacher,
-        };
-        let s = env.step(action)?;
-        outcome.episode_return += s.reward;
-        outcome.length += 1;
-        outcome.crashed |= env.info().crashed;
-        outcome.speed_sum += env.info().speed;
-        if s.done() {
-            outcome.terminated = s.terminated;
-            return Ok(Collected { data, outcome });
         }
-        obs = s.obs;
     }
 }
 
@@ -243,8 +240,23 @@ pub fn imitate(
 ) -> Result<Imitated> {
     let started = Instant::now();
     let train_seeds = TrainSeeds::highway(seed);
-    let planner = Planner::new(plan.teacher)?;
-    let shield = plan.margins.map(SafetyShield::new).transpose()?;
+    let teacher = Teacher {
+        planner: Planner::new(plan.teacher)?,
+        shield: plan.margins.map(SafetyShield::new).transpose()?,
+        unsafe_penalty: plan.unsafe_penalty,
+    };
+    let probe = HighwayEnv::new(env_config.clone())?;
+    let env_dim: usize = probe.observation_space().shape().iter().product();
+    let env_actions = probe.action_space().n;
+    let shape = network.shape();
+    if (shape.obs_dim, shape.n_actions) != (env_dim, env_actions) {
+        bail!(
+            "the network takes {} inputs and gives {} action values, but the env has \
+             observations of {env_dim} values and {env_actions} actions",
+            shape.obs_dim,
+            shape.n_actions
+        );
+    }
     let mut fit = Supervised::new(network, plan.learning_rate, Some(10.0))?;
     let dim = fit.network().shape().obs_dim;
     let n = fit.network().shape().n_actions;
@@ -264,18 +276,31 @@ pub fn imitate(
         let collected = super::parallel::map_on_threads(plan.episodes_per_round, threads, |k| {
             let mut env = HighwayEnv::new(env_config.clone())?;
             let e = first + k as u64;
-            collect_episode(
-                &mut env,
-                &planner,
-                shield.as_ref(),
-                plan.unsafe_penalty,
-                driver.as_ref(),
+            let mut collector = Collector {
+                teacher: &teacher,
+                network: driver.clone().map(GreedyPolicy::new),
                 teacher_drives,
-                train_seeds.episode(e),
+                data: Dataset::default(),
+            };
+            let mut rng = rng_from_seed(
                 train_seeds
                     .generator
                     .wrapping_add(e.wrapping_mul(0x9e37_79b9)),
-            )
+            );
+            let obs = env.reset(Some(train_seeds.episode(e)));
+            let outcome = play_episode(
+                &mut env,
+                &mut collector,
+                obs,
+                &mut rng,
+                usize::MAX,
+                HighwayEnv::step,
+                &mut CrashAndSpeed,
+            )?;
+            Ok(Collected {
+                data: collector.data,
+                outcome,
+            })
         })?;
         episode_index += plan.episodes_per_round as u64;
         collect_seconds += t0.elapsed().as_secs_f64();
@@ -371,7 +396,6 @@ mod tests {
             rounds: 2,
             episodes_per_round: 3,
             teacher: PlannerConfig::with_budget(10),
-            teacher_budget: 10,
             labels: Labels::Values,
             teacher_share: 0.5,
             updates_per_round: 5,
