@@ -302,3 +302,47 @@ fn a_highway_run_aborted_at_each_fault_point_resumes_to_exactly_the_uninterrupte
     assert_eq!(resumed.status.code(), code, "{resumed:?}");
     assert_same_run(whole, &parts);
 }
+
+#[test]
+fn one_seed_run_alone_on_one_thread_gives_that_seed_s_numbers_in_a_run_of_several() {
+    // What `rl_driving.train` and a sweep's trial run: `--seed S --seeds 1 --threads 1`.
+    let (whole, _) = uninterrupted();
+    let alone = Scratch::new("resume-one-seed");
+    let mut command = runner();
+    command
+        .args(["reproduce", "highway-ddqn", "--steps", &STEPS.to_string()])
+        .args(["--seed", "1", "--seeds", "1", "--threads", "1"])
+        .args(["--eval-episodes", "2", "--checkpoint-every", "600"])
+        .args([
+            "--validate-every",
+            "500",
+            "--set",
+            "learning_starts=200",
+            "--out",
+        ])
+        .arg(&alone);
+    expect_code(&command.output().unwrap(), &[0, 1]);
+    let of_two = read_json(&whole.join("summary.json"))["metrics"].clone();
+    let of_one = read_json(&alone.join("summary.json"))["metrics"].clone();
+    assert_eq!(of_one["seeds"], serde_json::json!([1]));
+    assert_eq!(of_one["eval_per_seed"][0], of_two["eval_per_seed"][1]);
+    assert_eq!(of_one["validations"][0], of_two["validations"][1]);
+    assert_eq!(of_one["selected_steps"][0], of_two["selected_steps"][1]);
+    let model = |dir: &Path| std::fs::read(dir.join("model_seed1/model.safetensors")).unwrap();
+    assert!(model(&alone) == model(whole), "seed 1's network differs");
+    let seed1_episodes = |dir: &Path| -> Vec<String> {
+        std::fs::read_to_string(dir.join("metrics.jsonl"))
+            .unwrap()
+            .lines()
+            .filter(|l| read_line(l)["seed"] == 1)
+            .map(str::to_string)
+            .collect()
+    };
+    let episodes = seed1_episodes(&alone);
+    assert!(!episodes.is_empty());
+    assert_eq!(episodes, seed1_episodes(whole));
+}
+
+fn read_line(line: &str) -> Value {
+    serde_json::from_str(line).unwrap()
+}

@@ -229,15 +229,51 @@ pub trait TrainObserver {
     fn steps(&mut self, seed: u64, n: u64) {
         let _ = (seed, n);
     }
-    /// A validation at `step` scored `score`.
-    fn validated(&mut self, seed: u64, step: u64, score: f64) {
+    /// A validation at `step` scored `score`; an error stops the training.
+    fn validated(&mut self, seed: u64, step: u64, score: f64) -> Result<()> {
         let _ = (seed, step, score);
+        Ok(())
     }
-    /// A checkpoint of `step` is complete in `dir`.
-    fn checkpoint(&mut self, seed: u64, step: u64, dir: &Path) {
+    /// A checkpoint of `step` is complete in `dir` (and stays as it is until this returns);
+    /// an error stops the training.
+    fn checkpoint(&mut self, seed: u64, step: u64, dir: &Path) -> Result<()> {
         let _ = (seed, step, dir);
+        Ok(())
     }
 }
+
+/// Two observers, each told everything, the first one first.
+impl<A: TrainObserver, B: TrainObserver> TrainObserver for (A, B) {
+    fn resumed(&mut self, seed: u64, step: u64, episodes: &[EpisodeRecord]) {
+        self.0.resumed(seed, step, episodes);
+        self.1.resumed(seed, step, episodes);
+    }
+    fn episode(&mut self, end: &EpisodeEnd<'_>) -> Result<()> {
+        self.0.episode(end)?;
+        self.1.episode(end)
+    }
+    fn steps(&mut self, seed: u64, n: u64) {
+        self.0.steps(seed, n);
+        self.1.steps(seed, n);
+    }
+    fn validated(&mut self, seed: u64, step: u64, score: f64) -> Result<()> {
+        self.0.validated(seed, step, score)?;
+        self.1.validated(seed, step, score)
+    }
+    fn checkpoint(&mut self, seed: u64, step: u64, dir: &Path) -> Result<()> {
+        self.0.checkpoint(seed, step, dir)?;
+        self.1.checkpoint(seed, step, dir)
+    }
+}
+
+/// Hears nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Unobserved;
+
+impl TrainObserver for Unobserved {}
+
+/// Shared by reference between the threads of several seeds.
+impl TrainObserver for &Unobserved {}
 
 /// Trains a fresh agent (or resumes one) on the env `make_env` builds, for `plan.steps`
 /// steps (or `plan.max_episodes` episodes, or until `hooks.stop` says so), telling
@@ -367,7 +403,7 @@ where
         {
             let score = validate(venv, &agent, v)?;
             state.validations.push((state.t, score));
-            observer.validated(seed, state.t, score);
+            observer.validated(seed, state.t, score)?;
             if best.as_ref().is_none_or(|b: &Best| score > b.score) {
                 best = Some(Best {
                     step: state.t,
@@ -387,7 +423,7 @@ where
                 let _ = std::fs::remove_dir_all(with_suffix(&c.dir, ".tmp"));
                 return Err(err);
             }
-            observer.checkpoint(seed, state.t, &c.dir);
+            observer.checkpoint(seed, state.t, &c.dir)?;
             next_checkpoint = (state.t / every + 1).saturating_mul(every);
             if c.stop_after.is_some_and(|s| state.t >= s) && state.t < plan.steps {
                 return Ok(Outcome::Stopped { at: state.t });

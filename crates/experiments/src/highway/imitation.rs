@@ -229,14 +229,15 @@ impl EnvPolicy<HighwayEnv> for Collector<'_> {
     }
 }
 
-/// Imitates the planner with a network starting from `network`, on `env_config`.
+/// Imitates the planner with a network starting from `network`, on `env_config`; after
+/// each round's validation, calls `on_round(round, labels so far, validation, seconds)`, whose error stops it.
 pub fn imitate(
     network: QNetwork,
     env_config: &HighwayConfig,
     plan: &ImitationPlan,
     seed: u64,
     threads: usize,
-    mut on_round: impl FnMut(usize, &Measures, f64),
+    mut on_round: impl FnMut(usize, usize, &Measures, f64) -> Result<()>,
 ) -> Result<Imitated> {
     let started = Instant::now();
     let train_seeds = TrainSeeds::highway(seed);
@@ -362,7 +363,7 @@ pub fn imitate(
                 network: fit.network().clone(),
             });
         }
-        on_round(round, &m, started.elapsed().as_secs_f64());
+        on_round(round, rows, &m, started.elapsed().as_secs_f64())?;
     }
     let Some(best) = best else {
         bail!("an imitation run needs at least one round");
@@ -412,9 +413,13 @@ mod tests {
     fn the_result_does_not_depend_on_the_threads_and_every_step_is_a_label() {
         let (net, config, plan) = tiny();
         let mut rounds = Vec::new();
-        let one = imitate(net.clone(), &config, &plan, 7, 1, |r, _, _| rounds.push(r)).unwrap();
+        let one = imitate(net.clone(), &config, &plan, 7, 1, |r, _, _, _| {
+            rounds.push(r);
+            Ok(())
+        })
+        .unwrap();
         assert_eq!(rounds, vec![0, 1]);
-        let two = imitate(net.clone(), &config, &plan, 7, 2, |_, _, _| {}).unwrap();
+        let two = imitate(net.clone(), &config, &plan, 7, 2, |_, _, _, _| Ok(())).unwrap();
         assert_eq!(one.last.params(), two.last.params());
         assert_eq!(one.validations, two.validations);
         assert_eq!(one.episodes.len(), 6);
@@ -422,7 +427,7 @@ mod tests {
         assert_eq!(one.labels, steps);
         assert_eq!(one.episodes.last().unwrap().step, steps);
         assert_ne!(one.last.params(), net.params(), "the network was fitted");
-        let other = imitate(net, &config, &plan, 8, 2, |_, _, _| {}).unwrap();
+        let other = imitate(net, &config, &plan, 8, 2, |_, _, _, _| Ok(())).unwrap();
         assert_ne!(
             one.last.params(),
             other.last.params(),

@@ -32,7 +32,8 @@ use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::tensorboard::EventWriter;
 use crate::train::{
-    CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainPlan, Trained, Validation, train,
+    CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainObserver, TrainPlan, Trained, Validation,
+    train,
 };
 use metrics::{Baselines, EvalConfigs, HighwayMetrics};
 use runs::{Imitation, Run, ShieldTraining, VALIDATION_EPISODES};
@@ -87,6 +88,9 @@ pub struct HighwayArgs {
     /// Validate the greedy agent every this many steps and evaluate the best one; 0 never (highway-best validates every 5,000).
     #[arg(long)]
     pub validate_every: Option<u64>,
+    /// Threads to train and evaluate on (default: one per core); the results do not depend on it.
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    pub threads: Option<usize>,
 }
 
 impl HighwayArgs {
@@ -106,7 +110,15 @@ impl HighwayArgs {
             shielded_training: None,
             shield_teacher: None,
             validate_every: None,
+            threads: None,
         }
+    }
+
+    /// The threads to use: `--threads`, or one per core.
+    fn threads(&self) -> usize {
+        self.threads.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        })
     }
 
     /// The run folder: `--out`, or `results/<name>`.
@@ -253,7 +265,8 @@ fn evaluate_shielded(
 }
 
 /// Trains every seed of `run`, one thread per core; each seed is deterministic on its own.
-fn train_seeds(
+#[allow(clippy::too_many_arguments)]
+fn train_seeds<W>(
     run: &Run,
     args: &HighwayArgs,
     out: &std::path::Path,
@@ -261,11 +274,14 @@ fn train_seeds(
     train_env: &HighwayConfig,
     seeds: &[u64],
     steps: u64,
-) -> Result<(Vec<Trained>, f64)> {
+    watcher: &W,
+) -> Result<(Vec<Trained>, f64)>
+where
+    W: Sync + ?Sized,
+    for<'w> &'w W: TrainObserver,
+{
     let progress = TrainProgress::new(steps * seeds.len() as u64);
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(seeds.len());
+    let threads = args.threads().min(seeds.len());
     let shield_training = args.shield_training().or(run.shield_training);
     let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn,
                          "shield_training": shield_training.map(|s| format!("{s:?}"))});
@@ -304,7 +320,7 @@ fn train_seeds(
             stop: NoStop,
         };
         let mut observer = parallel::UnlessFailed {
-            inner: &progress,
+            inner: (&progress, watcher),
             failed,
         };
         train(
@@ -354,14 +370,19 @@ fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
 
 /// Trains every seed by imitation of the planner, one seed after the other, each
 /// collecting on every core.
-fn imitate_seeds(
+fn imitate_seeds<W>(
     im: &Imitation,
     dqn: &DqnConfig,
     train_env: &HighwayConfig,
     seeds: &[u64],
     steps: u64,
-) -> Result<(Vec<Trained>, f64)> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    threads: usize,
+    watcher: &W,
+) -> Result<(Vec<Trained>, f64)>
+where
+    W: Sync + ?Sized,
+    for<'w> &'w W: TrainObserver,
+{
     let probe = HighwayEnv::new(train_env.clone())?;
     let obs_dim = probe.observation_space().shape().iter().product::<usize>();
     let n_actions = probe.action_space().n;
@@ -376,7 +397,9 @@ fn imitate_seeds(
             &plan,
             seed,
             threads,
-            |round, m, secs| {
+            |round, labels, m, secs| {
+                let mut watcher = watcher;
+                watcher.validated(seed, labels as u64, m.mean_return)?;
                 println!(
                     "  seed {seed}, round {}/{}: validation return {:.2}, crashes {:.1}%, {:.1} m/s ({secs:.0} s)",
                     round + 1,
@@ -385,6 +408,7 @@ fn imitate_seeds(
                     100.0 * m.crash_rate,
                     m.mean_speed
                 );
+                Ok(())
             },
         )?;
         let mut agent = agent;
@@ -428,8 +452,8 @@ fn evaluate_seeds(
     envs: &EnvConfigs,
     episodes: usize,
     carry_over: bool,
+    threads: usize,
 ) -> Result<Evaluations> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let per_seed = parallel::map_on_threads(trained.len(), threads, |i| {
         evaluate_seed(&trained[i], envs, episodes, carry_over)
     })?;
@@ -566,21 +590,43 @@ fn collect_metrics(
     }
 }
 
+/// The agent's config and the env configs of `run` under `args`, or why they are refused.
+fn configs(run: &Run, args: &HighwayArgs) -> Result<(DqnConfig, EnvConfigs)> {
+    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
+    dqn.validate()?;
+    let envs = EnvConfigs::new(run, &args.env_overrides)?;
+    if run.imitation.is_some() {
+        imitation_refusals(args)?;
+    }
+    Ok((dqn, envs))
+}
+
+/// Checks `args` for `run` as [`run`] does before it writes anything: an error is a bad
+/// option (an unknown `--set` key, a value out of range, an option the run cannot honour).
+pub fn check_args(run: &Run, args: &HighwayArgs) -> Result<()> {
+    configs(run, args).map(|_| ())
+}
+
 /// Trains the run on every seed, evaluates and writes the run folder.
 pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
+    run_watched(run, args, &crate::train::Unobserved)
+}
+
+/// [`run`], with `watcher` also told how every seed's training goes (from the seed's
+/// thread: each seed trains on one). An error from it stops the run.
+pub fn run_watched<W>(run: &Run, args: &HighwayArgs, watcher: &W) -> Result<Summary<HighwayMetrics>>
+where
+    W: Sync + ?Sized,
+    for<'w> &'w W: TrainObserver,
+{
     let started = Instant::now();
     let expected = Expected::parse(run.expected, run.name)?;
     let out = args.out_for(run.name);
 
     // Configs.
-    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
-    dqn.validate()?;
+    let (dqn, envs) = configs(run, args)?;
     let steps = args.steps.unwrap_or(run.steps);
     let eval_episodes = args.eval_episodes.unwrap_or(run.eval_episodes);
-    let envs = EnvConfigs::new(run, &args.env_overrides)?;
-    if run.imitation.is_some() {
-        imitation_refusals(args)?;
-    }
     let _lock = create_run_dir(&out)?;
     let seeds: Vec<u64> = seeds::consecutive(args.seed, args.seeds as usize).collect();
     let shield_training = args.shield_training().or(run.shield_training);
@@ -601,8 +647,16 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
         seeds.len()
     );
     let (mut trained, train_seconds) = match &run.imitation {
-        Some(im) => imitate_seeds(im, &dqn, &envs.train, &seeds, steps)?,
-        None => train_seeds(run, args, &out, &dqn, &envs.train, &seeds, steps)?,
+        Some(im) => imitate_seeds(
+            im,
+            &dqn,
+            &envs.train,
+            &seeds,
+            steps,
+            args.threads(),
+            watcher,
+        )?,
+        None => train_seeds(run, args, &out, &dqn, &envs.train, &seeds, steps, watcher)?,
     };
     // With validation, each seed is evaluated with its best-validated network.
     let mut selected_steps = Vec::new();
@@ -626,7 +680,13 @@ pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
 
     // Training records, models, and evaluation on fresh seeds.
     write_training_records(&out, run.name, &trained, &envs.train)?;
-    let e = evaluate_seeds(&trained, &envs, eval_episodes, run.imitation.is_some())?;
+    let e = evaluate_seeds(
+        &trained,
+        &envs,
+        eval_episodes,
+        run.imitation.is_some(),
+        args.threads(),
+    )?;
     if run.gifs
         && let Some(r) = trained.first()
     {

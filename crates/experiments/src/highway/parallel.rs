@@ -59,10 +59,10 @@ impl<O: TrainObserver> TrainObserver for UnlessFailed<'_, O> {
     fn steps(&mut self, seed: u64, n: u64) {
         self.inner.steps(seed, n)
     }
-    fn validated(&mut self, seed: u64, step: u64, score: f64) {
+    fn validated(&mut self, seed: u64, step: u64, score: f64) -> Result<()> {
         self.inner.validated(seed, step, score)
     }
-    fn checkpoint(&mut self, seed: u64, step: u64, dir: &std::path::Path) {
+    fn checkpoint(&mut self, seed: u64, step: u64, dir: &std::path::Path) -> Result<()> {
         self.inner.checkpoint(seed, step, dir)
     }
 }
