@@ -37,8 +37,9 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "safety-shield" | "highway-planner" => &["rl-core", "env-highway"],
         // Every crate but the two leaves, which nothing depends on.
         "experiments" => &INTERNAL[..INTERNAL.len() - 2],
-        // The environments, and the DQN agent for playing saved agents: the binding
-        // converts at the boundary and calls them.
+        // The environments, the DQN agent for playing saved agents, and the runner's
+        // experiments for training one seed from Python: the binding converts at the
+        // boundary and calls them.
         "rl-driving-py" => &[
             "rl-core",
             "rl-io",
@@ -46,6 +47,7 @@ fn allowed(krate: &str) -> &'static [&'static str] {
             "env-cartpole",
             "env-highway",
             "agent-dqn",
+            "experiments",
         ],
         "fuzz-harness" => &[
             "rl-core",

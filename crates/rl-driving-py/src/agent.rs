@@ -8,10 +8,9 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArr
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::value_error;
+use experiments::evaluate::AGENT_ENV_FILE;
 
-/// The file beside a saved agent that records the env config it was trained on.
-const AGENT_ENV_FILE: &str = "env.json";
+use crate::value_error;
 
 /// A saved agent's network and the env config saved beside it.
 #[pyclass(module = "rl_driving._native", frozen)]

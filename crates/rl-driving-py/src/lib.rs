@@ -3,7 +3,8 @@
 //! The binding is thin: it converts at the boundary (JSON config dicts to
 //! configs, numpy arrays to and from slices) and calls the library crates; no
 //! simulation logic lives here. Saved agents (`AgentCore`) load through `agent-dqn`, with
-//! its checks. The pure-Python package `rl_driving` (in
+//! its checks. `train_highway` runs one seed of the runner's highway training
+//! (`experiments`) with the GIL released. The pure-Python package `rl_driving` (in
 //! `python/`) wraps these classes into Gymnasium envs and vector envs.
 //!
 //! Errors cross as Python exceptions with the Rust message: `ValueError` for a
@@ -18,6 +19,7 @@ mod agent;
 mod cartpole;
 mod highway;
 mod taxi;
+mod train;
 mod vector;
 
 /// A Rust error as a Python `ValueError` with the same message.
@@ -72,6 +74,8 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<taxi::TaxiCore>()?;
     m.add_class::<agent::AgentCore>()?;
     m.add_function(wrap_pyfunction!(highway::highway_default_config, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train_highway, m)?)?;
+    m.add_function(wrap_pyfunction!(train::line_chart, m)?)?;
     Ok(())
 }
 

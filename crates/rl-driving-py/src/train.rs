@@ -1,0 +1,232 @@
+//! `train_highway` and `line_chart`: the runner's training of one seed of a highway run,
+//! and its figures, called from Python (`rl_driving.train`, `rl_driving.sweep`).
+//!
+//! The training is `experiments::highway::run_watched` with one seed, exactly what
+//! `cargo xtask reproduce <run> --seed S --seeds 1` runs: the same presets, files and
+//! numbers. It runs with the GIL released; the watcher takes the GIL back only to call
+//! `on_report` at each checkpoint and to look for a pending Ctrl-C at each episode end.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use experiments::highway::{self, HighwayArgs};
+use experiments::plot::{Series, line_chart as draw_line_chart};
+use experiments::train::{EpisodeEnd, EpisodeRecord, TrainObserver};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// What the watcher has heard since its last report.
+#[derive(Debug, Default)]
+struct Heard {
+    /// Episodes finished in all.
+    episodes: u64,
+    /// Returns and crash flags of the episodes since the last report.
+    returns: Vec<f64>,
+    crashes: u64,
+    /// The latest validation since the last report: (step, mean greedy return).
+    validation: Option<(u64, f64)>,
+}
+
+/// Calls `on_report` from the training thread and keeps the first Python error it raised
+/// (or a pending KeyboardInterrupt), which stops the training and is raised again.
+struct Reporter {
+    on_report: Option<Py<PyAny>>,
+    /// Report after each validation too (runs that keep no checkpoints).
+    on_validation: bool,
+    heard: Mutex<Heard>,
+    error: Mutex<Option<PyErr>>,
+}
+
+/// The error that stops the training after a Python exception; the exception itself is
+/// kept in [`Reporter::error`].
+#[derive(Debug)]
+struct PythonRaised;
+
+impl std::fmt::Display for PythonRaised {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("stopped by a Python exception")
+    }
+}
+
+impl std::error::Error for PythonRaised {}
+
+impl Reporter {
+    fn heard(&self) -> std::sync::MutexGuard<'_, Heard> {
+        self.heard.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn keep(&self, err: PyErr) -> anyhow::Error {
+        let mut slot = self.error.lock().unwrap_or_else(|e| e.into_inner());
+        slot.get_or_insert(err);
+        PythonRaised.into()
+    }
+
+    /// Calls `on_report` with what was heard since the last report.
+    fn report(&self, step: u64, checkpoint: Option<&Path>) -> anyhow::Result<()> {
+        let Some(callback) = &self.on_report else {
+            return Ok(());
+        };
+        let (episodes, returns, crashes, validation) = {
+            let mut heard = self.heard();
+            let returns = std::mem::take(&mut heard.returns);
+            let crashes = std::mem::take(&mut heard.crashes);
+            (heard.episodes, returns, crashes, heard.validation.take())
+        };
+        Python::attach(|py| {
+            let report = PyDict::new(py);
+            report.set_item("step", step)?;
+            report.set_item("episodes", episodes)?;
+            let n = returns.len();
+            report.set_item(
+                "episode_return_mean",
+                (n > 0).then(|| returns.iter().sum::<f64>() / n as f64),
+            )?;
+            report.set_item(
+                "episode_crash_rate",
+                (n > 0).then(|| crashes as f64 / n as f64),
+            )?;
+            report.set_item("validation_return", validation.map(|(_, score)| score))?;
+            report.set_item("checkpoint", checkpoint.map(Path::to_path_buf))?;
+            callback.call1(py, (report,)).map(drop)
+        })
+        .map_err(|e| self.keep(e))
+    }
+}
+
+impl TrainObserver for &Reporter {
+    fn resumed(&mut self, _seed: u64, _step: u64, episodes: &[EpisodeRecord]) {
+        self.heard().episodes = episodes.len() as u64;
+    }
+
+    fn episode(&mut self, end: &EpisodeEnd<'_>) -> anyhow::Result<()> {
+        {
+            let mut heard = self.heard();
+            heard.episodes += 1;
+            heard.returns.push(end.record.ret);
+            heard.crashes += u64::from(end.record.crashed);
+        }
+        Python::attach(|py| py.check_signals()).map_err(|e| self.keep(e))
+    }
+
+    fn validated(&mut self, _seed: u64, step: u64, score: f64) -> anyhow::Result<()> {
+        self.heard().validation = Some((step, score));
+        if self.on_validation {
+            self.report(step, None)?;
+        }
+        // An imitation round plays no training episodes: look for a Ctrl-C here too.
+        Python::attach(|py| py.check_signals()).map_err(|e| self.keep(e))
+    }
+
+    fn checkpoint(&mut self, _seed: u64, step: u64, dir: &Path) -> anyhow::Result<()> {
+        self.report(step, Some(dir))
+    }
+}
+
+/// An error of the runner as a Python exception: `OSError` for a file that could not be
+/// read or written, `RuntimeError` for the rest (another run writing in the folder, a
+/// checkpoint of another run).
+fn run_error(e: anyhow::Error) -> PyErr {
+    let message = format!("{e:#}");
+    if e.chain().any(|c| c.is::<std::io::Error>()) {
+        PyOSError::new_err(message)
+    } else {
+        PyRuntimeError::new_err(message)
+    }
+}
+
+/// One seed of the highway run `experiment` into `out`; returns `summary.json`'s text.
+#[pyfunction]
+#[pyo3(signature = (experiment, out, seed, steps=None, overrides=Vec::new(), env_overrides=Vec::new(),
+                    resume=false, checkpoint_every=highway::DEFAULT_CHECKPOINT_EVERY, eval_episodes=None,
+                    threads=1, on_report=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn train_highway(
+    py: Python<'_>,
+    experiment: &str,
+    out: PathBuf,
+    seed: i128,
+    steps: Option<u64>,
+    overrides: Vec<String>,
+    env_overrides: Vec<String>,
+    resume: bool,
+    checkpoint_every: u64,
+    eval_episodes: Option<usize>,
+    threads: usize,
+    on_report: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let Some(run) = highway::runs::by_name(experiment) else {
+        let known: Vec<&str> = highway::runs::all_runs().iter().map(|r| r.name).collect();
+        return Err(PyValueError::new_err(format!(
+            "unknown experiment `{experiment}`; the known ones are: {}",
+            known.join(", ")
+        )));
+    };
+    let seed = crate::seed(Some(seed))?.unwrap_or_default();
+    if steps == Some(0) {
+        return Err(PyValueError::new_err("steps must be at least 1"));
+    }
+    if eval_episodes.is_some_and(|n| !(1..=100_000).contains(&n)) {
+        return Err(PyValueError::new_err(
+            "eval_episodes must be in [1, 100000]",
+        ));
+    }
+    if !(1..=1024).contains(&threads) {
+        return Err(PyValueError::new_err("threads must be in [1, 1024]"));
+    }
+    let args = HighwayArgs {
+        seed,
+        seeds: 1,
+        steps,
+        eval_episodes,
+        overrides,
+        env_overrides,
+        checkpoint_every,
+        resume,
+        threads: Some(threads),
+        ..HighwayArgs::new(out)
+    };
+    highway::check_args(&run, &args).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    let reporter = Reporter {
+        on_report,
+        on_validation: run.imitation.is_some() || checkpoint_every == 0,
+        heard: Mutex::default(),
+        error: Mutex::default(),
+    };
+    let result = py.detach(|| highway::run_watched(&run, &args, &reporter));
+    if let Some(err) = reporter
+        .error
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+    {
+        return Err(err);
+    }
+    let summary = result.map_err(run_error)?;
+    serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// One line of a chart from Python: its name, its points, and its band (empty, or one
+/// `(x, low, high)` per point).
+type Line = (String, Vec<(f64, f64)>, Vec<(f64, f64, f64)>);
+
+/// Draws lines (each `(name, points, band)`, `band` empty or one `(x, low, high)` per
+/// point) into an SVG file, as the runner draws its figures.
+#[pyfunction]
+pub fn line_chart(
+    path: PathBuf,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: Vec<Line>,
+) -> PyResult<()> {
+    let series: Vec<Series> = lines
+        .into_iter()
+        .enumerate()
+        .map(|(colour, (name, points, band))| {
+            let mut line = Series::line(name, points, colour);
+            line.band = band;
+            line
+        })
+        .collect();
+    draw_line_chart(&path, title, x_label, y_label, &series).map_err(run_error)
+}
