@@ -12,6 +12,9 @@ Importing the package registers, in its own namespace:
 lets the child processes of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` find the envs.
 The highway and CartPole ids have a native vector env:
 ``gymnasium.make_vec(id, num_envs, vectorization_mode="vector_entry_point")``.
+
+``rl_driving.train`` trains one seed of a highway experiment as ``cargo xtask reproduce``
+does; ``python -m rl_driving.sweep`` runs settings x seeds of one on Ray Tune.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -20,6 +23,7 @@ from rl_driving._native import __version__
 from rl_driving.agents import Agent, load_agent
 from rl_driving.classic import CartPoleEnv, TaxiEnv
 from rl_driving.highway import HighwayEnv, HighwayFastEnv, load_scene
+from rl_driving.training import train
 from rl_driving.vector import CartPoleVectorEnv, HighwayFastVectorEnv, HighwayVectorEnv
 
 __all__ = [
@@ -34,6 +38,7 @@ __all__ = [
     "__version__",
     "load_agent",
     "load_scene",
+    "train",
 ]
 
 # (id, entry point, vector entry point, max_episode_steps, reward_threshold), as Gymnasium and

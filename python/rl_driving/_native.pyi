@@ -1,5 +1,6 @@
 """Type stubs of ``rl_driving._native``, the Rust module (crates/rl-driving-py)."""
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -19,6 +20,26 @@ _InfoArrays = tuple[
 ]
 
 def highway_default_config(env_id: str) -> str: ...
+def train_highway(
+    experiment: str,
+    out: str,
+    seed: int,
+    steps: int | None = None,
+    overrides: list[str] = ...,
+    env_overrides: list[str] = ...,
+    resume: bool = False,
+    checkpoint_every: int = 10000,
+    eval_episodes: int | None = None,
+    threads: int = 1,
+    on_report: Callable[[dict[str, Any]], Any] | None = None,
+) -> str: ...
+def line_chart(
+    path: str,
+    title: str,
+    x_label: str,
+    y_label: str,
+    lines: list[tuple[str, list[tuple[float, float]], list[tuple[float, float, float]]]],
+) -> None: ...
 
 class HighwayCore:
     def __init__(self, config_json: str) -> None: ...

@@ -1,0 +1,130 @@
+"""rl_driving.train: one seed of the runner's highway training, its reports and its errors."""
+
+import json
+import shutil
+import threading
+
+import pytest
+
+import rl_driving
+
+# A run too short to learn, but long enough to update the network and write checkpoints.
+SHORT = {
+    "steps": 300,
+    "set": {"learning_starts": 100},
+    "checkpoint_every": 100,
+    "eval_episodes": 2,
+}
+
+
+def test_a_run_writes_the_runner_s_files_and_reports_at_each_checkpoint(tmp_path):
+    reports = []
+    summary = rl_driving.train(
+        "highway-ddqn", tmp_path / "run", seed=2, on_report=reports.append, **SHORT
+    )
+    assert summary["experiment"] == "highway-ddqn"
+    m = summary["metrics"]
+    assert m["seeds"] == [2] and m["train_steps"] == 300
+    assert m["eval"]["episodes"] == 2
+    for name in ("config.json", "metrics.jsonl", "summary.json", "model_seed2/model.safetensors"):
+        assert (tmp_path / "run" / name).exists(), name
+    assert json.loads((tmp_path / "run" / "summary.json").read_text()) == summary
+    # A checkpoint at the first episode end after every 100 steps, and at the end.
+    steps = [r["step"] for r in reports]
+    assert steps == sorted(steps) and steps[-1] == 300 and len(steps) >= 3
+    assert all(r["checkpoint"] is not None for r in reports)
+    assert reports[-1]["episodes"] == m["train_episodes"]
+    assert all(r["validation_return"] is None for r in reports)
+    lines = (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()
+    first = [json.loads(line) for line in lines if json.loads(line)["step"] <= steps[0]]
+    assert reports[0]["episode_return_mean"] == pytest.approx(
+        sum(e["return"] for e in first) / len(first)
+    )
+
+
+def test_an_exception_in_on_report_stops_the_run_and_resume_ends_as_an_uninterrupted_run(
+    tmp_path,
+):
+    whole = rl_driving.train("highway-ddqn", tmp_path / "whole", seed=1, **SHORT)
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_the_second(report):
+        if report["step"] > 100:
+            raise Stop(report["step"])
+
+    with pytest.raises(Stop):
+        rl_driving.train(
+            "highway-ddqn", tmp_path / "cut", seed=1, on_report=stop_at_the_second, **SHORT
+        )
+    assert not (tmp_path / "cut" / "summary.json").exists()
+    # The checkpoint the raising report announced is kept, and the run resumes from it.
+    resumed = rl_driving.train("highway-ddqn", tmp_path / "cut", seed=1, resume=True, **SHORT)
+    assert resumed["metrics"]["eval"] == whole["metrics"]["eval"]
+    assert resumed["metrics"]["mean_curve"] == whole["metrics"]["mean_curve"]
+    model = "model_seed1/model.safetensors"
+    assert (tmp_path / "cut" / model).read_bytes() == (tmp_path / "whole" / model).read_bytes()
+
+
+def test_the_gil_is_released_while_training(tmp_path):
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(1)
+            done.wait(0.001)
+
+    thread = threading.Thread(target=tick)
+    thread.start()
+    try:
+        rl_driving.train(
+            "highway-ddqn", tmp_path / "run", seed=0, **{**SHORT, "steps": 1500, "eval_episodes": 5}
+        )
+    finally:
+        done.set()
+        thread.join()
+    # Without the GIL released the other thread would not run until the training returned.
+    assert len(ticks) > 20
+
+
+def test_a_resumed_run_refuses_a_checkpoint_of_another_run(tmp_path):
+    rl_driving.train("highway-ddqn", tmp_path / "run", seed=0, **SHORT)
+    (tmp_path / "run" / "summary.json").unlink()
+    with pytest.raises(RuntimeError, match="another run"):
+        rl_driving.train(
+            "highway-ddqn", tmp_path / "run", seed=0, resume=True, **SHORT | {"steps": 400}
+        )
+    shutil.rmtree(tmp_path / "run")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"experiment": "highway-fast"}, ValueError, "known ones are: highway-dqn, highway-ddqn"),
+        ({"set": {"learning_rat": 1e-4}}, ValueError, "unknown config key `learning_rat`"),
+        ({"set": {"batch_size": "many"}}, ValueError, "wrong type"),
+        ({"env_set": {"lanes_count": 0}}, ValueError, "lanes_count"),
+        ({"env_set": {"lane_count": 3}}, ValueError, "lane_count"),
+        ({"steps": 0}, ValueError, "steps must be at least 1"),
+        ({"seed": -1}, ValueError, "seed must be at least 0"),
+        ({"seed": 1.5}, TypeError, "seed must be an int"),
+        ({"eval_episodes": 0}, ValueError, "eval_episodes"),
+        ({"threads": 0}, ValueError, "threads"),
+        ({"set": [("learning_rate", 1e-4)]}, TypeError, "set must be a dict"),
+        ({"set": {"learning_rate": float("nan")}}, ValueError, "finite"),
+        ({"on_report": 3}, TypeError, "on_report must be callable"),
+        (
+            {"experiment": "highway-best", "resume": True},
+            ValueError,
+            "keeps no checkpoints",
+        ),
+    ],
+)
+def test_bad_input_is_an_exception_naming_what_is_wrong(tmp_path, kwargs, error, match):
+    args = {"experiment": "highway-ddqn", "out": tmp_path / "run", **SHORT, **kwargs}
+    with pytest.raises(error, match=match):
+        rl_driving.train(args.pop("experiment"), args.pop("out"), **args)
+    # Refused before anything is written.
+    assert not (tmp_path / "run").exists()
