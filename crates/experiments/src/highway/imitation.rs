@@ -92,6 +92,24 @@ impl ImitationPlan {
                 im.unsafe_penalty
             );
         }
+        if !(0.0..=1.0).contains(&im.teacher_share) {
+            bail!(
+                "imitation teacher_share = {}: allowed: a probability in [0, 1]",
+                im.teacher_share
+            );
+        }
+        if !(im.learning_rate.is_finite() && im.learning_rate > 0.0) {
+            bail!(
+                "imitation learning_rate = {}: allowed: a finite number > 0",
+                im.learning_rate
+            );
+        }
+        ShieldConfig {
+            min_gap: im.margin_gap,
+            min_ttc: im.margin_ttc,
+            ..ShieldConfig::default()
+        }
+        .validate()?;
         let per_round = labels.div_ceil(im.rounds as u64);
         Ok(ImitationPlan {
             rounds: im.rounds,

@@ -590,15 +590,51 @@ fn collect_metrics(
     }
 }
 
-/// The agent's config and the env configs of `run` under `args`, or why they are refused.
-fn configs(run: &Run, args: &HighwayArgs) -> Result<(DqnConfig, EnvConfigs)> {
-    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
+/// A run's configs under the command line's changes.
+struct Configs {
+    dqn: DqnConfig,
+    envs: EnvConfigs,
+    /// The imitation settings of an imitation run.
+    imitation: Option<Imitation>,
+}
+
+/// The configs of `run` under `args`, or why they are refused. In an imitation run, a
+/// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
+fn configs(run: &Run, args: &HighwayArgs) -> Result<Configs> {
+    let mut dqn_overrides = args.overrides.clone();
+    let mut imitation = None;
+    let mut imitation_keys = Vec::new();
+    if let Some(im) = &run.imitation {
+        imitation_refusals(args)?;
+        let value = serde_json::to_value(im).context("serialising the imitation settings")?;
+        imitation_keys = value
+            .as_object()
+            .map_or(Vec::new(), |o| o.keys().cloned().collect());
+        let ours;
+        (ours, dqn_overrides) = args.overrides.iter().cloned().partition(|item| {
+            let key = item.split_once('=').map_or(item.as_str(), |(k, _)| k);
+            imitation_keys.iter().any(|k| k == key.trim())
+        });
+        imitation = Some(crate::overrides::apply(im, &ours)?);
+    }
+    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &dqn_overrides).map_err(|e| {
+        if imitation_keys.is_empty() || !e.to_string().starts_with("unknown config key") {
+            return e;
+        }
+        // The refusal lists the network's keys; the imitation's are allowed too.
+        imitation_keys.sort();
+        anyhow::anyhow!("{e}; and of the imitation: {}", imitation_keys.join(", "))
+    })?;
     dqn.validate()?;
     let envs = EnvConfigs::new(run, &args.env_overrides)?;
-    if run.imitation.is_some() {
-        imitation_refusals(args)?;
+    if let Some(im) = &imitation {
+        imitation::ImitationPlan::new(im, &dqn, args.steps.unwrap_or(run.steps))?;
     }
-    Ok((dqn, envs))
+    Ok(Configs {
+        dqn,
+        envs,
+        imitation,
+    })
 }
 
 /// Checks `args` for `run` as [`run`] does before it writes anything: an error is a bad
@@ -624,7 +660,11 @@ where
     let out = args.out_for(run.name);
 
     // Configs.
-    let (dqn, envs) = configs(run, args)?;
+    let Configs {
+        dqn,
+        envs,
+        imitation,
+    } = configs(run, args)?;
     let steps = args.steps.unwrap_or(run.steps);
     let eval_episodes = args.eval_episodes.unwrap_or(run.eval_episodes);
     let _lock = create_run_dir(&out)?;
@@ -635,7 +675,7 @@ where
         &json!({"experiment": run.name, "about": run.about, "seeds": seeds, "train_steps": steps,
                 "eval_episodes_per_seed": eval_episodes, "env": envs.train.to_json(),
                 "eval_configs": {"default": envs.default_reward.to_json(), "study_appendix_iii_2": envs.other_traffic.to_json()},
-                "dqn": dqn, "shield_training": shield_training, "imitation": run.imitation,
+                "dqn": dqn, "shield_training": shield_training, "imitation": imitation,
                 "validate_every": args.validate_every.or(run.validate_every)}),
     )?;
 
@@ -646,7 +686,7 @@ where
         run.about,
         seeds.len()
     );
-    let (mut trained, train_seconds) = match &run.imitation {
+    let (mut trained, train_seconds) = match &imitation {
         Some(im) => imitate_seeds(
             im,
             &dqn,
@@ -684,7 +724,7 @@ where
         &trained,
         &envs,
         eval_episodes,
-        run.imitation.is_some(),
+        imitation.is_some(),
         args.threads(),
     )?;
     if run.gifs
@@ -807,4 +847,65 @@ pub fn run_all(
         out.display()
     );
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_set(items: &[&str]) -> HighwayArgs {
+        HighwayArgs {
+            overrides: items.iter().map(|s| s.to_string()).collect(),
+            ..HighwayArgs::new(PathBuf::from("unused"))
+        }
+    }
+
+    #[test]
+    fn an_imitation_run_s_set_keys_change_the_imitation_or_the_network() {
+        let best = runs::best();
+        let c = configs(
+            &best,
+            &with_set(&["margin_gap=8", "learning_rate=0.001", "batch_size=64"]),
+        )
+        .unwrap();
+        let im = c.imitation.unwrap();
+        assert_eq!(im.margin_gap, 8.0);
+        // A key both have is the imitation's: its learning rate is the one used.
+        assert_eq!(im.learning_rate, 1e-3);
+        assert_eq!(c.dqn.learning_rate, best.dqn.learning_rate);
+        assert_eq!(c.dqn.batch_size, 64);
+        assert_eq!(im.rounds, best.imitation.unwrap().rounds);
+
+        let err = configs(&best, &with_set(&["margin_gapp=8"]))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("`margin_gapp`") && err.contains("margin_ttc"),
+            "{err}"
+        );
+        for bad in [
+            "teacher_share=1.5",
+            "rounds=0",
+            "learning_rate=-1",
+            "margin_ttc=-2",
+        ] {
+            assert!(configs(&best, &with_set(&[bad])).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_dqn_run_s_set_keys_are_the_network_s_alone() {
+        let run = runs::by_name("highway-ddqn").unwrap();
+        let c = configs(&run, &with_set(&["double_q=false"])).unwrap();
+        assert!(!c.dqn.double_q && c.imitation.is_none());
+        let err = configs(&run, &with_set(&["margin_gap=8"]))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("`margin_gap`") && !err.contains("of the imitation"),
+            "{err}"
+        );
+    }
 }
