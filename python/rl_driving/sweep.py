@@ -34,6 +34,7 @@ import math
 import os
 import shutil
 import sys
+import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -205,19 +206,37 @@ def _trial(config: dict[str, Any]) -> None:
 
     spec = config["trial"]
     seed = spec["seed"]
-    # The trial's working directory (Tune's default); Tune syncs it to the storage.
-    run_dir = Path.cwd() / "run"
-    checkpoints = run_dir / "checkpoints"
     restored = tune.get_checkpoint()
-    shutil.rmtree(checkpoints if restored else run_dir, ignore_errors=True)
-    if restored is not None:
-        with restored.as_directory() as saved:
-            shutil.copytree(saved, checkpoints / f"seed{seed}")
+    # The run trains in a folder of its own outside the trial's working directory, which
+    # Tune copies to the storage as it goes: the checkpoints, which Tune stores already,
+    # stay out of it. At the end the rest of the run folder moves in, as `run/`.
+    with tempfile.TemporaryDirectory(prefix="rl-driving-trial-") as scratch:
+        run_dir = Path(scratch) / "run"
+        if restored is not None:
+            with restored.as_directory() as saved:
+                shutil.copytree(saved, run_dir / "checkpoints" / f"seed{seed}")
+        summary, report_seconds = _train_reporting(config, run_dir, restored is not None)
+        kept = Path.cwd() / "run"
+        shutil.rmtree(kept, ignore_errors=True)
+        shutil.copytree(run_dir, kept, ignore=shutil.ignore_patterns("checkpoints", ".lock"))
+    # The time the run spent in Tune's reports (checkpoint copies) is inside its own.
+    tune.report({**final_metrics(summary), "report_seconds": report_seconds, "done": True})
+
+
+def _train_reporting(
+    config: dict[str, Any], run_dir: Path, resume: bool
+) -> tuple[dict[str, Any], float]:
+    """Trains the trial's run in ``run_dir``, reporting each checkpoint to Tune."""
+    from ray import tune
+
+    spec = config["trial"]
     fail_after = config.get("fail_after_reports")
     reports = 0
+    report_seconds = 0.0
 
     def on_report(report: dict[str, Any]) -> None:
-        nonlocal reports
+        nonlocal reports, report_seconds
+        started = time.perf_counter()
         metrics = {k: v for k, v in report.items() if k != "checkpoint" and v is not None}
         metrics["done"] = False
         if report["checkpoint"] is not None:
@@ -225,24 +244,25 @@ def _trial(config: dict[str, Any]) -> None:
             tune.report(metrics, checkpoint=checkpoint)
         else:
             tune.report(metrics)
+        report_seconds += time.perf_counter() - started
         reports += 1
-        if fail_after is not None and restored is None and reports >= fail_after:
+        if fail_after is not None and not resume and reports >= fail_after:
             raise SimulatedInterruption(f"interrupted after {reports} reports, as asked")
 
     summary = train(
         config["experiment"],
         run_dir,
-        seed=seed,
+        seed=spec["seed"],
         steps=config["steps"],
         set=spec["set"],
         env_set=spec["env_set"],
-        resume=restored is not None,
+        resume=resume,
         on_report=on_report,
         checkpoint_every=config["checkpoint_every"],
         eval_episodes=config["eval_episodes"],
         threads=1,
     )
-    tune.report({**final_metrics(summary), "done": True})
+    return summary, report_seconds
 
 
 def _trial_dirname(trial: Any) -> str:
@@ -250,17 +270,23 @@ def _trial_dirname(trial: Any) -> str:
     return f"setting{spec['setting']}_seed{spec['seed']}_{trial.trial_id}"
 
 
-def _start_ray(address: str | None, cpus: int | None, verbose: bool) -> bool:
-    """Connects to the cluster at ``address``, or starts Ray on this machine's loopback.
-
-    Returns whether this call started Ray (and so should shut it down).
-    """
+def _ray_environment(verbose: bool) -> None:
+    """Ray's settings that are read when it is imported."""
+    # A sweep reports nothing to Ray's usage statistics.
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     # Ray's warning that it will stop overriding device variables (no GPU is used here).
     os.environ.setdefault("RAY_ACCEL_ENV_VAR_OVERRIDE_ON_ZERO", "0")
     if not verbose:
         # Tune warns when trials checkpoint often, which short trials do by design.
         os.environ.setdefault("TUNE_WARN_EXCESSIVE_EXPERIMENT_CHECKPOINT_SYNC_THRESHOLD_S", "0")
+
+
+def _start_ray(address: str | None, cpus: int | None, verbose: bool) -> bool:
+    """Connects to the cluster at ``address``, or starts Ray on this machine's loopback.
+
+    Returns whether this call started Ray (and so should shut it down).
+    """
+    _ray_environment(verbose)
     import ray
 
     if ray.is_initialized():
@@ -339,8 +365,7 @@ def run_sweep(
             reports (a deterministic interruption).
 
     """
-    # Before Ray is imported: a sweep reports nothing to Ray's usage statistics.
-    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
+    _ray_environment(verbose)
     from ray import tune
 
     out = Path(out)
@@ -389,6 +414,7 @@ def run_sweep(
                     storage_path=storage,
                     failure_config=tune.FailureConfig(max_failures=max_failures),
                     checkpoint_config=tune.CheckpointConfig(num_to_keep=num_to_keep),
+                    # Each trial's `run/` (models, metrics, figures) reaches the storage.
                     sync_config=tune.SyncConfig(sync_artifacts=True),
                     verbose=1 if verbose else 0,
                 ),
@@ -419,7 +445,8 @@ def run_sweep(
     finished = [t for t in trials if t["metrics"] is not None]
     run_seconds = float(sum(t["metrics"]["run_seconds"] for t in finished))
     # The CPU time the sweep held (its concurrent trials times its length) that was not
-    # spent inside the trials' runs, per trial: trial start, reporting, checkpoint copies.
+    # spent inside the trials' runs, per trial: a trial's start and end, and scheduling.
+    # (Reports are inside the runs: `trial_report_seconds_mean`.)
     concurrent = min(slots, len(trials))
     timings = {
         "ray_start_seconds": ray_seconds,
@@ -430,6 +457,11 @@ def run_sweep(
             (fit_seconds * concurrent - run_seconds) / len(finished) if finished else math.nan
         ),
         "trial_steps_total": float(sum(t["metrics"]["step"] for t in finished)),
+        "trial_report_seconds_mean": (
+            float(np.mean([t["metrics"]["report_seconds"] for t in finished]))
+            if finished
+            else math.nan
+        ),
     }
     rows = setting_rows(spec, trials)
     comparisons = compare_settings(spec, trials)
@@ -439,7 +471,7 @@ def run_sweep(
 
 
 def _kept(key: str) -> bool:
-    return key in RESULT_KEYS or key in ("step", "train_seconds", "run_seconds")
+    return key in RESULT_KEYS or key in ("step", "train_seconds", "run_seconds", "report_seconds")
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -568,7 +600,7 @@ def _number(value: float, digits: int = 2) -> str:
 def table_markdown(result: SweepResult) -> str:
     """The per-setting table and the comparisons, as Markdown."""
     spec = result.spec
-    steps = "the experiment's" if spec.steps is None else f"{spec.steps:,}"
+    steps = "the experiment's own" if spec.steps is None else f"{spec.steps:,}"
     lines = [
         f"{spec.experiment}, {steps} steps, seeds {spec.seeds[0]}-{spec.seeds[-1]} "
         f"({len(spec.seeds)}); mean over seeds ± standard error",
@@ -650,7 +682,19 @@ def write_outputs(result: SweepResult) -> None:
         "comparisons": result.comparisons,
         "timings": result.timings,
     }
-    _write_atomic(out / "results.json", json.dumps(document, indent=2, allow_nan=True) + "\n")
+    text = json.dumps(_without_nan(document), indent=2, allow_nan=False)
+    _write_atomic(out / "results.json", text + "\n")
+
+
+def _without_nan(value: Any) -> Any:
+    """``value`` with every NaN (a standard error of one seed) as ``None``, for strict JSON."""
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _without_nan(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_without_nan(v) for v in value]
+    return value
 
 
 def _parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
@@ -745,7 +789,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.restore:
-            spec = SweepSpec.from_json(json.loads((Path(args.out) / SPEC_FILE).read_text()))
+            saved = Path(args.out) / SPEC_FILE
+            if not saved.exists():
+                raise FileNotFoundError(f"{saved} does not exist: there is no sweep to restore")
+            spec = SweepSpec.from_json(json.loads(saved.read_text()))
         elif args.experiment is None:
             parser.error("the experiment is required (unless --restore)")
         else:
@@ -769,8 +816,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(
         f"Ray started in {t['ray_start_seconds']:.1f} s; the sweep ran {t['fit_seconds']:.1f} s "
         f"on {t['cpus']:.0f} CPUs for {t['trial_run_seconds_total']:.1f} s of trial runs "
-        f"({t['trial_steps_total'] / t['fit_seconds']:.0f} training steps/s); overhead per "
-        f"trial {t['trial_overhead_seconds_mean']:.2f} s. Results in {result.out}"
+        f"({t['trial_steps_total'] / t['fit_seconds']:.0f} training steps/s); per trial, "
+        f"{t['trial_overhead_seconds_mean']:.2f} s outside its run and "
+        f"{t['trial_report_seconds_mean']:.2f} s of reports inside it. Results in {result.out}"
     )
     return 1 if result.failed else 0
 

@@ -93,6 +93,9 @@ def test_the_sweep_writes_its_table_figure_and_results(whole):
     assert len(trial_dirs) == 4
     for d in trial_dirs:
         assert len(list(d.glob("checkpoint_*"))) == 2, d
+        # The run folder reached the trial's folder, without the checkpoints Tune holds.
+        assert (d / "run" / "summary.json").exists(), d
+        assert not (d / "run" / "checkpoints").exists(), d
 
 
 def test_a_sweep_interrupted_and_restored_ends_with_the_uninterrupted_results(whole, tmp_path):
@@ -172,6 +175,7 @@ def test_the_command_line_refuses_bad_options_with_the_reason(tmp_path, capsys):
     assert code == 2
     assert "either --grid or --setting" in capsys.readouterr().err
     assert sweep.main(["--restore", "--out", out]) == 2
+    assert "no sweep to restore" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
 
 
