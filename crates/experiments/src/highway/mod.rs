@@ -369,7 +369,7 @@ fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
 }
 
 /// Trains every seed by imitation of the planner, one seed after the other, each
-/// collecting on every core.
+/// collecting on `threads` threads; `watcher` hears each round's validation.
 fn imitate_seeds<W>(
     im: &Imitation,
     dqn: &DqnConfig,
