@@ -128,3 +128,12 @@ def test_bad_input_is_an_exception_naming_what_is_wrong(tmp_path, kwargs, error,
         rl_driving.train(args.pop("experiment"), args.pop("out"), **args)
     # Refused before anything is written.
     assert not (tmp_path / "run").exists()
+
+
+def test_the_python_list_of_experiments_is_the_runner_s(tmp_path):
+    from rl_driving import _native
+
+    with pytest.raises(ValueError, match="known ones are") as e:
+        _native.train_highway("nope", str(tmp_path / "run"), 0)
+    known = str(e.value).split("known ones are: ")[1].split(", ")
+    assert tuple(known) == rl_driving.training.EXPERIMENTS
