@@ -32,6 +32,7 @@ def train_highway(
     eval_episodes: int | None = None,
     threads: int = 1,
     on_report: Callable[[dict[str, Any]], Any] | None = None,
+    dry_run: bool = False,
 ) -> str: ...
 def line_chart(
     path: str,

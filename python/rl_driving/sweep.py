@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 from rl_driving import _native
-from rl_driving.training import EXPERIMENTS, train
+from rl_driving.training import EXPERIMENTS, check_options, train
 
 # What a sweep folder records of the sweep, so that `restore` needs only the folder.
 SPEC_FILE = "sweep.json"
@@ -144,6 +144,25 @@ class SweepSpec:
         labels = [s.label for s in self.settings]
         if len(set(labels)) != len(labels):
             raise ValueError(f"the settings repeat one another: {labels}")
+
+    def check(self) -> None:
+        """Raises what a trial would raise for a bad option, before any trial starts.
+
+        An unknown ``set`` or ``env_set`` key, a value out of range or of the wrong type.
+        """
+        for setting in self.settings:
+            try:
+                check_options(
+                    self.experiment,
+                    seed=self.seeds[0],
+                    steps=self.steps,
+                    set=setting.set,
+                    env_set=setting.env_set,
+                    checkpoint_every=self.checkpoint_every,
+                    eval_episodes=self.eval_episodes,
+                )
+            except (TypeError, ValueError) as e:
+                raise ValueError(f"setting {setting.label}: {e}") from None
 
     def to_json(self) -> dict[str, Any]:
         """The spec as written in ``sweep.json``."""
@@ -369,6 +388,13 @@ def run_sweep(
     from ray import tune
 
     out = Path(out)
+    spec.check()
+    if cpus is not None and cpus < 1:
+        raise ValueError(f"cpus must be at least 1 (one trial runs per CPU), got {cpus}")
+    if max_failures < 0:
+        raise ValueError(f"max_failures must be at least 0, got {max_failures}")
+    if num_to_keep < 1:
+        raise ValueError(f"num_to_keep must be at least 1, got {num_to_keep}")
     storage, name = _storage(out, address, storage_path)
     experiment_path = f"{storage.rstrip('/')}/{name}"
     spec_path = out / SPEC_FILE

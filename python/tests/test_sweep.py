@@ -130,6 +130,26 @@ def test_restoring_needs_the_same_sweep(whole, tmp_path):
         sweep.run_sweep(SPEC, tmp_path / "none", restore=True)
 
 
+@pytest.mark.parametrize(
+    ("changes", "options", "match"),
+    [
+        ({"settings": (sweep.Setting({"learning_rat": 1e-4}),)}, {}, "unknown config key"),
+        ({"settings": (sweep.Setting({}, {"lanes_count": 0}),)}, {}, "lanes_count"),
+        ({"settings": (sweep.Setting({"batch_size": "many"}),)}, {}, "wrong type"),
+        ({"eval_episodes": 0}, {}, "eval_episodes"),
+        ({"checkpoint_every": -1}, {}, "checkpoint_every"),
+        ({}, {"cpus": 0}, "cpus must be at least 1"),
+        ({}, {"max_failures": -1}, "max_failures"),
+        ({}, {"num_to_keep": 0}, "num_to_keep"),
+    ],
+)
+def test_a_bad_option_is_refused_before_any_trial_starts(tmp_path, changes, options, match):
+    spec = sweep.SweepSpec(**{**SPEC.__dict__, **changes})
+    with pytest.raises(ValueError, match=match):
+        sweep.run_sweep(spec, tmp_path / "s", **options)
+    assert not (tmp_path / "s").exists()
+
+
 def test_a_cluster_sweep_needs_a_shared_storage_path(tmp_path):
     with pytest.raises(ValueError, match="--storage-path"):
         sweep.run_sweep(SPEC, tmp_path / "s", address="127.0.0.1:6379")
@@ -174,6 +194,8 @@ def test_the_command_line_refuses_bad_options_with_the_reason(tmp_path, capsys):
     code = sweep.main(["highway-ddqn", "--out", out, "--grid", "set.a=[1]", "--setting", "{}"])
     assert code == 2
     assert "either --grid or --setting" in capsys.readouterr().err
+    assert sweep.main(["highway-ddqn", "--out", out, "--grid", "set.learning_rat=[1e-4]"]) == 2
+    assert "unknown config key `learning_rat`" in capsys.readouterr().err
     assert sweep.main(["--restore", "--out", out]) == 2
     assert "no sweep to restore" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()

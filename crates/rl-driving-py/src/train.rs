@@ -136,10 +136,11 @@ fn run_error(e: anyhow::Error) -> PyErr {
 }
 
 /// One seed of the highway run `experiment` into `out`; returns `summary.json`'s text.
+/// With `dry_run`, only checks the options as the run would and returns an empty string.
 #[pyfunction]
 #[pyo3(signature = (experiment, out, seed, steps=None, overrides=Vec::new(), env_overrides=Vec::new(),
                     resume=false, checkpoint_every=highway::DEFAULT_CHECKPOINT_EVERY, eval_episodes=None,
-                    threads=1, on_report=None))]
+                    threads=1, on_report=None, dry_run=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn train_highway(
     py: Python<'_>,
@@ -154,6 +155,7 @@ pub fn train_highway(
     eval_episodes: Option<usize>,
     threads: usize,
     on_report: Option<Py<PyAny>>,
+    dry_run: bool,
 ) -> PyResult<String> {
     let Some(run) = highway::runs::by_name(experiment) else {
         let known: Vec<&str> = highway::runs::all_runs().iter().map(|r| r.name).collect();
@@ -187,6 +189,9 @@ pub fn train_highway(
         ..HighwayArgs::new(out)
     };
     highway::check_args(&run, &args).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    if dry_run {
+        return Ok(String::new());
+    }
     let reporter = Reporter {
         on_report,
         on_validation: run.imitation.is_some() || checkpoint_every == 0,
