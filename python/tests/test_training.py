@@ -1,8 +1,11 @@
 """rl_driving.train: one seed of the runner's highway training, its reports and its errors."""
 
+import _thread
 import json
 import shutil
+import signal
 import threading
+import time
 
 import pytest
 
@@ -87,6 +90,24 @@ def test_the_gil_is_released_while_training(tmp_path):
         thread.join()
     # Without the GIL released the other thread would not run until the training returned.
     assert len(ticks) > 20
+
+
+def test_ctrl_c_stops_the_training_soon_and_raises_keyboard_interrupt(tmp_path):
+    # 200,000 steps would take half a minute or more; Ctrl-C (as the main thread receives
+    # it) after a moment stops the run at its next episode end.
+    # Python's own handler, whatever an earlier test (Ray's) left installed.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    started = time.monotonic()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            rl_driving.train("highway-dqn", tmp_path / "run", steps=200_000, eval_episodes=2)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    assert time.monotonic() - started < 5.0
+    assert not (tmp_path / "run" / "summary.json").exists()
 
 
 def test_a_resumed_run_refuses_a_checkpoint_of_another_run(tmp_path):

@@ -3,11 +3,16 @@
 //!
 //! The training is `experiments::highway::run_watched` with one seed, exactly what
 //! `cargo xtask reproduce <run> --seed S --seeds 1` runs: the same presets, files and
-//! numbers. It runs with the GIL released; the watcher takes the GIL back only to call
-//! `on_report` at each checkpoint and to look for a pending Ctrl-C at each episode end.
+//! numbers. It runs on threads of its own with the GIL released; the watcher takes the
+//! GIL only to call `on_report` at each checkpoint. The calling thread, the one Python
+//! delivers signals to, waits and looks for a pending Ctrl-C every 50 ms; the training
+//! stops at its next episode end after one.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
 
 use experiments::highway::{self, HighwayArgs};
 use experiments::plot::{Series, line_chart as draw_line_chart};
@@ -36,6 +41,8 @@ struct Reporter {
     on_validation: bool,
     heard: Mutex<Heard>,
     error: Mutex<Option<PyErr>>,
+    /// Set once the calling thread saw a Ctrl-C (its KeyboardInterrupt is in `error`).
+    interrupted: AtomicBool,
 }
 
 /// The error that stops the training after a Python exception; the exception itself is
@@ -54,6 +61,14 @@ impl std::error::Error for PythonRaised {}
 impl Reporter {
     fn heard(&self) -> std::sync::MutexGuard<'_, Heard> {
         self.heard.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Stops the training once the calling thread has seen a Ctrl-C.
+    fn unless_interrupted(&self) -> anyhow::Result<()> {
+        if self.interrupted.load(Ordering::Relaxed) {
+            return Err(PythonRaised.into());
+        }
+        Ok(())
     }
 
     fn keep(&self, err: PyErr) -> anyhow::Error {
@@ -106,7 +121,7 @@ impl TrainObserver for &Reporter {
             heard.returns.push(end.record.ret);
             heard.crashes += u64::from(end.record.crashed);
         }
-        Python::attach(|py| py.check_signals()).map_err(|e| self.keep(e))
+        self.unless_interrupted()
     }
 
     fn validated(&mut self, _seed: u64, step: u64, score: f64) -> anyhow::Result<()> {
@@ -115,7 +130,7 @@ impl TrainObserver for &Reporter {
             self.report(step, None)?;
         }
         // An imitation round plays no training episodes: look for a Ctrl-C here too.
-        Python::attach(|py| py.check_signals()).map_err(|e| self.keep(e))
+        self.unless_interrupted()
     }
 
     fn checkpoint(&mut self, _seed: u64, step: u64, dir: &Path) -> anyhow::Result<()> {
@@ -197,8 +212,37 @@ pub fn train_highway(
         on_validation: run.imitation.is_some() || checkpoint_every == 0,
         heard: Mutex::default(),
         error: Mutex::default(),
+        interrupted: AtomicBool::new(false),
     };
-    let result = py.detach(|| highway::run_watched(&run, &args, &reporter));
+    let result = std::thread::scope(|scope| {
+        let (done, finished) = mpsc::channel();
+        let (run, args, reporter) = (&run, &args, &reporter);
+        scope.spawn(move || {
+            let _ = done.send(highway::run_watched(run, args, reporter));
+        });
+        let mut finished = finished;
+        loop {
+            // The receiver goes into the GIL-free wait and comes back (it is Send, not Sync).
+            let (waited, receiver) = py.detach(move || {
+                let waited = finished.recv_timeout(Duration::from_millis(50));
+                (waited, finished)
+            });
+            finished = receiver;
+            match waited {
+                Ok(result) => return result,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        reporter.keep(e);
+                        reporter.interrupted.store(true, Ordering::Relaxed);
+                    }
+                }
+                // The training thread panicked; the scope raises its panic.
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(anyhow::anyhow!("the training thread panicked"));
+                }
+            }
+        }
+    });
     if let Some(err) = reporter
         .error
         .into_inner()
