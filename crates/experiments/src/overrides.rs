@@ -7,32 +7,82 @@
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use serde_json::Value;
+use serde_json::{Map, Value};
 
 /// Applies `key=value` overrides to `config`.
 pub fn apply<C: Serialize + DeserializeOwned>(config: &C, overrides: &[String]) -> Result<C> {
-    let mut value = serde_json::to_value(config).context("serialising the config")?;
-    let Value::Object(map) = &mut value else {
-        bail!("the config is not an object");
-    };
+    let mut map = object(config)?;
     for item in overrides {
-        let Some((key, raw)) = item.split_once('=') else {
-            bail!("`--set {item}`: expected key=value");
-        };
-        let key = key.trim();
+        let (key, value) = parse(item)?;
         if !map.contains_key(key) {
-            let mut keys: Vec<&str> = map.keys().map(String::as_str).collect();
-            keys.sort_unstable();
-            bail!(
-                "unknown config key `{key}`; the keys are: {}",
-                keys.join(", ")
-            );
+            bail!("unknown config key `{key}`; the keys are: {}", keys(&map));
         }
-        let parsed =
-            serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
-        map.insert(key.to_string(), parsed);
+        map.insert(key.to_string(), value);
     }
-    serde_json::from_value(value).context("a --set value has the wrong type for its key")
+    read(map)
+}
+
+/// Applies `key=value` overrides to two configs at once: a key of `extra` (called
+/// `extra_name` in errors) changes it, any other key changes `main`; a key neither has is
+/// refused with the keys of both.
+pub fn apply_pair<A, B>(
+    main: &A,
+    extra: &B,
+    extra_name: &str,
+    overrides: &[String],
+) -> Result<(A, B)>
+where
+    A: Serialize + DeserializeOwned,
+    B: Serialize + DeserializeOwned,
+{
+    let (mut main_map, mut extra_map) = (object(main)?, object(extra)?);
+    for item in overrides {
+        let (key, value) = parse(item)?;
+        let target = if extra_map.contains_key(key) {
+            &mut extra_map
+        } else if main_map.contains_key(key) {
+            &mut main_map
+        } else {
+            bail!(
+                "unknown config key `{key}`; the keys are: {}; and of the {extra_name}: {}",
+                keys(&main_map),
+                keys(&extra_map)
+            );
+        };
+        target.insert(key.to_string(), value);
+    }
+    Ok((read(main_map)?, read(extra_map)?))
+}
+
+/// The config as a JSON object.
+fn object<C: Serialize>(config: &C) -> Result<Map<String, Value>> {
+    match serde_json::to_value(config).context("serialising the config")? {
+        Value::Object(map) => Ok(map),
+        _ => bail!("the config is not an object"),
+    }
+}
+
+/// The key of `key=value` and its value, parsed as JSON (a bare word as a string).
+fn parse(item: &str) -> Result<(&str, Value)> {
+    let Some((key, raw)) = item.split_once('=') else {
+        bail!("`--set {item}`: expected key=value");
+    };
+    let value =
+        serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
+    Ok((key.trim(), value))
+}
+
+/// The keys of `map`, sorted, comma-separated.
+fn keys(map: &Map<String, Value>) -> String {
+    let mut keys: Vec<&str> = map.keys().map(String::as_str).collect();
+    keys.sort_unstable();
+    keys.join(", ")
+}
+
+/// The config `map` holds, refused by its own deserialiser if a value has the wrong type.
+fn read<C: DeserializeOwned>(map: Map<String, Value>) -> Result<C> {
+    serde_json::from_value(Value::Object(map))
+        .context("a --set value has the wrong type for its key")
 }
 
 #[cfg(test)]
@@ -73,5 +123,48 @@ mod tests {
                 .to_string()
                 .contains("key=value")
         );
+    }
+
+    #[test]
+    fn a_pair_s_keys_go_to_the_config_that_has_them_the_extra_one_first() {
+        #[derive(Debug, Serialize, Deserialize, PartialEq)]
+        struct Extra {
+            gamma: f64,
+            rounds: u32,
+        }
+        let toy = Toy {
+            batch_size: 64,
+            gamma: 0.95,
+        };
+        let extra = Extra {
+            gamma: 0.9,
+            rounds: 8,
+        };
+        let items = [
+            "batch_size=32".into(),
+            "gamma=0.5".into(),
+            "rounds=2".into(),
+        ];
+        let (a, b) = apply_pair(&toy, &extra, "extra", &items).unwrap();
+        assert_eq!((a.batch_size, a.gamma), (32, 0.95));
+        assert_eq!(
+            b,
+            Extra {
+                gamma: 0.5,
+                rounds: 2
+            }
+        );
+        let err = apply_pair(&toy, &extra, "extra", &["round=2".into()])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            "unknown config key `round`; the keys are: batch_size, gamma; and of the extra: gamma, rounds"
+        );
+        let err = format!(
+            "{:#}",
+            apply_pair(&toy, &extra, "extra", &["rounds=x".into()]).unwrap_err()
+        );
+        assert!(err.contains("wrong type"), "{err}");
     }
 }

@@ -601,30 +601,15 @@ struct Configs {
 /// The configs of `run` under `args`, or why they are refused. In an imitation run, a
 /// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
 fn configs(run: &Run, args: &HighwayArgs) -> Result<Configs> {
-    let mut dqn_overrides = args.overrides.clone();
-    let mut imitation = None;
-    let mut imitation_keys = Vec::new();
-    if let Some(im) = &run.imitation {
-        imitation_refusals(args)?;
-        let value = serde_json::to_value(im).context("serialising the imitation settings")?;
-        imitation_keys = value
-            .as_object()
-            .map_or(Vec::new(), |o| o.keys().cloned().collect());
-        let ours;
-        (ours, dqn_overrides) = args.overrides.iter().cloned().partition(|item| {
-            let key = item.split_once('=').map_or(item.as_str(), |(k, _)| k);
-            imitation_keys.iter().any(|k| k == key.trim())
-        });
-        imitation = Some(crate::overrides::apply(im, &ours)?);
-    }
-    let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &dqn_overrides).map_err(|e| {
-        if imitation_keys.is_empty() || !e.to_string().starts_with("unknown config key") {
-            return e;
+    let (dqn, imitation): (DqnConfig, _) = match &run.imitation {
+        Some(im) => {
+            imitation_refusals(args)?;
+            let (dqn, im) =
+                crate::overrides::apply_pair(&run.dqn, im, "imitation", &args.overrides)?;
+            (dqn, Some(im))
         }
-        // The refusal lists the network's keys; the imitation's are allowed too.
-        imitation_keys.sort();
-        anyhow::anyhow!("{e}; and of the imitation: {}", imitation_keys.join(", "))
-    })?;
+        None => (crate::overrides::apply(&run.dqn, &args.overrides)?, None),
+    };
     dqn.validate()?;
     let envs = EnvConfigs::new(run, &args.env_overrides)?;
     if let Some(im) = &imitation {
