@@ -180,17 +180,6 @@ pub fn train_highway(
         )));
     };
     let seed = crate::seed(Some(seed))?.unwrap_or_default();
-    if steps == Some(0) {
-        return Err(PyValueError::new_err("steps must be at least 1"));
-    }
-    if eval_episodes.is_some_and(|n| !(1..=100_000).contains(&n)) {
-        return Err(PyValueError::new_err(
-            "eval_episodes must be in [1, 100000]",
-        ));
-    }
-    if !(1..=1024).contains(&threads) {
-        return Err(PyValueError::new_err("threads must be in [1, 1024]"));
-    }
     let args = HighwayArgs {
         seed,
         seeds: 1,

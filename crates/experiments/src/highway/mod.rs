@@ -45,6 +45,12 @@ pub const EVAL_CONFIG_DURATION: f64 = 200.0;
 pub const DENSE_TRAFFIC: f64 = 1.5;
 /// Steps between checkpoints unless told otherwise.
 pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
+/// The most evaluation episodes per seed a run takes.
+pub const MAX_EVAL_EPISODES: usize = 100_000;
+/// The most seeds a run trains.
+pub const MAX_SEEDS: u64 = 1024;
+/// The most threads a run takes.
+pub const MAX_THREADS: usize = 1024;
 
 /// Options of `reproduce highway-*` and `reproduce highway`.
 #[derive(Debug, Clone, clap::Args)]
@@ -56,13 +62,13 @@ pub struct HighwayArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Training seeds, trained in parallel.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=MAX_SEEDS))]
     pub seeds: u64,
     /// Training steps per seed instead of the run's number (for quick runs).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
     /// Evaluation episodes per seed (default: 100 for the study's runs, 300 for highway-best).
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100_000))]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_EVAL_EPISODES as u64))]
     pub eval_episodes: Option<usize>,
     /// Change one hyperparameter of the agent's preset (`--set batch_size=32`); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -89,7 +95,7 @@ pub struct HighwayArgs {
     #[arg(long)]
     pub validate_every: Option<u64>,
     /// Threads to train and evaluate on (default: one per core); the results do not depend on it.
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS as u64))]
     pub threads: Option<usize>,
 }
 
@@ -601,6 +607,23 @@ struct Configs {
 /// The configs of `run` under `args`, or why they are refused. In an imitation run, a
 /// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
 fn configs(run: &Run, args: &HighwayArgs) -> Result<Configs> {
+    // The command line's parser refuses these already; a library caller's arguments too.
+    if !(1..=MAX_SEEDS).contains(&args.seeds) {
+        bail!("seeds = {}: allowed: 1 to {MAX_SEEDS}", args.seeds);
+    }
+    if args.steps == Some(0) {
+        bail!("steps = 0: allowed: at least 1");
+    }
+    if let Some(n) = args.eval_episodes
+        && !(1..=MAX_EVAL_EPISODES).contains(&n)
+    {
+        bail!("eval_episodes = {n}: allowed: 1 to {MAX_EVAL_EPISODES}");
+    }
+    if let Some(n) = args.threads
+        && !(1..=MAX_THREADS).contains(&n)
+    {
+        bail!("threads = {n}: allowed: 1 to {MAX_THREADS}");
+    }
     let (dqn, imitation): (DqnConfig, _) = match &run.imitation {
         Some(im) => {
             imitation_refusals(args)?;
@@ -876,6 +899,67 @@ mod tests {
             "margin_ttc=-2",
         ] {
             assert!(configs(&best, &with_set(&[bad])).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_library_caller_s_counts_are_checked_as_the_command_line_s() {
+        let run = runs::by_name("highway-ddqn").unwrap();
+        let base = HighwayArgs::new(PathBuf::from("unused"));
+        assert!(check_args(&run, &base).is_ok());
+        for (args, says) in [
+            (
+                HighwayArgs {
+                    seeds: 0,
+                    ..base.clone()
+                },
+                "seeds = 0",
+            ),
+            (
+                HighwayArgs {
+                    seeds: MAX_SEEDS + 1,
+                    ..base.clone()
+                },
+                "seeds = 1025",
+            ),
+            (
+                HighwayArgs {
+                    steps: Some(0),
+                    ..base.clone()
+                },
+                "steps = 0",
+            ),
+            (
+                HighwayArgs {
+                    eval_episodes: Some(0),
+                    ..base.clone()
+                },
+                "eval_episodes = 0",
+            ),
+            (
+                HighwayArgs {
+                    eval_episodes: Some(MAX_EVAL_EPISODES + 1),
+                    ..base.clone()
+                },
+                "eval_episodes = 100001",
+            ),
+            (
+                HighwayArgs {
+                    threads: Some(0),
+                    ..base.clone()
+                },
+                "threads = 0",
+            ),
+            (
+                HighwayArgs {
+                    threads: Some(MAX_THREADS + 1),
+                    ..base.clone()
+                },
+                "threads = 1025",
+            ),
+        ] {
+            let err = check_args(&run, &args).unwrap_err().to_string();
+            assert!(err.starts_with(says), "{err}");
         }
     }
 
