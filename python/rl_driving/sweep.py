@@ -354,6 +354,14 @@ def _storage(out: Path, address: str | None, storage_path: str | None) -> tuple[
     return storage_path, out.name
 
 
+def load_spec(out: str | os.PathLike[str]) -> SweepSpec:
+    """The spec of the sweep in the folder ``out`` (to restore it)."""
+    path = Path(out) / SPEC_FILE
+    if not path.exists():
+        raise FileNotFoundError(f"{path} does not exist: there is no sweep to restore")
+    return SweepSpec.from_json(json.loads(path.read_text()))
+
+
 def run_sweep(
     spec: SweepSpec,
     out: str | os.PathLike[str],
@@ -399,9 +407,7 @@ def run_sweep(
     experiment_path = f"{storage.rstrip('/')}/{name}"
     spec_path = out / SPEC_FILE
     if restore:
-        if not spec_path.exists():
-            raise FileNotFoundError(f"{spec_path} does not exist: there is no sweep to restore")
-        saved = SweepSpec.from_json(json.loads(spec_path.read_text()))
+        saved = load_spec(out)
         if saved != spec:
             raise ValueError(f"the sweep in {out} is another sweep: {saved} != {spec}")
     elif spec_path.exists():
@@ -815,10 +821,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.restore:
-            saved = Path(args.out) / SPEC_FILE
-            if not saved.exists():
-                raise FileNotFoundError(f"{saved} does not exist: there is no sweep to restore")
-            spec = SweepSpec.from_json(json.loads(saved.read_text()))
+            spec = load_spec(args.out)
         elif args.experiment is None:
             parser.error("the experiment is required (unless --restore)")
         else:

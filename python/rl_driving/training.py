@@ -100,80 +100,59 @@ def train(
         OSError: a file could not be read or written.
 
     """
-    if on_report is not None and not callable(on_report):
-        raise TypeError("on_report must be callable")
     text = _call(
         experiment,
         out,
-        seed,
-        steps,
-        set,
-        env_set,
-        resume,
-        checkpoint_every,
-        eval_episodes,
-        threads,
-        on_report,
+        seed=seed,
+        steps=steps,
+        set=set,
+        env_set=env_set,
+        resume=resume,
+        on_report=on_report,
+        checkpoint_every=checkpoint_every,
+        eval_episodes=eval_episodes,
+        threads=threads,
         dry_run=False,
     )
     return json.loads(text)
 
 
-def check_options(
-    experiment: str,
-    *,
-    seed: int = 0,
-    steps: int | None = None,
-    set: Mapping[str, Any] | None = None,
-    env_set: Mapping[str, Any] | None = None,
-    resume: bool = False,
-    checkpoint_every: int = 10_000,
-    eval_episodes: int | None = None,
-    threads: int = 1,
-) -> None:
-    """Raises what :func:`train` would raise for these options, without training."""
-    _call(
-        experiment,
-        "unused",
-        seed,
-        steps,
-        set,
-        env_set,
-        resume,
-        checkpoint_every,
-        eval_episodes,
-        threads,
-        None,
-        dry_run=True,
-    )
+def check_options(experiment: str, **options: Any) -> None:
+    """Raises what ``train(experiment, out, **options)`` would raise, without training.
+
+    ``options`` are :func:`train`'s keyword arguments; those not given take its defaults.
+    """
+    _call(experiment, "unused", **{**train.__kwdefaults__, **options}, dry_run=True)
 
 
 def _call(
     experiment: str,
     out: str | os.PathLike[str],
+    *,
     seed: int,
     steps: int | None,
-    agent_changes: Mapping[str, Any] | None,
-    env_changes: Mapping[str, Any] | None,
+    set: Mapping[str, Any] | None,
+    env_set: Mapping[str, Any] | None,
     resume: bool,
+    on_report: Callable[[dict[str, Any]], Any] | None,
     checkpoint_every: int,
     eval_episodes: int | None,
     threads: int,
-    on_report: Callable[[dict[str, Any]], Any] | None,
-    *,
     dry_run: bool,
 ) -> str:
     if experiment not in EXPERIMENTS:
         raise ValueError(
             f"unknown experiment {experiment!r}; the known ones are: {', '.join(EXPERIMENTS)}"
         )
+    if on_report is not None and not callable(on_report):
+        raise TypeError("on_report must be callable")
     return _native.train_highway(
         experiment,
         os.fspath(out),
         _count("seed", seed, 0),
         None if steps is None else _count("steps", steps, 1),
-        _overrides("set", agent_changes),
-        _overrides("env_set", env_changes),
+        _overrides("set", set),
+        _overrides("env_set", env_set),
         bool(resume),
         _count("checkpoint_every", checkpoint_every, 0),
         None if eval_episodes is None else _count("eval_episodes", eval_episodes, 1),
