@@ -26,11 +26,13 @@ use pyo3::types::PyDict;
 struct Heard {
     /// Episodes finished in all.
     episodes: u64,
-    /// Returns and crash flags of the episodes since the last report.
-    returns: Vec<f64>,
+    /// The episodes since the last report: how many, the sum of their returns, and how
+    /// many crashed.
+    recent: u64,
+    return_sum: f64,
     crashes: u64,
-    /// The latest validation since the last report: (step, mean greedy return).
-    validation: Option<(u64, f64)>,
+    /// The latest validation score since the last report (mean greedy return).
+    validation: Option<f64>,
 }
 
 /// Calls `on_report` from the training thread and keeps the first Python error it raised
@@ -82,26 +84,29 @@ impl Reporter {
         let Some(callback) = &self.on_report else {
             return Ok(());
         };
-        let (episodes, returns, crashes, validation) = {
+        let (episodes, n, return_sum, crashes, validation) = {
             let mut heard = self.heard();
-            let returns = std::mem::take(&mut heard.returns);
-            let crashes = std::mem::take(&mut heard.crashes);
-            (heard.episodes, returns, crashes, heard.validation.take())
+            (
+                heard.episodes,
+                std::mem::take(&mut heard.recent),
+                std::mem::take(&mut heard.return_sum),
+                std::mem::take(&mut heard.crashes),
+                heard.validation.take(),
+            )
         };
         Python::attach(|py| {
             let report = PyDict::new(py);
             report.set_item("step", step)?;
             report.set_item("episodes", episodes)?;
-            let n = returns.len();
             report.set_item(
                 "episode_return_mean",
-                (n > 0).then(|| returns.iter().sum::<f64>() / n as f64),
+                (n > 0).then(|| return_sum / n as f64),
             )?;
             report.set_item(
                 "episode_crash_rate",
                 (n > 0).then(|| crashes as f64 / n as f64),
             )?;
-            report.set_item("validation_return", validation.map(|(_, score)| score))?;
+            report.set_item("validation_return", validation)?;
             report.set_item("checkpoint", checkpoint.map(Path::to_path_buf))?;
             callback.call1(py, (report,)).map(drop)
         })
@@ -118,14 +123,15 @@ impl TrainObserver for &Reporter {
         {
             let mut heard = self.heard();
             heard.episodes += 1;
-            heard.returns.push(end.record.ret);
+            heard.recent += 1;
+            heard.return_sum += end.record.ret;
             heard.crashes += u64::from(end.record.crashed);
         }
         self.unless_interrupted()
     }
 
     fn validated(&mut self, _seed: u64, step: u64, score: f64) -> anyhow::Result<()> {
-        self.heard().validation = Some((step, score));
+        self.heard().validation = Some(score);
         if self.on_validation {
             self.report(step, None)?;
         }
