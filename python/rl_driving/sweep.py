@@ -629,6 +629,11 @@ def _number(value: float, digits: int = 2) -> str:
     return "n/a" if value is None or math.isnan(value) else f"{value:.{digits}f}"
 
 
+# The columns of ``table.md`` that hold wall-clock times: they differ between two runs of
+# one sweep, and comparisons of tables leave them out.
+WALL_CLOCK_COLUMNS = ("train s",)
+
+
 def table_markdown(result: SweepResult) -> str:
     """The per-setting table and the comparisons, as Markdown."""
     spec = result.spec

@@ -53,6 +53,31 @@ def per_trial(result):
     }
 
 
+def without_wall_clock_columns(markdown):
+    """The text with every table column named in ``sweep.WALL_CLOCK_COLUMNS`` removed."""
+    lines, dropped, header = [], 0, None
+    for line in markdown.splitlines():
+        if not line.startswith("|"):
+            header = None
+            lines.append(line)
+            continue
+        cells = line.strip("|").split("|")
+        if header is None:
+            header = {i for i, c in enumerate(cells) if c.strip() in sweep.WALL_CLOCK_COLUMNS}
+            dropped += len(header)
+        lines.append("|" + "|".join(c for i, c in enumerate(cells) if i not in header) + "|")
+    # Were the columns renamed, this would compare them and flake again: fail instead.
+    assert dropped == len(sweep.WALL_CLOCK_COLUMNS), markdown
+    return "\n".join(lines)
+
+
+def test_wall_clock_columns_are_dropped_and_nothing_else():
+    table = "a\n\n| x | train s | y |\n| --- | --- | --- |\n| 1 | 0.2 | 3 |\n\n| p | q |\n| 5 | 6 |"
+    assert without_wall_clock_columns(table) == (
+        "a\n\n| x | y |\n| --- | --- |\n| 1 | 3 |\n\n| p | q |\n| 5 | 6 |"
+    )
+
+
 def test_a_sweep_finishes_and_its_trials_equal_the_runs_started_one_by_one(whole, tmp_path):
     assert not whole.failed and len(whole.trials) == 4
     got = per_trial(whole)
@@ -109,9 +134,11 @@ def test_a_sweep_interrupted_and_restored_ends_with_the_uninterrupted_results(wh
     restored = sweep.run_sweep(SPEC, out, restore=True)
     assert not restored.failed
     assert per_trial(restored) == per_trial(whole)
-    assert (out / "table.md").read_text() == (whole.out / "table.md").read_text().replace(
-        str(whole.out), str(out)
-    )
+    # The tables agree but for the wall-clock columns (training seconds), which differ
+    # from run to run.
+    restored_table = without_wall_clock_columns((out / "table.md").read_text())
+    whole_table = without_wall_clock_columns((whole.out / "table.md").read_text())
+    assert restored_table == whole_table.replace(str(whole.out), str(out))
 
 
 def test_a_failing_trial_is_restarted_from_its_checkpoint_to_the_same_result(whole, tmp_path):

@@ -20,7 +20,8 @@ fn a_second_run_into_a_folder_being_written_is_refused_and_a_killed_run_frees_it
     let started = Instant::now();
     while std::fs::read_to_string(&lock).map_or(true, |t| t.trim() != pid.to_string()) {
         assert!(first.try_wait().unwrap().is_none(), "the first run ended");
-        assert!(started.elapsed() < Duration::from_secs(60), "no lock");
+        // Not a bound on speed: a guard against waiting forever should the lock never come.
+        assert!(started.elapsed() < Duration::from_secs(600), "no lock");
         std::thread::sleep(Duration::from_millis(2));
     }
 

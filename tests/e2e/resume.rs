@@ -192,15 +192,20 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
             .spawn()
             .unwrap();
         let started = Instant::now();
-        let (mut seen, mut changed, mut interval) = (before, started, None);
+        // The shortest time between two checkpoints of this child, so that the wait after
+        // the target stays under the time the run needs for its next checkpoint however the
+        // load changes; the child's start-up (before its first checkpoint) is not counted.
+        let (mut seen, mut changed, mut interval) = (before, None::<Instant>, None::<Duration>);
         let waited = loop {
             let now = progress(&parts);
             if now != seen {
-                interval = Some(changed.elapsed());
-                (seen, changed) = (now, Instant::now());
+                if let Some(at) = changed {
+                    interval = Some(interval.map_or(at.elapsed(), |i| i.min(at.elapsed())));
+                }
+                (seen, changed) = (now, Some(Instant::now()));
             }
             if now >= target {
-                break Ok(interval.unwrap_or(Duration::from_millis(300)));
+                break Ok(interval.unwrap_or(Duration::ZERO));
             }
             if let Some(status) = child.try_wait().unwrap() {
                 break Err(status);
