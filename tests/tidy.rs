@@ -191,3 +191,30 @@ fn the_dependency_reader_sees_what_the_manifests_say() {
     let manifest = "[package]\nname = \"x\"\n[dependencies]\nrl-core.workspace = true\npng = { workspace = true }\n# a comment\n[dev-dependencies]\ncriterion.workspace = true\n";
     assert_eq!(dependencies(manifest), ["rl-core", "png"]);
 }
+
+/// The files under the workspace's code folders, relative to the root, with their text.
+fn code_files() -> Vec<(String, String)> {
+    let root = workspace();
+    ["crates", "tests", "xtask", "fuzz"]
+        .iter()
+        .flat_map(|dir| rust_files(&root.join(dir)))
+        .map(|f| {
+            let name = f.strip_prefix(&root).unwrap().display().to_string();
+            (name, std::fs::read_to_string(&f).unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn there_is_one_episode_loop_and_it_lives_in_the_floor() {
+    // Spelled in parts, so that this file is not a home itself.
+    let loop_fn = ["fn ", "play_episode"].concat();
+    let homes: Vec<String> = code_files()
+        .into_iter()
+        .filter(|(_, text)| {
+            text.contains(&format!("{loop_fn}<")) || text.contains(&format!("{loop_fn}_with<"))
+        })
+        .map(|(name, _)| name)
+        .collect();
+    assert_eq!(homes, ["crates/rl-core/src/episode.rs"]);
+}

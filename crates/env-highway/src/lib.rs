@@ -95,6 +95,7 @@ pub mod config;
 pub mod env;
 mod error;
 pub mod golden;
+mod measure;
 pub mod observation;
 #[cfg(feature = "render")]
 pub mod render;
@@ -108,6 +109,7 @@ pub use config::{
 };
 pub use env::{HighwayEnv, Info, RewardComponents, Rollout};
 pub use error::{Error, Result};
+pub use measure::{CrashAndSpeed, Driving};
 pub use road::{LaneIndex, RoadNetwork};
 pub use traffic::Road;
 pub use vehicle::{MetaAction, Vehicle, VehicleKind};

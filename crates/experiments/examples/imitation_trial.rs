@@ -7,9 +7,10 @@
 //! `... -- 50 8 100 3000 values 256 0.5 300 6 2 grid 5` (LABELS: values or actions; GAP 0
 //! turns the margins off; OBS: grid, kin (15 vehicles with headings) or kin5 (the default)).
 use agent_dqn::{GreedyPolicy, Init, NetworkShape, QNetwork};
+use env_highway::CrashAndSpeed;
 use env_highway::{HighwayConfig, HighwayEnv};
 use experiments::highway::imitation::{ImitationPlan, Labels, imitate};
-use experiments::rollout::{CrashAndSpeed, Measures, play};
+use experiments::rollout::{Measures, play};
 use highway_planner::PlannerConfig;
 use rl_core::{Env, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};

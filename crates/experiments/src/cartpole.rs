@@ -11,13 +11,13 @@ use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result};
 use env_cartpole::{CartPole, CartPoleConfig};
 use indicatif::ProgressBar;
-use rl_core::rng_from_seed;
+use rl_core::{Episode, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
-use crate::rollout::{EpisodeOutcome, Measures, NoMeasure, play};
+use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::train::{
     self, EpisodeEnd, EpisodeRecord, Hooks, NoGuard, Outcome, StopRule, TrainObserver, TrainPlan,
@@ -189,19 +189,12 @@ impl StopRule for SolvedCheck<'_> {
 }
 
 /// Greedy episodes of `agent`'s network on CartPole-v1, reset from `first`, `first + 1`, ...
-fn greedy_episodes(agent: &Dqn, episodes: usize, first: u64) -> Result<Vec<EpisodeOutcome>> {
+fn greedy_episodes(agent: &Dqn, episodes: usize, first: u64) -> Result<Vec<Episode>> {
     let mut greedy = GreedyPolicy::new(agent.network().clone());
     let mut env = CartPole::new(CartPoleConfig::default());
     // The greedy policy draws nothing from the generator.
     let mut unused = rng_from_seed(0);
-    play(
-        &mut env,
-        &mut greedy,
-        episodes,
-        first,
-        &mut unused,
-        NoMeasure,
-    )
+    play(&mut env, &mut greedy, episodes, first, &mut unused, ())
 }
 
 /// Trains until solved or out of episodes, evaluates on fresh seeds and writes the run folder.
@@ -258,7 +251,7 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
         &plan,
         Hooks {
             guard: NoGuard,
-            measure: NoMeasure,
+            measure: (),
             stop: &mut check,
         },
         &mut lines,

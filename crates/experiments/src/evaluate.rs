@@ -4,18 +4,15 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use env_highway::HighwayEnv;
+use env_highway::{CrashAndSpeed, HighwayEnv};
 use highway_planner::{Planner, PlannerConfig};
-use rl_core::{Discrete, Env, EnvPolicy, Policy, Rng, Space, rng_from_seed};
+use rl_core::{Discrete, Env, EnvPolicy, Episode, Policy, Rng, Space, StepObserver, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldedPolicy};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use crate::planner::PlannerPolicy;
 use crate::report::read_sealed_json;
-use crate::rollout::{
-    CrashAndSpeed, EpisodeOutcome, Measure, Measures, NoMeasure, play, record_gif,
-};
+use crate::rollout::{Measured, Measures, play, record_gif};
 
 /// The environments `evaluate` can run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -201,16 +198,9 @@ pub struct EvalSummary {
 }
 
 impl EvalSummary {
-    /// The summary of `outcomes`, played in `seconds`; crash rate and speed only where the
-    /// env has them.
-    pub fn new(
-        env: &str,
-        policy: &str,
-        outcomes: &[EpisodeOutcome],
-        seconds: f64,
-        has_crashes: bool,
-    ) -> Self {
-        let m = Measures::of(outcomes);
+    /// The summary of episodes measured as `m`, played in `seconds`; crash rate and speed
+    /// only where the env has them.
+    pub fn new(env: &str, policy: &str, m: Measures, seconds: f64, has_crashes: bool) -> Self {
         EvalSummary {
             env: env.into(),
             policy: policy.into(),
@@ -228,7 +218,7 @@ impl EvalSummary {
 }
 
 /// A fixed policy over a discrete action space.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Fixed<S> {
     policy: FixedPolicy,
     space: S,
@@ -303,16 +293,82 @@ fn read_config(path: Option<&Path>) -> Result<Map<String, Value>> {
 }
 
 /// Plays `episodes` episodes and times only them.
-fn timed_play<E: Env, P: EnvPolicy<E> + ?Sized>(
+fn timed_play<E: Env, P: EnvPolicy<E> + ?Sized, O: StepObserver<E>>(
     env: &mut E,
     policy: &mut P,
     args: &EvaluateArgs,
     rng: &mut Rng,
-    measure: impl Measure<E>,
-) -> Result<(Vec<EpisodeOutcome>, f64)> {
+    observer: O,
+) -> Result<(Vec<Episode<O::Record>>, f64)> {
     let started = Instant::now();
-    let outcomes = play(env, policy, args.episodes as usize, args.seed, rng, measure)?;
+    let outcomes = play(
+        env,
+        policy,
+        args.episodes as usize,
+        args.seed,
+        rng,
+        observer,
+    )?;
     Ok((outcomes, started.elapsed().as_secs_f64()))
+}
+
+/// The measures of timed episodes, and their time.
+fn measured<R: Measured>((episodes, seconds): (Vec<Episode<R>>, f64)) -> (Measures, f64) {
+    (Measures::of(&episodes), seconds)
+}
+
+/// What drives on the highway in `evaluate`: a fixed policy, a saved agent or the planner.
+#[derive(Debug, Clone)]
+enum Driver {
+    Fixed(Fixed<Discrete>),
+    Agent(agent_dqn::GreedyPolicy),
+    Planner(Box<Planner>),
+}
+
+impl EnvPolicy<HighwayEnv> for Driver {
+    fn episode_start_in(&mut self, env: &HighwayEnv) {
+        match self {
+            Driver::Fixed(p) => EnvPolicy::<HighwayEnv>::episode_start_in(p, env),
+            Driver::Agent(p) => EnvPolicy::<HighwayEnv>::episode_start_in(p, env),
+            Driver::Planner(p) => p.episode_start_in(env),
+        }
+    }
+
+    fn act_in(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+        match self {
+            Driver::Fixed(p) => p.act(obs, rng),
+            Driver::Agent(p) => p.act(obs, rng),
+            Driver::Planner(p) => p.act_in(env, obs, rng),
+        }
+    }
+}
+
+impl Driver {
+    /// The planner's mean env steps per decision, for the planner.
+    fn planner_steps(&self) -> Option<f64> {
+        match self {
+            Driver::Planner(p) => Some(p.stats().env_steps_per_decision()),
+            _ => None,
+        }
+    }
+}
+
+/// Draws the GIF, if asked for, then plays and times the evaluation episodes; returns
+/// their measures and time, and the policy with its statistics.
+fn record_and_play<P: EnvPolicy<HighwayEnv> + Clone>(
+    env: &mut HighwayEnv,
+    mut policy: P,
+    args: &EvaluateArgs,
+    rng: &mut Rng,
+) -> Result<(Measures, f64, P)> {
+    if let Some(path) = &args.gif {
+        // A copy of the fresh policy with a generator of its own plays the GIF's episode,
+        // so that the evaluation is the same with and without it.
+        let mut gif_rng = rng_from_seed(args.seed);
+        record_gif(env, &mut policy.clone(), args.seed, &mut gif_rng, path)?;
+    }
+    let (measures, seconds) = measured(timed_play(env, &mut policy, args, rng, CrashAndSpeed)?);
+    Ok((measures, seconds, policy))
 }
 
 /// Runs `evaluate` and returns the summary.
@@ -332,7 +388,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
     let mut shield_rate = None;
     let mut planner_steps = None;
     // Only the evaluation episodes are timed: not building the env, not drawing a GIF.
-    let (outcomes, seconds) = match args.env {
+    let (measures, seconds) = match args.env {
         EnvId::Taxi => {
             let taxi = env_taxi::TaxiConfig {
                 is_rainy: take_bool(&config, "is_rainy")?,
@@ -348,7 +404,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                 None,
                 env_name,
             )?;
-            timed_play(&mut env, &mut policy, args, &mut rng, NoMeasure)?
+            measured(timed_play(&mut env, &mut policy, args, &mut rng, ())?)
         }
         EnvId::Cartpole => {
             let cartpole = env_cartpole::CartPoleConfig {
@@ -363,7 +419,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                 (None, Some(p)) => Box::new(fixed(p, space, space.n, None, env_name)?),
                 (None, None) => bail!("give --policy or --agent"),
             };
-            timed_play(&mut env, &mut *policy, args, &mut rng, NoMeasure)?
+            measured(timed_play(&mut env, &mut *policy, args, &mut rng, ())?)
         }
         EnvId::HighwayV0 | EnvId::HighwayFastV0 => {
             let mut highway = env_highway::HighwayConfig::for_env_id(env_name)?;
@@ -374,71 +430,34 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             let mut env = HighwayEnv::new(highway)?;
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let (obs_dim, n) = (env.observation_space().flat_dim(), env.action_space().n);
-            let make_policy = || -> Result<Box<dyn Policy<Vec<f32>, usize>>> {
-                Ok(match (&args.agent, &args.policy) {
-                    (Some(dir), _) => Box::new(agent_policy(dir, obs_dim, n, env_name)?),
-                    (None, Some(p)) => Box::new(fixed(p, Discrete::new(n), n, idle, env_name)?),
-                    (None, None) => bail!("give --policy or --agent"),
-                })
+            let driver = match (&args.agent, &args.policy) {
+                (Some(dir), _) => Driver::Agent(agent_policy(dir, obs_dim, n, env_name)?),
+                (None, Some(FixedPolicy::Planner(budget))) => {
+                    let budget = budget.unwrap_or(DEFAULT_PLANNER_BUDGET);
+                    Driver::Planner(Box::new(Planner::new(PlannerConfig::with_budget(budget))?))
+                }
+                (None, Some(p)) => Driver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?),
+                (None, None) => bail!("give --policy or --agent"),
             };
-            let shield = || SafetyShield::new(Default::default());
-            if let Some(FixedPolicy::Planner(budget)) = &args.policy {
-                let config = PlannerConfig::with_budget(budget.unwrap_or(DEFAULT_PLANNER_BUDGET));
-                let mut planned = PlannerPolicy {
-                    planner: Planner::new(config)?,
-                    shield: if args.shield { Some(shield()?) } else { None },
-                };
-                if let Some(path) = &args.gif {
-                    let mut gif_rng = rng_from_seed(args.seed);
-                    record_gif(
-                        &mut env,
-                        &mut planned.clone(),
-                        args.seed,
-                        &mut gif_rng,
-                        path,
-                    )?;
-                }
-                let played = timed_play(&mut env, &mut planned, args, &mut rng, CrashAndSpeed)?;
-                shield_rate = planned.shield.map(|s| s.stats().intervention_rate());
-                planner_steps = Some(planned.planner.stats().env_steps_per_decision());
-                played
+            if args.shield {
+                let shielded = ShieldedPolicy::new(driver, SafetyShield::new(Default::default())?);
+                let (measures, seconds, shielded) =
+                    record_and_play(&mut env, shielded, args, &mut rng)?;
+                shield_rate = Some(shielded.shield.stats().intervention_rate());
+                planner_steps = shielded.policy.planner_steps();
+                (measures, seconds)
             } else {
-                if let Some(path) = &args.gif {
-                    let mut gif_rng = rng_from_seed(args.seed);
-                    if args.shield {
-                        let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
-                        record_gif(&mut env, &mut p, args.seed, &mut gif_rng, path)?;
-                    } else {
-                        record_gif(
-                            &mut env,
-                            &mut *make_policy()?,
-                            args.seed,
-                            &mut gif_rng,
-                            path,
-                        )?;
-                    }
-                }
-                if args.shield {
-                    let mut p = ShieldedPolicy::new(make_policy()?, shield()?);
-                    let played = timed_play(&mut env, &mut p, args, &mut rng, CrashAndSpeed)?;
-                    shield_rate = Some(p.shield.stats().intervention_rate());
-                    played
-                } else {
-                    timed_play(
-                        &mut env,
-                        &mut *make_policy()?,
-                        args,
-                        &mut rng,
-                        CrashAndSpeed,
-                    )?
-                }
+                let (measures, seconds, driver) =
+                    record_and_play(&mut env, driver, args, &mut rng)?;
+                planner_steps = driver.planner_steps();
+                (measures, seconds)
             }
         }
     };
     let mut summary = EvalSummary::new(
         env_name,
         &args.policy_text(),
-        &outcomes,
+        measures,
         seconds,
         args.env.is_highway(),
     );

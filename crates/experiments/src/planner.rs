@@ -10,15 +10,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
+use env_highway::{CrashAndSpeed, Driving, HighwayConfig, HighwayEnv, MetaAction};
 use highway_planner::{Planner, PlannerConfig, PlannerStats};
-use rl_core::{Env, EnvPolicy, FnPolicy, Rng, rng_from_seed};
-use safety_shield::SafetyShield;
+use rl_core::{Env, Episode, FnPolicy, play_episode, rng_from_seed};
 use serde::{Deserialize, Serialize};
 
 use crate::highway::parallel::map_on_threads;
 use crate::report::{Expected, Summary, create_run_dir, write_atomic, write_json};
-use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play, play_episode};
+use crate::rollout::{Measures, play};
 use crate::seeds;
 
 const EXPECTED: &str = include_str!("../../../data/expected/highway-planner.json");
@@ -97,40 +96,21 @@ pub struct PlannerMetrics {
     pub always_slower: Measures,
 }
 
-/// A planner, optionally behind the safety shield, as one policy.
-#[derive(Debug, Clone)]
-pub struct PlannerPolicy {
-    /// The planner, with its statistics.
-    pub planner: Planner,
-    /// The shield its actions pass through, if any.
-    pub shield: Option<SafetyShield>,
-}
-
-impl EnvPolicy<HighwayEnv> for PlannerPolicy {
-    fn act_in(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
-        let proposed = self.planner.act_in(env, obs, rng);
-        match &mut self.shield {
-            Some(shield) => shield.act(env, proposed),
-            None => proposed,
-        }
-    }
-}
-
 /// Plays the episodes from `first_seed` on `threads` threads, each with its own env and a
-/// fresh copy of `policy`; the outcomes come back in seed order, the policies' statistics
+/// fresh copy of `planner`; the outcomes come back in seed order, the planners' statistics
 /// merged, and the summed thread time in seconds.
 pub fn play_split(
     config: &HighwayConfig,
-    policy: &PlannerPolicy,
+    planner: &Planner,
     episodes: u64,
     first_seed: u64,
     threads: usize,
-) -> Result<(Vec<EpisodeOutcome>, PlannerStats, f64)> {
+) -> Result<(Vec<Episode<Driving>>, PlannerStats, f64)> {
     let threads = threads.max(1);
     // Job `t` plays episodes t, t + threads, t + 2 threads, ...
     let parts = map_on_threads(threads, threads, |t| {
         let started = Instant::now();
-        let mut policy = policy.clone();
+        let mut policy = planner.clone();
         let mut env = HighwayEnv::new(config.clone())?;
         let mut played = Vec::new();
         for k in (t as u64..episodes).step_by(threads) {
@@ -143,13 +123,12 @@ pub fn play_split(
                 obs,
                 &mut rng,
                 usize::MAX,
-                HighwayEnv::step,
-                &mut CrashAndSpeed,
+                CrashAndSpeed,
             )?;
             played.push((k, outcome));
         }
         let seconds = started.elapsed().as_secs_f64();
-        Ok((played, policy.planner.stats().clone(), seconds))
+        Ok((played, policy.stats().clone(), seconds))
     })?;
     let mut outcomes = Vec::new();
     let mut stats = PlannerStats::default();
@@ -226,12 +205,9 @@ pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
 
     let mut budgets = Vec::new();
     for config in configs {
-        let policy = PlannerPolicy {
-            planner: Planner::new(config)?,
-            shield: None,
-        };
+        let planner = Planner::new(config)?;
         let (outcomes, stats, seconds) =
-            play_split(&env_config, &policy, args.episodes, first_seed, threads)?;
+            play_split(&env_config, &planner, args.episodes, first_seed, threads)?;
         let decisions = stats.decisions.max(1) as f64;
         let b = BudgetMetrics {
             budget: config.budget,

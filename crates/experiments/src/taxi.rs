@@ -11,13 +11,14 @@ use agent_tabular::{
 };
 use anyhow::{Context, Result};
 use env_taxi::{Taxi, TaxiConfig};
-use rl_core::{Discrete, Env, Policy, RandomPolicy, Rng, Step, rng_from_seed};
+use rl_core::{
+    Discrete, Env, Policy, RandomPolicy, Rng, Step, StepObserver, play_episode, rng_from_seed,
+};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
-use crate::rollout::play_episode;
 use crate::seeds;
 
 /// The study's Table 1.2: Q-values of state 328 after its training.
@@ -146,6 +147,20 @@ fn measures(trips: &[Trip]) -> TripMeasures {
     }
 }
 
+/// Counts the penalised steps (an illegal pick-up or drop-off) of each episode.
+#[derive(Debug)]
+struct Penalties;
+
+impl StepObserver<Taxi> for Penalties {
+    type Record = usize;
+    fn start(&mut self, _env: &Taxi) -> usize {
+        0
+    }
+    fn after_step(&mut self, penalties: &mut usize, _: &Taxi, _: &usize, step: &Step<usize>) {
+        *penalties += usize::from(step.reward == PENALTY_REWARD);
+    }
+}
+
 /// Plays one trip from the env's current state (already reset or set), counting penalties.
 fn play(
     env: &mut Taxi,
@@ -154,17 +169,12 @@ fn play(
     rng: &mut Rng,
     cap: usize,
 ) -> Result<Trip> {
-    let mut penalties = 0;
-    let mut count = |_: &Taxi, step: &Step<usize>| {
-        penalties += usize::from(step.reward == PENALTY_REWARD);
-        (false, 0.0)
-    };
-    let out = play_episode(env, policy, first, rng, cap, Taxi::step, &mut count)?;
+    let out = play_episode(env, policy, first, rng, cap, Penalties)?;
     Ok(Trip {
         episode_return: out.episode_return,
         length: out.length,
-        penalties,
-        delivered: out.terminated,
+        penalties: out.record,
+        delivered: out.terminated(),
     })
 }
 

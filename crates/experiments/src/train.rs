@@ -17,12 +17,12 @@ use std::time::Instant;
 
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy, QNetwork};
 use anyhow::{Context, Result, bail};
-use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
+use rl_core::{BoxSpace, Discrete, Env, Rng, Step, StepObserver, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::report::{read_sealed_json, with_suffix, write_sealed_json};
-use crate::rollout::{self, Measure};
+use crate::rollout::{self, Measured};
 use crate::seeds::TrainSeeds;
 
 /// What the loop writes beside the agent's checkpoint.
@@ -195,7 +195,8 @@ impl StopRule for NoStop {
 pub struct Hooks<G, M, S> {
     /// Between the agent's proposal and the env.
     pub guard: G,
-    /// Reads the crash flag after each step (the speed it also reads is not used here).
+    /// Hears every step; its record of an episode says whether it crashed (the speed it
+    /// may also keep is not used here).
     pub measure: M,
     /// Whether to stop early.
     pub stop: S,
@@ -289,7 +290,8 @@ where
     E: Env<Obs = O, Action = usize, ObsSpace = BoxSpace<O>, ActSpace = Discrete>,
     O: rl_core::FloatArray + AsRef<[f32]> + Clone,
     G: Guard<E>,
-    M: Measure<E>,
+    M: StepObserver<E>,
+    M::Record: Measured,
     S: StopRule,
 {
     let Hooks {
@@ -350,7 +352,8 @@ where
     while state.t < plan.steps && state.episodes_started < max_episodes && !stopped {
         let mut obs = env.reset(Some(plan.seeds.episode(state.episodes_started)));
         state.episodes_started += 1;
-        let (mut ret, mut crash, mut length) = (0.0, false, 0);
+        let (mut ret, mut length) = (0.0, 0);
+        let mut record = measure.start(&env);
         let (mut loss_sum, mut losses) = (0.0f64, 0u64);
         loop {
             let proposed = agent.act(obs.as_ref(), &mut rng)?;
@@ -374,12 +377,12 @@ where
             state.t += 1;
             length += 1;
             ret += step.reward;
-            crash |= measure.after_step(&env, &step).0;
+            measure.after_step(&mut record, &env, &action, &step);
             if step.done() {
                 let record = EpisodeRecord {
                     step: state.t,
                     ret,
-                    crashed: crash,
+                    crashed: record.crashed(),
                     length,
                 };
                 state.episodes.push(record);
@@ -442,6 +445,18 @@ where
     })))
 }
 
+/// The sum of every reward it hears, over all episodes.
+#[derive(Debug)]
+struct RewardSum(f64);
+
+impl<E: Env> StepObserver<E> for RewardSum {
+    type Record = ();
+    fn start(&mut self, _env: &E) {}
+    fn after_step(&mut self, _: &mut (), _: &E, _: &E::Action, step: &Step<E::Obs>) {
+        self.0 += step.reward;
+    }
+}
+
 /// The mean return of greedy episodes from the validation seeds.
 fn validate<E>(env: &mut E, agent: &Dqn, v: &Validation) -> Result<f64>
 where
@@ -450,11 +465,7 @@ where
 {
     // One running sum over every step of every episode, the order the score has always
     // been added in (a sum of per-episode sums can differ in the last bit).
-    let mut total = 0.0;
-    let mut sum = |_: &E, step: &Step<E::Obs>| {
-        total += step.reward;
-        (false, 0.0)
-    };
+    let mut total = RewardSum(0.0);
     let mut greedy = GreedyPolicy::new(agent.network().clone());
     // The greedy policy draws nothing; the generator only fills the rollout's argument.
     let mut unused = rng_from_seed(0);
@@ -464,8 +475,9 @@ where
         v.episodes,
         v.first_seed,
         &mut unused,
-        &mut sum,
+        &mut total,
     )?;
+    let total = total.0;
     Ok(total / v.episodes.max(1) as f64)
 }
 

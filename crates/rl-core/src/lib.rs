@@ -17,6 +17,7 @@
 
 mod check;
 mod env;
+mod episode;
 mod error;
 pub mod golden;
 mod model;
@@ -26,6 +27,7 @@ mod wrappers;
 
 pub use check::{CheckReport, check_env};
 pub use env::{Env, Step};
+pub use episode::{Episode, EpisodeEnd, StepObserver, play, play_episode, play_episode_with};
 pub use error::{Error, Result};
 pub use model::{DiscreteModel, Outcome, TabularEnv};
 pub use policy::{EnvPolicy, FnPolicy, Policy, RandomPolicy};

@@ -3,14 +3,35 @@
 //! `cargo run --release -p safety-shield --example shield_eval -- [fast_episodes] [v0_episodes]`
 //! (defaults 100 and 20; seeds 0..n, the policies' generator seeded from the episode seed).
 
-use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
-use rl_core::{Env, Policy, RandomPolicy, rng_from_seed};
-use safety_shield::{EpisodeSummary, Result, SafetyShield, ShieldCheck, ShieldConfig, run_episode};
+use env_highway::{CrashAndSpeed, Driving, HighwayConfig, HighwayEnv, MetaAction};
+use rl_core::{Discrete, Env, Episode, Policy, RandomPolicy, Rng, play_episode, rng_from_seed};
+use safety_shield::{Result, SafetyShield, ShieldCheck, ShieldConfig, ShieldedPolicy};
 
-fn summarise(runs: &[EpisodeSummary]) -> (f64, f64) {
+/// The two policies the shield is tried around.
+#[derive(Debug, Clone)]
+enum Baseline {
+    Random(RandomPolicy<Discrete>),
+    Idle(usize),
+}
+
+impl Policy<Vec<f32>, usize> for Baseline {
+    fn act(&mut self, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+        match self {
+            Baseline::Random(random) => random.act(obs, rng),
+            Baseline::Idle(idle) => *idle,
+        }
+    }
+}
+
+/// The crash rate and the mean over episodes of each one's mean speed.
+fn summarise(runs: &[Episode<Driving>]) -> (f64, f64) {
     let n = runs.len() as f64;
-    let crashes = runs.iter().filter(|r| r.crashed).count() as f64;
-    let speed = runs.iter().map(|r| r.mean_speed).sum::<f64>() / n;
+    let crashes = runs.iter().filter(|r| r.record.crashed).count() as f64;
+    let speed = runs
+        .iter()
+        .map(|r| r.record.speed_sum / r.length as f64)
+        .sum::<f64>()
+        / n;
     (crashes / n, speed)
 }
 
@@ -56,27 +77,41 @@ fn main() -> Result<()> {
                 Some(ShieldCheck::PreCheckThenRollout),
             ] {
                 let shielded = check.is_some();
-                let mut shield = SafetyShield::new(ShieldConfig {
+                let shield = SafetyShield::new(ShieldConfig {
                     check: check.unwrap_or_default(),
                     ..ShieldConfig::default()
                 })?;
-                let mut random = RandomPolicy::new(space);
+                let inner = if policy_name == "random" {
+                    Baseline::Random(RandomPolicy::new(space))
+                } else {
+                    Baseline::Idle(idle)
+                };
+                let mut policy = ShieldedPolicy::new(inner, shield);
                 let mut runs = Vec::with_capacity(episodes);
                 for seed in 0..episodes as u64 {
                     let mut rng = rng_from_seed(seed);
-                    runs.push(run_episode(&mut env, seed, &mut rng, |env, obs, rng| {
-                        let proposed = if policy_name == "random" {
-                            random.act(obs, rng)
-                        } else {
-                            idle
-                        };
-                        if shielded {
-                            shield.act(env, proposed)
-                        } else {
-                            proposed
-                        }
-                    })?);
+                    let obs = env.reset(Some(seed));
+                    runs.push(if shielded {
+                        play_episode(
+                            &mut env,
+                            &mut policy,
+                            obs,
+                            &mut rng,
+                            usize::MAX,
+                            CrashAndSpeed,
+                        )?
+                    } else {
+                        play_episode(
+                            &mut env,
+                            &mut policy.policy,
+                            obs,
+                            &mut rng,
+                            usize::MAX,
+                            CrashAndSpeed,
+                        )?
+                    });
                 }
+                let shield = policy.shield;
                 let (crash_rate, speed) = summarise(&runs);
                 let st = shield.stats();
                 let interventions = if shielded {

@@ -4,7 +4,8 @@
 //! The study combines reinforcement learning with "safety check constraints (safety
 //! controllers)". [`SafetyShield`] is that controller for [`env_highway::HighwayEnv`]:
 //! before each step it judges the action a policy proposes and, when it is unsafe,
-//! replaces it. [`ShieldedPolicy`] puts it around any [`rl_core::Policy`].
+//! replaces it. [`ShieldedPolicy`] puts it around any [`rl_core::EnvPolicy`]: a
+//! network, a fixed controller or a planner.
 //!
 //! # The rule
 //! The traffic of highway-env is deterministic given the scene (IDM and MOBIL read
@@ -99,7 +100,7 @@ mod shield;
 
 pub use config::{MAX_HORIZON, ShieldCheck, ShieldConfig};
 pub use error::{Error, Result};
-pub use policy::{EpisodeSummary, ShieldedPolicy, run_episode};
+pub use policy::ShieldedPolicy;
 pub use shield::{
     Assessment, CONTINUATIONS, Decision, FALLBACK_ORDER, Margins, SafetyShield, ShieldStats,
     clearly_safe, step_margins,

@@ -1,10 +1,13 @@
 //! The shield's public behaviour: vetoes in constructed scenes, pass-through of safe
 //! actions, statistics, determinism, and its effect on crash rates.
 
-use env_highway::{HighwayConfig, HighwayEnv, MetaAction, RoadNetwork, Vehicle};
-use rl_core::{Env, FnPolicy, Policy, RandomPolicy, rng_from_seed};
+use env_highway::{CrashAndSpeed, HighwayConfig, HighwayEnv, MetaAction, RoadNetwork, Vehicle};
+use rl_core::{
+    Env, EnvPolicy, FnPolicy, Policy, RandomPolicy, Rng, Step, StepObserver, play_episode,
+    rng_from_seed,
+};
 use safety_shield::{
-    CONTINUATIONS, Error, SafetyShield, ShieldCheck, ShieldConfig, ShieldedPolicy, run_episode,
+    CONTINUATIONS, Error, SafetyShield, ShieldCheck, ShieldConfig, ShieldedPolicy,
 };
 
 /// Lane centres are 4 m apart (`StraightLane.DEFAULT_WIDTH`).
@@ -264,7 +267,7 @@ fn shielded_policy_checks_the_inner_policy() {
     let mut obs_env = env.clone();
     let obs = obs_env.observe();
     assert_eq!(
-        policy.act(&env, &obs, &mut rng),
+        policy.act_in(&env, &obs, &mut rng),
         idx(&env, MetaAction::Idle)
     );
     assert_eq!(policy.shield.stats().interventions, 1);
@@ -278,23 +281,44 @@ fn short_fast_env(duration: f64) -> HighwayEnv {
     HighwayEnv::new(config).unwrap()
 }
 
+/// Every action taken, over all the episodes it hears.
+#[derive(Debug, Default)]
+struct Taken(Vec<usize>);
+
+impl StepObserver<HighwayEnv> for Taken {
+    type Record = ();
+    fn start(&mut self, _env: &HighwayEnv) {}
+    fn after_step(&mut self, _: &mut (), _: &HighwayEnv, action: &usize, _: &Step<Vec<f32>>) {
+        self.0.push(*action);
+    }
+}
+
+/// Whether each episode from seeds `0..episodes` crashed, `policy`'s generator seeded
+/// `1000 + seed`; what `observer` heard.
+fn crashes<P: EnvPolicy<HighwayEnv>>(
+    env: &mut HighwayEnv,
+    policy: &mut P,
+    episodes: u64,
+    mut observer: impl StepObserver<HighwayEnv>,
+) -> usize {
+    let mut crashed = 0;
+    for seed in 0..episodes {
+        let mut rng: Rng = rng_from_seed(1000 + seed);
+        let obs = env.reset(Some(seed));
+        let both = (CrashAndSpeed, &mut observer);
+        let run = play_episode(env, policy, obs, &mut rng, usize::MAX, both).unwrap();
+        crashed += run.record.0.crashed as usize;
+    }
+    crashed
+}
+
 /// Shielded random policy on seeds `0..episodes`: (crashes, chosen actions, shield).
 fn shielded_random(episodes: u64, duration: f64) -> (usize, Vec<usize>, SafetyShield) {
     let mut env = short_fast_env(duration);
     let mut policy = ShieldedPolicy::new(RandomPolicy::new(*env.action_space()), shield());
-    let mut actions = Vec::new();
-    let mut crashes = 0;
-    for seed in 0..episodes {
-        let mut rng = rng_from_seed(1000 + seed);
-        let run = run_episode(&mut env, seed, &mut rng, |env, obs, rng| {
-            let a = policy.act(env, obs, rng);
-            actions.push(a);
-            a
-        })
-        .unwrap();
-        crashes += run.crashed as usize;
-    }
-    (crashes, actions, policy.shield)
+    let mut taken = Taken::default();
+    let crashed = crashes(&mut env, &mut policy, episodes, &mut taken);
+    (crashed, taken.0, policy.shield)
 }
 
 #[test]
@@ -313,13 +337,7 @@ fn the_shield_lowers_the_random_policys_crash_rate() {
     const DURATION: f64 = 15.0; // [s]
     let mut env = short_fast_env(DURATION);
     let mut random = RandomPolicy::new(*env.action_space());
-    let mut plain = 0;
-    for seed in 0..EPISODES {
-        let mut rng = rng_from_seed(1000 + seed);
-        let run =
-            run_episode(&mut env, seed, &mut rng, |_, obs, rng| random.act(obs, rng)).unwrap();
-        plain += run.crashed as usize;
-    }
+    let plain = crashes(&mut env, &mut random, EPISODES, ());
     let (shielded, _, s) = shielded_random(EPISODES, DURATION);
     println!(
         "random: {plain}/{EPISODES} crashes; shielded random: {shielded}/{EPISODES} \

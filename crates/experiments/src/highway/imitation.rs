@@ -26,13 +26,13 @@ use std::time::Instant;
 
 use agent_dqn::{DqnConfig, GreedyPolicy, QNetwork, Supervised, Targets};
 use anyhow::{Result, bail};
-use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
+use env_highway::{CrashAndSpeed, Driving, HighwayConfig, HighwayEnv, MetaAction};
 use highway_planner::{Planner, PlannerConfig};
 use rand::RngExt;
-use rl_core::{Env, EnvPolicy, Policy, Rng, rng_from_seed};
+use rl_core::{Env, EnvPolicy, Episode, Policy, Rng, play_episode, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig};
 
-use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play, play_episode};
+use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::train::{Best, EpisodeRecord};
 
@@ -168,7 +168,7 @@ struct Dataset {
 /// One episode's labels and outcome.
 struct Collected {
     data: Dataset,
-    outcome: EpisodeOutcome,
+    outcome: Episode<Driving>,
 }
 
 /// The planner's values as a full row over the env's actions, unavailable ones at IDLE's value.
@@ -313,8 +313,7 @@ pub fn imitate(
                 obs,
                 &mut rng,
                 usize::MAX,
-                HighwayEnv::step,
-                &mut CrashAndSpeed,
+                CrashAndSpeed,
             )?;
             Ok(Collected {
                 data: collector.data,
@@ -330,7 +329,7 @@ pub fn imitate(
             episodes.push(EpisodeRecord {
                 step: data.actions.len() as u64,
                 ret: c.outcome.episode_return,
-                crashed: c.outcome.crashed,
+                crashed: c.outcome.record.crashed,
                 length: c.outcome.length as u64,
             });
         }

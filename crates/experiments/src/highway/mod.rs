@@ -18,8 +18,8 @@ use std::time::Instant;
 
 use agent_dqn::{DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result, bail};
-use env_highway::{HighwayConfig, HighwayEnv, MetaAction};
-use rl_core::{Env, EnvPolicy, FnPolicy, RandomPolicy, rng_from_seed};
+use env_highway::{CrashAndSpeed, Driving, HighwayConfig, HighwayEnv, MetaAction};
+use rl_core::{Env, EnvPolicy, Episode, FnPolicy, RandomPolicy, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};
 use serde_json::{Value, json};
 
@@ -28,7 +28,7 @@ use crate::progress::TrainProgress;
 use crate::report::{
     Expected, JsonLines, Summary, create_run_dir, write_atomic, write_json, write_sealed_json,
 };
-use crate::rollout::{CrashAndSpeed, EpisodeOutcome, Measures, play};
+use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::tensorboard::EventWriter;
 use crate::train::{
@@ -251,7 +251,7 @@ fn evaluate_in(
     policy: &mut impl EnvPolicy<HighwayEnv>,
     episodes: usize,
     seed: u64,
-) -> Result<Vec<EpisodeOutcome>> {
+) -> Result<Vec<Episode<Driving>>> {
     let mut env = HighwayEnv::new(config.clone())?;
     let mut rng = rng_from_seed(seed);
     play(&mut env, policy, episodes, seed, &mut rng, CrashAndSpeed)
@@ -264,7 +264,7 @@ fn evaluate_shielded(
     policy: &mut GreedyPolicy,
     episodes: usize,
     seed: u64,
-) -> Result<(Vec<EpisodeOutcome>, f64)> {
+) -> Result<(Vec<Episode<Driving>>, f64)> {
     let mut shielded = ShieldedPolicy::new(policy, SafetyShield::new(ShieldConfig::default())?);
     let outcomes = evaluate_in(config, &mut shielded, episodes, seed)?;
     Ok((outcomes, shielded.shield.stats().intervention_rate()))
@@ -436,18 +436,18 @@ where
 /// Everything the evaluation of the trained seeds gathers.
 #[derive(Default)]
 struct Evaluations {
-    eval: Vec<EpisodeOutcome>,
+    eval: Vec<Episode<Driving>>,
     eval_per_seed: Vec<Measures>,
-    eval_shielded: Vec<EpisodeOutcome>,
+    eval_shielded: Vec<Episode<Driving>>,
     interventions: Vec<f64>,
-    eval_default: Vec<EpisodeOutcome>,
-    eval_default_shielded: Vec<EpisodeOutcome>,
-    eval_other: Vec<EpisodeOutcome>,
-    random: Vec<EpisodeOutcome>,
-    idle: Vec<EpisodeOutcome>,
-    slower: Vec<EpisodeOutcome>,
-    eval_fast: Vec<EpisodeOutcome>,
-    eval_dense: Vec<EpisodeOutcome>,
+    eval_default: Vec<Episode<Driving>>,
+    eval_default_shielded: Vec<Episode<Driving>>,
+    eval_other: Vec<Episode<Driving>>,
+    random: Vec<Episode<Driving>>,
+    idle: Vec<Episode<Driving>>,
+    slower: Vec<Episode<Driving>>,
+    eval_fast: Vec<Episode<Driving>>,
+    eval_dense: Vec<Episode<Driving>>,
 }
 
 /// Evaluates every trained seed on fresh episodes: in the trained config, with and without

@@ -10,7 +10,7 @@ use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};
 
 use super::metrics::HighwayMetrics;
 use crate::plot::{Series, line_chart};
-use crate::rollout::{Measures, NoMeasure, play, record_gif};
+use crate::rollout::{Measures, play, record_gif};
 use crate::seeds;
 use crate::train::Trained;
 
@@ -31,7 +31,7 @@ pub fn write_gifs(out: &Path, config: &HighwayConfig, agent: &Dqn, seed: u64) ->
     for s in seeds::consecutive(seed, GIF_SEARCH_EPISODES) {
         let mut shielded =
             ShieldedPolicy::new(greedy.clone(), SafetyShield::new(ShieldConfig::default())?);
-        play(&mut env, &mut shielded, 1, s, &mut rng, NoMeasure)?;
+        play(&mut env, &mut shielded, 1, s, &mut rng, ())?;
         if shielded.shield.stats().interventions > 0 {
             chosen = s;
             break;
