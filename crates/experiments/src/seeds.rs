@@ -52,6 +52,13 @@ impl TrainSeeds {
     pub fn episode(&self, k: u64) -> u64 {
         nth(self.first_episode, k)
     }
+
+    /// The seed of the generator of training episode `k` where episodes are played on
+    /// many threads at once, each with a generator of its own (imitation's collection):
+    /// the loop's generator's seed plus `k * 0x9e37_79b9`.
+    pub fn episode_generator(&self, k: u64) -> u64 {
+        self.generator.wrapping_add(k.wrapping_mul(0x9e37_79b9))
+    }
 }
 
 /// Taxi: the training generator, the evaluation generator and the first evaluation episode.
@@ -95,6 +102,10 @@ mod tests {
         // The values every earlier run used: changing one changes every result.
         assert_eq!(TrainSeeds::highway(2).generator, 2 + 0x5eed);
         assert_eq!(TrainSeeds::highway(2).episode(7), 2 * 1_000_003 + 7);
+        assert_eq!(
+            TrainSeeds::highway(2).episode_generator(3),
+            2 + 0x5eed + 3 * 0x9e37_79b9
+        );
         assert_eq!(TrainSeeds::cartpole(3).episode(5), 3 * 10_007 + 5);
         assert_eq!(taxi(4), (4, 5, 4 * 1_000_003 + 1_000_000));
         assert_eq!(cartpole_check(1, 20), 1_000_000 + 7_919 + 20_000);
@@ -114,6 +125,7 @@ mod tests {
         }
         cartpole_check(max, max);
         TrainSeeds::highway(max).episode(max);
+        TrainSeeds::highway(max).episode_generator(max);
         TrainSeeds::cartpole(max).episode(max);
         assert_eq!(taxi(max).1, 0);
     }

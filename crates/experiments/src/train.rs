@@ -467,14 +467,14 @@ where
     // been added in (a sum of per-episode sums can differ in the last bit).
     let mut total = RewardSum(0.0);
     let mut greedy = GreedyPolicy::new(agent.network().clone());
-    // The greedy policy draws nothing; the generator only fills the rollout's argument.
-    let mut unused = rng_from_seed(0);
+    // The greedy policy draws nothing; the generator, seeded from the first validation
+    // seed as an imitation round's validation seeds it, only fills the rollout's argument.
     rollout::play(
         env,
         &mut greedy,
         v.episodes,
         v.first_seed,
-        &mut unused,
+        &mut rng_from_seed(v.first_seed),
         &mut total,
     )?;
     let total = total.0;

@@ -204,7 +204,7 @@ pub fn train_highway(
     }
     let reporter = Reporter {
         on_report,
-        on_validation: run.imitation.is_some() || checkpoint_every == 0,
+        on_validation: run.trainer.imitation().is_some() || checkpoint_every == 0,
         heard: Mutex::default(),
         error: Mutex::default(),
         interrupted: AtomicBool::new(false),

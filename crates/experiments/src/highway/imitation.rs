@@ -31,12 +31,38 @@ use highway_planner::{Planner, PlannerConfig};
 use rand::RngExt;
 use rl_core::{Env, EnvPolicy, Episode, Policy, Rng, play_episode, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig};
+use serde::{Deserialize, Serialize};
 
 use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::train::{Best, EpisodeRecord};
 
-use super::runs::Imitation;
+/// How a run imitates the planner: the run's DQN config gives the network (layers,
+/// dueling, initialisation) and the batch size.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Imitation {
+    /// Rounds of collection and fitting; each collects about `steps / rounds` labels.
+    pub rounds: usize,
+    /// The planner's budget per label \[env steps\] (`PlannerConfig::with_budget`).
+    pub teacher_budget: usize,
+    /// The planner drives a step of round `k` with probability `teacher_share^k`.
+    pub teacher_share: f64,
+    /// Gradient steps after each round.
+    pub updates_per_round: usize,
+    /// Adam's learning rate.
+    pub learning_rate: f32,
+    /// What the network learns from the planner.
+    pub labels: Labels,
+    /// The margins the teacher keeps: among the actions after which the safety shield's
+    /// look-ahead keeps at least this bumper gap \[m\] ...
+    pub margin_gap: f64,
+    /// ... and this time-to-collision \[s\], it takes the one the planner values most
+    /// (any action, when none keeps them).
+    pub margin_ttc: f64,
+    /// Each action that breaks the margins has its value label lowered by this much, so
+    /// the network learns to keep them too.
+    pub unsafe_penalty: f64,
+}
 
 /// What the network is fitted to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -120,7 +146,7 @@ impl ImitationPlan {
             updates_per_round: im.updates_per_round,
             batch_size: dqn.batch_size,
             learning_rate: im.learning_rate,
-            validation_episodes: VALIDATION_EPISODES,
+            validation_episodes: ROUND_VALIDATION_EPISODES,
             margins: Some(ShieldConfig {
                 min_gap: im.margin_gap,
                 min_ttc: im.margin_ttc,
@@ -133,7 +159,7 @@ impl ImitationPlan {
 
 /// Greedy validation episodes after each round: the network alone plays them in
 /// well under a second, so there are more than a DQN run's validations have.
-pub const VALIDATION_EPISODES: usize = 100;
+pub const ROUND_VALIDATION_EPISODES: usize = 100;
 
 /// Policy steps of a highway-v0 episode (40 s at 1 Hz), for sizing rounds.
 const EPISODE_STEPS: u64 = 40;
@@ -301,11 +327,7 @@ pub fn imitate(
                 teacher_drives,
                 data: Dataset::default(),
             };
-            let mut rng = rng_from_seed(
-                train_seeds
-                    .generator
-                    .wrapping_add(e.wrapping_mul(0x9e37_79b9)),
-            );
+            let mut rng = rng_from_seed(train_seeds.episode_generator(e));
             let obs = env.reset(Some(train_seeds.episode(e)));
             let outcome = play_episode(
                 &mut env,

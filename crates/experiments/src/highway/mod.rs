@@ -35,8 +35,9 @@ use crate::train::{
     CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainObserver, TrainPlan, Trained, Validation,
     train,
 };
+use imitation::Imitation;
 use metrics::{Baselines, EvalConfigs, HighwayMetrics};
-use runs::{Imitation, Run, ShieldTraining, VALIDATION_EPISODES};
+use runs::{DQN_VALIDATION_EPISODES, Run, ShieldTraining, Trainer};
 
 /// The study's other configuration (appendix III.2) runs 1000 s episodes; evaluation
 /// caps them here so that 100 episodes per seed stay within seconds.
@@ -120,13 +121,6 @@ impl HighwayArgs {
         }
     }
 
-    /// The threads to use: `--threads`, or one per core.
-    fn threads(&self) -> usize {
-        self.threads.unwrap_or_else(|| {
-            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-        })
-    }
-
     /// The run folder: `--out`, or `results/<name>`.
     pub fn out_for(&self, name: &str) -> PathBuf {
         self.out
@@ -135,7 +129,7 @@ impl HighwayArgs {
     }
 
     /// The shield during training the command line asks for, if any.
-    pub fn shield_training(&self) -> Option<ShieldTraining> {
+    fn shield_training(&self) -> Option<ShieldTraining> {
         match (self.shielded_training, self.shield_teacher) {
             (Some(veto_reward), _) => Some(ShieldTraining {
                 guard: true,
@@ -174,15 +168,20 @@ pub fn apply_env_overrides(config: HighwayConfig, overrides: &[String]) -> Resul
     Ok(config.updated(&Value::Object(changes))?)
 }
 
-/// The three env configs of a run: training, highway-v0's default reward, the study's other traffic.
-struct EnvConfigs {
-    train: HighwayConfig,
-    default_reward: HighwayConfig,
-    other_traffic: HighwayConfig,
+/// The env configs of a run: training, highway-v0's default reward, the study's other
+/// traffic, and the further ones an imitation run is evaluated on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvConfigs {
+    /// Training, with the run's reward.
+    pub train: HighwayConfig,
+    /// The training config under highway-v0's default reward.
+    pub default_reward: HighwayConfig,
+    /// The study's other traffic (appendix III.2).
+    pub other_traffic: HighwayConfig,
     /// highway-fast-v0 with the run's observation.
-    highway_fast: HighwayConfig,
+    pub highway_fast: HighwayConfig,
     /// The training config with `vehicles_density` 1.5.
-    dense: HighwayConfig,
+    pub dense: HighwayConfig,
 }
 
 impl EnvConfigs {
@@ -270,47 +269,38 @@ fn evaluate_shielded(
     Ok((outcomes, shielded.shield.stats().intervention_rate()))
 }
 
-/// Trains every seed of `run`, one thread per core; each seed is deterministic on its own.
-#[allow(clippy::too_many_arguments)]
+/// Trains every seed of `plan` by DQN, on the plan's threads; each seed is deterministic
+/// on its own.
 fn train_seeds<W>(
-    run: &Run,
-    args: &HighwayArgs,
-    out: &std::path::Path,
-    dqn: &DqnConfig,
-    train_env: &HighwayConfig,
-    seeds: &[u64],
-    steps: u64,
+    plan: &HighwayPlan,
+    shield_training: Option<ShieldTraining>,
+    validate_every: Option<u64>,
     watcher: &W,
 ) -> Result<(Vec<Trained>, f64)>
 where
     W: Sync + ?Sized,
     for<'w> &'w W: TrainObserver,
 {
+    let (dqn, train_env, seeds, steps) = (&plan.dqn, &plan.envs.train, &plan.seeds, plan.steps);
     let progress = TrainProgress::new(steps * seeds.len() as u64);
-    let threads = args.threads().min(seeds.len());
-    let shield_training = args.shield_training().or(run.shield_training);
-    let context = json!({"experiment": run.name, "env": train_env.to_json(), "dqn": dqn,
+    let threads = plan.threads.min(seeds.len());
+    let context = json!({"experiment": plan.run.name, "env": train_env.to_json(), "dqn": dqn,
                          "shield_training": shield_training.map(|s| format!("{s:?}"))});
-    let validate_every = match args.validate_every {
-        Some(0) => None,
-        Some(every) => Some(every),
-        None => run.validate_every,
-    };
-    let plan = |seed: u64| TrainPlan {
+    let plan_of = |seed: u64| TrainPlan {
         seeds: TrainSeeds::highway(seed),
         steps,
         max_episodes: None,
-        checkpoint: (args.checkpoint_every > 0).then(|| CheckpointPlan {
-            dir: out.join("checkpoints").join(format!("seed{seed}")),
-            every: args.checkpoint_every,
-            resume: args.resume,
-            stop_after: args.stop_after,
+        checkpoint: (plan.checkpoints.every > 0).then(|| CheckpointPlan {
+            dir: plan.out.join("checkpoints").join(format!("seed{seed}")),
+            every: plan.checkpoints.every,
+            resume: plan.checkpoints.resume,
+            stop_after: plan.checkpoints.stop_after,
         }),
         context: context.clone(),
         veto_reward: shield_training.map(|s| s.veto_reward),
         validation: validate_every.map(|every| Validation {
             every,
-            episodes: VALIDATION_EPISODES,
+            episodes: DQN_VALIDATION_EPISODES,
             first_seed: seeds::highway_validation(seed),
         }),
     };
@@ -332,7 +322,7 @@ where
         train(
             dqn,
             || Ok(HighwayEnv::new(train_env.clone())?),
-            &plan(seed),
+            &plan_of(seed),
             hooks,
             &mut observer,
         )
@@ -352,55 +342,26 @@ where
     Ok((trained, seconds))
 }
 
-/// The options an imitation run cannot honour, refused with the reason.
-fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
-    if args.resume || args.stop_after.is_some() {
-        bail!(
-            "highway-best trains by imitation of the planner, which keeps no checkpoints: \
-             run it again without --resume or --stop-after"
-        );
-    }
-    if args.shielded_training.is_some() || args.shield_teacher.is_some() {
-        bail!(
-            "highway-best's teacher is the planner: --shielded-training and --shield-teacher \
-             apply to the DQN runs only"
-        );
-    }
-    if args.validate_every.is_some() {
-        bail!(
-            "highway-best validates after every imitation round: --validate-every applies to the DQN runs only"
-        );
-    }
-    Ok(())
-}
-
 /// Trains every seed by imitation of the planner, one seed after the other, each
 /// collecting on `threads` threads; `watcher` hears each round's validation.
-fn imitate_seeds<W>(
-    im: &Imitation,
-    dqn: &DqnConfig,
-    train_env: &HighwayConfig,
-    seeds: &[u64],
-    steps: u64,
-    threads: usize,
-    watcher: &W,
-) -> Result<(Vec<Trained>, f64)>
+fn imitate_seeds<W>(plan: &HighwayPlan, im: &Imitation, watcher: &W) -> Result<(Vec<Trained>, f64)>
 where
     W: Sync + ?Sized,
     for<'w> &'w W: TrainObserver,
 {
+    let (dqn, train_env, threads) = (&plan.dqn, &plan.envs.train, plan.threads);
     let probe = HighwayEnv::new(train_env.clone())?;
     let obs_dim = probe.observation_space().shape().iter().product::<usize>();
     let n_actions = probe.action_space().n;
-    let plan = imitation::ImitationPlan::new(im, dqn, steps)?;
+    let rounds = imitation::ImitationPlan::new(im, dqn, plan.steps)?;
     let started = Instant::now();
     let mut trained = Vec::new();
-    for &seed in seeds {
+    for &seed in &plan.seeds {
         let agent = agent_dqn::Dqn::new(dqn.clone(), obs_dim, n_actions)?;
         let out = imitation::imitate(
             agent.network().clone(),
             train_env,
-            &plan,
+            &rounds,
             seed,
             threads,
             |round, labels, m, secs| {
@@ -409,7 +370,7 @@ where
                 println!(
                     "  seed {seed}, round {}/{}: validation return {:.2}, crashes {:.1}%, {:.1} m/s ({secs:.0} s)",
                     round + 1,
-                    plan.rounds,
+                    rounds.rounds,
                     m.mean_return,
                     100.0 * m.crash_rate,
                     m.mean_speed
@@ -457,11 +418,11 @@ fn evaluate_seeds(
     trained: &[Trained],
     envs: &EnvConfigs,
     episodes: usize,
-    carry_over: bool,
+    further: bool,
     threads: usize,
 ) -> Result<Evaluations> {
     let per_seed = parallel::map_on_threads(trained.len(), threads, |i| {
-        evaluate_seed(&trained[i], envs, episodes, carry_over)
+        evaluate_seed(&trained[i], envs, episodes, further)
     })?;
     let mut e = Evaluations::default();
     for s in per_seed {
@@ -482,12 +443,13 @@ fn evaluate_seeds(
 }
 
 /// One seed's part of [`evaluate_seeds`]; where the default-reward config is the training
-/// config, its episodes are the training config's, not played twice.
+/// config, its episodes are the training config's, not played twice. `further` adds always
+/// SLOWER, highway-fast-v0 and denser traffic (an imitation run's table).
 fn evaluate_seed(
     r: &Trained,
     envs: &EnvConfigs,
     episodes: usize,
-    carry_over: bool,
+    further: bool,
 ) -> Result<Evaluations> {
     let probe = HighwayEnv::new(envs.train.clone())?;
     let idle_action = probe
@@ -527,7 +489,7 @@ fn evaluate_seed(
         episodes,
         s,
     )?;
-    if carry_over {
+    if further {
         e.slower = evaluate_in(
             &envs.train,
             &mut FnPolicy(|_: &Vec<f32>| slower_action),
@@ -596,59 +558,144 @@ fn collect_metrics(
     }
 }
 
-/// A run's configs under the command line's changes.
-struct Configs {
-    dqn: DqnConfig,
-    envs: EnvConfigs,
-    /// The imitation settings of an imitation run.
-    imitation: Option<Imitation>,
+/// A run's checkpoints: written every this many steps (never at 0), resumed from, and
+/// (for the tests of resuming) where to stop as an interruption would.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Checkpoints {
+    /// Steps between checkpoints; 0 never.
+    pub every: u64,
+    /// Continue from the checkpoints in the run folder.
+    pub resume: bool,
+    /// Stop at the first checkpoint after this step.
+    pub stop_after: Option<u64>,
 }
 
-/// The configs of `run` under `args`, or why they are refused. In an imitation run, a
-/// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
-fn configs(run: &Run, args: &HighwayArgs) -> Result<Configs> {
-    // The command line's parser refuses these already; a library caller's arguments too.
-    if !(1..=MAX_SEEDS).contains(&args.seeds) {
-        bail!("seeds = {}: allowed: 1 to {MAX_SEEDS}", args.seeds);
-    }
-    if args.steps == Some(0) {
-        bail!("steps = 0: allowed: at least 1");
-    }
-    if let Some(n) = args.eval_episodes
-        && !(1..=MAX_EVAL_EPISODES).contains(&n)
-    {
-        bail!("eval_episodes = {n}: allowed: 1 to {MAX_EVAL_EPISODES}");
-    }
-    if let Some(n) = args.threads
-        && !(1..=MAX_THREADS).contains(&n)
-    {
-        bail!("threads = {n}: allowed: 1 to {MAX_THREADS}");
-    }
-    let (dqn, imitation): (DqnConfig, _) = match &run.imitation {
-        Some(im) => {
-            imitation_refusals(args)?;
-            let (dqn, im) =
-                crate::overrides::apply_pair(&run.dqn, im, "imitation", &args.overrides)?;
-            (dqn, Some(im))
+/// A highway run with every option worked out and checked, once: what [`run_plan`]
+/// executes. The command line and the Python binding build it with [`HighwayPlan::new`].
+#[derive(Debug, Clone)]
+pub struct HighwayPlan {
+    /// The run this is a plan of.
+    pub run: Run,
+    /// The run folder.
+    pub out: PathBuf,
+    /// The training seeds, in order.
+    pub seeds: Vec<u64>,
+    /// Training steps per seed (labels, for an imitation run).
+    pub steps: u64,
+    /// Evaluation episodes per seed.
+    pub eval_episodes: usize,
+    /// Threads to train and evaluate on.
+    pub threads: usize,
+    /// The agent's config (an imitation run's network and batch size).
+    pub dqn: DqnConfig,
+    /// The env configs.
+    pub envs: EnvConfigs,
+    /// How the networks are trained, with the command line's changes.
+    pub trainer: Trainer,
+    /// Checkpoints (DQN runs; an imitation run keeps none).
+    pub checkpoints: Checkpoints,
+}
+
+impl HighwayPlan {
+    /// The plan of `run` under `args`, or why `args` are refused: every bound is checked
+    /// here, each error names the option and what is allowed. In an imitation run a
+    /// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
+    pub fn new(run: &Run, args: &HighwayArgs) -> Result<Self> {
+        // The command line's parser refuses these already; a library caller's arguments too.
+        if !(1..=MAX_SEEDS).contains(&args.seeds) {
+            bail!("seeds = {}: allowed: 1 to {MAX_SEEDS}", args.seeds);
         }
-        None => (crate::overrides::apply(&run.dqn, &args.overrides)?, None),
-    };
-    dqn.validate()?;
-    let envs = EnvConfigs::new(run, &args.env_overrides)?;
-    if let Some(im) = &imitation {
-        imitation::ImitationPlan::new(im, &dqn, args.steps.unwrap_or(run.steps))?;
+        if args.steps == Some(0) {
+            bail!("steps = 0: allowed: at least 1");
+        }
+        if let Some(n) = args.eval_episodes
+            && !(1..=MAX_EVAL_EPISODES).contains(&n)
+        {
+            bail!("eval_episodes = {n}: allowed: 1 to {MAX_EVAL_EPISODES}");
+        }
+        if let Some(n) = args.threads
+            && !(1..=MAX_THREADS).contains(&n)
+        {
+            bail!("threads = {n}: allowed: 1 to {MAX_THREADS}");
+        }
+        let steps = args.steps.unwrap_or(run.steps);
+        let (dqn, trainer) = match run.trainer {
+            Trainer::Imitation(im) => {
+                imitation_refusals(args)?;
+                let (dqn, im) =
+                    crate::overrides::apply_pair(&run.dqn, &im, "imitation", &args.overrides)?;
+                dqn.validate()?;
+                imitation::ImitationPlan::new(&im, &dqn, steps)?;
+                (dqn, Trainer::Imitation(im))
+            }
+            Trainer::Dqn {
+                shield_training,
+                validate_every,
+            } => {
+                let dqn: DqnConfig = crate::overrides::apply(&run.dqn, &args.overrides)?;
+                dqn.validate()?;
+                let validate_every = match args.validate_every {
+                    Some(0) => None,
+                    Some(every) => Some(every),
+                    None => validate_every,
+                };
+                let shield_training = args.shield_training().or(shield_training);
+                let trainer = Trainer::Dqn {
+                    shield_training,
+                    validate_every,
+                };
+                (dqn, trainer)
+            }
+        };
+        let envs = EnvConfigs::new(run, &args.env_overrides)?;
+        let threads = args.threads.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        });
+        Ok(HighwayPlan {
+            run: run.clone(),
+            out: args.out_for(run.name),
+            seeds: seeds::consecutive(args.seed, args.seeds as usize).collect(),
+            steps,
+            eval_episodes: args.eval_episodes.unwrap_or(run.eval_episodes),
+            threads,
+            dqn,
+            envs,
+            trainer,
+            checkpoints: Checkpoints {
+                every: args.checkpoint_every,
+                resume: args.resume,
+                stop_after: args.stop_after,
+            },
+        })
     }
-    Ok(Configs {
-        dqn,
-        envs,
-        imitation,
-    })
+}
+
+/// The options an imitation run cannot honour, refused with the reason.
+fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
+    if args.resume || args.stop_after.is_some() {
+        bail!(
+            "highway-best trains by imitation of the planner, which keeps no checkpoints: \
+             run it again without --resume or --stop-after"
+        );
+    }
+    if args.shielded_training.is_some() || args.shield_teacher.is_some() {
+        bail!(
+            "highway-best's teacher is the planner: --shielded-training and --shield-teacher \
+             apply to the DQN runs only"
+        );
+    }
+    if args.validate_every.is_some() {
+        bail!(
+            "highway-best validates after every imitation round: --validate-every applies to the DQN runs only"
+        );
+    }
+    Ok(())
 }
 
 /// Checks `args` for `run` as [`run`] does before it writes anything: an error is a bad
 /// option (an unknown `--set` key, a value out of range, an option the run cannot honour).
 pub fn check_args(run: &Run, args: &HighwayArgs) -> Result<()> {
-    configs(run, args).map(|_| ())
+    HighwayPlan::new(run, args).map(|_| ())
 }
 
 /// Trains the run on every seed, evaluates and writes the run folder.
@@ -663,28 +710,30 @@ where
     W: Sync + ?Sized,
     for<'w> &'w W: TrainObserver,
 {
-    let started = Instant::now();
-    let expected = Expected::parse(run.expected, run.name)?;
-    let out = args.out_for(run.name);
+    run_plan(&HighwayPlan::new(run, args)?, watcher)
+}
 
-    // Configs.
-    let Configs {
-        dqn,
-        envs,
-        imitation,
-    } = configs(run, args)?;
-    let steps = args.steps.unwrap_or(run.steps);
-    let eval_episodes = args.eval_episodes.unwrap_or(run.eval_episodes);
-    let _lock = create_run_dir(&out)?;
-    let seeds: Vec<u64> = seeds::consecutive(args.seed, args.seeds as usize).collect();
-    let shield_training = args.shield_training().or(run.shield_training);
+/// Trains, evaluates and writes the run folder of `plan`, `watcher` told how every seed's
+/// training goes.
+pub fn run_plan<W>(plan: &HighwayPlan, watcher: &W) -> Result<Summary<HighwayMetrics>>
+where
+    W: Sync + ?Sized,
+    for<'w> &'w W: TrainObserver,
+{
+    let started = Instant::now();
+    let run = &plan.run;
+    let expected = Expected::parse(run.expected, run.name)?;
+    let (out, envs, steps) = (&plan.out, &plan.envs, plan.steps);
+    let _lock = create_run_dir(out)?;
+    let seeds = plan.seeds.clone();
     write_json(
         &out.join("config.json"),
         &json!({"experiment": run.name, "about": run.about, "seeds": seeds, "train_steps": steps,
-                "eval_episodes_per_seed": eval_episodes, "env": envs.train.to_json(),
+                "eval_episodes_per_seed": plan.eval_episodes, "env": envs.train.to_json(),
                 "eval_configs": {"default": envs.default_reward.to_json(), "study_appendix_iii_2": envs.other_traffic.to_json()},
-                "dqn": dqn, "shield_training": shield_training, "imitation": imitation,
-                "validate_every": args.validate_every.or(run.validate_every)}),
+                "dqn": plan.dqn, "shield_training": plan.trainer.shield_training(),
+                "imitation": plan.trainer.imitation(),
+                "validate_every": plan.trainer.validate_every()}),
     )?;
 
     // Training.
@@ -694,17 +743,12 @@ where
         run.about,
         seeds.len()
     );
-    let (mut trained, train_seconds) = match &imitation {
-        Some(im) => imitate_seeds(
-            im,
-            &dqn,
-            &envs.train,
-            &seeds,
-            steps,
-            args.threads(),
-            watcher,
-        )?,
-        None => train_seeds(run, args, &out, &dqn, &envs.train, &seeds, steps, watcher)?,
+    let (mut trained, train_seconds) = match &plan.trainer {
+        Trainer::Imitation(im) => imitate_seeds(plan, im, watcher)?,
+        Trainer::Dqn {
+            shield_training,
+            validate_every,
+        } => train_seeds(plan, *shield_training, *validate_every, watcher)?,
     };
     // With validation, each seed is evaluated with its best-validated network.
     let mut selected_steps = Vec::new();
@@ -727,18 +771,13 @@ where
     );
 
     // Training records, models, and evaluation on fresh seeds.
-    write_training_records(&out, run.name, &trained, &envs.train)?;
-    let e = evaluate_seeds(
-        &trained,
-        &envs,
-        eval_episodes,
-        imitation.is_some(),
-        args.threads(),
-    )?;
+    write_training_records(out, run.name, &trained, &envs.train)?;
+    let further = plan.trainer.imitation().is_some();
+    let e = evaluate_seeds(&trained, envs, plan.eval_episodes, further, plan.threads)?;
     if run.gifs
         && let Some(r) = trained.first()
     {
-        output::write_gifs(&out, &envs.train, &r.agent, seeds::highway_eval(r.seed))?;
+        output::write_gifs(out, &envs.train, &r.agent, seeds::highway_eval(r.seed))?;
     }
 
     // Output.
@@ -871,20 +910,20 @@ mod tests {
     #[test]
     fn an_imitation_run_s_set_keys_change_the_imitation_or_the_network() {
         let best = runs::best();
-        let c = configs(
+        let c = HighwayPlan::new(
             &best,
             &with_set(&["margin_gap=8", "learning_rate=0.001", "batch_size=64"]),
         )
         .unwrap();
-        let im = c.imitation.unwrap();
+        let im = *c.trainer.imitation().unwrap();
         assert_eq!(im.margin_gap, 8.0);
         // A key both have is the imitation's: its learning rate is the one used.
         assert_eq!(im.learning_rate, 1e-3);
         assert_eq!(c.dqn.learning_rate, best.dqn.learning_rate);
         assert_eq!(c.dqn.batch_size, 64);
-        assert_eq!(im.rounds, best.imitation.unwrap().rounds);
+        assert_eq!(im.rounds, best.trainer.imitation().unwrap().rounds);
 
-        let err = configs(&best, &with_set(&["margin_gapp=8"]))
+        let err = HighwayPlan::new(&best, &with_set(&["margin_gapp=8"]))
             .err()
             .unwrap()
             .to_string();
@@ -898,7 +937,7 @@ mod tests {
             "learning_rate=-1",
             "margin_ttc=-2",
         ] {
-            assert!(configs(&best, &with_set(&[bad])).is_err(), "{bad}");
+            assert!(HighwayPlan::new(&best, &with_set(&[bad])).is_err(), "{bad}");
         }
     }
 
@@ -964,11 +1003,64 @@ mod tests {
     }
 
     #[test]
+    fn a_plan_works_out_the_trainer_once() {
+        let run = runs::by_name("highway-ddqn").unwrap();
+        let base = HighwayArgs::new(PathBuf::from("unused"));
+        let plan = |args: &HighwayArgs| HighwayPlan::new(&run, args).unwrap().trainer;
+        assert_eq!(plan(&base), Trainer::DQN);
+        // 0 is never, as training reads it and config.json records it.
+        let never = HighwayArgs {
+            validate_every: Some(0),
+            ..base.clone()
+        };
+        assert_eq!(plan(&never).validate_every(), None);
+        let every = HighwayArgs {
+            validate_every: Some(500),
+            shield_teacher: Some(-1.0),
+            ..base.clone()
+        };
+        assert_eq!(
+            plan(&every),
+            Trainer::Dqn {
+                shield_training: Some(ShieldTraining {
+                    guard: false,
+                    veto_reward: -1.0
+                }),
+                validate_every: Some(500),
+            }
+        );
+        let p = HighwayPlan::new(&run, &base).unwrap();
+        assert_eq!(
+            (p.seeds, p.steps, p.eval_episodes),
+            (vec![0, 1, 2], 20_000, 100)
+        );
+        assert!(p.threads >= 1);
+        let best = runs::best();
+        for refused in [
+            HighwayArgs {
+                validate_every: Some(500),
+                ..base.clone()
+            },
+            HighwayArgs {
+                shielded_training: Some(-1.0),
+                ..base.clone()
+            },
+            HighwayArgs {
+                resume: true,
+                ..base.clone()
+            },
+        ] {
+            let err = HighwayPlan::new(&best, &refused).unwrap_err().to_string();
+            assert!(err.contains("highway-best"), "{err}");
+        }
+    }
+
+    #[test]
     fn a_dqn_run_s_set_keys_are_the_network_s_alone() {
         let run = runs::by_name("highway-ddqn").unwrap();
-        let c = configs(&run, &with_set(&["double_q=false"])).unwrap();
-        assert!(!c.dqn.double_q && c.imitation.is_none());
-        let err = configs(&run, &with_set(&["margin_gap=8"]))
+        let c = HighwayPlan::new(&run, &with_set(&["double_q=false"])).unwrap();
+        assert!(!c.dqn.double_q && c.trainer.imitation().is_none());
+        let err = HighwayPlan::new(&run, &with_set(&["margin_gap=8"]))
             .err()
             .unwrap()
             .to_string();

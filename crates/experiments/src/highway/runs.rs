@@ -5,7 +5,7 @@ use agent_dqn::DqnConfig;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use super::imitation::Labels;
+use super::imitation::{Imitation, Labels};
 
 /// One highway run: the agent's preset, the env, the budget and the thresholds.
 #[derive(Debug, Clone)]
@@ -28,42 +28,61 @@ pub struct Run {
     pub expected: &'static str,
     /// Write a GIF of one evaluation episode with and one without the shield.
     pub gifs: bool,
-    /// Train with the safety shield (see [`ShieldTraining`]).
-    pub shield_training: Option<ShieldTraining>,
-    /// Validate the greedy agent every this many steps on validation seeds and keep the
-    /// best network, as Stable-Baselines' `EvalCallback` keeps `best_model`.
-    pub validate_every: Option<u64>,
-    /// Train by imitation of the planner instead of by DQN; `steps` are then labels.
-    pub imitation: Option<Imitation>,
+    /// How the network is trained.
+    pub trainer: Trainer,
     /// Evaluation episodes per seed unless `--eval-episodes` says otherwise.
     pub eval_episodes: usize,
 }
 
-/// How a run imitates the planner (`highway::imitation`): the DQN config gives the
-/// network (layers, dueling, initialisation) and the batch size.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Imitation {
-    /// Rounds of collection and fitting; each collects about `steps / rounds` labels.
-    pub rounds: usize,
-    /// The planner's budget per label \[env steps\] (`PlannerConfig::with_budget`).
-    pub teacher_budget: usize,
-    /// The planner drives a step of round `k` with probability `teacher_share^k`.
-    pub teacher_share: f64,
-    /// Gradient steps after each round.
-    pub updates_per_round: usize,
-    /// Adam's learning rate.
-    pub learning_rate: f32,
-    /// What the network learns from the planner.
-    pub labels: Labels,
-    /// The margins the teacher keeps: among the actions after which the safety shield's
-    /// look-ahead keeps at least this bumper gap \[m\] ...
-    pub margin_gap: f64,
-    /// ... and this time-to-collision \[s\], it takes the one the planner values most
-    /// (any action, when none keeps them).
-    pub margin_ttc: f64,
-    /// Each action that breaks the margins has its value label lowered by this much, so
-    /// the network learns to keep them too.
-    pub unsafe_penalty: f64,
+/// How a run trains its network: options that exclude each other, as one choice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Trainer {
+    /// DQN on the env's reward (the study's runs).
+    Dqn {
+        /// Train with the safety shield, if at all.
+        shield_training: Option<ShieldTraining>,
+        /// Validate the greedy agent every this many steps on validation seeds and keep
+        /// the best network, as Stable-Baselines' `EvalCallback` keeps `best_model`;
+        /// never when `None`.
+        validate_every: Option<u64>,
+    },
+    /// Imitation of the planner ([`super::imitation`]); the run's steps are then labels.
+    /// It validates after every round.
+    Imitation(Imitation),
+}
+
+impl Trainer {
+    /// DQN without the shield and without validation.
+    pub const DQN: Trainer = Trainer::Dqn {
+        shield_training: None,
+        validate_every: None,
+    };
+
+    /// The imitation's settings, for an imitation run.
+    pub fn imitation(&self) -> Option<&Imitation> {
+        match self {
+            Trainer::Imitation(im) => Some(im),
+            Trainer::Dqn { .. } => None,
+        }
+    }
+
+    /// The shield during DQN training, if any.
+    pub fn shield_training(&self) -> Option<ShieldTraining> {
+        match self {
+            Trainer::Dqn {
+                shield_training, ..
+            } => *shield_training,
+            Trainer::Imitation(_) => None,
+        }
+    }
+
+    /// Steps between DQN validations, if it validates.
+    pub fn validate_every(&self) -> Option<u64> {
+        match self {
+            Trainer::Dqn { validate_every, .. } => *validate_every,
+            Trainer::Imitation(_) => None,
+        }
+    }
 }
 
 fn study_dqn(double_q: bool) -> DqnConfig {
@@ -84,9 +103,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({}),
             steps: 50_000,
             gifs: false,
-            shield_training: None,
-            validate_every: None,
-            imitation: None,
+            trainer: Trainer::DQN,
             eval_episodes: STUDY_EVAL_EPISODES,
         },
         Run {
@@ -98,9 +115,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({}),
             steps: 20_000,
             gifs: false,
-            shield_training: None,
-            validate_every: None,
-            imitation: None,
+            trainer: Trainer::DQN,
             eval_episodes: STUDY_EVAL_EPISODES,
         },
         Run {
@@ -112,9 +127,7 @@ pub fn runs() -> Vec<Run> {
             reward_changes: json!({"collision_reward": -5.0, "reward_speed_range": [15.0, 20.0]}),
             steps: 10_000,
             gifs: false,
-            shield_training: None,
-            validate_every: None,
-            imitation: None,
+            trainer: Trainer::DQN,
             eval_episodes: STUDY_EVAL_EPISODES,
         },
     ]
@@ -146,9 +159,7 @@ pub fn best() -> Run {
         reward_changes: json!({}),
         steps: 30_000,
         gifs: true,
-        shield_training: None,
-        validate_every: None,
-        imitation: Some(Imitation {
+        trainer: Trainer::Imitation(Imitation {
             rounds: 8,
             teacher_budget: 50,
             teacher_share: 0.5,
@@ -185,5 +196,7 @@ pub struct ShieldTraining {
 
 /// Evaluation episodes per seed of the study's runs.
 pub const STUDY_EVAL_EPISODES: usize = 100;
-/// Greedy episodes per validation.
-pub const VALIDATION_EPISODES: usize = 30;
+/// Greedy episodes per validation of a DQN run: it validates every few thousand steps,
+/// so fewer than the imitation's once-a-round validation
+/// ([`super::imitation::ROUND_VALIDATION_EPISODES`]), which picks among fewer networks.
+pub const DQN_VALIDATION_EPISODES: usize = 30;
