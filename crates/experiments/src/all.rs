@@ -51,8 +51,11 @@ pub enum Part {
     HighwayPlanner(Summary<PlannerMetrics>),
 }
 
-/// The study's three highway runs, in the order of its Table 3.1.
-const HIGHWAY_RUNS: [&str; 3] = ["highway-dqn", "highway-ddqn", "highway-reward"];
+/// The names of the study's three highway runs, in the order of its Table 3.1 (the
+/// order of the run table, `highway::runs::runs`).
+fn study_highway_runs() -> Vec<&'static str> {
+    highway::runs::runs().iter().map(|r| r.name).collect()
+}
 
 impl Part {
     /// The experiment's name (its run folder under the report).
@@ -106,11 +109,11 @@ impl Part {
         match self {
             Part::Taxi(s) => format!("{:.0}", s.metrics.train_steps_per_second),
             Part::CartPole(s) => format!("{:.0}", s.metrics.train_steps_per_second),
-            Part::Highway(s) => HIGHWAY_RUNS
-                .iter()
+            Part::Highway(s) => study_highway_runs()
+                .into_iter()
                 .map(|run| {
                     s.metrics
-                        .get(*run)
+                        .get(run)
                         .map_or("-".into(), |m| format!("{:.0}", m.train_steps_per_second))
                 })
                 .collect::<Vec<_>>()
@@ -286,9 +289,9 @@ fn render_cartpole(r: &mut String, m: &CartPoleMetrics) {
 
 fn render_highway(r: &mut String, runs: &BTreeMap<String, HighwayMetrics>) {
     r.push_str("Figure 3.3.1 and the study's discussion: Double DQN reaches a higher return sooner than DQN; the reshaped reward scores highest but sometimes crawls. Every agent is also measured in highway-v0's default reward, the common measure.\n\n");
-    let table: Vec<(&str, &HighwayMetrics)> = HIGHWAY_RUNS
-        .iter()
-        .filter_map(|name| runs.get(*name).map(|m| (*name, m)))
+    let table: Vec<(&str, &HighwayMetrics)> = study_highway_runs()
+        .into_iter()
+        .filter_map(|name| runs.get(name).map(|m| (name, m)))
         .collect();
     r.push_str(&common_measures_table(&table));
     if let Some(ddqn) = runs.get("highway-ddqn") {
@@ -497,7 +500,7 @@ mod tests {
     #[test]
     fn the_highway_section_reads_each_run_by_name() {
         let mut runs = BTreeMap::new();
-        for (i, name) in HIGHWAY_RUNS.iter().enumerate() {
+        for (i, name) in study_highway_runs().into_iter().enumerate() {
             let mut m = HighwayMetrics {
                 train_steps_per_second: 1000.0 * (i + 1) as f64,
                 ..Default::default()

@@ -1,5 +1,7 @@
 //! The command line: `reproduce <experiment>`, `golden` and `evaluate`, each experiment with
-//! only the options it uses. The list of experiments is the [`Experiment`] enum, nowhere else.
+//! only the options it uses. The experiments are the [`Experiment`] enum; those that train
+//! one highway run are the run table's (`highway::runs::all_runs`, which the Python binding
+//! reads too), each a subcommand of its run's name (checked in the tests below).
 
 #[cfg(feature = "full")]
 use std::path::PathBuf;
@@ -237,6 +239,36 @@ pub fn parse(args: Vec<String>) -> std::result::Result<Cli, Refusal> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(feature = "full")]
+    #[test]
+    fn every_highway_run_is_the_subcommand_of_its_name_and_no_other_is() {
+        let cli = Cli::command();
+        let reproduce = cli.find_subcommand("reproduce").unwrap();
+        for run in highway::runs::all_runs() {
+            assert!(
+                reproduce.find_subcommand(run.name).is_some(),
+                "{}",
+                run.name
+            );
+        }
+        // The subcommands that take a highway run's options are the runs (and `highway`,
+        // the study's three together), no other.
+        let ids = |c: &clap::Command| -> Vec<String> {
+            c.get_arguments().map(|a| a.get_id().to_string()).collect()
+        };
+        let highway_options = ids(&<HighwayArgs as clap::Args>::augment_args(
+            clap::Command::new("highway-run"),
+        ));
+        let single: Vec<&str> = reproduce
+            .get_subcommands()
+            .filter(|c| ids(c) == highway_options)
+            .map(|c| c.get_name())
+            .filter(|name| *name != "highway")
+            .collect();
+        let runs: Vec<&str> = highway::runs::all_runs().iter().map(|r| r.name).collect();
+        assert_eq!(single, runs);
+    }
 
     #[test]
     fn an_error_line_says_each_cause_once() {
