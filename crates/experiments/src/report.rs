@@ -158,6 +158,28 @@ pub fn lookup<'a>(value: &'a Value, path: &str) -> Option<&'a Value> {
     })
 }
 
+/// Every dotted path [`lookup`] follows into `value` to a member of an object, outermost
+/// first: objects are entered, arrays and scalars end a path (their elements' indices
+/// depend on the run, not on the metrics' type).
+pub fn paths(value: &Value) -> Vec<String> {
+    fn walk(value: &Value, prefix: &str, out: &mut Vec<String>) {
+        if let Value::Object(map) = value {
+            for (key, member) in map {
+                let path = if prefix.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{prefix}.{key}")
+                };
+                out.push(path.clone());
+                walk(member, &path, out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(value, "", &mut out);
+    out
+}
+
 /// The outcome of one threshold.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Check {
@@ -314,6 +336,16 @@ mod tests {
         assert!(checks[0].ok);
         assert!(!checks[1].ok && checks[1].threshold == "in [2, 3]");
         assert!(!checks[2].ok && checks[2].value.is_none());
+    }
+
+    #[test]
+    fn paths_are_every_member_lookup_reaches_and_stop_at_arrays() {
+        let value = json!({"a": {"b": 0.0, "c": [{"d": 1}]}, "e": 2});
+        let paths = paths(&value);
+        assert_eq!(paths, ["a", "a.b", "a.c", "e"]);
+        for path in &paths {
+            assert!(lookup(&value, path).is_some(), "{path}");
+        }
     }
 
     #[test]

@@ -53,6 +53,20 @@ pub struct HighwayMetrics {
     pub baselines: Baselines,
 }
 
+impl HighwayMetrics {
+    /// The serialised paths of the metrics, as `data/expected/` addresses them
+    /// ([`crate::report::lookup`]), the optional parts included: what a reader of
+    /// `summary.json`'s `metrics` (the Python sweep) may read.
+    pub fn paths() -> Vec<String> {
+        let mut every_part = HighwayMetrics::default();
+        every_part.eval_configs.highway_fast_v0 = Some(Measures::default());
+        every_part.eval_configs.dense = Some(Measures::default());
+        every_part.baselines.slower = Some(Measures::default());
+        let value = serde_json::to_value(every_part).expect("the metrics serialise to JSON");
+        crate::report::paths(&value)
+    }
+}
+
 /// The agent in the study's other traffic.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct EvalConfigs {
@@ -76,4 +90,34 @@ pub struct Baselines {
     /// Always SLOWER (imitation runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slower: Option<Measures>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::Expected;
+
+    #[test]
+    fn every_path_the_highway_thresholds_check_is_a_metric_path() {
+        let paths = HighwayMetrics::paths();
+        for run in crate::highway::runs::all_runs() {
+            let expected = Expected::parse(run.expected, run.name).unwrap();
+            for check in &expected.checks {
+                assert!(
+                    paths.contains(&check.metric),
+                    "{}: {}",
+                    run.name,
+                    check.metric
+                );
+            }
+        }
+        for optional in [
+            "eval_configs.dense.crash_rate",
+            "baselines.slower.mean_speed",
+        ] {
+            assert!(paths.iter().any(|p| p == optional), "{optional}");
+        }
+        assert!(paths.iter().any(|p| p == "mean_curve"));
+        assert!(!paths.iter().any(|p| p.starts_with("mean_curve.")));
+    }
 }
