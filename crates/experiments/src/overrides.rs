@@ -2,7 +2,8 @@
 //!
 //! The preset is turned into a JSON object, the key must exist in it, the value
 //! is parsed as JSON (a bare word is taken as a string), and the object is read
-//! back, so a wrong type is refused by the config's own deserialiser.
+//! back, so a wrong type is refused by the config's own deserialiser. From Python the
+//! changes come as one JSON object instead ([`items_from_json`]).
 
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
@@ -52,6 +53,25 @@ where
         target.insert(key.to_string(), value);
     }
     Ok((read(main_map)?, read(extra_map)?))
+}
+
+/// The changes of a JSON object (`{"batch_size": 32}`, as Python's `set` and `env_set`
+/// cross into Rust) as `key=value` items, each value its JSON text; `option` names the
+/// object in errors. A key that an item cannot hold (one with `=`) is refused.
+pub fn items_from_json(option: &str, text: &str) -> Result<Vec<String>> {
+    let map = match serde_json::from_str(text) {
+        Ok(Value::Object(map)) => map,
+        Ok(other) => bail!("{option} must be a JSON object of key: value, got {other}"),
+        Err(e) => bail!("{option} is not a JSON object of key: value: {e}"),
+    };
+    map.into_iter()
+        .map(|(key, value)| {
+            if key.contains('=') {
+                bail!("{option}: `{key}` is not a config key: a key has no `=`");
+            }
+            Ok(format!("{key}={value}"))
+        })
+        .collect()
 }
 
 /// The config as a JSON object.
@@ -122,6 +142,47 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("key=value")
+        );
+    }
+
+    #[test]
+    fn a_json_object_s_changes_are_the_same_as_the_command_line_s() {
+        let toy = Toy {
+            batch_size: 64,
+            gamma: 0.95,
+        };
+        let items = items_from_json("set", r#"{"batch_size": 32, "gamma": 0.1}"#).unwrap();
+        assert_eq!(items, ["batch_size=32", "gamma=0.1"]);
+        assert_eq!(
+            apply(&toy, &items).unwrap(),
+            Toy {
+                batch_size: 32,
+                gamma: 0.1
+            }
+        );
+        // A string stays a string, even one that reads as JSON.
+        let items = items_from_json("env_set", r#"{"a": "[1, 2]", "b": "word"}"#).unwrap();
+        assert_eq!(items, [r#"a="[1, 2]""#, r#"b="word""#]);
+        assert_eq!(
+            parse(&items[0]).unwrap(),
+            ("a", Value::String("[1, 2]".into()))
+        );
+        assert_eq!(items_from_json("set", "{}").unwrap(), Vec::<String>::new());
+        let err = items_from_json("set", r#"{"a=b": 1}"#).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "set: `a=b` is not a config key: a key has no `=`"
+        );
+        let err = items_from_json("env_set", "[1]").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "env_set must be a JSON object of key: value, got [1]"
+        );
+        assert!(
+            items_from_json("set", "{")
+                .unwrap_err()
+                .to_string()
+                .starts_with("set is not a JSON object")
         );
     }
 
