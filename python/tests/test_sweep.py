@@ -3,6 +3,9 @@
 import json
 import math
 import os
+import stat
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -76,6 +79,30 @@ def test_wall_clock_columns_are_dropped_and_nothing_else():
     assert without_wall_clock_columns(table) == (
         "a\n\n| x | y |\n| --- | --- |\n| 1 | 3 |\n\n| p | q |\n| 5 | 6 |"
     )
+
+
+def test_files_are_written_whole_and_synced_with_their_folder(tmp_path, monkeypatch):
+    from rl_driving.sweep import report
+
+    synced = []
+    fsync = os.fsync
+
+    def recording_fsync(fd):
+        synced.append(stat.S_ISDIR(os.fstat(fd).st_mode))
+        fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", recording_fsync)
+    path = tmp_path / "table.md"
+    report.write_atomic(path, "old\n")
+    report.write_atomic(path, "new\n")
+    assert path.read_text() == "new\n"
+    # The file, then its folder (the rename), each time.
+    assert synced == [False, True, False, True]
+    # A write that fails leaves the old file and no temporary one.
+    with pytest.raises(UnicodeEncodeError):
+        report.write_atomic(path, "half \ud800")
+    assert path.read_text() == "new\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.md"]
 
 
 def test_a_sweep_finishes_and_its_trials_equal_the_runs_started_one_by_one(whole, tmp_path):
@@ -225,6 +252,21 @@ def test_the_command_line_refuses_bad_options_with_the_reason(tmp_path, capsys):
     assert "unknown config key `learning_rat`" in capsys.readouterr().err
     assert sweep.main(["--restore", "--out", out]) == 2
     assert "no sweep to restore" in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
+
+
+def test_python_dash_m_runs_the_command_line(tmp_path):
+    run = [sys.executable, "-m", "rl_driving.sweep"]
+    # Wide enough that argparse does not wrap the list of experiments.
+    wide = {**os.environ, "COLUMNS": "200"}
+    shown = subprocess.run([*run, "--help"], capture_output=True, text=True, check=True, env=wide)
+    assert shown.stdout.startswith("usage: python -m rl_driving.sweep")
+    assert "one of: highway-dqn, highway-ddqn, highway-reward, highway-best" in shown.stdout
+    refused = subprocess.run(
+        [*run, "highway-fast", "--out", str(tmp_path / "s")], capture_output=True, text=True
+    )
+    assert refused.returncode == 2
+    assert "unknown experiment 'highway-fast'; the known ones are" in refused.stderr
     assert not (tmp_path / "s").exists()
 
 
