@@ -20,13 +20,15 @@ _InfoArrays = tuple[
 ]
 
 def highway_default_config(env_id: str) -> str: ...
+def experiments() -> list[str]: ...
+def highway_metric_paths() -> list[str]: ...
 def train_highway(
     experiment: str,
     out: str,
     seed: int,
     steps: int | None = None,
-    overrides: list[str] = ...,
-    env_overrides: list[str] = ...,
+    set_json: str = "{}",
+    env_set_json: str = "{}",
     resume: bool = False,
     checkpoint_every: int = 10000,
     eval_episodes: int | None = None,

@@ -31,22 +31,22 @@ from typing import Any
 
 from rl_driving import _json, _native
 
-# The experiments `train` runs: the highway runs of `cargo xtask reproduce`.
-EXPERIMENTS = ("highway-dqn", "highway-ddqn", "highway-reward", "highway-best")
+
+def experiments() -> tuple[str, ...]:
+    """The experiments :func:`train` runs: the runner's highway runs, as it lists them."""
+    return tuple(_native.experiments())
 
 
-def _overrides(name: str, changes: Mapping[str, Any] | None) -> list[str]:
-    """``{"key": value}`` as the runner's ``key=<JSON>`` overrides."""
+def _changes(name: str, changes: Mapping[str, Any] | None) -> str:
+    """``{"key": value}`` as the JSON object the runner reads its changes from."""
     if changes is None:
-        return []
+        return "{}"
     if not isinstance(changes, Mapping):
         raise TypeError(f"{name} must be a dict of key: value, got {type(changes).__name__}")
-    items = []
-    for key, value in changes.items():
-        if not isinstance(key, str) or not key or "=" in key:
-            raise ValueError(f"{name}: {key!r} is not a config key")
-        items.append(f"{key}={_json.dumps(value)}")
-    return items
+    for key in changes:
+        if not isinstance(key, str):
+            raise ValueError(f"{name}: {key!r} is not a config key (a config key is a string)")
+    return _json.dumps(dict(changes))
 
 
 def _count(name: str, value: Any, low: int) -> int:
@@ -74,7 +74,7 @@ def train(
     """Trains and evaluates one seed of ``experiment`` into the run folder ``out``.
 
     Args:
-        experiment: one of :data:`EXPERIMENTS`.
+        experiment: one of :func:`experiments`.
         out: the run folder (created; another run writing in it is refused).
         seed: the training seed; episodes, network and evaluation derive from it as in
             ``reproduce --seed``.
@@ -140,10 +140,6 @@ def _call(
     threads: int,
     dry_run: bool,
 ) -> str:
-    if experiment not in EXPERIMENTS:
-        raise ValueError(
-            f"unknown experiment {experiment!r}; the known ones are: {', '.join(EXPERIMENTS)}"
-        )
     if on_report is not None and not callable(on_report):
         raise TypeError("on_report must be callable")
     return _native.train_highway(
@@ -151,8 +147,8 @@ def _call(
         os.fspath(out),
         _count("seed", seed, 0),
         None if steps is None else _count("steps", steps, 1),
-        _overrides("set", set),
-        _overrides("env_set", env_set),
+        _changes("set", set),
+        _changes("env_set", env_set),
         bool(resume),
         _count("checkpoint_every", checkpoint_every, 0),
         None if eval_episodes is None else _count("eval_episodes", eval_episodes, 1),

@@ -81,6 +81,25 @@ def test_wall_clock_columns_are_dropped_and_nothing_else():
     )
 
 
+def test_the_final_metrics_read_only_paths_the_runner_s_summary_has():
+    # A summary that holds the runner's metric paths and nothing else (every leaf an empty
+    # list): a path final_metrics reads that the runner's metrics lack is a KeyError here.
+    paths = rl_driving._native.highway_metric_paths()
+    metrics = {}
+    for path in sorted(paths):
+        *parents, last = path.split(".")
+        node = metrics
+        for key in parents:
+            node = node[key]
+        node[last] = {} if any(p.startswith(f"{path}.") for p in paths) else []
+    final = sweep.final_metrics({"metrics": metrics, "wall_seconds": 1.0})
+    assert set(sweep.RESULT_KEYS) <= set(final)
+    # And a path the runner lacks fails so.
+    del metrics["eval_shielded"]["crash_rate"]
+    with pytest.raises(KeyError, match="crash_rate"):
+        sweep.final_metrics({"metrics": metrics, "wall_seconds": 1.0})
+
+
 def test_files_are_written_whole_and_synced_with_their_folder(tmp_path, monkeypatch):
     from rl_driving.sweep import report
 

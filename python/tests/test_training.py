@@ -19,6 +19,14 @@ SHORT = {
 }
 
 
+def _paths(value, prefix=""):
+    """Every dotted path into the dicts of ``value``, as the runner addresses its metrics."""
+    for key, member in value.items():
+        yield prefix + key
+        if isinstance(member, dict):
+            yield from _paths(member, f"{prefix}{key}.")
+
+
 def test_a_run_writes_the_runner_s_files_and_reports_at_each_checkpoint(tmp_path):
     reports = []
     summary = rl_driving.train(
@@ -31,6 +39,8 @@ def test_a_run_writes_the_runner_s_files_and_reports_at_each_checkpoint(tmp_path
     for name in ("config.json", "metrics.jsonl", "summary.json", "model_seed2/model.safetensors"):
         assert (tmp_path / "run" / name).exists(), name
     assert json.loads((tmp_path / "run" / "summary.json").read_text()) == summary
+    # The runner's list of its metrics' paths holds every path of the summary's metrics.
+    assert set(_paths(m)) <= set(rl_driving._native.highway_metric_paths())
     # A checkpoint at the first episode end after every 100 steps, and at the end.
     steps = [r["step"] for r in reports]
     assert steps == sorted(steps) and steps[-1] == 300 and len(steps) >= 3
@@ -159,10 +169,36 @@ def test_bad_input_is_an_exception_naming_what_is_wrong(tmp_path, kwargs, error,
     assert not (tmp_path / "run").exists()
 
 
-def test_the_python_list_of_experiments_is_the_runner_s(tmp_path):
+def test_the_list_of_experiments_is_the_runner_s_and_each_one_trains(tmp_path):
+    experiments = rl_driving.training.experiments()
+    assert experiments == ("highway-dqn", "highway-ddqn", "highway-reward", "highway-best")
+    with pytest.raises(ValueError, match="known ones are") as e:
+        rl_driving.train("nope", tmp_path / "run")
+    assert tuple(str(e.value).split("known ones are: ")[1].split(", ")) == experiments
+    for experiment in experiments:
+        rl_driving.training.check_options(experiment, checkpoint_every=0)
+    assert not (tmp_path / "run").exists()
+
+
+def test_changes_cross_as_one_json_object_and_bad_keys_are_named(tmp_path):
     from rl_driving import _native
 
-    with pytest.raises(ValueError, match="known ones are") as e:
-        _native.train_highway("nope", str(tmp_path / "run"), 0)
-    known = str(e.value).split("known ones are: ")[1].split(", ")
-    assert tuple(known) == rl_driving.training.EXPERIMENTS
+    # Values of every JSON type arrive as they are: numbers, booleans, lists, objects.
+    _native.train_highway(
+        "highway-ddqn",
+        str(tmp_path / "run"),
+        0,
+        set_json='{"learning_rate": 0.0001, "double_q": false, "hidden_layers": [64, 64]}',
+        env_set_json='{"lanes_count": 3, "observation": {"type": "Kinematics"}}',
+        dry_run=True,
+    )
+    for changes, match in [
+        ({"a=b": 1}, "set: `a=b` is not a config key"),
+        ({1: 2}, "1 is not a config key"),
+        ({"": 2}, "unknown config key ``"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            rl_driving.training.check_options("highway-ddqn", set=changes)
+    with pytest.raises(ValueError, match="env_set must be a JSON object"):
+        _native.train_highway("highway-ddqn", str(tmp_path / "run"), 0, env_set_json="[1]")
+    assert not (tmp_path / "run").exists()

@@ -75,6 +75,8 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<agent::AgentCore>()?;
     m.add_function(wrap_pyfunction!(highway::highway_default_config, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_highway, m)?)?;
+    m.add_function(wrap_pyfunction!(train::run_names, m)?)?;
+    m.add_function(wrap_pyfunction!(train::highway_metric_paths, m)?)?;
     m.add_function(wrap_pyfunction!(train::line_chart, m)?)?;
     Ok(())
 }
@@ -122,5 +124,62 @@ mod tests {
         );
         let e = vector::Autoreset::parse("sometimes").unwrap_err();
         assert!(message(&e).contains("next_step, same_step, disabled"));
+    }
+
+    /// `train_highway` with `dry_run`: only the options' checks.
+    fn check_training(experiment: &str, set_json: &str, env_set_json: &str) -> PyResult<String> {
+        Python::attach(|py| {
+            train::train_highway(
+                py,
+                experiment,
+                "unused".into(),
+                0,
+                None,
+                set_json,
+                env_set_json,
+                false,
+                0,
+                None,
+                1,
+                None,
+                true,
+            )
+        })
+    }
+
+    #[test]
+    fn changes_cross_as_json_objects_and_a_bad_one_is_a_value_error_naming_the_key() {
+        Python::initialize();
+        for experiment in train::run_names() {
+            check_training(experiment, "{}", "{}").unwrap();
+        }
+        check_training(
+            "highway-ddqn",
+            r#"{"learning_rate": 1e-4, "double_q": false}"#,
+            r#"{"lanes_count": 3, "reward_speed_range": [15, 20]}"#,
+        )
+        .unwrap();
+        for (set_json, env_set_json, says) in [
+            (
+                r#"{"learning_rat": 1}"#,
+                "{}",
+                "unknown config key `learning_rat`",
+            ),
+            (r#"{"a=b": 1}"#, "{}", "set: `a=b` is not a config key"),
+            ("{}", r#"{"lane_count": 3}"#, "lane_count"),
+            ("{}", "[3]", "env_set must be a JSON object"),
+        ] {
+            let e = check_training("highway-ddqn", set_json, env_set_json).unwrap_err();
+            Python::attach(|py| assert!(e.is_instance_of::<PyValueError>(py)));
+            assert!(message(&e).contains(says), "{}", message(&e));
+        }
+        let e = check_training("highway-fast", "{}", "{}").unwrap_err();
+        assert_eq!(
+            message(&e),
+            format!(
+                "unknown experiment `highway-fast`; the known ones are: {}",
+                train::run_names().join(", ")
+            )
+        );
     }
 }

@@ -1,5 +1,7 @@
 //! `train_highway` and `line_chart`: the runner's training of one seed of a highway run,
-//! and its figures, called from Python (`rl_driving.train`, `rl_driving.sweep`).
+//! and its figures, called from Python (`rl_driving.train`, `rl_driving.sweep`); and what
+//! Python reads of the runner instead of repeating it: the runs (`experiments`) and the
+//! paths of a run's metrics (`highway_metric_paths`).
 //!
 //! The training is `experiments::highway::run_watched` with one seed, exactly what
 //! `cargo xtask reproduce <run> --seed S --seeds 1` runs: the same presets, files and
@@ -14,7 +16,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use experiments::highway::{self, HighwayArgs};
+use experiments::highway::{self, HighwayArgs, metrics::HighwayMetrics};
+use experiments::overrides;
 use experiments::plot::{Series, line_chart as draw_line_chart};
 use experiments::train::{EpisodeEnd, EpisodeRecord, TrainObserver};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
@@ -156,10 +159,27 @@ fn run_error(e: anyhow::Error) -> PyErr {
     }
 }
 
-/// One seed of the highway run `experiment` into `out`; returns `summary.json`'s text.
-/// With `dry_run`, only checks the options as the run would and returns an empty string.
+/// The names of the highway runs `train_highway` trains, in the run table's order: the
+/// runner's one list of them.
 #[pyfunction]
-#[pyo3(signature = (experiment, out, seed, steps=None, overrides=Vec::new(), env_overrides=Vec::new(),
+#[pyo3(name = "experiments")]
+pub fn run_names() -> Vec<&'static str> {
+    highway::runs::all_runs().iter().map(|r| r.name).collect()
+}
+
+/// The paths of a highway run's `metrics` in `summary.json`, dotted as `data/expected/`
+/// addresses them (`eval.mean_return`); arrays end a path.
+#[pyfunction]
+pub fn highway_metric_paths() -> Vec<String> {
+    HighwayMetrics::paths()
+}
+
+/// One seed of the highway run `experiment` into `out`; returns `summary.json`'s text.
+/// `set_json` and `env_set_json` are each the JSON text of an object, the changes to the
+/// agent's preset (`--set`) and to the env config (`--env-set`). With `dry_run`, only
+/// checks the options as the run would and returns an empty string.
+#[pyfunction]
+#[pyo3(signature = (experiment, out, seed, steps=None, set_json="{}", env_set_json="{}",
                     resume=false, checkpoint_every=highway::DEFAULT_CHECKPOINT_EVERY, eval_episodes=None,
                     threads=1, on_report=None, dry_run=false))]
 #[allow(clippy::too_many_arguments)]
@@ -169,8 +189,8 @@ pub fn train_highway(
     out: PathBuf,
     seed: i128,
     steps: Option<u64>,
-    overrides: Vec<String>,
-    env_overrides: Vec<String>,
+    set_json: &str,
+    env_set_json: &str,
     resume: bool,
     checkpoint_every: u64,
     eval_episodes: Option<usize>,
@@ -179,13 +199,15 @@ pub fn train_highway(
     dry_run: bool,
 ) -> PyResult<String> {
     let Some(run) = highway::runs::by_name(experiment) else {
-        let known: Vec<&str> = highway::runs::all_runs().iter().map(|r| r.name).collect();
         return Err(PyValueError::new_err(format!(
             "unknown experiment `{experiment}`; the known ones are: {}",
-            known.join(", ")
+            run_names().join(", ")
         )));
     };
     let seed = crate::seed(Some(seed))?.unwrap_or_default();
+    let value_error = |e: anyhow::Error| PyValueError::new_err(format!("{e:#}"));
+    let overrides = overrides::items_from_json("set", set_json).map_err(value_error)?;
+    let env_overrides = overrides::items_from_json("env_set", env_set_json).map_err(value_error)?;
     let args = HighwayArgs {
         seed,
         seeds: 1,
@@ -198,7 +220,7 @@ pub fn train_highway(
         threads: Some(threads),
         ..HighwayArgs::new(out)
     };
-    highway::check_args(&run, &args).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    highway::check_args(&run, &args).map_err(value_error)?;
     if dry_run {
         return Ok(String::new());
     }

@@ -15,7 +15,7 @@ from typing import Any
 from rl_driving.sweep.report import table_markdown
 from rl_driving.sweep.run import run_sweep
 from rl_driving.sweep.spec import Setting, SweepSpec, grid, load_spec
-from rl_driving.training import EXPERIMENTS
+from rl_driving.training import experiments
 
 
 def _parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
@@ -73,7 +73,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m rl_driving.sweep",
         description="Settings x seeds of a highway experiment on Ray Tune, one trial per CPU.",
     )
-    parser.add_argument("experiment", nargs="?", help=f"one of: {', '.join(EXPERIMENTS)}")
+    parser.add_argument("experiment", nargs="?", help=f"one of: {', '.join(experiments())}")
     parser.add_argument("--out", required=True, help="the sweep folder")
     parser.add_argument(
         "--grid",

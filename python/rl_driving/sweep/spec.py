@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rl_driving.training import EXPERIMENTS, check_options
+from rl_driving.training import check_options, experiments
 
 # What a sweep folder records of the sweep, so that `restore` needs only the folder.
 SPEC_FILE = "sweep.json"
@@ -79,7 +79,7 @@ class SweepSpec:
     checkpoint_every: int = 10_000
 
     def __post_init__(self) -> None:
-        known = EXPERIMENTS
+        known = experiments()
         if self.experiment not in known:
             raise ValueError(
                 f"unknown experiment {self.experiment!r}; the known ones are: {', '.join(known)}"
