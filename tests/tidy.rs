@@ -218,3 +218,39 @@ fn there_is_one_episode_loop_and_it_lives_in_the_floor() {
         .collect();
     assert_eq!(homes, ["crates/rl-core/src/episode.rs"]);
 }
+
+#[test]
+fn only_rl_io_writes_files() {
+    // Spelled in parts, so that this file does not match itself.
+    let writers = [
+        ["fs::", "write("].concat(),
+        ["File::", "create("].concat(),
+        ["OpenOptions::", "new("].concat(),
+    ];
+    // `rl_io::AtomicFile::create` is rl-io's own; a plain `File::create` is not.
+    let writes = |code: &str| {
+        writers.iter().any(|w| {
+            code.match_indices(w.as_str())
+                .any(|(i, _)| !code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_'))
+        })
+    };
+    let offenders: Vec<String> = code_files()
+        .into_iter()
+        .filter(|(name, _)| {
+            name.starts_with("crates/")
+                && name.contains("/src/")
+                // rl-io is where files are written; the fuzz harness lays out the scratch
+                // files it feeds the readers, a test tool's inputs, not results.
+                && !name.starts_with("crates/rl-io/")
+                && !name.starts_with("crates/fuzz-harness/")
+        })
+        // Unit tests may write the damaged files they read back.
+        .filter(|(_, text)| writes(text.split("#[cfg(test)]").next().unwrap_or_default()))
+        .map(|(name, _)| name)
+        .collect();
+    assert!(
+        offenders.is_empty(),
+        "files written outside rl-io: {offenders:?}"
+    );
+    assert!(writes("let f = std::fs::File::create(p);") && !writes("AtomicFile::create(p)"));
+}

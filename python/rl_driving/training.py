@@ -7,8 +7,9 @@ numbers as that seed inside a ``reproduce`` run), with the GIL released::
     summary["metrics"]["eval"]["mean_return"]
 
 ``on_report`` is called from the training thread with a dict at each checkpoint (every
-``checkpoint_every`` steps, at an episode end), and after each validation in runs that keep no
-checkpoints (``highway-best``, or ``checkpoint_every=0``):
+``checkpoint_every`` steps, at an episode end; ``highway-best`` checkpoints after every
+imitation round instead), and after each validation in runs without checkpoints
+(``checkpoint_every=0``):
 
 - ``step``: training steps (labels, for ``highway-best``) so far;
 - ``episodes``: training episodes finished so far;
@@ -84,7 +85,8 @@ def train(
             (``{"lanes_count": 3}``); reward keys change training only.
         resume: continue from the checkpoint in ``out`` (one of this same run, or refused).
         on_report: called with a report dict as training goes (see the module's doc).
-        checkpoint_every: steps between checkpoints, at an episode end; 0 for none.
+        checkpoint_every: steps between checkpoints, at an episode end; 0 for none
+            (``highway-best`` checkpoints after every round unless it is 0).
         eval_episodes: evaluation episodes instead of the experiment's (100; 300 for
             ``highway-best``).
         threads: threads to train and evaluate on; the results do not depend on it.
@@ -95,7 +97,7 @@ def train(
 
     Raises:
         ValueError: an unknown experiment, config key or value, or an option the run
-            cannot honour (``resume`` for ``highway-best``).
+            cannot honour.
         RuntimeError: another run is writing in ``out``, or its checkpoint is of another run.
         OSError: a file could not be read or written.
 

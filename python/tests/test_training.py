@@ -79,6 +79,37 @@ def test_an_exception_in_on_report_stops_the_run_and_resume_ends_as_an_uninterru
     assert (tmp_path / "cut" / model).read_bytes() == (tmp_path / "whole" / model).read_bytes()
 
 
+# highway-best too short to learn: 2 rounds of 40 labels from a cheap teacher.
+BEST_SHORT = {
+    "steps": 80,
+    "set": {"rounds": 2, "teacher_budget": 10, "updates_per_round": 10},
+    "eval_episodes": 1,
+}
+
+
+def test_highway_best_reports_each_round_s_checkpoint_and_resumes_from_it(tmp_path):
+    reports = []
+    whole = rl_driving.train(
+        "highway-best", tmp_path / "whole", seed=2, on_report=reports.append, **BEST_SHORT
+    )
+    # One report per round, each with its validation and the checkpoint written after it.
+    assert len(reports) == 2
+    assert all(r["validation_return"] is not None and r["checkpoint"] for r in reports)
+
+    def stop_after_the_first(report):
+        raise KeyError(report["step"])
+
+    with pytest.raises(KeyError):
+        rl_driving.train(
+            "highway-best", tmp_path / "cut", seed=2, on_report=stop_after_the_first, **BEST_SHORT
+        )
+    resumed = rl_driving.train("highway-best", tmp_path / "cut", seed=2, resume=True, **BEST_SHORT)
+    assert resumed["metrics"]["validations"] == whole["metrics"]["validations"]
+    assert resumed["metrics"]["eval"] == whole["metrics"]["eval"]
+    model = "model_seed2/model.safetensors"
+    assert (tmp_path / "cut" / model).read_bytes() == (tmp_path / "whole" / model).read_bytes()
+
+
 def test_the_gil_is_released_while_training(tmp_path):
     ticks = []
     done = threading.Event()
@@ -155,9 +186,9 @@ def test_a_resumed_run_refuses_a_checkpoint_of_another_run(tmp_path):
         ({"set": {"learning_rate": float("nan")}}, ValueError, "finite"),
         ({"on_report": 3}, TypeError, "on_report must be callable"),
         (
-            {"experiment": "highway-best", "resume": True},
+            {"experiment": "highway-best", "set": {"teacher_share": 1.5}},
             ValueError,
-            "keeps no checkpoints",
+            "teacher_share",
         ),
     ],
 )

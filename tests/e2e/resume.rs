@@ -351,3 +351,97 @@ fn one_seed_run_alone_on_one_thread_gives_that_seed_s_numbers_in_a_run_of_severa
 fn read_line(line: &str) -> Value {
     serde_json::from_str(line).unwrap()
 }
+
+/// The short highway-best run: 2 seeds, 3 imitation rounds of 80 labels each with a cheap
+/// teacher, 1 evaluation episode; it checkpoints each seed after every round.
+fn best_short_command(out: &Path, extra: &[&str]) -> Command {
+    let mut command = runner();
+    command
+        .args([
+            "reproduce",
+            "highway-best",
+            "--seeds",
+            "2",
+            "--steps",
+            "240",
+            "--eval-episodes",
+            "1",
+            "--threads",
+            "2",
+        ])
+        .args(["--set", "rounds=3", "--set", "teacher_budget=10"])
+        .args(["--set", "updates_per_round=20", "--out"])
+        .arg(out)
+        .args(extra);
+    command
+}
+
+/// Imitation rounds checkpointed so far, over both seeds (seeds train one after the other).
+fn rounds_done(out: &Path) -> u64 {
+    (0..2)
+        .map(|seed| {
+            let dir = out.join("checkpoints").join(format!("seed{seed}"));
+            rl_io::existing_dir(&dir)
+                .and_then(|d| std::fs::read_to_string(d.join("imitation.json")).ok())
+                .and_then(|text| serde_json::from_str::<Value>(&text).ok())
+                .and_then(|v| v["rounds_done"].as_u64())
+                .unwrap_or(0)
+        })
+        .sum()
+}
+
+#[test]
+fn an_imitation_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_result() {
+    const ROUNDS: u64 = 6;
+    const KILLS: u64 = 3;
+    let whole = Scratch::new("best-whole");
+    let done = best_short_command(&whole, &[]).output().unwrap();
+    // Too short to learn: the checks fail (exit 1), but the run must not error.
+    expect_code(&done, &[0, 1]);
+    let code = done.status.code();
+    assert_eq!(rounds_done(&whole), ROUNDS);
+
+    let parts = Scratch::new("best-killed");
+    let mut rng = rl_core::rng_from_seed(2027);
+    for kill in 0..KILLS {
+        let before = rounds_done(&parts);
+        // A round after those done, leaving one for each kill still to come, then a random
+        // share of the shortest time a round took in this child.
+        let target = rng.random_range(before + 1..=ROUNDS - (KILLS - kill));
+        let mut child = best_short_command(&parts, &["--resume"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let (mut seen, mut changed, mut interval) = (before, None::<Instant>, None::<Duration>);
+        let waited = loop {
+            let now = rounds_done(&parts);
+            if now != seen {
+                if let Some(at) = changed {
+                    interval = Some(interval.map_or(at.elapsed(), |i| i.min(at.elapsed())));
+                }
+                (seen, changed) = (now, Some(Instant::now()));
+            }
+            if now >= target {
+                break Ok(interval.unwrap_or(Duration::ZERO));
+            }
+            if let Some(status) = child.try_wait().unwrap() {
+                break Err(status);
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        let interval = waited.unwrap_or_else(|s| panic!("kill {kill}: the run ended: {s:?}"));
+        std::thread::sleep(interval.mul_f64(rng.random_range(0.0..1.0)));
+        let _ = child.kill();
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(9), "kill {kill} missed: {status:?}");
+        println!(
+            "kill {kill}: waited for round {target}, killed with {} rounds checkpointed",
+            rounds_done(&parts)
+        );
+    }
+    let resumed = best_short_command(&parts, &["--resume"]).output().unwrap();
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
+    assert!(String::from_utf8_lossy(&resumed.stdout).contains("resumed from checkpoints"));
+    assert_same_run(&whole, &parts);
+}

@@ -42,12 +42,38 @@ pub const CHECKPOINT_TENSORS: &str = "checkpoint.safetensors";
 pub const CHECKPOINT_STATE: &str = "checkpoint.json";
 const FORMAT: &str = "agent-dqn/checkpoint-v1";
 
+/// A generator's whole state, as a checkpoint's JSON records it.
 #[derive(Debug, Serialize, Deserialize)]
-struct RngState {
+pub(crate) struct RngState {
     seed: [u8; 32],
     stream: u64,
     /// A `u128`, as a decimal string (JSON numbers are not that wide).
     word_pos: String,
+}
+
+impl RngState {
+    /// The state of `rng`.
+    pub(crate) fn of(rng: &Rng) -> Self {
+        RngState {
+            seed: rng.get_seed(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
+    }
+
+    /// The generator in this state; `path` names the file it was read from.
+    pub(crate) fn to_rng(&self, path: &Path) -> Result<Rng> {
+        let word_pos: u128 = self.word_pos.parse().map_err(|_| {
+            format_err(
+                path,
+                format!("rng word_pos `{}` is not an integer", self.word_pos),
+            )
+        })?;
+        let mut rng = Rng::from_seed(self.seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(word_pos);
+        Ok(rng)
+    }
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -80,7 +106,7 @@ struct CheckpointState {
     tensors_crc32c: Option<String>,
 }
 
-fn format_err(path: &Path, message: String) -> Error {
+pub(crate) fn format_err(path: &Path, message: String) -> Error {
     Error::Format {
         path: path.to_path_buf(),
         message,
@@ -88,7 +114,12 @@ fn format_err(path: &Path, message: String) -> Error {
 }
 
 /// Reads one tensor of `dtype` and `len` elements, checked against its checksum, or says why not.
-fn read_tensor<'a>(file: &Tensors<'a>, name: &str, dtype: Dtype, len: usize) -> Result<&'a [u8]> {
+pub(crate) fn read_tensor<'a>(
+    file: &Tensors<'a>,
+    name: &str,
+    dtype: Dtype,
+    len: usize,
+) -> Result<&'a [u8]> {
     let view = file.get(name, dtype)?;
     let elements: usize = view.shape().iter().product();
     if elements != len {
@@ -207,11 +238,7 @@ impl Dqn {
             epsilon: self.epsilon,
             adam_steps: self.optimizer.t,
             replay,
-            rng: RngState {
-                seed: rng.get_seed(),
-                stream: rng.get_stream(),
-                word_pos: rng.get_word_pos().to_string(),
-            },
+            rng: RngState::of(rng),
             tensors_crc32c,
         };
         let state_path = dir.join(CHECKPOINT_STATE);
@@ -375,15 +402,7 @@ impl Dqn {
         agent.target_updates = state.target_updates;
         agent.epsilon = state.epsilon;
 
-        let word_pos: u128 = state.rng.word_pos.parse().map_err(|_| {
-            format_err(
-                &state_path,
-                format!("rng word_pos `{}` is not an integer", state.rng.word_pos),
-            )
-        })?;
-        let mut rng = Rng::from_seed(state.rng.seed);
-        rng.set_stream(state.rng.stream);
-        rng.set_word_pos(word_pos);
+        let rng = state.rng.to_rng(&state_path)?;
         Ok((agent, rng))
     }
 }

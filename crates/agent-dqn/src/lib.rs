@@ -65,6 +65,7 @@ mod linalg;
 mod network;
 mod policy;
 mod supervised;
+mod supervised_checkpoint;
 
 pub use adam::Adam;
 pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
@@ -78,3 +79,4 @@ pub use io::{CONFIG_FILE, NamedTensor, WEIGHTS_FILE, load_network, read_config};
 pub use network::{NetworkShape, QNetwork};
 pub use policy::GreedyPolicy;
 pub use supervised::{FitStats, Supervised, Targets};
+pub use supervised_checkpoint::{LabelSet, MAX_LABEL_BYTES, SUPERVISED_STATE, SUPERVISED_TENSORS};

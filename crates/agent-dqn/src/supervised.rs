@@ -32,9 +32,9 @@ pub struct FitStats {
 /// A Q-network fitted by supervised steps with Adam.
 #[derive(Debug, Clone)]
 pub struct Supervised {
-    network: QNetwork,
-    optimizer: Adam,
-    max_grad_norm: Option<f32>,
+    pub(crate) network: QNetwork,
+    pub(crate) optimizer: Adam,
+    pub(crate) max_grad_norm: Option<f32>,
     acts: Activations,
     dq: Vec<f32>,
     grads: Vec<f32>,

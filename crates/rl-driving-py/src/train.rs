@@ -42,7 +42,7 @@ struct Heard {
 /// (or a pending KeyboardInterrupt), which stops the training and is raised again.
 struct Reporter {
     on_report: Option<Py<PyAny>>,
-    /// Report after each validation too (runs that keep no checkpoints).
+    /// Report after each validation too (runs without checkpoints).
     on_validation: bool,
     heard: Mutex<Heard>,
     error: Mutex<Option<PyErr>>,
@@ -226,7 +226,7 @@ pub fn train_highway(
     }
     let reporter = Reporter {
         on_report,
-        on_validation: run.trainer.imitation().is_some() || checkpoint_every == 0,
+        on_validation: checkpoint_every == 0,
         heard: Mutex::default(),
         error: Mutex::default(),
         interrupted: AtomicBool::new(false),

@@ -24,8 +24,10 @@
 
 use std::time::Instant;
 
-use agent_dqn::{DqnConfig, GreedyPolicy, QNetwork, Supervised, Targets};
-use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
+
+use agent_dqn::{DqnConfig, GreedyPolicy, LabelSet, QNetwork, Supervised, Targets};
+use anyhow::{Context, Result, bail};
 use env_highway::{CrashAndSpeed, Driving, HighwayConfig, HighwayEnv, MetaAction};
 use highway_planner::{Planner, PlannerConfig};
 use rand::RngExt;
@@ -33,6 +35,7 @@ use rl_core::{Env, EnvPolicy, Episode, Policy, Rng, play_episode, rng_from_seed}
 use safety_shield::{SafetyShield, ShieldConfig};
 use serde::{Deserialize, Serialize};
 
+use crate::report::{read_sealed_json, with_suffix, write_sealed_json};
 use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::train::{Best, EpisodeRecord};
@@ -177,23 +180,17 @@ pub struct Imitated {
     pub validations: Vec<(u64, f64)>,
     /// Labels gathered (one per env step of collection).
     pub labels: u64,
-    /// Wall time \[s\].
+    /// Wall time \[s\] (since the resumption, for a resumed run).
     pub seconds: f64,
     /// Of it, in collection (planner and env) \[s\].
     pub collect_seconds: f64,
-}
-
-/// The labelled states so far.
-#[derive(Debug, Default)]
-struct Dataset {
-    obs: Vec<f32>,
-    values: Vec<f32>,
-    actions: Vec<usize>,
+    /// The labels of the checkpoint it resumed from, if it did.
+    pub resumed_at: Option<u64>,
 }
 
 /// One episode's labels and outcome.
 struct Collected {
-    data: Dataset,
+    data: LabelSet,
     outcome: Episode<Driving>,
 }
 
@@ -255,7 +252,7 @@ struct Collector<'a> {
     teacher: &'a Teacher,
     network: Option<GreedyPolicy>,
     teacher_drives: f64,
-    data: Dataset,
+    data: LabelSet,
 }
 
 impl EnvPolicy<HighwayEnv> for Collector<'_> {
@@ -273,14 +270,136 @@ impl EnvPolicy<HighwayEnv> for Collector<'_> {
     }
 }
 
+/// Where an imitation run keeps a checkpoint after every round, and whether it resumes
+/// from the one there.
+#[derive(Debug, Clone)]
+pub struct RoundCheckpoints {
+    /// The checkpoint folder (written beside itself and swapped in, as a DQN run's).
+    pub dir: PathBuf,
+    /// Continue from the checkpoint in `dir`, if there is one.
+    pub resume: bool,
+    /// What makes it this run's: a checkpoint of another context is refused.
+    pub context: serde_json::Value,
+}
+
+/// The imitation's own file in a checkpoint (beside the fit's, `agent_dqn`'s).
+const ROUNDS_FILE: &str = "imitation.json";
+/// Identifies its layout.
+const ROUNDS_FORMAT: &str = "experiments-imitation-v1";
+/// The best validated network's file in a checkpoint.
+const BEST_FILE: &str = "best.safetensors";
+
+/// Everything of an imitation run after a round but the fit, its labels, its generator
+/// and the best network, which have files of their own. No wall-clock time: a resumed
+/// run's checkpoints are the uninterrupted run's, byte for byte.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct RoundsState {
+    format: String,
+    seed: u64,
+    context: serde_json::Value,
+    /// Rounds finished.
+    rounds_done: usize,
+    /// Collection episodes played.
+    episode_index: u64,
+    episodes: Vec<EpisodeRecord>,
+    validations: Vec<(u64, f64)>,
+    /// The best validation's labels and score.
+    best: (u64, f64),
+}
+
+/// Writes a round's checkpoint into `<dir>.tmp`, then swaps it in for `dir`.
+fn save_round(
+    dir: &Path,
+    fit: &Supervised,
+    data: &LabelSet,
+    rng: &Rng,
+    best: &Best,
+    state: &RoundsState,
+) -> Result<()> {
+    let tmp = with_suffix(dir, ".tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
+    }
+    fit.save_checkpoint(&tmp, data, rng)
+        .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
+    best.network
+        .save_safetensors(&tmp.join(BEST_FILE))
+        .with_context(|| format!("writing the best network in {}", tmp.display()))?;
+    write_sealed_json(&tmp.join(ROUNDS_FILE), state)?;
+    rl_io::replace_dir(&tmp, dir)?;
+    Ok(())
+}
+
+/// What a round's checkpoint restores.
+type Restored = (Supervised, LabelSet, Rng, Best, RoundsState);
+
+/// Reads the checkpoint in `c.dir` (or the previous one, if an interruption fell between
+/// the two renames of [`save_round`]); `None` if there is none. A checkpoint of another
+/// run, or whose parts disagree, is refused with the reason.
+fn load_round(
+    c: &RoundCheckpoints,
+    seed: u64,
+    shape: &agent_dqn::NetworkShape,
+) -> Result<Option<Restored>> {
+    let Some(dir) = rl_io::existing_dir(&c.dir) else {
+        return Ok(None);
+    };
+    let path = dir.join(ROUNDS_FILE);
+    let state: RoundsState = serde_json::from_str(&read_sealed_json(&path)?)
+        .with_context(|| format!("{} is not an imitation checkpoint", path.display()))?;
+    let refuse = |what: &str, found: String, wanted: String| -> Result<()> {
+        bail!(
+            "the checkpoint in {} is of another run: its {what} is {found}, this run's is {wanted}",
+            dir.display()
+        )
+    };
+    if state.format != ROUNDS_FORMAT {
+        refuse("format", state.format.clone(), ROUNDS_FORMAT.into())?;
+    }
+    if state.seed != seed {
+        refuse("seed", state.seed.to_string(), seed.to_string())?;
+    }
+    if state.context != c.context {
+        refuse(
+            "configuration",
+            state.context.to_string(),
+            c.context.to_string(),
+        )?;
+    }
+    let (fit, data, rng) = Supervised::load_checkpoint(&dir)
+        .with_context(|| format!("reading the checkpoint in {}", dir.display()))?;
+    let labels = state.episodes.last().map_or(0, |e| e.step);
+    if fit.network().shape() != shape || data.len() as u64 != labels {
+        bail!(
+            "the checkpoint in {} is inconsistent: its fit has {} labels of a {} network, its \
+             rounds {labels} labels of a {shape} network",
+            dir.display(),
+            data.len(),
+            fit.network().shape()
+        );
+    }
+    let mut network = fit.network().clone();
+    network
+        .load_safetensors(&dir.join(BEST_FILE))
+        .with_context(|| format!("reading the best network in {}", dir.display()))?;
+    let best = Best {
+        step: state.best.0,
+        score: state.best.1,
+        network,
+    };
+    Ok(Some((fit, data, rng, best, state)))
+}
+
 /// Imitates the planner with a network starting from `network`, on `env_config`; after
-/// each round's validation, calls `on_round(round, labels so far, validation, seconds)`, whose error stops it.
+/// each round's validation, checkpoints (with `checkpoints`) and calls
+/// `on_round(round, labels so far, validation, seconds)`, whose error stops it.
 pub fn imitate(
     network: QNetwork,
     env_config: &HighwayConfig,
     plan: &ImitationPlan,
     seed: u64,
     threads: usize,
+    checkpoints: Option<&RoundCheckpoints>,
     mut on_round: impl FnMut(usize, usize, &Measures, f64) -> Result<()>,
 ) -> Result<Imitated> {
     let started = Instant::now();
@@ -302,18 +421,37 @@ pub fn imitate(
             shape.n_actions
         );
     }
-    let mut fit = Supervised::new(network, plan.learning_rate, Some(10.0))?;
-    let dim = fit.network().shape().obs_dim;
-    let n = fit.network().shape().n_actions;
-    let mut data = Dataset::default();
-    let mut episodes = Vec::new();
-    let mut validations = Vec::new();
-    let mut best: Option<Best> = None;
-    let mut rng = rng_from_seed(train_seeds.generator);
+    let shape = shape.clone();
+    let restored = match checkpoints {
+        Some(c) if c.resume => load_round(c, seed, &shape)?,
+        _ => None,
+    };
+    let resumed_at = restored.as_ref().map(|r| r.1.len() as u64);
+    let (mut fit, mut data, mut rng, mut best, state) = match restored {
+        Some((fit, data, rng, best, state)) => (fit, data, rng, Some(best), state),
+        None => (
+            Supervised::new(network, plan.learning_rate, Some(10.0))?,
+            LabelSet::default(),
+            rng_from_seed(train_seeds.generator),
+            None,
+            RoundsState {
+                format: ROUNDS_FORMAT.into(),
+                seed,
+                context: checkpoints.map_or(serde_json::Value::Null, |c| c.context.clone()),
+                rounds_done: 0,
+                episode_index: 0,
+                episodes: Vec::new(),
+                validations: Vec::new(),
+                best: (0, f64::NEG_INFINITY),
+            },
+        ),
+    };
+    let (dim, n) = (shape.obs_dim, shape.n_actions);
+    let (mut episodes, mut validations) = (state.episodes, state.validations);
     let mut collect_seconds = 0.0;
-    let mut episode_index = 0u64;
+    let mut episode_index = state.episode_index;
 
-    for round in 0..plan.rounds {
+    for round in state.rounds_done..plan.rounds {
         let t0 = Instant::now();
         let driver = (round > 0).then(|| fit.network().clone());
         let teacher_drives = plan.teacher_share.powi(round as i32);
@@ -325,7 +463,7 @@ pub fn imitate(
                 teacher: &teacher,
                 network: driver.clone().map(GreedyPolicy::new),
                 teacher_drives,
-                data: Dataset::default(),
+                data: LabelSet::default(),
             };
             let mut rng = rng_from_seed(train_seeds.episode_generator(e));
             let obs = env.reset(Some(train_seeds.episode(e)));
@@ -402,6 +540,19 @@ pub fn imitate(
                 network: fit.network().clone(),
             });
         }
+        if let (Some(c), Some(b)) = (checkpoints, &best) {
+            let done = RoundsState {
+                format: ROUNDS_FORMAT.into(),
+                seed,
+                context: c.context.clone(),
+                rounds_done: round + 1,
+                episode_index,
+                episodes: episodes.clone(),
+                validations: validations.clone(),
+                best: (b.step, b.score),
+            };
+            save_round(&c.dir, &fit, &data, &rng, b, &done)?;
+        }
         on_round(round, rows, &m, started.elapsed().as_secs_f64())?;
     }
     let Some(best) = best else {
@@ -415,6 +566,7 @@ pub fn imitate(
         labels: data.actions.len() as u64,
         seconds: started.elapsed().as_secs_f64(),
         collect_seconds,
+        resumed_at,
     })
 }
 
@@ -452,13 +604,13 @@ mod tests {
     fn the_result_does_not_depend_on_the_threads_and_every_step_is_a_label() {
         let (net, config, plan) = tiny();
         let mut rounds = Vec::new();
-        let one = imitate(net.clone(), &config, &plan, 7, 1, |r, _, _, _| {
+        let one = imitate(net.clone(), &config, &plan, 7, 1, None, |r, _, _, _| {
             rounds.push(r);
             Ok(())
         })
         .unwrap();
         assert_eq!(rounds, vec![0, 1]);
-        let two = imitate(net.clone(), &config, &plan, 7, 2, |_, _, _, _| Ok(())).unwrap();
+        let two = imitate(net.clone(), &config, &plan, 7, 2, None, |_, _, _, _| Ok(())).unwrap();
         assert_eq!(one.last.params(), two.last.params());
         assert_eq!(one.validations, two.validations);
         assert_eq!(one.episodes.len(), 6);
@@ -466,12 +618,99 @@ mod tests {
         assert_eq!(one.labels, steps);
         assert_eq!(one.episodes.last().unwrap().step, steps);
         assert_ne!(one.last.params(), net.params(), "the network was fitted");
-        let other = imitate(net, &config, &plan, 8, 2, |_, _, _, _| Ok(())).unwrap();
+        let other = imitate(net, &config, &plan, 8, 2, None, |_, _, _, _| Ok(())).unwrap();
         assert_ne!(
             one.last.params(),
             other.last.params(),
             "another seed, other scenes"
         );
+    }
+
+    #[test]
+    fn a_run_stopped_after_a_round_resumes_from_its_checkpoint_to_the_same_result() {
+        let (net, config, plan) = tiny();
+        let plan = ImitationPlan { rounds: 3, ..plan };
+        let whole = imitate(net.clone(), &config, &plan, 7, 1, None, |_, _, _, _| Ok(())).unwrap();
+        let dir = std::env::temp_dir().join(format!("imitation-resume-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut checkpoints = RoundCheckpoints {
+            dir: dir.join("seed7"),
+            resume: false,
+            context: serde_json::json!({"run": "tiny"}),
+        };
+        let stopped = imitate(
+            net.clone(),
+            &config,
+            &plan,
+            7,
+            2,
+            Some(&checkpoints),
+            |r, _, _, _| {
+                if r == 1 { bail!("stop") } else { Ok(()) }
+            },
+        );
+        assert!(stopped.is_err());
+        checkpoints.resume = true;
+        let mut heard = Vec::new();
+        let resumed = imitate(
+            net.clone(),
+            &config,
+            &plan,
+            7,
+            1,
+            Some(&checkpoints),
+            |r, _, _, _| {
+                heard.push(r);
+                Ok(())
+            },
+        )
+        .unwrap();
+        // Round 1's checkpoint was written before its report stopped the run.
+        assert_eq!(heard, vec![2]);
+        assert_eq!(resumed.last.params(), whole.last.params());
+        assert_eq!(resumed.best.network.params(), whole.best.network.params());
+        assert_eq!(
+            (resumed.best.step, resumed.best.score),
+            (whole.best.step, whole.best.score)
+        );
+        assert_eq!(resumed.validations, whole.validations);
+        assert_eq!(resumed.episodes, whole.episodes);
+        assert_eq!(resumed.labels, whole.labels);
+        assert_eq!(resumed.resumed_at, Some(whole.validations[1].0));
+
+        // Another run's checkpoint is refused, naming what differs.
+        let other = RoundCheckpoints {
+            context: serde_json::json!({"run": "other"}),
+            ..checkpoints.clone()
+        };
+        let err = imitate(
+            net.clone(),
+            &config,
+            &plan,
+            7,
+            1,
+            Some(&other),
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("of another run") && err.contains("configuration"),
+            "{err}"
+        );
+        let err = imitate(
+            net,
+            &config,
+            &plan,
+            8,
+            1,
+            Some(&checkpoints),
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("its seed is 7"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

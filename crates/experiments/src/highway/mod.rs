@@ -343,7 +343,8 @@ where
 }
 
 /// Trains every seed by imitation of the planner, one seed after the other, each
-/// collecting on `threads` threads; `watcher` hears each round's validation.
+/// collecting on `threads` threads; `watcher` hears each round's validation and the
+/// checkpoint written after it.
 fn imitate_seeds<W>(plan: &HighwayPlan, im: &Imitation, watcher: &W) -> Result<(Vec<Trained>, f64)>
 where
     W: Sync + ?Sized,
@@ -356,14 +357,22 @@ where
     let rounds = imitation::ImitationPlan::new(im, dqn, plan.steps)?;
     let started = Instant::now();
     let mut trained = Vec::new();
+    let context = json!({"experiment": plan.run.name, "env": train_env.to_json(), "dqn": dqn,
+                         "imitation": im, "labels": plan.steps});
     for &seed in &plan.seeds {
         let agent = agent_dqn::Dqn::new(dqn.clone(), obs_dim, n_actions)?;
+        let checkpoints = (plan.checkpoints.every > 0).then(|| imitation::RoundCheckpoints {
+            dir: plan.out.join("checkpoints").join(format!("seed{seed}")),
+            resume: plan.checkpoints.resume,
+            context: context.clone(),
+        });
         let out = imitation::imitate(
             agent.network().clone(),
             train_env,
             &rounds,
             seed,
             threads,
+            checkpoints.as_ref(),
             |round, labels, m, secs| {
                 let mut watcher = watcher;
                 watcher.validated(seed, labels as u64, m.mean_return)?;
@@ -375,6 +384,9 @@ where
                     100.0 * m.crash_rate,
                     m.mean_speed
                 );
+                if let Some(c) = &checkpoints {
+                    watcher.checkpoint(seed, labels as u64, &c.dir)?;
+                }
                 Ok(())
             },
         )?;
@@ -385,8 +397,8 @@ where
             agent,
             episodes: out.episodes,
             seconds: out.seconds,
-            steps_here: out.labels,
-            resumed_from: None,
+            steps_here: out.labels - out.resumed_at.unwrap_or(0),
+            resumed_from: out.resumed_at,
             validations: out.validations,
             best: Some(out.best),
         });
@@ -672,10 +684,10 @@ impl HighwayPlan {
 
 /// The options an imitation run cannot honour, refused with the reason.
 fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
-    if args.resume || args.stop_after.is_some() {
+    if args.stop_after.is_some() {
         bail!(
-            "highway-best trains by imitation of the planner, which keeps no checkpoints: \
-             run it again without --resume or --stop-after"
+            "highway-best checkpoints after every imitation round: --stop-after applies to \
+             the DQN runs only"
         );
     }
     if args.shielded_training.is_some() || args.shield_teacher.is_some() {
@@ -1046,7 +1058,7 @@ mod tests {
                 ..base.clone()
             },
             HighwayArgs {
-                resume: true,
+                stop_after: Some(100),
                 ..base.clone()
             },
         ] {
