@@ -111,7 +111,8 @@ pub struct Trained {
     pub episodes: Vec<EpisodeRecord>,
     /// Wall time of the steps trained in this process \[s\].
     pub seconds: f64,
-    /// Steps trained in this process (fewer than the plan's after a resume).
+    /// Steps trained in this process: fewer than the plan's after a resume, or when a stop
+    /// rule or `max_episodes` ended the training early.
     pub steps_here: u64,
     /// The step the run resumed from, if it did.
     pub resumed_from: Option<u64>,
@@ -435,7 +436,7 @@ where
         agent,
         episodes: state.episodes,
         seconds: started.elapsed().as_secs_f64(),
-        steps_here: plan.steps - start_t,
+        steps_here: state.t - start_t,
         resumed_from,
         validations: state.validations,
         best,
@@ -561,4 +562,64 @@ fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
         None => None,
     };
     Ok(Some((agent, rng, state, best)))
+}
+
+#[cfg(test)]
+mod tests {
+    use env_cartpole::{CartPole, CartPoleConfig};
+    use serde_json::json;
+
+    use super::*;
+    use crate::rollout::NoMeasure;
+
+    /// Stops after a fixed number of episodes.
+    struct AfterEpisodes(usize);
+
+    impl StopRule for AfterEpisodes {
+        fn stop(&mut self, episodes: &[EpisodeRecord], _agent: &Dqn) -> Result<bool> {
+            Ok(episodes.len() >= self.0)
+        }
+    }
+
+    fn cartpole_run(max_episodes: Option<u64>, stop: impl StopRule) -> Trained {
+        let plan = TrainPlan {
+            seeds: TrainSeeds::cartpole(3),
+            steps: 100_000,
+            max_episodes,
+            checkpoint: None,
+            context: json!({}),
+            veto_reward: None,
+            validation: None,
+        };
+        let outcome = train(
+            &DqnConfig::study_cartpole(),
+            || Ok(CartPole::new(CartPoleConfig::default())),
+            &plan,
+            Hooks {
+                guard: NoGuard,
+                measure: NoMeasure,
+                stop,
+            },
+            &mut Unobserved,
+        )
+        .unwrap();
+        let Outcome::Finished(trained) = outcome else {
+            panic!("a run without checkpoints never stops at one")
+        };
+        *trained
+    }
+
+    #[test]
+    fn steps_here_counts_the_steps_run_when_a_stop_rule_or_the_episode_cap_ends_early() {
+        for trained in [
+            cartpole_run(None, AfterEpisodes(3)),
+            cartpole_run(Some(3), NoStop),
+        ] {
+            assert_eq!(trained.episodes.len(), 3);
+            let lengths: u64 = trained.episodes.iter().map(|e| e.length).sum();
+            assert!(lengths < 100_000, "three CartPole episodes are short");
+            assert_eq!(trained.steps_here, lengths);
+            assert_eq!(trained.steps_here, trained.agent.steps());
+        }
+    }
 }
