@@ -3,7 +3,7 @@
 //! Stable-Baselines3 with torch on one thread does about 277 updates per
 //! second on the study's 4-512-256-64-2 network at batch 64 (3.6 ms each).
 
-use agent_dqn::{Dqn, DqnConfig};
+use agent_dqn::{Dqn, DqnConfig, Transition};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rl_core::rng_from_seed;
 use std::hint::black_box;
@@ -23,12 +23,14 @@ fn filled_agent(config: DqnConfig, obs_dim: usize, n_actions: usize, fill: usize
         let next: Vec<f32> = obs.iter().map(|v| v + 0.01).collect();
         agent
             .observe(
-                &obs,
-                k % n_actions,
-                1.0,
-                &next,
-                k % 50 == 49,
-                false,
+                Transition {
+                    obs: &obs,
+                    action: k % n_actions,
+                    reward: 1.0,
+                    next_obs: &next,
+                    terminated: k % 50 == 49,
+                    truncated: false,
+                },
                 &mut rng,
             )
             .unwrap();

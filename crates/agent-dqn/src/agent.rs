@@ -3,7 +3,7 @@
 use crate::network::{Activations, BackwardScratch, NetworkShape, QNetwork, argmax};
 use crate::{Adam, ClipScope, DqnConfig, Error, Exploration, Loss, Result};
 use rand::RngExt;
-use replay_buffer::{Batch, PrioritizedReplayBuffer, ReplayBuffer};
+use replay_buffer::{Batch, PrioritizedReplayBuffer, ReplayBuffer, Transition};
 use rl_core::Rng;
 
 /// What one gradient step measured.
@@ -285,23 +285,22 @@ impl Dqn {
     /// Training runs when more than `learning_starts` transitions have been
     /// observed, every `train_freq` steps, `gradient_steps` times; the target
     /// network is updated every `target_update_interval` steps.
-    #[allow(clippy::too_many_arguments)]
     pub fn observe(
         &mut self,
-        obs: &[f32],
-        action: usize,
-        reward: f32,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
+        transition: Transition<'_>,
         rng: &mut Rng,
     ) -> Result<Option<UpdateStats>> {
         let reward = match self.config.failure_reward {
-            Some(failure) if terminated => failure,
-            _ => reward,
+            Some(failure) if transition.terminated => failure,
+            _ => transition.reward,
         };
-        let done = terminated || (truncated && self.config.terminal_on_truncation);
-        self.store(obs, action, reward, next_obs, done, truncated)?;
+        let done =
+            transition.terminated || (transition.truncated && self.config.terminal_on_truncation);
+        self.store(Transition {
+            reward,
+            terminated: done,
+            ..transition
+        })?;
         self.steps += 1;
         self.refresh_linear_epsilon();
 
@@ -334,30 +333,30 @@ impl Dqn {
         next_obs: &[f32],
         terminated: bool,
     ) -> Result<()> {
-        self.store(obs, action, reward, next_obs, terminated, false)
+        self.store(Transition {
+            obs,
+            action,
+            reward,
+            next_obs,
+            terminated,
+            truncated: false,
+        })
     }
 
-    /// Checks a transition's shapes and action, then pushes it into the replay memory.
-    fn store(
-        &mut self,
-        obs: &[f32],
-        action: usize,
-        reward: f32,
-        next_obs: &[f32],
-        done: bool,
-        truncated: bool,
-    ) -> Result<()> {
-        self.online.check_obs(obs)?;
-        self.online.check_obs(next_obs)?;
-        if action >= self.n_actions() {
+    /// Checks a transition's shapes and action, then pushes it into the replay memory as
+    /// it is (its `terminated` is whether the target bootstraps from `next_obs`).
+    fn store(&mut self, transition: Transition<'_>) -> Result<()> {
+        self.online.check_obs(transition.obs)?;
+        self.online.check_obs(transition.next_obs)?;
+        if transition.action >= self.n_actions() {
             return Err(Error::InvalidAction {
-                action,
+                action: transition.action,
                 n_actions: self.n_actions(),
             });
         }
         match &mut self.replay {
-            Replay::Uniform(b) => b.push(obs, action, reward, next_obs, done, truncated)?,
-            Replay::Prioritized(b) => b.push(obs, action, reward, next_obs, done, truncated)?,
+            Replay::Uniform(b) => b.push(transition)?,
+            Replay::Prioritized(b) => b.push(transition)?,
         };
         Ok(())
     }

@@ -40,7 +40,7 @@
 //! (10%), packing and element-wise passes.
 //!
 //! ```
-//! use agent_dqn::{Dqn, DqnConfig};
+//! use agent_dqn::{Dqn, DqnConfig, Transition};
 //! let mut config = DqnConfig::study_cartpole();
 //! config.hidden_layers = vec![16];
 //! config.learning_starts = 8;
@@ -50,7 +50,15 @@
 //! let obs = [0.0f32; 4];
 //! for _ in 0..16 {
 //!     let action = agent.act(&obs, &mut rng).unwrap();
-//!     agent.observe(&obs, action, 1.0, &obs, false, false, &mut rng).unwrap();
+//!     let transition = Transition {
+//!         obs: &obs,
+//!         action,
+//!         reward: 1.0,
+//!         next_obs: &obs,
+//!         terminated: false,
+//!         truncated: false,
+//!     };
+//!     agent.observe(transition, &mut rng).unwrap();
 //! }
 //! assert!(agent.updates() > 0);
 //! ```
@@ -77,4 +85,6 @@ pub use error::{Error, Result};
 pub use io::{CONFIG_FILE, NamedTensor, WEIGHTS_FILE, load_network, read_config};
 pub use network::{NetworkShape, QNetwork};
 pub use policy::GreedyPolicy;
+/// A transition as [`Dqn::observe`] takes it (the replay memory's own type).
+pub use replay_buffer::Transition;
 pub use supervised::{FitStats, Supervised, Targets};

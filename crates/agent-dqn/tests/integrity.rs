@@ -2,7 +2,7 @@
 
 use agent_dqn::{
     CHECKPOINT_STATE, CHECKPOINT_TENSORS, CONFIG_FILE, Dqn, DqnConfig, Error, MAX_HIDDEN_LAYERS,
-    MAX_NETWORK_PARAMS, MAX_ROUND_WORK, MAX_UPDATE_BYTES, NetworkShape, WEIGHTS_FILE,
+    MAX_NETWORK_PARAMS, MAX_ROUND_WORK, MAX_UPDATE_BYTES, NetworkShape, Transition, WEIGHTS_FILE,
 };
 use rl_core::rng_from_seed;
 use rl_io::testing::{capture_warnings, warnings_about};
@@ -35,7 +35,17 @@ fn trained_agent(config: DqnConfig) -> Dqn {
     for k in 0..40 {
         let obs: Vec<f32> = (0..4).map(|j| ((k + j) % 5) as f32 / 5.0).collect();
         agent
-            .observe(&obs, k % 3, 1.0, &obs, k % 9 == 0, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &obs,
+                    action: k % 3,
+                    reward: 1.0,
+                    next_obs: &obs,
+                    terminated: k % 9 == 0,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
     }
     agent
@@ -360,10 +370,30 @@ fn a_checkpoint_written_before_checksums_loads_with_a_warning_for_each_file() {
         let a = agent.act(&obs, &mut rng).unwrap();
         assert_eq!(resumed.act(&obs, &mut resumed_rng).unwrap(), a);
         agent
-            .observe(&obs, a, 0.5, &obs, false, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &obs,
+                    action: a,
+                    reward: 0.5,
+                    next_obs: &obs,
+                    terminated: false,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
         resumed
-            .observe(&obs, a, 0.5, &obs, false, false, &mut resumed_rng)
+            .observe(
+                Transition {
+                    obs: &obs,
+                    action: a,
+                    reward: 0.5,
+                    next_obs: &obs,
+                    terminated: false,
+                    truncated: false,
+                },
+                &mut resumed_rng,
+            )
             .unwrap();
     }
     assert_eq!(resumed.network().params(), agent.network().params());

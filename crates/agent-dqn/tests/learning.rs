@@ -1,6 +1,6 @@
 //! The learner on problems with known answers: a two-state chain, hand-computed targets and gradients, determinism (candle's autograd is in `candle_oracle.rs`).
 
-use agent_dqn::{Dqn, DqnConfig, Exploration, Loss, loss_and_grad, q_targets};
+use agent_dqn::{Dqn, DqnConfig, Exploration, Loss, Transition, loss_and_grad, q_targets};
 use rl_core::rng_from_seed;
 
 const S0: [f32; 2] = [1.0, 0.0];
@@ -48,7 +48,17 @@ fn train_chain(agent: &mut Dqn, steps: usize, seed: u64) {
         let (next, reward, terminated) = chain_step(state, action);
         let next_obs = if next == 0 { S0 } else { S1 };
         agent
-            .observe(&obs, action, reward, &next_obs, terminated, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &obs,
+                    action,
+                    reward,
+                    next_obs: &next_obs,
+                    terminated,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
         state = if terminated { 0 } else { next };
     }
@@ -140,7 +150,17 @@ fn one_update_reports_the_chosen_loss() {
         let mut rng = rng_from_seed(0);
         let q_before = agent.q_values(&S0).unwrap()[1];
         let stats = agent
-            .observe(&S0, 1, 10.0, &S1, true, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &S0,
+                    action: 1,
+                    reward: 10.0,
+                    next_obs: &S1,
+                    terminated: true,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap()
             .expect("an update runs once a batch can be sampled");
         let delta = q_before - 10.0;
@@ -195,7 +215,17 @@ fn schedule_counts_steps_updates_and_target_copies() {
     let mut rng = rng_from_seed(0);
     for step in 1..=40u64 {
         let stats = agent
-            .observe(&S0, 0, 1.0, &S1, false, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &S0,
+                    action: 0,
+                    reward: 1.0,
+                    next_obs: &S1,
+                    terminated: false,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
         assert_eq!(stats.is_some(), step > 10 && step % 4 == 0, "step {step}");
         // Linear: 1.0 -> 0.1 over the first 20 steps.
@@ -232,12 +262,32 @@ fn multiplicative_epsilon_decays_per_update_to_its_floor() {
     let mut agent = Dqn::new(config, 2, 2).unwrap();
     let mut rng = rng_from_seed(0);
     agent
-        .observe(&S0, 0, 1.0, &S1, false, false, &mut rng)
+        .observe(
+            Transition {
+                obs: &S0,
+                action: 0,
+                reward: 1.0,
+                next_obs: &S1,
+                terminated: false,
+                truncated: false,
+            },
+            &mut rng,
+        )
         .unwrap();
     assert!((agent.epsilon() - 0.9).abs() < 1e-12);
     for _ in 0..20 {
         agent
-            .observe(&S0, 0, 1.0, &S1, false, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &S0,
+                    action: 0,
+                    reward: 1.0,
+                    next_obs: &S1,
+                    terminated: false,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
     }
     assert_eq!(agent.epsilon(), 0.5);
@@ -255,10 +305,30 @@ fn truncation_bootstraps_unless_configured_and_failures_are_rewritten() {
         let mut agent = Dqn::new(config, 2, 2).unwrap();
         let mut rng = rng_from_seed(0);
         agent
-            .observe(&S0, 0, 1.0, &S1, false, true, &mut rng)
+            .observe(
+                Transition {
+                    obs: &S0,
+                    action: 0,
+                    reward: 1.0,
+                    next_obs: &S1,
+                    terminated: false,
+                    truncated: true,
+                },
+                &mut rng,
+            )
             .unwrap();
         agent
-            .observe(&S0, 1, 1.0, &S1, true, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &S0,
+                    action: 1,
+                    reward: 1.0,
+                    next_obs: &S1,
+                    terminated: true,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
         let agent_dqn::Replay::Uniform(buffer) = agent.replay() else {
             panic!("uniform replay expected");
@@ -280,7 +350,17 @@ fn bad_observations_and_actions_are_errors() {
     assert!(agent.act(&[0.0; 3], &mut rng).is_err());
     assert!(agent.q_values(&[0.0]).is_err());
     let err = agent
-        .observe(&S0, 2, 0.0, &S1, false, false, &mut rng)
+        .observe(
+            Transition {
+                obs: &S0,
+                action: 2,
+                reward: 0.0,
+                next_obs: &S1,
+                terminated: false,
+                truncated: false,
+            },
+            &mut rng,
+        )
         .unwrap_err();
     assert_eq!(
         err.to_string(),
@@ -320,7 +400,17 @@ fn soft_target_update_moves_halfway() {
     let mut agent = Dqn::new(config, 2, 2).unwrap();
     let mut rng = rng_from_seed(0);
     agent
-        .observe(&S0, 0, 1.0, &S1, true, false, &mut rng)
+        .observe(
+            Transition {
+                obs: &S0,
+                action: 0,
+                reward: 1.0,
+                next_obs: &S1,
+                terminated: true,
+                truncated: false,
+            },
+            &mut rng,
+        )
         .unwrap();
     let online = agent.network().params().to_vec();
     let before = agent.target_network().params().to_vec();

@@ -1,6 +1,8 @@
 //! Saving and loading models: round trips, and refusals that say why.
 
-use agent_dqn::{CONFIG_FILE, Dqn, DqnConfig, Error, GreedyPolicy, WEIGHTS_FILE, load_network};
+use agent_dqn::{
+    CONFIG_FILE, Dqn, DqnConfig, Error, GreedyPolicy, Transition, WEIGHTS_FILE, load_network,
+};
 use rl_core::{Policy, rng_from_seed};
 use std::path::PathBuf;
 
@@ -16,7 +18,17 @@ fn trained_agent(config: DqnConfig, obs_dim: usize) -> Dqn {
     for k in 0..80 {
         let obs: Vec<f32> = (0..obs_dim).map(|j| ((k + j) % 5) as f32 / 5.0).collect();
         agent
-            .observe(&obs, k % 3, 1.0, &obs, k % 9 == 0, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &obs,
+                    action: k % 3,
+                    reward: 1.0,
+                    next_obs: &obs,
+                    terminated: k % 9 == 0,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
     }
     agent
@@ -166,10 +178,30 @@ fn checkpoint_resumes_training_exactly() {
             let b = resumed.act(&obs, &mut resumed_rng).unwrap();
             assert_eq!(a, b);
             agent
-                .observe(&obs, a, 0.5, &obs, false, false, &mut rng)
+                .observe(
+                    Transition {
+                        obs: &obs,
+                        action: a,
+                        reward: 0.5,
+                        next_obs: &obs,
+                        terminated: false,
+                        truncated: false,
+                    },
+                    &mut rng,
+                )
                 .unwrap();
             resumed
-                .observe(&obs, b, 0.5, &obs, false, false, &mut resumed_rng)
+                .observe(
+                    Transition {
+                        obs: &obs,
+                        action: b,
+                        reward: 0.5,
+                        next_obs: &obs,
+                        terminated: false,
+                        truncated: false,
+                    },
+                    &mut resumed_rng,
+                )
                 .unwrap();
         }
         assert_eq!(resumed.network().params(), agent.network().params());

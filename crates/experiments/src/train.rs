@@ -15,7 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use agent_dqn::{Dqn, DqnConfig, GreedyPolicy, QNetwork};
+use agent_dqn::{Dqn, DqnConfig, GreedyPolicy, QNetwork, Transition};
 use anyhow::{Context, Result, bail};
 use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use serde::{Deserialize, Serialize};
@@ -360,15 +360,15 @@ where
                 agent.remember(obs.as_ref(), proposed, reward, obs.as_ref(), true)?;
             }
             let step = env.step(action)?;
-            if let Some(stats) = agent.observe(
-                obs.as_ref(),
+            let transition = Transition {
+                obs: obs.as_ref(),
                 action,
-                step.reward as f32,
-                step.obs.as_ref(),
-                step.terminated,
-                step.truncated,
-                &mut rng,
-            )? {
+                reward: step.reward as f32,
+                next_obs: step.obs.as_ref(),
+                terminated: step.terminated,
+                truncated: step.truncated,
+            };
+            if let Some(stats) = agent.observe(transition, &mut rng)? {
                 loss_sum += f64::from(stats.loss);
                 losses += 1;
             }

@@ -3,7 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use agent_dqn::{CHECKPOINT_STATE, CHECKPOINT_TENSORS, CONFIG_FILE, Dqn, DqnConfig, WEIGHTS_FILE};
+use agent_dqn::{
+    CHECKPOINT_STATE, CHECKPOINT_TENSORS, CONFIG_FILE, Dqn, DqnConfig, Transition, WEIGHTS_FILE,
+};
 use agent_tabular::QTable;
 use serde_json::{Value, json};
 
@@ -118,7 +120,17 @@ fn agent_files() {
         let action = agent.act(&obs, &mut rng).unwrap();
         let next = [obs[0] + 0.01, -0.01, 0.02, 0.05];
         agent
-            .observe(&obs, action, 1.0, &next, t % 13 == 12, false, &mut rng)
+            .observe(
+                Transition {
+                    obs: &obs,
+                    action,
+                    reward: 1.0,
+                    next_obs: &next,
+                    terminated: t % 13 == 12,
+                    truncated: false,
+                },
+                &mut rng,
+            )
             .unwrap();
     }
     agent.save(&dir).unwrap();

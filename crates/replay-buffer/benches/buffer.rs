@@ -1,7 +1,7 @@
 //! Push and sample costs of the replay buffers at batch 64, for CartPole (dim 4) and highway (dim 25) observations.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use replay_buffer::{Batch, PrioritizedReplayBuffer, ReplayBuffer};
+use replay_buffer::{Batch, PrioritizedReplayBuffer, ReplayBuffer, Transition};
 use rl_core::rng_from_seed;
 use std::hint::black_box;
 
@@ -14,15 +14,38 @@ fn benches(c: &mut Criterion) {
         let mut buffer = ReplayBuffer::new(CAPACITY, dim).unwrap();
         let mut prioritized = PrioritizedReplayBuffer::new(CAPACITY, dim, 0.6, 1e-6).unwrap();
         for k in 0..CAPACITY {
-            buffer.push(&obs, k % 2, 1.0, &obs, false, false).unwrap();
+            buffer
+                .push(Transition {
+                    obs: &obs,
+                    action: k % 2,
+                    reward: 1.0,
+                    next_obs: &obs,
+                    terminated: false,
+                    truncated: false,
+                })
+                .unwrap();
             prioritized
-                .push(&obs, k % 2, 1.0, &obs, false, false)
+                .push(Transition {
+                    obs: &obs,
+                    action: k % 2,
+                    reward: 1.0,
+                    next_obs: &obs,
+                    terminated: false,
+                    truncated: false,
+                })
                 .unwrap();
         }
         c.bench_function(&format!("uniform push dim {dim}"), |b| {
             b.iter(|| {
                 buffer
-                    .push(black_box(&obs), 1, 1.0, &obs, false, false)
+                    .push(Transition {
+                        obs: black_box(&obs),
+                        action: 1,
+                        reward: 1.0,
+                        next_obs: &obs,
+                        terminated: false,
+                        truncated: false,
+                    })
                     .unwrap()
             })
         });
@@ -35,7 +58,14 @@ fn benches(c: &mut Criterion) {
         c.bench_function(&format!("prioritized push dim {dim}"), |b| {
             b.iter(|| {
                 prioritized
-                    .push(black_box(&obs), 1, 1.0, &obs, false, false)
+                    .push(Transition {
+                        obs: black_box(&obs),
+                        action: 1,
+                        reward: 1.0,
+                        next_obs: &obs,
+                        terminated: false,
+                        truncated: false,
+                    })
                     .unwrap()
             })
         });

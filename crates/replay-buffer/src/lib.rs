@@ -10,9 +10,18 @@
 //! grown to the batch size.
 //!
 //! ```
-//! use replay_buffer::{Batch, ReplayBuffer};
+//! use replay_buffer::{Batch, ReplayBuffer, Transition};
 //! let mut buffer = ReplayBuffer::new(100, 2).unwrap();
-//! buffer.push(&[0.0, 1.0], 1, 0.5, &[1.0, 1.0], false, false).unwrap();
+//! buffer
+//!     .push(Transition {
+//!         obs: &[0.0, 1.0],
+//!         action: 1,
+//!         reward: 0.5,
+//!         next_obs: &[1.0, 1.0],
+//!         terminated: false,
+//!         truncated: false,
+//!     })
+//!     .unwrap();
 //! let mut batch = Batch::new(4, 2);
 //! let mut rng = rl_core::rng_from_seed(0);
 //! buffer.sample_into(&mut batch, 4, &mut rng).unwrap();

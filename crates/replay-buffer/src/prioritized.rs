@@ -2,7 +2,7 @@
 
 use crate::size::trees_bytes;
 use crate::tree::{MinTree, SumTree};
-use crate::{Batch, Bytes, Error, MAX_BYTES, ReplayBuffer, ReplayParts, Result};
+use crate::{Batch, Bytes, Error, MAX_BYTES, ReplayBuffer, ReplayParts, Result, Transition};
 use rand::RngExt;
 use rl_core::Rng;
 
@@ -182,18 +182,8 @@ impl PrioritizedReplayBuffer {
     }
 
     /// Stores a transition with the largest priority so far; returns its slot.
-    pub fn push(
-        &mut self,
-        obs: &[f32],
-        action: usize,
-        reward: f32,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    ) -> Result<usize> {
-        let slot = self
-            .buffer
-            .push(obs, action, reward, next_obs, terminated, truncated)?;
+    pub fn push(&mut self, transition: Transition<'_>) -> Result<usize> {
+        let slot = self.buffer.push(transition)?;
         let scaled = self.max_priority.powf(self.alpha);
         self.sum_tree.set(slot, scaled);
         self.min_tree.set(slot, scaled);

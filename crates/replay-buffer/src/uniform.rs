@@ -27,7 +27,8 @@ pub struct ReplayBuffer {
     truncated: Vec<bool>,
 }
 
-/// One stored transition, borrowed from the buffer.
+/// One transition, its observations borrowed: what [`ReplayBuffer::push`] stores and
+/// [`ReplayBuffer::get`] returns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition<'a> {
     /// Observation the action was taken in.
@@ -152,15 +153,17 @@ impl ReplayBuffer {
     }
 
     /// Stores a transition, overwriting the oldest one when full; returns its slot.
-    pub fn push(
-        &mut self,
-        obs: &[f32],
-        action: usize,
-        reward: f32,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    ) -> Result<usize> {
+    ///
+    /// The transition's slices are copied into the buffer's own rows, once.
+    pub fn push(&mut self, transition: Transition<'_>) -> Result<usize> {
+        let Transition {
+            obs,
+            action,
+            reward,
+            next_obs,
+            terminated,
+            truncated,
+        } = transition;
         self.check_obs("obs", obs)?;
         self.check_obs("next_obs", next_obs)?;
         check_finite("obs", obs)?;

@@ -3,6 +3,7 @@
 use proptest::prelude::*;
 use replay_buffer::{
     Batch, Error, PrioritizedReplayBuffer, PrioritySampling, ReplayBuffer, ReplayParts, SumTree,
+    Transition,
 };
 use rl_core::rng_from_seed;
 
@@ -16,14 +17,14 @@ fn fill(buffer: &mut ReplayBuffer, pushes: usize) {
     for k in 0..pushes {
         let next = obs_of(k + 1, dim);
         buffer
-            .push(
-                &obs_of(k, dim),
-                k % 3,
-                k as f32,
-                &next,
-                k % 5 == 0,
-                k % 7 == 0,
-            )
+            .push(Transition {
+                obs: &obs_of(k, dim),
+                action: k % 3,
+                reward: k as f32,
+                next_obs: &next,
+                terminated: k % 5 == 0,
+                truncated: k % 7 == 0,
+            })
             .unwrap();
     }
 }
@@ -78,7 +79,9 @@ proptest! {
         let mut rng = rng_from_seed(seed);
         let mut batch = Batch::new(16, dim);
         for k in 0..pushes {
-            buffer.push(&obs_of(k, dim), 0, k as f32, &obs_of(k + 1, dim), false, false).unwrap();
+            let (obs, next_obs) = (obs_of(k, dim), obs_of(k + 1, dim));
+            let transition = Transition { obs: &obs, action: 0, reward: k as f32, next_obs: &next_obs, terminated: false, truncated: false };
+            buffer.push(transition).unwrap();
             if k % 4 == 3 {
                 buffer.sample_into(&mut batch, 16, 0.4, &mut rng).unwrap();
                 let errors: Vec<f32> = batch.indices.iter().map(|&i| (i % 7) as f32 - 3.0).collect();
@@ -117,7 +120,8 @@ proptest! {
     fn prioritized_totals_track_updates(capacity in 1usize..60, errors in prop::collection::vec(-5.0f32..5.0, 1..200)) {
         let mut buffer = PrioritizedReplayBuffer::new(capacity, 1, 0.6, 1e-6).unwrap();
         for k in 0..capacity.min(errors.len()) {
-            buffer.push(&[k as f32], 0, 0.0, &[0.0], false, false).unwrap();
+            let transition = Transition { obs: &[k as f32], action: 0, reward: 0.0, next_obs: &[0.0], terminated: false, truncated: false };
+            buffer.push(transition).unwrap();
         }
         let n = buffer.len();
         let indices: Vec<usize> = (0..errors.len()).map(|i| i % n).collect();
@@ -166,7 +170,14 @@ fn priorities_set_sampling_frequencies() {
             .with_sampling(sampling);
         for k in 0..8 {
             buffer
-                .push(&[k as f32], 0, 0.0, &[0.0], false, false)
+                .push(Transition {
+                    obs: &[k as f32],
+                    action: 0,
+                    reward: 0.0,
+                    next_obs: &[0.0],
+                    terminated: false,
+                    truncated: false,
+                })
                 .unwrap();
         }
         let indices: Vec<usize> = (0..8).collect();
@@ -204,8 +215,26 @@ fn priorities_set_sampling_frequencies() {
 #[test]
 fn importance_weights_by_hand() {
     let mut buffer = PrioritizedReplayBuffer::new(2, 1, 1.0, 1e-6).unwrap();
-    buffer.push(&[0.0], 0, 0.0, &[0.0], false, false).unwrap();
-    buffer.push(&[1.0], 0, 0.0, &[0.0], false, false).unwrap();
+    buffer
+        .push(Transition {
+            obs: &[0.0],
+            action: 0,
+            reward: 0.0,
+            next_obs: &[0.0],
+            terminated: false,
+            truncated: false,
+        })
+        .unwrap();
+    buffer
+        .push(Transition {
+            obs: &[1.0],
+            action: 0,
+            reward: 0.0,
+            next_obs: &[0.0],
+            terminated: false,
+            truncated: false,
+        })
+        .unwrap();
     buffer
         .update_priorities(&[0, 1], &[1.0 - 1e-6, 3.0 - 1e-6])
         .unwrap();
@@ -224,9 +253,27 @@ fn importance_weights_by_hand() {
 #[test]
 fn new_transitions_get_the_max_priority() {
     let mut buffer = PrioritizedReplayBuffer::new(4, 1, 0.6, 1e-6).unwrap();
-    buffer.push(&[0.0], 0, 0.0, &[0.0], false, false).unwrap();
+    buffer
+        .push(Transition {
+            obs: &[0.0],
+            action: 0,
+            reward: 0.0,
+            next_obs: &[0.0],
+            terminated: false,
+            truncated: false,
+        })
+        .unwrap();
     buffer.update_priorities(&[0], &[5.0]).unwrap();
-    let slot = buffer.push(&[1.0], 0, 0.0, &[0.0], false, false).unwrap();
+    let slot = buffer
+        .push(Transition {
+            obs: &[1.0],
+            action: 0,
+            reward: 0.0,
+            next_obs: &[0.0],
+            terminated: false,
+            truncated: false,
+        })
+        .unwrap();
     let expected = (5.0f64 + 1e-6).powf(0.6);
     assert!((buffer.scaled_priority(slot) - expected).abs() < 1e-9);
 }
@@ -235,7 +282,14 @@ fn new_transitions_get_the_max_priority() {
 fn bad_input_is_an_error() {
     let mut buffer = ReplayBuffer::new(4, 3).unwrap();
     let err = buffer
-        .push(&[0.0; 2], 0, 0.0, &[0.0; 3], false, false)
+        .push(Transition {
+            obs: &[0.0; 2],
+            action: 0,
+            reward: 0.0,
+            next_obs: &[0.0; 3],
+            terminated: false,
+            truncated: false,
+        })
         .unwrap_err();
     assert_eq!(
         err,
@@ -258,7 +312,14 @@ fn bad_input_is_an_error() {
 
     let mut prioritized = PrioritizedReplayBuffer::new(4, 1, 0.6, 1e-6).unwrap();
     prioritized
-        .push(&[0.0], 0, 0.0, &[0.0], false, false)
+        .push(Transition {
+            obs: &[0.0],
+            action: 0,
+            reward: 0.0,
+            next_obs: &[0.0],
+            terminated: false,
+            truncated: false,
+        })
         .unwrap();
     assert_eq!(
         prioritized.update_priorities(&[1], &[1.0]),
@@ -292,7 +353,14 @@ fn prioritized_parts_round_trip() {
     let mut buffer = PrioritizedReplayBuffer::new(5, 2, 0.6, 1e-6).unwrap();
     for k in 0..7 {
         buffer
-            .push(&obs_of(k, 2), k, k as f32, &obs_of(k + 1, 2), false, true)
+            .push(Transition {
+                obs: &obs_of(k, 2),
+                action: k,
+                reward: k as f32,
+                next_obs: &obs_of(k + 1, 2),
+                terminated: false,
+                truncated: true,
+            })
             .unwrap();
     }
     buffer.update_priorities(&[0, 3], &[2.0, 0.25]).unwrap();
@@ -380,14 +448,28 @@ fn a_capacity_just_over_the_memory_limit_is_refused_with_the_sizes() {
 fn a_nan_or_infinite_transition_is_refused_and_nothing_is_stored() {
     let mut buffer = ReplayBuffer::new(4, 2).unwrap();
     let err = buffer
-        .push(&[0.0, f32::NAN], 0, 1.0, &[0.0, 0.0], false, false)
+        .push(Transition {
+            obs: &[0.0, f32::NAN],
+            action: 0,
+            reward: 1.0,
+            next_obs: &[0.0, 0.0],
+            terminated: false,
+            truncated: false,
+        })
         .unwrap_err();
     assert_eq!(
         err.to_string(),
         "obs[1] = NaN is not finite: a replay buffer stores finite numbers"
     );
     let err = buffer
-        .push(&[0.0, 0.0], 0, f32::INFINITY, &[0.0, 0.0], false, false)
+        .push(Transition {
+            obs: &[0.0, 0.0],
+            action: 0,
+            reward: f32::INFINITY,
+            next_obs: &[0.0, 0.0],
+            terminated: false,
+            truncated: false,
+        })
         .unwrap_err();
     assert_eq!(
         err,
@@ -399,14 +481,28 @@ fn a_nan_or_infinite_transition_is_refused_and_nothing_is_stored() {
     );
     assert!(
         buffer
-            .push(&[0.0, 0.0], 0, 1.0, &[f32::NEG_INFINITY, 0.0], false, false)
+            .push(Transition {
+                obs: &[0.0, 0.0],
+                action: 0,
+                reward: 1.0,
+                next_obs: &[f32::NEG_INFINITY, 0.0],
+                terminated: false,
+                truncated: false
+            })
             .is_err()
     );
     assert!(buffer.is_empty());
 
     // Nor do parts holding one rebuild a buffer.
     buffer
-        .push(&[0.0, 0.0], 0, 1.0, &[0.0, 0.0], false, false)
+        .push(Transition {
+            obs: &[0.0, 0.0],
+            action: 0,
+            reward: 1.0,
+            next_obs: &[0.0, 0.0],
+            terminated: false,
+            truncated: false,
+        })
         .unwrap();
     let mut parts = buffer.to_parts();
     parts.next_obs[1] = f32::NAN;
