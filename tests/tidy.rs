@@ -191,3 +191,30 @@ fn the_dependency_reader_sees_what_the_manifests_say() {
     let manifest = "[package]\nname = \"x\"\n[dependencies]\nrl-core.workspace = true\npng = { workspace = true }\n# a comment\n[dev-dependencies]\ncriterion.workspace = true\n";
     assert_eq!(dependencies(manifest), ["rl-core", "png"]);
 }
+
+#[test]
+fn golden_replays_compare_through_rl_core_s_one_comparer() {
+    // A `Divergence` built anywhere else is a second comparer, with its own counting.
+    let root = workspace();
+    let home = root.join("crates/rl-core/src/golden.rs");
+    // This file names what it looks for.
+    let this = root.join("tests/tidy.rs");
+    let mut files = Vec::new();
+    for dir in ["crates", "tests", "xtask", "fuzz"] {
+        files.extend(rust_files(&root.join(dir)));
+    }
+    assert!(files.contains(&home), "rl-core's golden.rs moved");
+    let builders: Vec<String> = files
+        .iter()
+        .filter(|f| **f != home && **f != this)
+        .filter(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            text.contains("Divergence {") || text.contains("struct Checker")
+        })
+        .map(|f| f.strip_prefix(&root).unwrap_or(f).display().to_string())
+        .collect();
+    assert!(
+        builders.is_empty(),
+        "these build their own golden divergence instead of using rl_core::golden::Comparer: {builders:?}"
+    );
+}

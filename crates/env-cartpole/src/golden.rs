@@ -22,10 +22,8 @@
 //! turns on serde_json's `float_roundtrip`: the default parser may be one
 //! unit in the last place off.
 
-use std::fmt::Display;
-
 use rl_core::Env;
-use rl_core::golden::{Divergence, close};
+use rl_core::golden::{Comparer, close};
 use serde_json::{Value, json};
 
 use crate::{CartPole, CartPoleConfig, Error, KinematicsIntegrator, Result};
@@ -126,34 +124,6 @@ fn flag(step: &Value, key: &str, at: &str) -> Result<bool> {
         .ok_or_else(|| malformed(format!("{at}: `{key}` is not a boolean")))
 }
 
-/// Counts comparisons and keeps the first difference.
-#[derive(Debug, Default)]
-struct Checker {
-    checked: usize,
-    divergence: Option<Divergence>,
-}
-
-impl Checker {
-    fn check(
-        &mut self,
-        same: bool,
-        location: &dyn Fn() -> String,
-        field: impl FnOnce() -> String,
-        expected: impl Display,
-        got: impl Display,
-    ) {
-        self.checked += 1;
-        if !same && self.divergence.is_none() {
-            self.divergence = Some(Divergence {
-                location: location(),
-                field: field(),
-                expected: expected.to_string(),
-                got: got.to_string(),
-            });
-        }
-    }
-}
-
 /// Replay every episode of a CartPole trace document against the Rust env.
 ///
 /// Observations are compared to [`OBS_TOLERANCE`] absolute, states and
@@ -167,7 +137,7 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         .as_array()
         .ok_or_else(|| malformed("`episodes` is not a list"))?;
     let base = apply_config(CartPoleConfig::default(), doc.get("config"), "")?;
-    let mut checker = Checker::default();
+    let mut checker = Comparer::new();
     let mut emitted = doc.clone();
 
     for (e, episode) in episodes.iter().enumerate() {
@@ -204,7 +174,7 @@ pub fn replay(doc: &Value) -> Result<Replay> {
                 let got = f64::from(got);
                 checker.check(
                     close(got, want, OBS_TOLERANCE, 0.0),
-                    &location,
+                    location,
                     || format!("obs[{k}]"),
                     want,
                     got,
@@ -213,7 +183,7 @@ pub fn replay(doc: &Value) -> Result<Replay> {
             for (k, (&want, &got)) in state.iter().zip(&got_state).enumerate() {
                 checker.check(
                     close(got, want, STATE_ABSOLUTE_FLOOR, STATE_RELATIVE_TOLERANCE),
-                    &location,
+                    location,
                     || format!("state[{k}]"),
                     want,
                     got,
@@ -226,21 +196,21 @@ pub fn replay(doc: &Value) -> Result<Replay> {
                     STATE_ABSOLUTE_FLOOR,
                     STATE_RELATIVE_TOLERANCE,
                 ),
-                &location,
+                location,
                 || "reward".into(),
                 reward,
                 step.reward,
             );
             checker.check(
                 terminated == step.terminated,
-                &location,
+                location,
                 || "terminated".into(),
                 terminated,
                 step.terminated,
             );
             checker.check(
                 truncated == step.truncated,
-                &location,
+                location,
                 || "truncated".into(),
                 truncated,
                 step.truncated,
@@ -256,9 +226,5 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         }
         emitted["episodes"][e]["steps"] = Value::Array(emitted_steps);
     }
-    Ok(Replay {
-        checked: checker.checked,
-        divergence: checker.divergence,
-        emitted,
-    })
+    Ok(checker.finish(emitted))
 }

@@ -2,7 +2,7 @@
 //! every observation, reward, flag and vehicle state with the reference.
 
 use rl_core::Env;
-use rl_core::golden::{Divergence, close};
+use rl_core::golden::{Comparer, close};
 use serde_json::{Map, Value, json};
 
 use crate::config::HighwayConfig;
@@ -27,84 +27,72 @@ pub fn recognises(doc: &Value) -> bool {
         && doc.get("initial_obs").is_some()
 }
 
-struct Comparer {
-    checked: usize,
-    divergence: Option<Divergence>,
+/// Compares a recorded number with `got` to [`ABS_TOL`] and [`REL_TOL`]; a recorded value
+/// that is not a number is an error naming the field.
+fn float(
+    cmp: &mut Comparer,
+    location: &str,
+    field: impl Fn() -> String,
+    expected: &Value,
+    got: f64,
+) -> Result<()> {
+    let e = expected
+        .as_f64()
+        .ok_or_else(|| Error::Golden(format!("{location}: {} is not a number", field())))?;
+    cmp.check(
+        close(got, e, ABS_TOL, REL_TOL),
+        || location.to_string(),
+        field,
+        format_args!("{e:?}"),
+        format_args!("{got:?}"),
+    );
+    Ok(())
 }
 
-impl Comparer {
-    fn diverge(&mut self, location: &str, field: String, expected: String, got: String) {
-        if self.divergence.is_none() {
-            self.divergence = Some(Divergence {
-                location: location.to_string(),
-                field,
-                expected,
-                got,
-            });
-        }
-    }
+/// Compares a recorded value with `got` exactly (numbers by value, whatever their JSON form).
+fn exact(
+    cmp: &mut Comparer,
+    location: &str,
+    field: impl FnOnce() -> String,
+    expected: &Value,
+    got: Value,
+) {
+    let same = match (expected.as_f64(), got.as_f64()) {
+        (Some(a), Some(b)) => a == b,
+        _ => *expected == got,
+    };
+    cmp.check(same, || location.to_string(), field, expected, &got);
+}
 
-    fn float(
-        &mut self,
-        location: &str,
-        field: impl Fn() -> String,
-        expected: &Value,
-        got: f64,
-    ) -> Result<()> {
-        let e = expected
-            .as_f64()
-            .ok_or_else(|| Error::Golden(format!("{location}: {} is not a number", field())))?;
-        self.checked += 1;
-        if !close(got, e, ABS_TOL, REL_TOL) {
-            self.diverge(location, field(), format!("{e:?}"), format!("{got:?}"));
-        }
-        Ok(())
+/// Compares a recorded observation (nested lists) with `got` of `shape`, value by value;
+/// returns `got` in the recorded nesting.
+fn obs(
+    cmp: &mut Comparer,
+    location: &str,
+    key: &str,
+    expected: &Value,
+    got: &[f32],
+    shape: &[usize],
+) -> Result<Value> {
+    let flat: Vec<&Value> = flatten(expected);
+    if flat.len() != got.len() {
+        return Err(Error::Golden(format!(
+            "{location}: `{key}` has {} values, the configured observation has {}",
+            flat.len(),
+            got.len()
+        )));
     }
-
-    fn exact(
-        &mut self,
-        location: &str,
-        field: impl FnOnce() -> String,
-        expected: &Value,
-        got: Value,
-    ) {
-        self.checked += 1;
-        let same = match (expected.as_f64(), got.as_f64()) {
-            (Some(a), Some(b)) => a == b,
-            _ => *expected == got,
-        };
-        if !same {
-            self.diverge(location, field(), expected.to_string(), got.to_string());
-        }
+    let cols = *shape.last().unwrap_or(&1);
+    for (k, (e, &g)) in flat.iter().zip(got).enumerate() {
+        float(
+            cmp,
+            location,
+            || format!("{key}[{}][{}]", k / cols, k % cols),
+            e,
+            g as f64,
+        )?;
     }
-
-    fn obs(
-        &mut self,
-        location: &str,
-        key: &str,
-        expected: &Value,
-        got: &[f32],
-        shape: &[usize],
-    ) -> Result<Value> {
-        let flat: Vec<&Value> = flatten(expected);
-        if flat.len() != got.len() {
-            return Err(Error::Golden(format!(
-                "{location}: `{key}` has {} values, the configured observation has {}",
-                flat.len(),
-                got.len()
-            )));
-        }
-        let cols = *shape.last().unwrap_or(&1);
-        for (k, (e, &g)) in flat.iter().zip(got).enumerate() {
-            self.float(
-                location,
-                || format!("{key}[{}][{}]", k / cols, k % cols),
-                e,
-                g as f64,
-            )?;
-        }
-        Ok(reshape(got, shape))
-    }
+    Ok(reshape(got, shape))
 }
 
 fn flatten(v: &Value) -> Vec<&Value> {
@@ -163,13 +151,11 @@ pub fn replay(doc: &Value) -> Result<Replay> {
     let vehicles = vehicles_from_json(get(doc, "vehicles", "document")?, &network)?;
     let mut env = HighwayEnv::from_scene(config, vehicles)?;
     let shape = env.observation_space().shape().to_vec();
-    let mut cmp = Comparer {
-        checked: 0,
-        divergence: None,
-    };
+    let mut cmp = Comparer::new();
     let mut emitted = doc.clone();
     let first = env.observe();
-    emitted["initial_obs"] = cmp.obs(
+    emitted["initial_obs"] = obs(
+        &mut cmp,
         "initial_obs",
         "initial_obs",
         get(doc, "initial_obs", "document")?,
@@ -188,20 +174,30 @@ pub fn replay(doc: &Value) -> Result<Replay> {
             as usize;
         let step = env.step(action).map_err(Error::Core)?;
         let mut out = s.clone();
-        out["obs"] = cmp.obs(&loc, "obs", get(s, "obs", &loc)?, &step.obs, &shape)?;
-        cmp.float(
+        out["obs"] = obs(
+            &mut cmp,
+            &loc,
+            "obs",
+            get(s, "obs", &loc)?,
+            &step.obs,
+            &shape,
+        )?;
+        float(
+            &mut cmp,
             &loc,
             || "reward".into(),
             get(s, "reward", &loc)?,
             step.reward,
         )?;
-        cmp.exact(
+        exact(
+            &mut cmp,
             &loc,
             || "terminated".into(),
             get(s, "terminated", &loc)?,
             json!(step.terminated),
         );
-        cmp.exact(
+        exact(
+            &mut cmp,
             &loc,
             || "truncated".into(),
             get(s, "truncated", &loc)?,
@@ -220,7 +216,8 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         ];
         let expected_rewards = get(s, "rewards", &loc)?;
         for (name, value) in comps {
-            cmp.float(
+            float(
+                &mut cmp,
                 &loc,
                 || format!("rewards.{name}"),
                 get(expected_rewards, name, &loc)?,
@@ -228,8 +225,15 @@ pub fn replay(doc: &Value) -> Result<Replay> {
             )?;
             out["rewards"][name] = json!(value);
         }
-        cmp.float(&loc, || "speed".into(), get(s, "speed", &loc)?, info.speed)?;
-        cmp.exact(
+        float(
+            &mut cmp,
+            &loc,
+            || "speed".into(),
+            get(s, "speed", &loc)?,
+            info.speed,
+        )?;
+        exact(
+            &mut cmp,
             &loc,
             || "crashed".into(),
             get(s, "crashed", &loc)?,
@@ -257,38 +261,44 @@ pub fn replay(doc: &Value) -> Result<Replay> {
                 let pe = pos.get(c).ok_or_else(|| {
                     Error::Golden(format!("{loc}: vehicles[{k}].position needs two values"))
                 })?;
-                cmp.float(
+                float(
+                    &mut cmp,
                     &loc,
                     || format!("vehicles[{k}].position[{c}]"),
                     pe,
                     v.position[c],
                 )?;
             }
-            cmp.float(
+            float(
+                &mut cmp,
                 &loc,
                 || format!("vehicles[{k}].heading"),
                 get(e, "heading", &loc)?,
                 v.heading,
             )?;
-            cmp.float(
+            float(
+                &mut cmp,
                 &loc,
                 || format!("vehicles[{k}].speed"),
                 get(e, "speed", &loc)?,
                 v.speed,
             )?;
-            cmp.exact(
+            exact(
+                &mut cmp,
                 &loc,
                 || format!("vehicles[{k}].lane"),
                 get(e, "lane", &loc)?,
                 json!(v.lane_index.0),
             );
-            cmp.exact(
+            exact(
+                &mut cmp,
                 &loc,
                 || format!("vehicles[{k}].target_lane"),
                 get(e, "target_lane", &loc)?,
                 json!(v.target_lane_index.0),
             );
-            cmp.exact(
+            exact(
+                &mut cmp,
                 &loc,
                 || format!("vehicles[{k}].crashed"),
                 get(e, "crashed", &loc)?,
@@ -300,9 +310,5 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         emitted_steps.push(out);
     }
     emitted["steps"] = Value::Array(emitted_steps);
-    Ok(Replay {
-        checked: cmp.checked,
-        divergence: cmp.divergence,
-        emitted,
-    })
+    Ok(cmp.finish(emitted))
 }

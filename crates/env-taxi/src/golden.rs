@@ -10,9 +10,7 @@
 //! after reset, and the 0/1 mask. An optional `config` object carries
 //! `is_rainy` and `fickle_passenger` (both `false` when absent).
 
-use std::fmt::Display;
-
-use rl_core::golden::{Divergence, close};
+use rl_core::golden::{Comparer, close};
 use rl_core::{DiscreteModel, Outcome};
 use serde_json::{Map, Value, json};
 
@@ -29,34 +27,6 @@ pub type Replay = rl_core::golden::Replay<Value>;
 pub fn recognises(doc: &Value) -> bool {
     doc.get("transitions").is_some_and(Value::is_array)
         && doc.get("initial_states").is_some_and(Value::is_array)
-}
-
-/// Counts comparisons and keeps the first difference.
-#[derive(Debug, Default)]
-struct Checker {
-    checked: usize,
-    divergence: Option<Divergence>,
-}
-
-impl Checker {
-    fn check(
-        &mut self,
-        same: bool,
-        location: impl FnOnce() -> String,
-        field: impl FnOnce() -> String,
-        expected: impl Display,
-        got: impl Display,
-    ) {
-        self.checked += 1;
-        if !same && self.divergence.is_none() {
-            self.divergence = Some(Divergence {
-                location: location(),
-                field: field(),
-                expected: expected.to_string(),
-                got: got.to_string(),
-            });
-        }
-    }
 }
 
 fn malformed(what: impl Into<String>) -> Error {
@@ -151,7 +121,7 @@ fn emit_outcomes(outcomes: &[Outcome], certain_form: bool) -> Value {
     }
 }
 
-fn replay_transitions(env: &Taxi, transitions: &[Value], checker: &mut Checker) -> Result<Value> {
+fn replay_transitions(env: &Taxi, transitions: &[Value], checker: &mut Comparer) -> Result<Value> {
     checker.check(
         transitions.len() == NUM_STATES,
         || "transitions".into(),
@@ -245,7 +215,7 @@ fn replay_transitions(env: &Taxi, transitions: &[Value], checker: &mut Checker) 
     Ok(Value::Array(emitted))
 }
 
-fn replay_initial_states(env: &Taxi, recorded: &[Value], checker: &mut Checker) -> Result<Value> {
+fn replay_initial_states(env: &Taxi, recorded: &[Value], checker: &mut Comparer) -> Result<Value> {
     let mut expected = recorded
         .iter()
         .enumerate()
@@ -306,7 +276,7 @@ fn int_list(v: &Value, at: &str) -> Result<Vec<u64>> {
         .collect()
 }
 
-fn compare_lists(checker: &mut Checker, location: &str, expected: &[u64], got: &[u64]) {
+fn compare_lists(checker: &mut Comparer, location: &str, expected: &[u64], got: &[u64]) {
     checker.check(
         expected.len() == got.len(),
         || location.to_string(),
@@ -319,7 +289,7 @@ fn compare_lists(checker: &mut Checker, location: &str, expected: &[u64], got: &
     }
 }
 
-fn replay_decodes(doc: &Value, checker: &mut Checker) -> Result<Option<Value>> {
+fn replay_decodes(doc: &Value, checker: &mut Comparer) -> Result<Option<Value>> {
     if doc.get("decode_examples").is_none() {
         return Ok(None);
     }
@@ -342,7 +312,7 @@ fn replay_decodes(doc: &Value, checker: &mut Checker) -> Result<Option<Value>> {
     Ok(Some(Value::Object(out)))
 }
 
-fn replay_renders(doc: &Value, checker: &mut Checker) -> Result<Option<Value>> {
+fn replay_renders(doc: &Value, checker: &mut Comparer) -> Result<Option<Value>> {
     if doc.get("ansi_render").is_none() {
         return Ok(None);
     }
@@ -364,7 +334,7 @@ fn replay_renders(doc: &Value, checker: &mut Checker) -> Result<Option<Value>> {
     Ok(Some(Value::Object(out)))
 }
 
-fn replay_masks(doc: &Value, checker: &mut Checker) -> Result<Option<Value>> {
+fn replay_masks(doc: &Value, checker: &mut Comparer) -> Result<Option<Value>> {
     if doc.get("action_mask").is_none() {
         return Ok(None);
     }
@@ -402,7 +372,7 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         .ok_or_else(|| malformed("`initial_states` is not a list"))?;
     let env = Taxi::new(config_of(doc)?);
 
-    let mut checker = Checker::default();
+    let mut checker = Comparer::new();
     let mut emitted = doc.clone();
     emitted["transitions"] = replay_transitions(&env, transitions, &mut checker)?;
     emitted["initial_states"] = replay_initial_states(&env, initial, &mut checker)?;
@@ -415,9 +385,5 @@ pub fn replay(doc: &Value) -> Result<Replay> {
     if let Some(v) = replay_masks(doc, &mut checker)? {
         emitted["action_mask"] = v;
     }
-    Ok(Replay {
-        checked: checker.checked,
-        divergence: checker.divergence,
-        emitted,
-    })
+    Ok(checker.finish(emitted))
 }
