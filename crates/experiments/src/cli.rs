@@ -86,7 +86,7 @@ pub enum Experiment {
     /// The three highway runs, one figure of their curves and a table of common measures.
     #[cfg(feature = "full")]
     Highway(HighwayArgs),
-    /// This project's recommended DQN settings on highway-v0, with and without the safety shield.
+    /// A network taught by the planner (imitation with data aggregation) on highway-v0, evaluated with and without the safety shield.
     #[cfg(feature = "full")]
     HighwayBest(HighwayArgs),
     /// A tree-search planner on copies of highway-v0 at several budgets: the reference of exact prediction.

@@ -1,7 +1,7 @@
 //! Experiment 3 of the study: DQN, then Double DQN, then a reshaped reward on highway-env's
 //! highway-v0 (its Table 3.1 and Figure 3.3.1), evaluated also in its other traffic
-//! configuration (appendix III.2) and against fixed policies; and `highway-best`, this
-//! project's recommended settings.
+//! configuration (appendix III.2) and against fixed policies; and `highway-best`, a
+//! network taught by the planner ([`imitation`]).
 //!
 //! [`run`] reads top to bottom: configs, seeds trained one per thread, evaluation, output.
 //! The run table is in [`runs`], the typed results in [`metrics`], the figures and tables
@@ -91,7 +91,7 @@ pub struct HighwayArgs {
     /// Train with the shield as a teacher: the agent's actions are executed, and each one the shield judges unsafe is also stored as a failing transition with this reward.
     #[arg(long, value_name = "REWARD")]
     pub shield_teacher: Option<f32>,
-    /// Validate the greedy agent every this many steps and evaluate the best one; 0 never (highway-best validates every 5,000).
+    /// Validate the greedy agent every this many steps and evaluate the best one; 0 never. DQN runs only: highway-best validates after each imitation round and refuses it.
     #[arg(long)]
     pub validate_every: Option<u64>,
     /// Threads to train and evaluate on (default: one per core); the results do not depend on it.
