@@ -1,8 +1,9 @@
-//! `--set key=value`: change single hyperparameters of a preset from the command line.
+//! `--set key=value` and `--env-set key=value`: change single keys of a preset from the
+//! command line.
 //!
-//! The preset is turned into a JSON object, the key must exist in it, the value
-//! is parsed as JSON (a bare word is taken as a string), and the object is read
-//! back, so a wrong type is refused by the config's own deserialiser.
+//! The preset is turned into a JSON object, the key must exist in it (or in one of several:
+//! [`route`]), the value is parsed as JSON (a bare word is taken as a string), and the
+//! object is read back, so a wrong type is refused by the config's own deserialiser.
 
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
@@ -12,13 +13,8 @@ use serde_json::{Map, Value};
 /// Applies `key=value` overrides to `config`.
 pub fn apply<C: Serialize + DeserializeOwned>(config: &C, overrides: &[String]) -> Result<C> {
     let mut map = object(config)?;
-    for item in overrides {
-        let (key, value) = parse(item)?;
-        if !map.contains_key(key) {
-            bail!("unknown config key `{key}`; the keys are: {}", keys(&map));
-        }
-        map.insert(key.to_string(), value);
-    }
+    let [changes] = route("--set", overrides, [("", &map)])?;
+    map.extend(changes);
     read(map)
 }
 
@@ -36,22 +32,43 @@ where
     B: Serialize + DeserializeOwned,
 {
     let (mut main_map, mut extra_map) = (object(main)?, object(extra)?);
-    for item in overrides {
-        let (key, value) = parse(item)?;
-        let target = if extra_map.contains_key(key) {
-            &mut extra_map
-        } else if main_map.contains_key(key) {
-            &mut main_map
-        } else {
-            bail!(
-                "unknown config key `{key}`; the keys are: {}; and of the {extra_name}: {}",
-                keys(&main_map),
-                keys(&extra_map)
-            );
-        };
-        target.insert(key.to_string(), value);
-    }
+    let [main_changes, extra_changes] = route(
+        "--set",
+        overrides,
+        [("", &main_map), (extra_name, &extra_map)],
+    )?;
+    main_map.extend(main_changes);
+    extra_map.extend(extra_changes);
     Ok((read(main_map)?, read(extra_map)?))
+}
+
+/// Sorts the `key=value` items of the option `flag` by the config whose keys hold their
+/// key, the configs given as `(name, keys)` with the main one first: a key several hold
+/// goes to the last of them (the most specific), and a key none holds is refused with the
+/// keys of each. Returns each config's changes, in the order of `configs`; the values are
+/// parsed, not checked, which is the config's own reader's part.
+pub fn route<const N: usize>(
+    flag: &str,
+    items: &[String],
+    configs: [(&str, &Map<String, Value>); N],
+) -> Result<[Map<String, Value>; N]> {
+    let mut changes = std::array::from_fn(|_| Map::new());
+    for item in items {
+        let (key, value) = parse(flag, item)?;
+        let Some(target) = configs.iter().rposition(|(_, keys)| keys.contains_key(key)) else {
+            let known: Vec<String> = configs
+                .iter()
+                .enumerate()
+                .map(|(i, (name, keys))| match i {
+                    0 => format!("the keys are: {}", self::keys(keys)),
+                    _ => format!("and of the {name}: {}", self::keys(keys)),
+                })
+                .collect();
+            bail!("unknown config key `{key}`; {}", known.join("; "));
+        };
+        changes[target].insert(key.to_string(), value);
+    }
+    Ok(changes)
 }
 
 /// The config as a JSON object.
@@ -62,10 +79,11 @@ fn object<C: Serialize>(config: &C) -> Result<Map<String, Value>> {
     }
 }
 
-/// The key of `key=value` and its value, parsed as JSON (a bare word as a string).
-fn parse(item: &str) -> Result<(&str, Value)> {
+/// The key of `key=value`, an item of the option `flag`, and its value, parsed as JSON (a
+/// bare word as a string).
+fn parse<'a>(flag: &str, item: &'a str) -> Result<(&'a str, Value)> {
     let Some((key, raw)) = item.split_once('=') else {
-        bail!("`--set {item}`: expected key=value");
+        bail!("`{flag} {item}`: expected key=value");
     };
     let value =
         serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
@@ -166,5 +184,34 @@ mod tests {
             apply_pair(&toy, &extra, "extra", &["rounds=x".into()]).unwrap_err()
         );
         assert!(err.contains("wrong type"), "{err}");
+    }
+
+    #[test]
+    fn routed_items_go_to_the_last_config_that_holds_their_key() {
+        let keys = |names: &[&str]| -> Map<String, Value> {
+            names.iter().map(|n| (n.to_string(), Value::Null)).collect()
+        };
+        let (main, middle, last) = (keys(&["a", "b"]), keys(&["b", "c"]), keys(&["c"]));
+        let items = ["a=1".into(), "b=x".into(), "c=[2]".into()];
+        let [to_main, to_middle, to_last] = route(
+            "--flag",
+            &items,
+            [("", &main), ("middle", &middle), ("last", &last)],
+        )
+        .unwrap();
+        assert_eq!(Value::Object(to_main), serde_json::json!({"a": 1}));
+        assert_eq!(Value::Object(to_middle), serde_json::json!({"b": "x"}));
+        assert_eq!(Value::Object(to_last), serde_json::json!({"c": [2]}));
+        let err = route("--flag", &["d=1".into()], [("", &main), ("last", &last)])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            "unknown config key `d`; the keys are: a, b; and of the last: c"
+        );
+        let err = route("--flag", &["d".into()], [("", &main)])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(err, "`--flag d`: expected key=value");
     }
 }

@@ -160,20 +160,6 @@ pub const REWARD_KEYS: &[&str] = &[
     "normalize_reward",
 ];
 
-/// Applies `key=value` changes (values as JSON, a bare word as a string) to an env config.
-pub fn apply_env_overrides(config: HighwayConfig, overrides: &[String]) -> Result<HighwayConfig> {
-    let mut changes = serde_json::Map::new();
-    for item in overrides {
-        let Some((key, raw)) = item.split_once('=') else {
-            bail!("`--env-set {item}`: expected key=value");
-        };
-        let value =
-            serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
-        changes.insert(key.trim().to_string(), value);
-    }
-    Ok(config.updated(&Value::Object(changes))?)
-}
-
 /// The three env configs of a run: training, highway-v0's default reward, the study's other traffic.
 struct EnvConfigs {
     train: HighwayConfig,
@@ -187,24 +173,28 @@ struct EnvConfigs {
 
 impl EnvConfigs {
     /// `--env-set` reward keys change training only; the others (observation, traffic) also
-    /// the evaluation configs, which must show the agent what it was trained to read.
+    /// the evaluation configs, which must show the agent what it was trained to read. The
+    /// keys are routed as `--set`'s are ([`crate::overrides::route`]); the values are read
+    /// by [`HighwayConfig::updated`], whose errors name the key and what it allows.
     fn new(run: &Run, env_overrides: &[String]) -> Result<Self> {
-        let (reward_overrides, other_overrides): (Vec<String>, Vec<String>) =
-            env_overrides.iter().cloned().partition(|item| {
-                let key = item
-                    .split_once('=')
-                    .map_or(item.as_str(), |(k, _)| k)
-                    .trim();
-                REWARD_KEYS.contains(&key)
-            });
-        let default_reward = apply_env_overrides(
-            HighwayConfig::highway_v0().updated(&run.env_changes)?,
-            &other_overrides,
+        let base = HighwayConfig::highway_v0().updated(&run.env_changes)?;
+        let Value::Object(mut env_keys) = base.to_json() else {
+            bail!("the env config is not an object")
+        };
+        let reward_keys: serde_json::Map<String, Value> = REWARD_KEYS
+            .iter()
+            .filter_map(|key| env_keys.remove_entry(*key))
+            .collect();
+        let [env_changes, reward_changes] = crate::overrides::route(
+            "--env-set",
+            env_overrides,
+            [("", &env_keys), ("reward (training only)", &reward_keys)],
         )?;
-        let train = apply_env_overrides(
-            default_reward.clone().updated(&run.reward_changes)?,
-            &reward_overrides,
-        )?;
+        let default_reward = base.updated(&Value::Object(env_changes))?;
+        let train = default_reward
+            .clone()
+            .updated(&run.reward_changes)?
+            .updated(&Value::Object(reward_changes))?;
         let other_traffic = default_reward.clone().updated(&json!({
             "lanes_count": 3, "vehicles_count": 50, "vehicles_density": 1.0, "duration": EVAL_CONFIG_DURATION}))?;
         let observation = json!({"observation": default_reward.to_json()["observation"].clone()});
@@ -975,6 +965,52 @@ mod tests {
         assert!(
             err.contains("`margin_gap`") && !err.contains("of the imitation"),
             "{err}"
+        );
+    }
+
+    #[test]
+    fn env_set_reward_keys_change_training_alone_and_the_others_every_config() {
+        let run = runs::by_name("highway-reward").unwrap();
+        let items = [
+            "lanes_count=3".to_string(),
+            "collision_reward = -2".to_string(),
+        ];
+        let envs = EnvConfigs::new(&run, &items).unwrap();
+        for config in [&envs.train, &envs.default_reward, &envs.dense] {
+            assert_eq!(config.lanes_count, 3);
+        }
+        assert_eq!(envs.train.collision_reward, -2.0);
+        let default = HighwayConfig::highway_v0().collision_reward;
+        assert_eq!(envs.default_reward.collision_reward, default);
+        assert_eq!(envs.other_traffic.collision_reward, default);
+
+        let error =
+            |item: &str| format!("{:#}", EnvConfigs::new(&run, &[item.into()]).err().unwrap());
+        let err = error("lane_count=3");
+        assert!(
+            err.contains("unknown config key `lane_count`")
+                && err.contains("lanes_count")
+                && err.contains("and of the reward (training only): collision_reward"),
+            "{err}"
+        );
+        let err = error("lanes_count=x");
+        assert!(
+            err.contains("`lanes_count`: must be a non-negative integer"),
+            "{err}"
+        );
+        let err = error("collision_reward=abc");
+        assert!(
+            err.contains("`collision_reward`") && err.contains("f64"),
+            "{err}"
+        );
+        let err = error("observation={\"type\": \"Pixels\"}");
+        assert!(
+            err.contains("`observation.type`") && err.contains("OccupancyGrid"),
+            "{err}"
+        );
+        assert_eq!(
+            error("lanes_count"),
+            "`--env-set lanes_count`: expected key=value"
         );
     }
 }
