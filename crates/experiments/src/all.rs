@@ -209,6 +209,12 @@ fn files(out: &Path, name: &str) -> String {
     found.join(", ")
 }
 
+/// Embeds the picture at `path` (relative to the report), so that a reader sees it beside
+/// the tables rather than behind a link.
+fn figure(r: &mut String, alt: &str, path: &str) {
+    let _ = writeln!(r, "\n![{alt}]({path})");
+}
+
 fn checks(out: &mut String, checks: &[Check]) {
     out.push_str("| check | value | bound | held | why |\n| --- | --- | --- | --- | --- |\n");
     for c in checks {
@@ -268,6 +274,11 @@ fn render_taxi(r: &mut String, m: &TaxiMetrics) {
     ] {
         let _ = writeln!(r, "| {label} | {study} | {ours:.2} |");
     }
+    figure(
+        r,
+        "The return of each training episode, with its moving average",
+        "taxi/reward_curve.svg",
+    );
 }
 
 fn render_cartpole(r: &mut String, m: &CartPoleMetrics) {
@@ -281,6 +292,11 @@ fn render_cartpole(r: &mut String, m: &CartPoleMetrics) {
         r,
         "| training stopped at episode | 1000 | {} |",
         m.stopped_at_episode.map_or("-".into(), |e| e.to_string())
+    );
+    figure(
+        r,
+        "The return of each training episode, with its moving average",
+        "cartpole/reward_curve.svg",
     );
 }
 
@@ -304,7 +320,11 @@ fn render_highway(r: &mut String, runs: &BTreeMap<String, HighwayMetrics>) {
             idle.mean_speed,
         );
     }
-    r.push_str("\nThe curves of the three runs: [`highway/reward_curves.svg`](highway/reward_curves.svg).\n");
+    figure(
+        r,
+        "The mean return of the three runs over training, with the spread across seeds",
+        "highway/reward_curves.svg",
+    );
 }
 
 fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetrics>) {
@@ -380,7 +400,21 @@ fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetri
     }
     r.push_str("\nPer training seed, the network alone:\n\n");
     r.push_str(&highway::output::per_seed_table(m));
-    r.push_str("\nOne evaluation episode: [`highway-best/episode.gif`](highway-best/episode.gif), and with the shield [`highway-best/episode_shielded.gif`](highway-best/episode_shielded.gif).\n");
+    figure(
+        r,
+        "The return of each training episode, per seed",
+        "highway-best/reward_curve.svg",
+    );
+    figure(
+        r,
+        "One evaluation episode of the network alone",
+        "highway-best/episode.gif",
+    );
+    figure(
+        r,
+        "The same episode with the shield",
+        "highway-best/episode_shielded.gif",
+    );
 }
 
 fn render_planner(r: &mut String, m: &PlannerMetrics) {
@@ -509,5 +543,47 @@ mod tests {
         let text = render(Path::new("/nonexistent"), &done, 1.0);
         assert!(text.contains("| 1000 / 2000 / 3000 |"), "{text}");
         assert!(text.contains("| highway-ddqn | 0 | 21.00 |"), "{text}");
+    }
+
+    #[test]
+    fn the_report_embeds_each_experiment_s_figures_beside_its_tables() {
+        let done = vec![
+            Part::Taxi(summary("taxi", true, TaxiMetrics::default())),
+            Part::CartPole(summary("cartpole", true, CartPoleMetrics::default())),
+            Part::Highway(summary("highway", true, BTreeMap::new())),
+            Part::HighwayBest(Box::new(summary(
+                "highway-best",
+                true,
+                HighwayMetrics::default(),
+            ))),
+        ];
+        let text = render(Path::new("/nonexistent"), &done, 1.0);
+        let sections: Vec<&str> = text.split("\n## ").skip(1).collect();
+        let expected: [(&str, &[&str]); 4] = [
+            ("taxi", &["taxi/reward_curve.svg"]),
+            ("cartpole", &["cartpole/reward_curve.svg"]),
+            ("highway", &["highway/reward_curves.svg"]),
+            (
+                "highway-best",
+                &[
+                    "highway-best/reward_curve.svg",
+                    "highway-best/episode.gif",
+                    "highway-best/episode_shielded.gif",
+                ],
+            ),
+        ];
+        assert_eq!(sections.len(), expected.len());
+        for (section, (name, figures)) in sections.iter().zip(expected) {
+            assert!(section.starts_with(&format!("{name}\n")), "{section}");
+            // An image line, `![alt](path)`, above the section's checks.
+            let checks = section.find("| check |").unwrap();
+            for path in figures {
+                let embed = section
+                    .lines()
+                    .position(|l| l.starts_with("![") && l.ends_with(&format!("]({path})")));
+                assert!(embed.is_some(), "{path} is not embedded in {section}");
+                assert!(section.find(&format!("]({path})")).unwrap() < checks);
+            }
+        }
     }
 }

@@ -2,7 +2,11 @@
 
 use std::path::Path;
 
+use std::ops::Range;
+
 use anyhow::{Result, anyhow};
+use plotters::coord::ranged1d::{BoldPoints, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::report::write_atomic;
@@ -79,6 +83,9 @@ pub fn line_chart(
     let pad = ((y1 - y0) * 0.05).max(1e-6);
     let (y0, y1) = (y0 - pad, y1 + pad);
 
+    let (x_whole, y_whole) = (whole_ticks(x0..x1), whole_ticks(y0..y1));
+    let x_tick = |x: &f64| tick_label(*x, x_whole);
+    let y_tick = |y: &f64| tick_label(*y, y_whole);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (960, 540)).into_drawing_area();
@@ -93,6 +100,10 @@ pub fn line_chart(
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
+            .x_labels(AXIS_LABELS)
+            .y_labels(AXIS_LABELS)
+            .x_label_formatter(&x_tick)
+            .y_label_formatter(&y_tick)
             .x_desc(x_label)
             .y_desc(y_label)
             .light_line_style(WHITE.mix(0.0))
@@ -137,6 +148,38 @@ pub fn line_chart(
     write_atomic(path, svg.as_bytes())
 }
 
+/// Labelled ticks per axis (plotters' default, named here because [`whole_ticks`] must
+/// ask for the ticks the mesh draws).
+const AXIS_LABELS: usize = 11;
+
+/// Whether every labelled tick of an axis over `range` is a whole number (steps, episodes).
+fn whole_ticks(range: Range<f64>) -> bool {
+    RangedCoordf64::from(range)
+        .key_points(BoldPoints(AXIS_LABELS))
+        .iter()
+        .all(|t| t.fract() == 0.0 && t.abs() < 1e15)
+}
+
+/// The label of the tick at `value`: on an axis of whole ticks the integer with thousands
+/// separators (`5,000`, not plotters' `5000.0`); otherwise plotters' own decimals.
+fn tick_label(value: f64, whole: bool) -> String {
+    if !whole {
+        return RangedCoordf64::format(&value);
+    }
+    let digits = (value.abs() as u64).to_string();
+    let mut grouped = String::with_capacity(digits.len() + digits.len() / 3 + 1);
+    if value < 0.0 {
+        grouped.push('-');
+    }
+    for (i, digit) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            grouped.push(',');
+        }
+        grouped.push(digit);
+    }
+    grouped
+}
+
 /// The mean of each trailing window of `window` values (shorter at the start).
 pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
     let window = window.max(1);
@@ -162,6 +205,44 @@ mod tests {
             moving_average(&[1.0, 3.0, 5.0, 7.0], 2),
             vec![1.0, 2.0, 4.0, 6.0]
         );
+    }
+
+    #[test]
+    fn whole_ticks_print_as_integers_with_thousands_separators_and_others_as_decimals() {
+        assert_eq!(tick_label(5000.0, true), "5,000");
+        assert_eq!(tick_label(0.0, true), "0");
+        assert_eq!(tick_label(-0.0, true), "0");
+        assert_eq!(tick_label(999.0, true), "999");
+        assert_eq!(tick_label(-1_234_567.0, true), "-1,234,567");
+        assert_eq!(tick_label(0.5, false), "0.5");
+        assert_eq!(tick_label(1.0, false), "1.0");
+        assert!(whole_ticks(0.0..50_000.0));
+        assert!(whole_ticks(-3.0..40.0));
+        assert!(!whole_ticks(0.0..1.0));
+    }
+
+    #[test]
+    fn a_chart_of_steps_labels_them_as_integers() {
+        let dir = std::env::temp_dir().join(format!("experiments-ticks-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("steps.svg");
+        let s = Series::line("mean", vec![(0.0, 0.1), (20_000.0, 0.9)], 0);
+        line_chart(&path, "Reward curve", "step", "return", &[s]).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let labels: Vec<&str> = text
+            .split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>'))
+            .filter_map(|(_, rest)| rest.split("</text>").next())
+            .map(str::trim)
+            .collect();
+        for tick in ["0", "2,000", "10,000", "20,000"] {
+            assert!(labels.contains(&tick), "{tick} in {labels:?}");
+        }
+        assert!(!labels.iter().any(|l| l.ends_with("000.0")), "{labels:?}");
+        // The return axis, from about 0.06 to 0.94, keeps its decimals.
+        assert!(labels.contains(&"0.5"), "{labels:?}");
     }
 
     #[test]
