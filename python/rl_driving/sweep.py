@@ -507,9 +507,29 @@ def _kept(key: str) -> bool:
 
 
 def _write_atomic(path: Path, text: str) -> None:
+    """Writes ``text`` to ``path`` whole or not at all, as ``rl-io`` writes its files.
+
+    A temporary file beside the target is synced to disk before it is renamed over the
+    target, and the folder after, so that a crash leaves the old file or the new one, never
+    an empty or partial one; a failed write removes the temporary file.
+    """
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w") as file:
+            file.write(text)
+            file.flush()
+            os.fsync(file.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    # POSIX persists a rename through the folder's own sync; other systems have no handle.
+    if os.name == "posix":
+        folder = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(folder)
+        finally:
+            os.close(folder)
 
 
 def _mean_se(values: Sequence[float]) -> tuple[float, float]:
