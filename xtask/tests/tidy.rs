@@ -1,11 +1,12 @@
 //! The invariants `ARCHITECTURE.md` states, as a test: which crate may depend on which,
-//! what `rl-core` and `xtask` stay free of, and the habits every file keeps.
+//! what `rl-core` and `xtask` stay free of, and the habits every file keeps. It lives with
+//! the workspace's tooling, as it reads the whole workspace and depends on nothing.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
 /// The workspace's own crates.
@@ -169,7 +170,7 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
 fn every_rust_file_opens_with_a_line_saying_what_it_is_for() {
     let root = workspace();
     let mut files = Vec::new();
-    for dir in ["crates", "tests", "xtask", "fuzz"] {
+    for dir in ["crates", "xtask", "fuzz"] {
         files.extend(rust_files(&root.join(dir)));
     }
     assert!(files.len() > 50, "found only {} files", files.len());
@@ -195,7 +196,7 @@ fn the_dependency_reader_sees_what_the_manifests_say() {
 /// The files under the workspace's code folders, relative to the root, with their text.
 fn code_files() -> Vec<(String, String)> {
     let root = workspace();
-    ["crates", "tests", "xtask", "fuzz"]
+    ["crates", "xtask", "fuzz"]
         .iter()
         .flat_map(|dir| rust_files(&root.join(dir)))
         .map(|f| {
@@ -261,9 +262,9 @@ fn golden_replays_compare_through_rl_core_s_one_comparer() {
     let root = workspace();
     let home = root.join("crates/rl-core/src/golden.rs");
     // This file names what it looks for.
-    let this = root.join("tests/tidy.rs");
+    let this = root.join("xtask/tests/tidy.rs");
     let mut files = Vec::new();
-    for dir in ["crates", "tests", "xtask", "fuzz"] {
+    for dir in ["crates", "xtask", "fuzz"] {
         files.extend(rust_files(&root.join(dir)));
     }
     assert!(files.contains(&home), "rl-core's golden.rs moved");
