@@ -12,6 +12,7 @@ fn workspace() -> PathBuf {
 const INTERNAL: &[&str] = &[
     "rl-core",
     "rl-io",
+    "vec-env",
     "env-taxi",
     "env-cartpole",
     "env-highway",
@@ -31,7 +32,9 @@ const INTERNAL: &[&str] = &[
 fn allowed(krate: &str) -> &'static [&'static str] {
     match krate {
         "rl-core" | "rl-io" => &[],
-        "env-taxi" | "env-cartpole" | "env-highway" => &["rl-core", "rl-io"],
+        // The vector-env contract stands on the env contract alone.
+        "vec-env" => &["rl-core"],
+        "env-taxi" | "env-cartpole" | "env-highway" => &["rl-core", "rl-io", "vec-env"],
         "replay-buffer" => &["rl-core"],
         "agent-tabular" | "agent-dqn" => &["rl-core", "rl-io", "replay-buffer"],
         "safety-shield" | "highway-planner" => &["rl-core", "env-highway"],
@@ -43,6 +46,7 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "rl-driving-py" => &[
             "rl-core",
             "rl-io",
+            "vec-env",
             "env-taxi",
             "env-cartpole",
             "env-highway",
@@ -52,6 +56,7 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "fuzz-harness" => &[
             "rl-core",
             "rl-io",
+            "vec-env",
             "env-taxi",
             "env-cartpole",
             "env-highway",
@@ -140,6 +145,18 @@ fn the_floor_stays_light() {
                     .iter()
                     .any(|d| d.starts_with("candle")),
                 "`{krate}` depends on candle; only agent-dqn may, for its test oracle"
+            );
+        }
+    }
+}
+
+#[test]
+fn only_the_vector_env_crate_threads_envs() {
+    for (krate, manifest) in &manifests() {
+        if krate != "vec-env" {
+            assert!(
+                !dependencies(manifest).iter().any(|d| d == "rayon"),
+                "`{krate}` depends on rayon; stepping envs on threads is vec-env's (VecEnv)"
             );
         }
     }

@@ -74,6 +74,8 @@
 //! only at nearby vehicles, so scene creation and a step grow linearly with the number
 //! of vehicles (docs/benchmarks.md). [`HighwayEnv`] is `Clone`, and
 //! [`HighwayEnv::simulate_action`] looks ahead on a copy (for a safety shield).
+//! It is a `vec_env::BatchEnv`, so `vec_env::VecEnv` steps N of them together, on a
+//! thread pool when the batch is large enough ([`NANOS_PER_VEHICLE_FRAME`]).
 //!
 //! # Pictures
 //! With the default `render` feature, [`render::render`] draws a frame like the
@@ -89,6 +91,7 @@
 //! assert!(env.observation_space().contains(&step.obs));
 //! ```
 
+mod batch;
 pub mod behavior;
 pub mod collision;
 pub mod config;
@@ -103,6 +106,7 @@ pub mod scene;
 pub mod traffic;
 pub mod vehicle;
 
+pub use batch::NANOS_PER_VEHICLE_FRAME;
 pub use config::{
     ActionConfig, Feature, HighwayConfig, KinematicsConfig, ObservationConfig, OccupancyGridConfig,
 };

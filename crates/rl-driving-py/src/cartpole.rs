@@ -6,8 +6,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rl_core::Env;
+use vec_env::AutoresetMode;
 
-use crate::vector::Autoreset;
 use crate::{core_error, discrete_action, value_error};
 
 fn config(
@@ -95,7 +95,7 @@ impl CartPoleCore {
 pub struct CartPoleVecCore {
     vec: CartPoleVec,
     out: VecStep,
-    mode: Autoreset,
+    mode: AutoresetMode,
     ready: bool,
 }
 
@@ -111,8 +111,8 @@ impl CartPoleVecCore {
         sutton_barto_reward: bool,
         kinematics_integrator: &str,
     ) -> PyResult<Self> {
-        let mode = Autoreset::parse(autoreset_mode)?;
-        if mode == Autoreset::Disabled {
+        let mode = crate::vector::autoreset_mode(autoreset_mode)?;
+        if mode == AutoresetMode::Disabled {
             return Err(PyValueError::new_err(
                 "the CartPole vector env autoresets: use next_step or same_step",
             ));
@@ -177,7 +177,7 @@ impl CartPoleVecCore {
         let terminated = PyArray1::from_slice(py, self.out.terminated());
         let truncated = PyArray1::from_slice(py, self.out.truncated());
         let mut final_part = None;
-        if self.mode == Autoreset::SameStep {
+        if self.mode == AutoresetMode::SameStep {
             let ended: Vec<bool> = (0..n)
                 .map(|i| self.out.terminated()[i] || self.out.truncated()[i])
                 .collect();

@@ -120,7 +120,25 @@ mod tests {
             "{}",
             message(&e)
         );
-        let e = vector::Autoreset::parse("sometimes").unwrap_err();
+        let e = vector::autoreset_mode("sometimes").unwrap_err();
         assert!(message(&e).contains("next_step, same_step, disabled"));
+    }
+
+    #[test]
+    fn vector_env_errors_cross_as_value_or_runtime_errors() {
+        Python::initialize();
+        Python::attach(|py| {
+            let e = vector::vec_error(vec_env::Error::NotReset);
+            assert!(e.is_instance_of::<PyRuntimeError>(py));
+            let e = vector::vec_error(vec_env::check_memory(1 << 40, 1 << 20).unwrap_err());
+            assert!(e.is_instance_of::<PyValueError>(py));
+            assert!(
+                message(&e).contains("the limit is 4.0 GiB"),
+                "{}",
+                message(&e)
+            );
+            let e = vector::vec_error(vec_env::Error::Core(rl_core::Error::NotReset));
+            assert!(e.is_instance_of::<PyRuntimeError>(py));
+        });
     }
 }
