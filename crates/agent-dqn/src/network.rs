@@ -2,8 +2,9 @@
 //! its parameters in one flat buffer, and an explicit backward pass.
 
 use crate::linalg::{View, matmul};
-use crate::{Error, Init, MAX_HIDDEN_LAYERS, MAX_NETWORK_PARAMS, Result};
+use crate::{Error, Init, MAX_AGENT_BYTES, MAX_HIDDEN_LAYERS, MAX_NETWORK_PARAMS, Result};
 use rand::RngExt;
+use replay_buffer::Bytes;
 use rl_core::Rng;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -259,8 +260,32 @@ impl QNetwork {
         Ok(acts.q)
     }
 
-    /// Q-values of `rows` observations stored row after row, `[rows, n_actions]`.
+    /// Checks that a batch of `rows` observations fits [`MAX_AGENT_BYTES`] through the
+    /// network: a copy of the observations, every layer's output, the Q-values and the
+    /// actions, `f32`s and `usize`s. A caller checks it before copying observations in.
+    pub fn check_batch(&self, rows: usize) -> Result<()> {
+        let outputs: usize = self
+            .towers
+            .iter()
+            .flat_map(|t| &t.layers)
+            .map(|l| l.fan_out)
+            .sum();
+        let per_row = 4 * (self.shape.obs_dim + outputs + self.shape.n_actions) + 8;
+        let need = Bytes(rows as u128 * per_row as u128);
+        if need > MAX_AGENT_BYTES {
+            return Err(Error::Limit {
+                field: "batch",
+                need: format!("{rows} observations would need {need} through the network"),
+                limit: MAX_AGENT_BYTES.to_string(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Q-values of `rows` observations stored row after row, `[rows, n_actions]`; a batch
+    /// over [`QNetwork::check_batch`]'s budget is refused.
     pub fn q_values_batch(&self, obs: &[f32], rows: usize) -> Result<Vec<f32>> {
+        self.check_batch(rows)?;
         if obs.len() != rows * self.shape.obs_dim {
             return Err(Error::ObsLength {
                 expected: rows * self.shape.obs_dim,
@@ -560,5 +585,40 @@ impl QNetwork {
                 name: spec.name,
             })
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_batch_past_the_agent_budget_is_refused_before_the_forward_pass() {
+        let shape = NetworkShape {
+            obs_dim: 25,
+            n_actions: 5,
+            hidden_layers: vec![256, 256],
+            dueling: false,
+        };
+        let net = QNetwork::new(shape, Init::TorchDefault, &mut rl_core::rng_from_seed(0)).unwrap();
+        // A row: 25 inputs, the layers' 256 + 256 + 5 outputs and the 5 Q-values (f32),
+        // and an action (8 bytes).
+        let per_row = 4 * (25 + 256 + 256 + 5 + 5) + 8;
+        net.check_batch(MAX_AGENT_BYTES.0 as usize / per_row)
+            .unwrap();
+        let e = net
+            .check_batch(MAX_AGENT_BYTES.0 as usize / per_row + 1)
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("batch: 488954 observations would need"),
+            "{e}"
+        );
+        // Refused before the observations' length is even looked at.
+        assert!(matches!(
+            net.q_values_batch(&[], 1 << 40),
+            Err(Error::Limit { field: "batch", .. })
+        ));
+        assert_eq!(net.greedy_batch(&[0.0; 50], 2).unwrap().len(), 2);
     }
 }

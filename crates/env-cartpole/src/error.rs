@@ -17,6 +17,10 @@ pub enum Error {
     /// A vector env of no envs.
     #[error("a vector env needs at least one env, got 0")]
     NoEnvs,
+    /// A vector env whose envs would pass the memory budget of `vec_env` (the message
+    /// names the count and the limit).
+    #[error("{0}")]
+    TooLarge(String),
     /// A vector step given a number of actions other than its number of envs.
     #[error("expected one action per env ({expected}), got {got} actions")]
     ActionCount {

@@ -87,4 +87,4 @@ pub use env::{
     THETA_THRESHOLD_RADIANS, TOTAL_MASS, X_THRESHOLD, observation_space,
 };
 pub use error::{Error, Result};
-pub use vector::{CartPoleVec, VecStep};
+pub use vector::{BYTES_PER_ENV, CartPoleVec, VecStep};

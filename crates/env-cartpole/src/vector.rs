@@ -14,6 +14,17 @@ use crate::env::{
 };
 use crate::{CartPoleConfig, Error, KinematicsIntegrator, RESET_HIGH, RESET_LOW, Result};
 
+/// Bytes one env takes in a [`CartPoleVec`]: its state, generator, step count and flag,
+/// its reset observation, and its entries of three sets of step results (the
+/// [`VecStep`], and what a caller copies them into and keeps of the final ones).
+pub const BYTES_PER_ENV: u64 = (6 * size_of::<f64>()
+    + size_of::<usize>()
+    + size_of::<bool>()
+    + size_of::<Rng>()
+    + size_of::<[f32; 4]>()
+    + 3 * (size_of::<[f32; 4]>() + size_of::<f64>() + 2 * size_of::<bool>()))
+    as u64;
+
 /// The results of one [`CartPoleVec::step`], one entry per env, reused from step to step.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct VecStep {
@@ -116,11 +127,14 @@ pub struct CartPoleVec {
 
 impl CartPoleVec {
     /// `num_envs` envs with one configuration; call [`CartPoleVec::reset`]
-    /// before stepping. Zero envs is an error.
+    /// before stepping. Zero envs is an error, and so are more than
+    /// [`vec_env::MAX_BYTES`] hold ([`BYTES_PER_ENV`] each), checked before allocating.
     pub fn new(num_envs: usize, config: CartPoleConfig) -> Result<Self> {
         if num_envs == 0 {
             return Err(Error::NoEnvs);
         }
+        vec_env::check_memory(num_envs, BYTES_PER_ENV)
+            .map_err(|e| Error::TooLarge(e.to_string()))?;
         Ok(CartPoleVec {
             config,
             limit: config.max_episode_steps.unwrap_or(usize::MAX),

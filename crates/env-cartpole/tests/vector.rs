@@ -332,3 +332,15 @@ fn reset_finished_resets_the_ended_envs_within_the_step() {
         })
     );
 }
+
+#[test]
+fn a_vector_env_past_the_memory_budget_is_refused_before_allocating() {
+    let e = CartPoleVec::new(1_000_000_000, CartPoleConfig::default()).unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.starts_with("num_envs 1000000000 would need")
+            && message.ends_with("the limit is 4.0 GiB in all"),
+        "{message}"
+    );
+    assert!(CartPoleVec::new(1 << 16, CartPoleConfig::default()).is_ok());
+}

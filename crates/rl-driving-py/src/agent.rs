@@ -35,6 +35,12 @@ impl AgentCore {
     /// The observations of `obs` as rows of the network's input, checked.
     fn rows(&self, obs: &PyReadonlyArrayDyn<'_, f32>) -> PyResult<(Vec<f32>, usize)> {
         let dim = self.network.shape().obs_dim;
+        // Before the copy: a broadcast array may hold far more values than memory.
+        if obs.len().is_multiple_of(dim) {
+            self.network
+                .check_batch(obs.len() / dim)
+                .map_err(value_error)?;
+        }
         let flat: Vec<f32> = match obs.as_slice() {
             Ok(s) => s.to_vec(),
             Err(_) => obs.as_array().iter().copied().collect(),
