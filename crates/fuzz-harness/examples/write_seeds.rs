@@ -176,11 +176,35 @@ fn step_inputs() {
     }
 }
 
+/// Inputs of the vector-env target: each autoreset mode, on the calling thread and on a
+/// pool, with a time limit that ends every episode, masked and full resets between steps.
+fn vec_env_inputs() {
+    for flags in [0u8, 1, 2, 0x05, 0x16, 0x1a] {
+        // Three envs, a limit of four steps, six vehicles on two lanes, then the seed.
+        let mut input = vec![flags, 2, 4, 6, 1];
+        input.extend_from_slice(&(u64::from(flags) * 104_729).to_le_bytes());
+        for k in 0..14u8 {
+            input.push(k);
+            input.extend([k % 5, (k * 3) % 6, (k + 2) % 5]);
+            if k == 5 {
+                // Reset envs 0 and 2, env 0 with seed 9.
+                input.extend([u8::MAX, 0b001, 0x80 | 0b101, 9]);
+            }
+            if k == 9 {
+                // Reset every env from its generator.
+                input.extend([u8::MAX, 0, 0]);
+            }
+        }
+        write("vec_env_step", &format!("flags{flags:02x}.bin"), &input);
+    }
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     golden_and_configs(&root);
     agent_files();
     q_table();
     step_inputs();
+    vec_env_inputs();
     println!("wrote the seeds into {}", root.join("fuzz/seeds").display());
 }

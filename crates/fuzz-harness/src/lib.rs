@@ -12,9 +12,11 @@
 mod bytes;
 mod envs;
 mod files;
+mod vector;
 
 pub use bytes::{Bytes, pack};
 pub use files::{reseal_json, reseal_safetensors};
+pub use vector::{Coverage, EnvResult, SyncReference, assert_same, vec_env_compare};
 
 /// One fuzz target: its name (the file in `fuzz/fuzz_targets/`) and its body.
 #[derive(Debug, Clone, Copy)]
@@ -68,6 +70,11 @@ pub const TARGETS: &[Target] = &[
         name: "highway_step",
         about: "highway-v0 stepped with arbitrary seeds, presets and actions",
         run: envs::highway_step,
+    },
+    Target {
+        name: "vec_env_step",
+        about: "a vector env of highway envs against the envs one by one, in every autoreset mode",
+        run: vector::vec_env_step,
     },
 ];
 
