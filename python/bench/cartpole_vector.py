@@ -79,7 +79,8 @@ def main() -> None:
         else:
             print(f"{name} is not installed: skipped")
     print(load())
-    versions = [f"{m} {__import__(m).__version__}" for m in ["numpy", "gymnasium", "envpool"]]
+    shown = ["numpy", "gymnasium", *(m for m in ["envpool"] if m in peers)]
+    versions = [f"{m} {__import__(m).__version__}" for m in shown]
     versions += [f"rl_driving {rl_driving.__version__}"]
     print(f"cores {os.cpu_count()}, " + ", ".join(versions))
     rows = []
