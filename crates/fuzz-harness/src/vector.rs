@@ -191,7 +191,7 @@ where
     }
 }
 
-/// What one input of [`vec_env_step`] went through, so that a test can see it reached
+/// What one input of [`vec_env_compare`] went through, so that a test can see it reached
 /// episode ends, masked resets and refusals.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Coverage {

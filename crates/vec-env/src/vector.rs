@@ -180,11 +180,6 @@ where
         self.envs.len()
     }
 
-    /// How the envs are reset, truncated and threaded.
-    pub fn options(&self) -> VecOptions {
-        self.options
-    }
-
     /// Where one env's observation lies in its row.
     pub fn layout(&self) -> &ObsLayout {
         &self.layout
