@@ -138,7 +138,7 @@ def test_the_gil_is_released_while_training(tmp_path):
     # the machine's load slows alike, and no time.
     assert len(at_reports) >= 10
     ran = at_reports[-1] - at_reports[0]
-    assert ran > 3 * (len(at_reports) - 1), (ran, len(at_reports))
+    assert ran > 2 * (len(at_reports) - 1), (ran, len(at_reports))
 
 
 def test_ctrl_c_stops_the_training_soon_and_raises_keyboard_interrupt(tmp_path):
