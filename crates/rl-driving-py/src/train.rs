@@ -3,7 +3,7 @@
 //! Python reads of the runner instead of repeating it: the runs (`experiments`) and the
 //! paths of a run's metrics (`highway_metric_paths`).
 //!
-//! The training is `experiments::highway::run_watched` with one seed, exactly what
+//! The training is `experiments::highway::run_plan` of one seed's plan, exactly what
 //! `cargo xtask reproduce <run> --seed S --seeds 1` runs: the same presets, files and
 //! numbers. It runs on threads of its own with the GIL released; the watcher takes the
 //! GIL only to call `on_report` at each checkpoint. The calling thread, the one Python
@@ -220,7 +220,8 @@ pub fn train_highway(
         threads: Some(threads),
         ..HighwayArgs::new(out)
     };
-    highway::check_args(&run, &args).map_err(value_error)?;
+    // Resolved and checked once: the run executes this plan.
+    let plan = highway::HighwayPlan::new(&run, &args).map_err(value_error)?;
     if dry_run {
         return Ok(String::new());
     }
@@ -233,9 +234,9 @@ pub fn train_highway(
     };
     let result = std::thread::scope(|scope| {
         let (done, finished) = mpsc::channel();
-        let (run, args, reporter) = (&run, &args, &reporter);
+        let (plan, reporter) = (&plan, &reporter);
         scope.spawn(move || {
-            let _ = done.send(highway::run_watched(run, args, reporter));
+            let _ = done.send(highway::run_plan(plan, reporter));
         });
         let mut finished = finished;
         loop {
