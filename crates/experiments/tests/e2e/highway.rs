@@ -224,8 +224,8 @@ fn the_random_baseline_samples_the_env_s_own_actions() {
 #[test]
 fn highway_best_refuses_the_dqn_only_options_with_the_reason() {
     let out = Scratch::new("best-refusals");
+    // `--resume` it takes: it checkpoints after every round (`resume.rs`).
     for (extra, says) in [
-        (&["--resume"][..], "--resume"),
         (&["--stop-after", "10"][..], "--stop-after"),
         (&["--shield-teacher", "0"][..], "--shield-teacher"),
         (&["--validate-every", "100"][..], "--validate-every"),
