@@ -412,7 +412,7 @@ pub fn imitate(
     let probe = HighwayEnv::new(env_config.clone())?;
     let env_dim: usize = probe.observation_space().shape().iter().product();
     let env_actions = probe.action_space().n;
-    let shape = network.shape();
+    let shape = network.shape().clone();
     if (shape.obs_dim, shape.n_actions) != (env_dim, env_actions) {
         bail!(
             "the network takes {} inputs and gives {} action values, but the env has \
@@ -421,7 +421,6 @@ pub fn imitate(
             shape.n_actions
         );
     }
-    let shape = shape.clone();
     let restored = match checkpoints {
         Some(c) if c.resume => load_round(c, seed, &shape)?,
         _ => None,
