@@ -483,7 +483,7 @@ where
 }
 
 /// The best network's file in a checkpoint.
-const BEST_FILE: &str = "best.safetensors";
+pub(crate) const BEST_FILE: &str = "best.safetensors";
 
 /// Writes the checkpoint into `<dir>.tmp`, then swaps it in for `dir` ([`rl_io::replace_dir`]).
 fn save(
@@ -493,22 +493,38 @@ fn save(
     state: &TrainerState,
     best: Option<&Best>,
 ) -> Result<()> {
+    replace_checkpoint(dir, |tmp| {
+        agent
+            .save_checkpoint(tmp, rng)
+            .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
+        if let Some(b) = best {
+            save_best(tmp, b)?;
+        }
+        // Sealed with its checksum, as every file written for reloading is.
+        write_sealed_json(&tmp.join(TRAINER_FILE), state)
+    })
+}
+
+/// Writes a checkpoint with `write` into `<dir>.tmp` (emptied first: a dead run's
+/// leftovers), then swaps it in for `dir` ([`rl_io::replace_dir`]).
+pub(crate) fn replace_checkpoint(
+    dir: &Path,
+    write: impl FnOnce(&Path) -> Result<()>,
+) -> Result<()> {
     let tmp = with_suffix(dir, ".tmp");
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
     }
-    agent
-        .save_checkpoint(&tmp, rng)
-        .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
-    if let Some(b) = best {
-        b.network
-            .save_safetensors(&tmp.join(BEST_FILE))
-            .with_context(|| format!("writing the best network in {}", tmp.display()))?;
-    }
-    // Sealed with its checksum, as every file written for reloading is.
-    write_sealed_json(&tmp.join(TRAINER_FILE), state)?;
+    write(&tmp)?;
     rl_io::replace_dir(&tmp, dir)?;
     Ok(())
+}
+
+/// Writes the best network into the checkpoint folder `tmp`.
+pub(crate) fn save_best(tmp: &Path, best: &Best) -> Result<()> {
+    best.network
+        .save_safetensors(&tmp.join(BEST_FILE))
+        .with_context(|| format!("writing the best network in {}", tmp.display()))
 }
 
 /// Reads the checkpoint in `dir` (or the previous one, if an interruption fell between the

@@ -35,10 +35,10 @@ use rl_core::{Env, EnvPolicy, Episode, Policy, Rng, play_episode, rng_from_seed}
 use safety_shield::{SafetyShield, ShieldConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::report::{read_sealed_json, with_suffix, write_sealed_json};
+use crate::report::{read_sealed_json, write_sealed_json};
 use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
-use crate::train::{Best, EpisodeRecord};
+use crate::train::{BEST_FILE, Best, EpisodeRecord, replace_checkpoint, save_best};
 
 /// How a run imitates the planner: the run's DQN config gives the network (layers,
 /// dueling, initialisation) and the batch size.
@@ -286,8 +286,6 @@ pub struct RoundCheckpoints {
 const ROUNDS_FILE: &str = "imitation.json";
 /// Identifies its layout.
 const ROUNDS_FORMAT: &str = "experiments-imitation-v1";
-/// The best validated network's file in a checkpoint.
-const BEST_FILE: &str = "best.safetensors";
 
 /// Everything of an imitation run after a round but the fit, its labels, its generator
 /// and the best network, which have files of their own. No wall-clock time: a resumed
@@ -316,18 +314,12 @@ fn save_round(
     best: &Best,
     state: &RoundsState,
 ) -> Result<()> {
-    let tmp = with_suffix(dir, ".tmp");
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).with_context(|| format!("removing {}", tmp.display()))?;
-    }
-    fit.save_checkpoint(&tmp, data, rng)
-        .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
-    best.network
-        .save_safetensors(&tmp.join(BEST_FILE))
-        .with_context(|| format!("writing the best network in {}", tmp.display()))?;
-    write_sealed_json(&tmp.join(ROUNDS_FILE), state)?;
-    rl_io::replace_dir(&tmp, dir)?;
-    Ok(())
+    replace_checkpoint(dir, |tmp| {
+        fit.save_checkpoint(tmp, data, rng)
+            .with_context(|| format!("writing a checkpoint in {}", tmp.display()))?;
+        save_best(tmp, best)?;
+        write_sealed_json(&tmp.join(ROUNDS_FILE), state)
+    })
 }
 
 /// What a round's checkpoint restores.

@@ -192,34 +192,7 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
             .spawn()
             .unwrap();
         let started = Instant::now();
-        // The shortest time between two checkpoints of this child, so that the wait after
-        // the target stays under the time the run needs for its next checkpoint however the
-        // load changes; the child's start-up (before its first checkpoint) is not counted.
-        let (mut seen, mut changed, mut interval) = (before, None::<Instant>, None::<Duration>);
-        let waited = loop {
-            let now = progress(&parts);
-            if now != seen {
-                if let Some(at) = changed {
-                    interval = Some(interval.map_or(at.elapsed(), |i| i.min(at.elapsed())));
-                }
-                (seen, changed) = (now, Some(Instant::now()));
-            }
-            if now >= target {
-                break Ok(interval.unwrap_or(Duration::ZERO));
-            }
-            if let Some(status) = child.try_wait().unwrap() {
-                break Err(status);
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        };
-        let status = match waited {
-            Ok(interval) => {
-                std::thread::sleep(interval.mul_f64(rng.random_range(0.0..1.0)));
-                let _ = child.kill();
-                child.wait().unwrap()
-            }
-            Err(status) => status,
-        };
+        let status = kill_past(&mut child, || progress(&parts), target, &mut rng);
         if status.signal() == Some(9) {
             let where_ = landing(&parts);
             println!(
@@ -240,6 +213,40 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
     let resumed = highway_short(&parts, &["--resume"]);
     assert_eq!(resumed.status.code(), code, "{resumed:?}");
     assert_same_run(whole, &parts);
+}
+
+/// Waits until `progress()` (checkpoints the running `child` wrote) reaches `target`, then
+/// for a random share of the shortest time between two of its checkpoints, and kills it
+/// wherever it then is; returns how it ended (by the kill, or on its own first). The
+/// shortest interval, without the child's start-up, keeps the wait under the time its next
+/// checkpoint takes however the load changes.
+fn kill_past(
+    child: &mut std::process::Child,
+    progress: impl Fn() -> u64,
+    target: u64,
+    rng: &mut rl_core::Rng,
+) -> std::process::ExitStatus {
+    let (mut seen, mut changed, mut interval) = (progress(), None::<Instant>, None::<Duration>);
+    loop {
+        let now = progress();
+        if now != seen {
+            if let Some(at) = changed {
+                interval = Some(interval.map_or(at.elapsed(), |i| i.min(at.elapsed())));
+            }
+            (seen, changed) = (now, Some(Instant::now()));
+        }
+        if now >= target {
+            break;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let interval = interval.unwrap_or(Duration::ZERO);
+    std::thread::sleep(interval.mul_f64(rng.random_range(0.0..1.0)));
+    let _ = child.kill();
+    child.wait().unwrap()
 }
 
 /// Runs the short run with `--resume`, aborted at `fault`; returns its standard error.
@@ -413,27 +420,7 @@ fn an_imitation_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupte
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        let (mut seen, mut changed, mut interval) = (before, None::<Instant>, None::<Duration>);
-        let waited = loop {
-            let now = rounds_done(&parts);
-            if now != seen {
-                if let Some(at) = changed {
-                    interval = Some(interval.map_or(at.elapsed(), |i| i.min(at.elapsed())));
-                }
-                (seen, changed) = (now, Some(Instant::now()));
-            }
-            if now >= target {
-                break Ok(interval.unwrap_or(Duration::ZERO));
-            }
-            if let Some(status) = child.try_wait().unwrap() {
-                break Err(status);
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        };
-        let interval = waited.unwrap_or_else(|s| panic!("kill {kill}: the run ended: {s:?}"));
-        std::thread::sleep(interval.mul_f64(rng.random_range(0.0..1.0)));
-        let _ = child.kill();
-        let status = child.wait().unwrap();
+        let status = kill_past(&mut child, || rounds_done(&parts), target, &mut rng);
         assert_eq!(status.signal(), Some(9), "kill {kill} missed: {status:?}");
         println!(
             "kill {kill}: waited for round {target}, killed with {} rounds checkpointed",
