@@ -532,7 +532,7 @@ pub(crate) fn save_best(tmp: &Path, best: &Best) -> Result<()> {
 type Resumed = (Dqn, Rng, TrainerState, Option<Best>);
 
 fn load(dir: &Path, plan: &TrainPlan) -> Result<Option<Resumed>> {
-    let Some(dir) = rl_io::existing_dir(dir) else {
+    let Some(dir) = rl_io::recover_dir(dir)? else {
         return Ok(None);
     };
     let path = dir.join(TRAINER_FILE);

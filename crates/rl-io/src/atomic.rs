@@ -161,9 +161,58 @@ pub fn existing_dir(dir: &Path) -> Option<PathBuf> {
     }
 }
 
+/// Finishes what an interrupted [`replace_dir`] left, so that the last completed folder is
+/// `dir` and nothing else is beside it, and returns `dir` if there is one. When both `dir`
+/// and `dir.old` exist, the new folder was renamed in and the old one not yet (or not
+/// wholly) removed: `dir.old` is removed. When only `dir.old` exists, the interruption fell
+/// between the two renames: it is renamed back to `dir`.
+///
+/// A run resuming from its last checkpoint calls this before reading it: a run whose
+/// training was already done writes no further checkpoint, whose swap would have cleaned up.
+pub fn recover_dir(dir: &Path) -> Result<Option<PathBuf>> {
+    let old = with_suffix(dir, ".old");
+    match (dir.exists(), old.exists()) {
+        (true, true) => {
+            std::fs::remove_dir_all(&old).map_err(|e| Error::new("removing", &old, e))?;
+        }
+        (false, true) => {
+            std::fs::rename(&old, dir)
+                .map_err(|e| Error::new(format!("renaming {} to", old.display()), dir, e))?;
+            sync_dir(parent(dir))?;
+        }
+        _ => {}
+    }
+    Ok(dir.exists().then(|| dir.to_path_buf()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn recovery_leaves_the_last_completed_folder_alone_under_its_name() {
+        let scratch = Scratch::new("recover");
+        let dir = scratch.0.join("ckpt");
+        let old = with_suffix(&dir, ".old");
+        let file = |d: &Path, text: &str| {
+            std::fs::create_dir_all(d).unwrap();
+            std::fs::write(d.join("state"), text).unwrap();
+        };
+        assert_eq!(recover_dir(&dir).unwrap(), None);
+        // Killed while removing the old folder: the new one stays, the old one goes.
+        file(&dir, "new");
+        file(&old, "old");
+        assert_eq!(recover_dir(&dir).unwrap(), Some(dir.clone()));
+        assert!(!old.exists());
+        assert_eq!(std::fs::read_to_string(dir.join("state")).unwrap(), "new");
+        // Killed between the renames: the old folder is the last whole one.
+        std::fs::rename(&dir, &old).unwrap();
+        assert_eq!(recover_dir(&dir).unwrap(), Some(dir.clone()));
+        assert!(!old.exists());
+        assert_eq!(std::fs::read_to_string(dir.join("state")).unwrap(), "new");
+        // Nothing to finish.
+        assert_eq!(recover_dir(&dir).unwrap(), Some(dir.clone()));
+    }
 
     /// A scratch folder removed on drop.
     struct Scratch(PathBuf);

@@ -34,7 +34,9 @@ mod lock;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
-pub use atomic::{AtomicFile, existing_dir, replace_dir, sync_dir, with_suffix, write_atomic};
+pub use atomic::{
+    AtomicFile, existing_dir, recover_dir, replace_dir, sync_dir, with_suffix, write_atomic,
+};
 pub use crc::crc32c;
 pub use error::{Error, LockError, Result};
 pub use fault::{FAULT_ENV, FAULT_POINTS};

@@ -333,7 +333,7 @@ fn load_round(
     seed: u64,
     shape: &agent_dqn::NetworkShape,
 ) -> Result<Option<Restored>> {
-    let Some(dir) = rl_io::existing_dir(&c.dir) else {
+    let Some(dir) = rl_io::recover_dir(&c.dir)? else {
         return Ok(None);
     };
     let path = dir.join(ROUNDS_FILE);
