@@ -313,6 +313,31 @@ fn a_highway_run_aborted_at_each_fault_point_resumes_to_exactly_the_uninterrupte
     let resumed = highway_short(&parts, &["--resume"]);
     assert_eq!(resumed.status.code(), code, "{resumed:?}");
     assert_same_run(whole, &parts);
+
+    // A kill in the swap of a seed's last checkpoint leaves `<seed>.old` beside `<seed>`
+    // (while removing it) or instead of it (between the renames). The resumed run, whose
+    // training is done, writes no checkpoint whose swap would clean that up: it finishes
+    // the swap itself, and ends with the uninterrupted run's files.
+    let last = parts.join("checkpoints").join("seed1");
+    let old = rl_io::with_suffix(&last, ".old");
+    copy_dir(&last, &old);
+    std::fs::remove_file(old.join("trainer.json")).unwrap();
+    let resumed = highway_short(&parts, &["--resume"]);
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
+    assert_same_run(whole, &parts);
+    std::fs::rename(&last, &old).unwrap();
+    let resumed = highway_short(&parts, &["--resume"]);
+    assert_eq!(resumed.status.code(), code, "{resumed:?}");
+    assert_same_run(whole, &parts);
+}
+
+/// Copies the files of the folder `from` into a new folder `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, to.join(path.file_name().unwrap())).unwrap();
+    }
 }
 
 #[test]
