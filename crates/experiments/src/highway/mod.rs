@@ -281,7 +281,7 @@ where
         steps,
         max_episodes: None,
         checkpoint: (plan.checkpoints.every > 0).then(|| CheckpointPlan {
-            dir: plan.out.join("checkpoints").join(format!("seed{seed}")),
+            dir: plan.checkpoint_dir(seed),
             every: plan.checkpoints.every,
             resume: plan.checkpoints.resume,
             stop_after: plan.checkpoints.stop_after,
@@ -352,7 +352,7 @@ where
     for &seed in &plan.seeds {
         let agent = agent_dqn::Dqn::new(dqn.clone(), obs_dim, n_actions)?;
         let checkpoints = (plan.checkpoints.every > 0).then(|| imitation::RoundCheckpoints {
-            dir: plan.out.join("checkpoints").join(format!("seed{seed}")),
+            dir: plan.checkpoint_dir(seed),
             resume: plan.checkpoints.resume,
             context: context.clone(),
         });
@@ -599,6 +599,11 @@ pub struct HighwayPlan {
 }
 
 impl HighwayPlan {
+    /// The folder of training seed `seed`'s checkpoint, DQN's or the imitation's.
+    pub fn checkpoint_dir(&self, seed: u64) -> PathBuf {
+        self.out.join("checkpoints").join(format!("seed{seed}"))
+    }
+
     /// The plan of `run` under `args`, or why `args` are refused: every bound is checked
     /// here, each error names the option and what is allowed. In an imitation run a
     /// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
