@@ -295,14 +295,21 @@ struct RoundsState {
     format: String,
     seed: u64,
     context: serde_json::Value,
+    #[serde(flatten)]
+    rounds: Rounds,
+    /// The best validation's labels and score.
+    best: (u64, f64),
+}
+
+/// How far an imitation run has come: nothing at its start.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+struct Rounds {
     /// Rounds finished.
     rounds_done: usize,
     /// Collection episodes played.
     episode_index: u64,
     episodes: Vec<EpisodeRecord>,
     validations: Vec<(u64, f64)>,
-    /// The best validation's labels and score.
-    best: (u64, f64),
 }
 
 /// Writes a round's checkpoint into `<dir>.tmp`, then swaps it in for `dir`.
@@ -323,7 +330,7 @@ fn save_round(
 }
 
 /// What a round's checkpoint restores.
-type Restored = (Supervised, LabelSet, Rng, Best, RoundsState);
+type Restored = (Supervised, LabelSet, Rng, Best, Rounds);
 
 /// Reads the checkpoint in `c.dir` (or the previous one, if an interruption fell between
 /// the two renames of [`save_round`]); `None` if there is none. A checkpoint of another
@@ -360,7 +367,7 @@ fn load_round(
     }
     let (fit, data, rng) = Supervised::load_checkpoint(&dir)
         .with_context(|| format!("reading the checkpoint in {}", dir.display()))?;
-    let labels = state.episodes.last().map_or(0, |e| e.step);
+    let labels = state.rounds.episodes.last().map_or(0, |e| e.step);
     if fit.network().shape() != shape || data.len() as u64 != labels {
         bail!(
             "the checkpoint in {} is inconsistent: its fit has {} labels of a {} network, its \
@@ -379,7 +386,7 @@ fn load_round(
         score: state.best.1,
         network,
     };
-    Ok(Some((fit, data, rng, best, state)))
+    Ok(Some((fit, data, rng, best, state.rounds)))
 }
 
 /// Imitates the planner with a network starting from `network`, on `env_config`; after
@@ -418,31 +425,22 @@ pub fn imitate(
         _ => None,
     };
     let resumed_at = restored.as_ref().map(|r| r.1.len() as u64);
-    let (mut fit, mut data, mut rng, mut best, state) = match restored {
-        Some((fit, data, rng, best, state)) => (fit, data, rng, Some(best), state),
+    let (mut fit, mut data, mut rng, mut best, done) = match restored {
+        Some((fit, data, rng, best, done)) => (fit, data, rng, Some(best), done),
         None => (
             Supervised::new(network, plan.learning_rate, Some(10.0))?,
             LabelSet::default(),
             rng_from_seed(train_seeds.generator),
             None,
-            RoundsState {
-                format: ROUNDS_FORMAT.into(),
-                seed,
-                context: checkpoints.map_or(serde_json::Value::Null, |c| c.context.clone()),
-                rounds_done: 0,
-                episode_index: 0,
-                episodes: Vec::new(),
-                validations: Vec::new(),
-                best: (0, f64::NEG_INFINITY),
-            },
+            Rounds::default(),
         ),
     };
     let (dim, n) = (shape.obs_dim, shape.n_actions);
-    let (mut episodes, mut validations) = (state.episodes, state.validations);
+    let (mut episodes, mut validations) = (done.episodes, done.validations);
     let mut collect_seconds = 0.0;
-    let mut episode_index = state.episode_index;
+    let mut episode_index = done.episode_index;
 
-    for round in state.rounds_done..plan.rounds {
+    for round in done.rounds_done..plan.rounds {
         let t0 = Instant::now();
         let driver = (round > 0).then(|| fit.network().clone());
         let teacher_drives = plan.teacher_share.powi(round as i32);
@@ -532,17 +530,19 @@ pub fn imitate(
             });
         }
         if let (Some(c), Some(b)) = (checkpoints, &best) {
-            let done = RoundsState {
+            let state = RoundsState {
                 format: ROUNDS_FORMAT.into(),
                 seed,
                 context: c.context.clone(),
-                rounds_done: round + 1,
-                episode_index,
-                episodes: episodes.clone(),
-                validations: validations.clone(),
+                rounds: Rounds {
+                    rounds_done: round + 1,
+                    episode_index,
+                    episodes: episodes.clone(),
+                    validations: validations.clone(),
+                },
                 best: (b.step, b.score),
             };
-            save_round(&c.dir, &fit, &data, &rng, b, &done)?;
+            save_round(&c.dir, &fit, &data, &rng, b, &state)?;
         }
         on_round(round, rows, &m, started.elapsed().as_secs_f64())?;
     }
