@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use env_highway::{CrashAndSpeed, HighwayEnv};
 use highway_planner::{Planner, PlannerConfig};
-use rl_core::{Discrete, Env, EnvPolicy, Episode, Policy, Rng, Space, StepObserver, rng_from_seed};
+use rl_core::{Discrete, Env, EnvPolicy, Policy, Rng, Space, StepObserver, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldedPolicy};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -292,16 +292,21 @@ fn read_config(path: Option<&Path>) -> Result<Map<String, Value>> {
     }
 }
 
-/// Plays `episodes` episodes and times only them.
-fn timed_play<E: Env, P: EnvPolicy<E> + ?Sized, O: StepObserver<E>>(
+/// Plays `episodes` episodes and times only them; returns their measures and the time.
+fn timed_play<E, P, O>(
     env: &mut E,
     policy: &mut P,
     args: &EvaluateArgs,
     rng: &mut Rng,
     observer: O,
-) -> Result<(Vec<Episode<O::Record>>, f64)> {
+) -> Result<(Measures, f64)>
+where
+    E: Env,
+    P: EnvPolicy<E> + ?Sized,
+    O: StepObserver<E, Record: Measured>,
+{
     let started = Instant::now();
-    let outcomes = play(
+    let episodes = play(
         env,
         policy,
         args.episodes as usize,
@@ -309,12 +314,7 @@ fn timed_play<E: Env, P: EnvPolicy<E> + ?Sized, O: StepObserver<E>>(
         rng,
         observer,
     )?;
-    Ok((outcomes, started.elapsed().as_secs_f64()))
-}
-
-/// The measures of timed episodes, and their time.
-fn measured<R: Measured>((episodes, seconds): (Vec<Episode<R>>, f64)) -> (Measures, f64) {
-    (Measures::of(&episodes), seconds)
+    Ok((Measures::of(&episodes), started.elapsed().as_secs_f64()))
 }
 
 /// What drives on the highway in `evaluate`: a fixed policy, a saved agent or the planner.
@@ -367,7 +367,7 @@ fn record_and_play<P: EnvPolicy<HighwayEnv> + Clone>(
         let mut gif_rng = rng_from_seed(args.seed);
         record_gif(env, &mut policy.clone(), args.seed, &mut gif_rng, path)?;
     }
-    let (measures, seconds) = measured(timed_play(env, &mut policy, args, rng, CrashAndSpeed)?);
+    let (measures, seconds) = timed_play(env, &mut policy, args, rng, CrashAndSpeed)?;
     Ok((measures, seconds, policy))
 }
 
@@ -404,7 +404,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                 None,
                 env_name,
             )?;
-            measured(timed_play(&mut env, &mut policy, args, &mut rng, ())?)
+            timed_play(&mut env, &mut policy, args, &mut rng, ())?
         }
         EnvId::Cartpole => {
             let cartpole = env_cartpole::CartPoleConfig {
@@ -419,7 +419,7 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
                 (None, Some(p)) => Box::new(fixed(p, space, space.n, None, env_name)?),
                 (None, None) => bail!("give --policy or --agent"),
             };
-            measured(timed_play(&mut env, &mut *policy, args, &mut rng, ())?)
+            timed_play(&mut env, &mut *policy, args, &mut rng, ())?
         }
         EnvId::HighwayV0 | EnvId::HighwayFastV0 => {
             let mut highway = env_highway::HighwayConfig::for_env_id(env_name)?;
