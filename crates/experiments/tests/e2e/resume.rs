@@ -435,11 +435,20 @@ fn an_imitation_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupte
 
     let parts = Scratch::new("best-killed");
     let mut rng = rl_core::rng_from_seed(2027);
+    // The last round is left to the final resume, so that every kill lands before the run
+    // ends however fast the rounds after the target go (a seed's first rounds, whose
+    // untrained network crashes at once, are much shorter than its later ones).
+    let last = ROUNDS - 1;
+    let mut landed = 0;
     for kill in 0..KILLS {
         let before = rounds_done(&parts);
-        // A round after those done, leaving one for each kill still to come, then a random
-        // share of the shortest time a round took in this child.
-        let target = rng.random_range(before + 1..=ROUNDS - (KILLS - kill));
+        if before >= last {
+            break;
+        }
+        // A round after those done, leaving one for each kill still to come where there
+        // is room, then a random share of the shortest time a round took in this child.
+        let room = last.saturating_sub(KILLS - 1 - kill).max(before + 1);
+        let target = rng.random_range(before + 1..=room);
         let mut child = best_short_command(&parts, &["--resume"])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
@@ -447,11 +456,13 @@ fn an_imitation_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupte
             .unwrap();
         let status = kill_past(&mut child, || rounds_done(&parts), target, &mut rng);
         assert_eq!(status.signal(), Some(9), "kill {kill} missed: {status:?}");
+        landed += 1;
         println!(
             "kill {kill}: waited for round {target}, killed with {} rounds checkpointed",
             rounds_done(&parts)
         );
     }
+    assert!(landed >= 1, "no kill landed");
     let resumed = best_short_command(&parts, &["--resume"]).output().unwrap();
     assert_eq!(resumed.status.code(), code, "{resumed:?}");
     assert!(String::from_utf8_lossy(&resumed.stdout).contains("resumed from checkpoints"));
