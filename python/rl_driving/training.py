@@ -50,11 +50,12 @@ def _changes(name: str, changes: Mapping[str, Any] | None) -> str:
     return _json.dumps(dict(changes))
 
 
-def _count(name: str, value: Any, low: int) -> int:
+def _count(name: str, value: Any) -> int:
+    # The type only: the runner checks each count's range once, and names it.
     if isinstance(value, bool) or not isinstance(value, int):
         raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if value < low:
-        raise ValueError(f"{name} must be at least {low}, got {value}")
+    if value < 0:
+        raise ValueError(f"{name} must be a non-negative int, got {value}")
     return value
 
 
@@ -147,14 +148,14 @@ def _call(
     return _native.train_highway(
         experiment,
         os.fspath(out),
-        _count("seed", seed, 0),
-        None if steps is None else _count("steps", steps, 1),
+        _count("seed", seed),
+        None if steps is None else _count("steps", steps),
         _changes("set", set),
         _changes("env_set", env_set),
         bool(resume),
-        _count("checkpoint_every", checkpoint_every, 0),
-        None if eval_episodes is None else _count("eval_episodes", eval_episodes, 1),
-        _count("threads", threads, 1),
+        _count("checkpoint_every", checkpoint_every),
+        None if eval_episodes is None else _count("eval_episodes", eval_episodes),
+        _count("threads", threads),
         on_report,
         dry_run,
     )

@@ -22,14 +22,16 @@ const INTERNAL: &[&str] = &[
     "replay-buffer",
     "safety-shield",
     "highway-planner",
+    "runner",
+    // Three leaves, last: nothing may depend on them. The command line ...
     "experiments",
-    // Two leaves, last: nothing may depend on them. The Python binding (a cdylib) ...
+    // ... the Python binding (a cdylib) ...
     "rl-driving-py",
     // ... and a test tool.
     "fuzz-harness",
 ];
 
-/// The internal crates each crate may depend on (`experiments` composes them all).
+/// The internal crates each crate may depend on (`runner` composes them all).
 fn allowed(krate: &str) -> &'static [&'static str] {
     match krate {
         "rl-core" | "rl-io" => &[],
@@ -39,11 +41,13 @@ fn allowed(krate: &str) -> &'static [&'static str] {
         "replay-buffer" => &["rl-core"],
         "agent-tabular" | "agent-dqn" => &["rl-core", "rl-io", "replay-buffer"],
         "safety-shield" | "highway-planner" => &["rl-core", "env-highway"],
-        // Every crate but the two leaves, which nothing depends on.
-        "experiments" => &INTERNAL[..INTERNAL.len() - 2],
-        // The environments, the DQN agent for playing saved agents, and the runner's
-        // experiments for training one seed from Python: the binding converts at the
-        // boundary and calls them.
+        // Every crate but the leaves, which nothing depends on.
+        "runner" => &INTERNAL[..INTERNAL.len() - 4],
+        // The command line: the runner's experiments (and rl-io's error, which it prints).
+        "experiments" => &["runner", "rl-io"],
+        // The environments, the DQN agent for playing saved agents, and the runner for
+        // training one seed from Python: the binding converts at the boundary and calls
+        // them.
         "rl-driving-py" => &[
             "rl-core",
             "rl-io",
@@ -52,7 +56,7 @@ fn allowed(krate: &str) -> &'static [&'static str] {
             "env-cartpole",
             "env-highway",
             "agent-dqn",
-            "experiments",
+            "runner",
         ],
         "fuzz-harness" => &[
             "rl-core",
@@ -149,6 +153,39 @@ fn the_floor_stays_light() {
             );
         }
     }
+}
+
+#[test]
+fn only_the_command_line_parses_arguments_draws_bars_and_prints() {
+    for (krate, manifest) in &manifests() {
+        if krate != "experiments" {
+            for dep in dependencies(manifest) {
+                assert!(
+                    dep != "clap" && dep != "indicatif",
+                    "`{krate}` depends on {dep}; only the command line (experiments) may: a \
+                     library takes plain options and tells a caller's Narrator"
+                );
+            }
+        }
+    }
+    // Spelled in parts, so that this file does not match itself.
+    let printers = [["print", "ln!("].concat(), ["eprint", "ln!("].concat()];
+    let printing: Vec<String> = code_files()
+        .into_iter()
+        .filter(|(name, _)| {
+            name.starts_with("crates/")
+                && name.contains("/src/")
+                && !name.starts_with("crates/experiments/")
+                // A test-only fault point says where it aborts the process, just before.
+                && name != "crates/rl-io/src/fault.rs"
+        })
+        .filter(|(_, text)| printers.iter().any(|p| text.contains(p.as_str())))
+        .map(|(name, _)| name)
+        .collect();
+    assert!(
+        printing.is_empty(),
+        "libraries that print instead of telling a Narrator or logging: {printing:?}"
+    );
 }
 
 #[test]

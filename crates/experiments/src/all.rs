@@ -9,11 +9,12 @@ use std::time::Instant;
 use anyhow::Result;
 use serde_json::Value;
 
-use crate::cartpole::{self, CartPoleMetrics};
-use crate::highway::{self, metrics::HighwayMetrics, output::common_measures_table};
-use crate::planner::{self, PlannerMetrics};
-use crate::report::{Check, Summary, create_run_dir, write_atomic, write_json};
-use crate::taxi::{self, TaxiMetrics};
+use runner::cartpole::{self, CartPoleMetrics};
+use runner::highway::{self, metrics::HighwayMetrics, output::common_measures_table};
+use runner::narrate::{Narrator, say};
+use runner::planner::{self, PlannerMetrics};
+use runner::report::{Check, Summary, create_run_dir, write_atomic, write_json};
+use runner::taxi::{self, TaxiMetrics};
 
 /// Options of `reproduce all`: the parent folder of the runs and the shared settings.
 #[derive(Debug, Clone, clap::Args)]
@@ -26,10 +27,10 @@ pub struct AllArgs {
     pub seed: u64,
     /// Evaluation episodes per agent (per seed for the highway runs); default 100, and
     /// 300 per seed for highway-best.
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100_000))]
+    #[arg(long)]
     pub eval_episodes: Option<usize>,
     /// Training seeds of the highway runs.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, default_value_t = 3)]
     pub seeds: u64,
 }
 
@@ -127,43 +128,60 @@ impl Part {
 
 /// Runs taxi, cartpole, the three highway runs, highway-best and highway-planner, and
 /// writes the report.
-pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
+pub fn run(args: &AllArgs, narrator: &dyn Narrator) -> Result<Summary<BTreeMap<String, Value>>> {
     let started = Instant::now();
-    let _lock = create_run_dir(&args.out)?;
-    let mut done = Vec::new();
-    done.push(Part::Taxi(taxi::run(&taxi::TaxiArgs {
-        seed: args.seed,
-        eval_episodes: args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES),
-        ..taxi::TaxiArgs::new(args.out.join("taxi"))
-    })?));
-    println!();
-    done.push(Part::CartPole(cartpole::run(&cartpole::CartPoleArgs {
-        seed: args.seed,
-        eval_episodes: args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES),
-        ..cartpole::CartPoleArgs::new(args.out.join("cartpole"))
-    })?));
-    println!();
-    let highway_args = |name: &str| highway::HighwayArgs {
+    let highway_args = |name: &str| highway::HighwayOptions {
         seed: args.seed,
         seeds: args.seeds,
         eval_episodes: args.eval_episodes,
-        ..highway::HighwayArgs::new(args.out.join(name))
+        ..highway::HighwayOptions::new(args.out.join(name))
     };
-    done.push(Part::Highway(highway::run_all(&highway_args("highway"))?));
-    println!();
+    // A count out of range is refused before the first experiment, not hours into the run.
+    for run in highway::runs::all_runs() {
+        highway::HighwayPlan::new(&run, &highway_args(run.name))?;
+    }
+    let _lock = create_run_dir(&args.out)?;
+    let mut done = Vec::new();
+    done.push(Part::Taxi(taxi::run(
+        &taxi::TaxiOptions {
+            seed: args.seed,
+            eval_episodes: args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES),
+            ..taxi::TaxiOptions::new(args.out.join("taxi"))
+        },
+        narrator,
+    )?));
+    say!(narrator);
+    done.push(Part::CartPole(cartpole::run(
+        &cartpole::CartPoleOptions {
+            seed: args.seed,
+            eval_episodes: args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES),
+            ..cartpole::CartPoleOptions::new(args.out.join("cartpole"))
+        },
+        narrator,
+    )?));
+    say!(narrator);
+    done.push(Part::Highway(highway::run_all(
+        &highway_args("highway"),
+        narrator,
+    )?));
+    say!(narrator);
     done.push(Part::HighwayBest(Box::new(highway::run(
         &highway::runs::best(),
         &highway_args("highway-best"),
+        narrator,
     )?)));
-    println!();
+    say!(narrator);
     // As many episodes as the highway runs evaluate per agent: one set per training seed.
-    done.push(Part::HighwayPlanner(planner::run(&planner::PlannerArgs {
-        seed: args.seed,
-        episodes: (args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES) as u64)
-            .saturating_mul(args.seeds)
-            .max(1),
-        ..planner::PlannerArgs::new(args.out.join("highway-planner"))
-    })?));
+    done.push(Part::HighwayPlanner(planner::run(
+        &planner::PlannerOptions {
+            seed: args.seed,
+            episodes: (args.eval_episodes.unwrap_or(DEFAULT_EVAL_EPISODES) as u64)
+                .saturating_mul(args.seeds)
+                .max(1),
+            ..planner::PlannerOptions::new(args.out.join("highway-planner"))
+        },
+        narrator,
+    )?));
 
     let wall_seconds = started.elapsed().as_secs_f64();
     let report = render(&args.out, &done, wall_seconds);
@@ -175,7 +193,8 @@ pub fn run(args: &AllArgs) -> Result<Summary<BTreeMap<String, Value>>> {
         .collect::<Result<Vec<_>>>()?;
     let summary = Summary::combine("all", &parts, wall_seconds);
     write_json(&args.out.join("summary.json"), &summary)?;
-    println!(
+    say!(
+        narrator,
         "\n{}: {} of {} experiments passed every check ({:.1} min); the report is {}",
         if summary.passed { "PASSED" } else { "FAILED" },
         done.iter().filter(|p| p.passed()).count(),

@@ -10,19 +10,18 @@ use anyhow::Result;
 use clap::{CommandFactory, Parser, Subcommand, error::ErrorKind};
 
 #[cfg(feature = "full")]
+use crate::all;
+#[cfg(feature = "full")]
 use crate::all::AllArgs;
+use crate::args::TaxiArgs;
 #[cfg(feature = "full")]
-use crate::cartpole::CartPoleArgs;
+use crate::args::{CartPoleArgs, EvaluateArgs, HighwayArgs, PlannerArgs};
 #[cfg(feature = "full")]
-use crate::evaluate::EvaluateArgs;
+use runner::highway;
+use runner::narrate::Narrator;
+use runner::taxi;
 #[cfg(feature = "full")]
-use crate::highway::{self, HighwayArgs};
-#[cfg(feature = "full")]
-use crate::planner::PlannerArgs;
-use crate::taxi;
-use crate::taxi::TaxiArgs;
-#[cfg(feature = "full")]
-use crate::{all, cartpole, evaluate, golden, planner, report};
+use runner::{cartpole, evaluate, golden, planner, report};
 
 /// `cargo xtask <task>`.
 #[derive(Parser, Debug)]
@@ -97,19 +96,19 @@ pub enum Experiment {
 }
 
 impl Experiment {
-    /// Runs the experiment; `true` when every check held.
-    pub fn run(&self) -> Result<bool> {
+    /// Runs the experiment, telling `narrator`; `true` when every check held.
+    pub fn run(&self, narrator: &dyn Narrator) -> Result<bool> {
         #[cfg(feature = "full")]
         let single = |name: &str, args: &HighwayArgs| -> Result<bool> {
             let run = highway::runs::by_name(name).expect("every highway subcommand names a run");
-            Ok(highway::run(&run, args)?.passed)
+            Ok(highway::run(&run, &args.options(), narrator)?.passed)
         };
         match self {
             #[cfg(feature = "full")]
-            Experiment::All(args) => Ok(all::run(args)?.passed),
-            Experiment::Taxi(args) => Ok(taxi::run(args)?.passed),
+            Experiment::All(args) => Ok(all::run(args, narrator)?.passed),
+            Experiment::Taxi(args) => Ok(taxi::run(&args.options(), narrator)?.passed),
             #[cfg(feature = "full")]
-            Experiment::Cartpole(args) => Ok(cartpole::run(args)?.passed),
+            Experiment::Cartpole(args) => Ok(cartpole::run(&args.options(), narrator)?.passed),
             #[cfg(feature = "full")]
             Experiment::HighwayDqn(args) => single("highway-dqn", args),
             #[cfg(feature = "full")]
@@ -117,25 +116,28 @@ impl Experiment {
             #[cfg(feature = "full")]
             Experiment::HighwayReward(args) => single("highway-reward", args),
             #[cfg(feature = "full")]
-            Experiment::Highway(args) => Ok(highway::run_all(args)?.passed),
+            Experiment::Highway(args) => Ok(highway::run_all(&args.options(), narrator)?.passed),
             #[cfg(feature = "full")]
             Experiment::HighwayBest(args) => single("highway-best", args),
             #[cfg(feature = "full")]
-            Experiment::HighwayPlanner(args) => Ok(planner::run(args)?.passed),
+            Experiment::HighwayPlanner(args) => Ok(planner::run(&args.options(), narrator)?.passed),
         }
     }
 }
 
 impl Command {
-    /// Runs the task; `true` when it passed (every check held, every golden file matched).
-    pub fn run(&self) -> Result<bool> {
+    /// Runs the task, telling `narrator`; `true` when it passed (every check held, every
+    /// golden file matched).
+    pub fn run(&self, narrator: &dyn Narrator) -> Result<bool> {
         match self {
-            Command::Reproduce { experiment } => experiment.run(),
+            Command::Reproduce { experiment } => experiment.run(narrator),
             #[cfg(feature = "full")]
-            Command::Golden(args) => Ok(golden::run(&args.files, args.emit.as_deref())? == 0),
+            Command::Golden(args) => {
+                Ok(golden::run(&args.files, args.emit.as_deref(), narrator)? == 0)
+            }
             #[cfg(feature = "full")]
             Command::Evaluate(args) => {
-                let summary = evaluate::run(args)?;
+                let summary = evaluate::run(&args.options()?, narrator)?;
                 println!("{}", serde_json::to_string_pretty(&summary)?);
                 if let Some(path) = &args.out {
                     report::write_json(path, &summary)?;

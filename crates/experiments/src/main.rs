@@ -40,7 +40,7 @@ fn main() -> ExitCode {
             return ExitCode::from(refusal.code);
         }
     };
-    match cli.command.run() {
+    match cli.command.run(&experiments::progress::Terminal::default()) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(err) => {

@@ -1,11 +1,44 @@
-//! Progress on long work: a bar on a terminal, nothing when the output is a file or a pipe.
+//! The command line's narrator: a run's lines on standard output, its progress as a bar on
+//! a terminal (none when standard error is a file or a pipe).
+
+use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use runner::narrate::{Narrator, Progress};
+
+/// Prints what a run says and draws its progress. A line said while a bar is drawn is
+/// printed above the bar.
+#[derive(Debug, Default)]
+pub struct Terminal {
+    /// The bars drawn, the latest last (a handle shares its bar).
+    bars: Mutex<Vec<ProgressBar>>,
+}
+
+impl Narrator for Terminal {
+    fn say(&self, text: &str) {
+        let mut bars = self.bars.lock().unwrap_or_else(|e| e.into_inner());
+        bars.retain(|b| !b.is_finished());
+        match bars.last() {
+            Some(bar) if !bar.is_hidden() => bar.println(text),
+            _ => println!("{text}"),
+        }
+    }
+
+    fn progress(&self, total: u64, unit: &str) -> Box<dyn Progress + '_> {
+        let bar = bar(total, unit);
+        self.bars
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(bar.clone());
+        Box::new(Bar(bar))
+    }
+}
+
 /// A progress bar over `total` units of `unit`, hidden when stderr is not a terminal.
-pub fn bar(total: u64, unit: &str) -> ProgressBar {
+fn bar(total: u64, unit: &str) -> ProgressBar {
     let bar = ProgressBar::new(total);
-    let template = format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit} {{msg}}");
+    let template = format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{msg}}");
     bar.set_style(
         ProgressStyle::with_template(&template)
             .expect("the template is valid")
@@ -14,78 +47,19 @@ pub fn bar(total: u64, unit: &str) -> ProgressBar {
     bar
 }
 
-/// How many recent episodes the training message averages.
-#[cfg(feature = "full")]
-const RECENT_EPISODES: usize = 50;
+/// One loop's bar.
+struct Bar(ProgressBar);
 
-/// Training progress shared by the seeds' threads: a bar over all their steps, with the
-/// episode count, the mean return of the recent episodes and the step rate.
-#[cfg(feature = "full")]
-#[derive(Debug)]
-pub struct TrainProgress {
-    bar: ProgressBar,
-    recent: std::sync::Mutex<(u64, std::collections::VecDeque<f64>)>,
-}
-
-#[cfg(feature = "full")]
-impl TrainProgress {
-    /// A bar over `total_steps` steps, hidden when stderr is not a terminal.
-    pub fn new(total_steps: u64) -> Self {
-        let bar = ProgressBar::new(total_steps);
-        bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} steps, {msg}")
-                .expect("the template is valid")
-                .progress_chars("=> "),
-        );
-        TrainProgress {
-            bar,
-            recent: Default::default(),
-        }
+impl Progress for Bar {
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
     }
 
-    /// Removes the bar.
-    pub fn finish(&self) {
-        self.bar.finish_and_clear();
-    }
-}
-
-/// The seeds' threads share one bar, each through its own reference.
-#[cfg(feature = "full")]
-impl crate::train::TrainObserver for &TrainProgress {
-    /// Counts the steps and episodes a resumed seed had already done.
-    fn resumed(&mut self, _seed: u64, step: u64, episodes: &[crate::train::EpisodeRecord]) {
-        self.bar.inc(step);
-        let mut recent = self
-            .recent
-            .lock()
-            .expect("no panics while holding the lock");
-        recent.0 += episodes.len() as u64;
-        self.bar.reset_eta();
+    fn note(&self, text: &str) {
+        self.0.set_message(text.to_string());
     }
 
-    /// Counts a finished episode and its steps, and shows the recent mean return.
-    fn episode(&mut self, end: &crate::train::EpisodeEnd<'_>) -> anyhow::Result<()> {
-        self.bar.inc(end.record.length);
-        let mut recent = self
-            .recent
-            .lock()
-            .expect("no panics while holding the lock");
-        recent.0 += 1;
-        recent.1.push_back(end.record.ret);
-        if recent.1.len() > RECENT_EPISODES {
-            recent.1.pop_front();
-        }
-        let mean = recent.1.iter().sum::<f64>() / recent.1.len() as f64;
-        self.bar.set_message(format!(
-            "{:.0} steps/s, {} episodes, recent return {mean:.2}",
-            self.bar.per_sec(),
-            recent.0
-        ));
-        Ok(())
-    }
-
-    /// Counts the steps of an episode the budget cut short.
-    fn steps(&mut self, _seed: u64, n: u64) {
-        self.bar.inc(n);
+    fn finish(&self) {
+        self.0.finish_and_clear();
     }
 }

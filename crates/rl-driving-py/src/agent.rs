@@ -8,7 +8,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArr
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 
-use experiments::evaluate::AGENT_ENV_FILE;
+use runner::evaluate::AGENT_ENV_FILE;
 
 use crate::value_error;
 

@@ -1,9 +1,9 @@
 //! `train_highway` and `line_chart`: the runner's training of one seed of a highway run,
 //! and its figures, called from Python (`rl_driving.train`, `rl_driving.sweep`); and what
-//! Python reads of the runner instead of repeating it: the runs (`experiments`) and the
+//! Python reads of the runner instead of repeating it: the runs (`experiments()`) and the
 //! paths of a run's metrics (`highway_metric_paths`).
 //!
-//! The training is `experiments::highway::run_plan` of one seed's plan, exactly what
+//! The training is `runner::highway::run_plan` of one seed's plan, exactly what
 //! `cargo xtask reproduce <run> --seed S --seeds 1` runs: the same presets, files and
 //! numbers. It runs on threads of its own with the GIL released; the watcher takes the
 //! GIL only to call `on_report` at each checkpoint. The calling thread, the one Python
@@ -16,13 +16,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-use experiments::highway::{self, HighwayArgs, metrics::HighwayMetrics};
-use experiments::overrides;
-use experiments::plot::{Series, line_chart as draw_line_chart};
-use experiments::train::{EpisodeEnd, EpisodeRecord, TrainObserver};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use runner::highway::{self, HighwayOptions, metrics::HighwayMetrics};
+use runner::narrate::Silent;
+use runner::overrides;
+use runner::plot::{Series, line_chart as draw_line_chart};
+use runner::train::{EpisodeEnd, EpisodeRecord, TrainObserver};
 
 /// What the watcher has heard since its last report.
 #[derive(Debug, Default)]
@@ -208,7 +209,7 @@ pub fn train_highway(
     let value_error = |e: anyhow::Error| PyValueError::new_err(format!("{e:#}"));
     let overrides = overrides::items_from_json("set", set_json).map_err(value_error)?;
     let env_overrides = overrides::items_from_json("env_set", env_set_json).map_err(value_error)?;
-    let args = HighwayArgs {
+    let args = HighwayOptions {
         seed,
         seeds: 1,
         steps,
@@ -218,7 +219,7 @@ pub fn train_highway(
         checkpoint_every,
         resume,
         threads: Some(threads),
-        ..HighwayArgs::new(out)
+        ..HighwayOptions::new(out)
     };
     // Resolved and checked once: the run executes this plan.
     let plan = highway::HighwayPlan::new(&run, &args).map_err(value_error)?;
@@ -236,7 +237,7 @@ pub fn train_highway(
         let (done, finished) = mpsc::channel();
         let (plan, reporter) = (&plan, &reporter);
         scope.spawn(move || {
-            let _ = done.send(highway::run_plan(plan, reporter));
+            let _ = done.send(highway::run_plan(plan, reporter, &Silent));
         });
         let mut finished = finished;
         loop {

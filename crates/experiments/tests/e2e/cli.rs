@@ -107,3 +107,55 @@ fn the_largest_seed_wraps_to_the_next_seeds_instead_of_panicking() {
     let summary = read_json(&taxi.join("summary.json"));
     assert_eq!(summary["metrics"]["q_agent"]["episodes"], 5);
 }
+
+#[test]
+fn a_count_out_of_range_is_refused_by_the_runner_naming_it_before_anything_is_written() {
+    for (args, says) in [
+        (
+            &["reproduce", "highway-ddqn", "--seeds", "0"][..],
+            "seeds = 0: allowed: 1 to 1024",
+        ),
+        (
+            &["reproduce", "all", "--seeds", "1025"][..],
+            "seeds = 1025: allowed: 1 to 1024",
+        ),
+        (
+            &["reproduce", "highway-planner", "--episodes", "0"][..],
+            "episodes = 0: allowed: 1 to 1000000",
+        ),
+        (
+            &["reproduce", "taxi", "--eval-episodes", "0"][..],
+            "eval_episodes = 0: allowed: 1 to 100000",
+        ),
+        (
+            &["reproduce", "cartpole", "--eval-episodes", "0"][..],
+            "eval_episodes = 0: allowed: 1 to 100000",
+        ),
+    ] {
+        let out_dir = Scratch::new("refused-count");
+        let run = out_dir.join("run");
+        let result = runner().args(args).arg("--out").arg(&run).output().unwrap();
+        assert_eq!(result.status.code(), Some(2), "{args:?}");
+        let err = stderr(&result);
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!run.exists(), "{args:?} wrote {}", run.display());
+    }
+    let result = runner()
+        .args([
+            "evaluate",
+            "--env",
+            "taxi",
+            "--policy",
+            "random",
+            "--episodes",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(2));
+    let err = stderr(&result);
+    assert!(
+        err.contains("episodes = 0: allowed: 1 to 100000000"),
+        "{err}"
+    );
+}

@@ -20,7 +20,7 @@ fn highway_smoke_run_trains_every_seed_and_writes_the_summary() {
         "baselines.random",
         "baselines.idle",
     ] {
-        let entry = experiments::report::lookup(m, key).unwrap_or_else(|| panic!("{key} missing"));
+        let entry = runner::report::lookup(m, key).unwrap_or_else(|| panic!("{key} missing"));
         assert_eq!(entry["episodes"], 4, "{key}");
         for field in [
             "mean_return",
@@ -112,7 +112,7 @@ fn highway_runs_write_tensorboard_event_files() {
         .map(|e| e.unwrap().path())
         .collect();
     assert_eq!(files.len(), 1, "{files:?}");
-    let scalars = experiments::tensorboard::read_scalars(&files[0]).unwrap();
+    let scalars = runner::tensorboard::read_scalars(&files[0]).unwrap();
     let lines = std::fs::read_to_string(out.join("metrics.jsonl")).unwrap();
     let returns: Vec<f64> = lines
         .lines()

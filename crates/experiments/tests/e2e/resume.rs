@@ -181,8 +181,9 @@ fn a_highway_run_killed_at_random_moments_resumes_to_exactly_the_uninterrupted_r
     for kill in 0..TRAINING_KILLS + OUTPUT_KILLS {
         let before = progress(&parts);
         let room = KILLED_EVERY * TRAINING_KILLS.saturating_sub(kill);
-        let target = if kill < TRAINING_KILLS {
-            rng.random_range(before + 1..=STEPS - room)
+        let target = if kill < TRAINING_KILLS && before < STEPS {
+            // A kill that landed late leaves less room than planned, never an empty range.
+            rng.random_range(before + 1..=(STEPS - room).max(before + 1))
         } else {
             STEPS
         };

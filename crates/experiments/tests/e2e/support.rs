@@ -201,7 +201,7 @@ pub fn assert_same_run(expected: &Path, actual: &Path) {
                 "{name} differs"
             );
         } else if name.contains("tfevents") {
-            let scalars = |p: &Path| experiments::tensorboard::read_scalars(p).unwrap();
+            let scalars = |p: &Path| runner::tensorboard::read_scalars(p).unwrap();
             assert!(scalars(a) == scalars(b), "{name} differs");
         } else {
             assert!(
@@ -278,8 +278,7 @@ fn the_run_comparison_ignores_wall_clock_time_only() {
     for (dir, seconds, created) in [(&a, 1.5, 100), (&b, 2.5, 200)] {
         let summary = serde_json::json!({"wall_seconds": seconds, "metrics": {"train_seconds": seconds, "return": 3.0}});
         rl_io::write_atomic(&dir.join("summary.json"), summary.to_string().as_bytes()).unwrap();
-        let mut board =
-            experiments::tensorboard::EventWriter::create(&dir.join("tb"), "run").unwrap();
+        let mut board = runner::tensorboard::EventWriter::create(&dir.join("tb"), "run").unwrap();
         board.scalar("return", 1, 3.0).unwrap();
         let path = board.finish().unwrap();
         let renamed = path.with_file_name(format!("events.out.tfevents.{created}.run"));

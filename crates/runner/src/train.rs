@@ -12,7 +12,9 @@
 //! holds exactly these, written into a fresh folder that is then renamed into place: an
 //! interruption at any moment leaves either the previous checkpoint or the new one, whole.
 
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy, QNetwork, Transition};
@@ -21,6 +23,7 @@ use rl_core::{BoxSpace, Discrete, Env, Rng, Step, StepObserver, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::narrate::{Narrator, Progress};
 use crate::report::{read_sealed_json, with_suffix, write_sealed_json};
 use crate::rollout::{self, Measured};
 use crate::seeds::TrainSeeds;
@@ -273,6 +276,91 @@ impl<A: TrainObserver, B: TrainObserver> TrainObserver for (A, B) {
 pub struct Unobserved;
 
 impl TrainObserver for Unobserved {}
+
+/// How many recent episodes the training note averages.
+const RECENT_EPISODES: usize = 50;
+
+/// Training progress shared by the seeds' threads: one [`Progress`] over all their steps,
+/// noted with the step rate, the episode count and the mean return of the recent episodes.
+pub struct TrainProgress<'a> {
+    progress: Box<dyn Progress + 'a>,
+    started: Instant,
+    counts: Mutex<Counts>,
+}
+
+/// What [`TrainProgress`] has counted.
+#[derive(Debug, Default)]
+struct Counts {
+    /// Steps run in this process (a resumed seed's earlier steps are not).
+    steps_here: u64,
+    episodes: u64,
+    recent: VecDeque<f64>,
+}
+
+impl std::fmt::Debug for TrainProgress<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TrainProgress")
+            .field("counts", &self.counts)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> TrainProgress<'a> {
+    /// Progress over `total_steps` training steps, told to `narrator`.
+    pub fn new(narrator: &'a dyn Narrator, total_steps: u64) -> Self {
+        TrainProgress {
+            progress: narrator.progress(total_steps, "steps"),
+            started: Instant::now(),
+            counts: Mutex::default(),
+        }
+    }
+
+    /// The training is over.
+    pub fn finish(&self) {
+        self.progress.finish();
+    }
+
+    fn counts(&self) -> std::sync::MutexGuard<'_, Counts> {
+        self.counts.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// The seeds' threads share one progress, each through its own reference.
+impl TrainObserver for &TrainProgress<'_> {
+    /// Counts the steps and episodes a resumed seed had already done.
+    fn resumed(&mut self, _seed: u64, step: u64, episodes: &[EpisodeRecord]) {
+        self.progress.advance(step);
+        self.counts().episodes += episodes.len() as u64;
+    }
+
+    /// Counts a finished episode and its steps, and notes the rate and recent mean return.
+    fn episode(&mut self, end: &EpisodeEnd<'_>) -> anyhow::Result<()> {
+        self.progress.advance(end.record.length);
+        let note = {
+            let mut counts = self.counts();
+            counts.steps_here += end.record.length;
+            counts.episodes += 1;
+            counts.recent.push_back(end.record.ret);
+            if counts.recent.len() > RECENT_EPISODES {
+                counts.recent.pop_front();
+            }
+            let mean = counts.recent.iter().sum::<f64>() / counts.recent.len() as f64;
+            let rate = counts.steps_here as f64 / self.started.elapsed().as_secs_f64();
+            format!(
+                "{rate:.0} steps/s, {} episodes, recent return {mean:.2}",
+                counts.episodes
+            )
+        };
+        self.progress.note(&note);
+        Ok(())
+    }
+
+    /// Counts the steps of an episode the budget cut short.
+    fn steps(&mut self, _seed: u64, n: u64) {
+        self.progress.advance(n);
+        self.counts().steps_here += n;
+    }
+}
 
 /// Shared by reference between the threads of several seeds.
 impl TrainObserver for &Unobserved {}

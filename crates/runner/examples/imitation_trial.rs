@@ -2,17 +2,17 @@
 //! best-validated and the last network, alone and behind the default shield: the trials of
 //! `docs/reproduction.md`, section 4.
 //!
-//! `cargo run --release -p experiments --example imitation_trial -- BUDGET ROUNDS EPISODES
+//! `cargo run --release -p runner --example imitation_trial -- BUDGET ROUNDS EPISODES
 //! UPDATES LABELS HIDDEN SHARE EVAL_EPISODES GAP TTC OBS PENALTY`, for example
 //! `... -- 50 8 100 3000 values 256 0.5 300 6 2 grid 5` (LABELS: values or actions; GAP 0
 //! turns the margins off; OBS: grid, kin (15 vehicles with headings) or kin5 (the default)).
 use agent_dqn::{GreedyPolicy, Init, NetworkShape, QNetwork};
 use env_highway::CrashAndSpeed;
 use env_highway::{HighwayConfig, HighwayEnv};
-use experiments::highway::imitation::{ImitationPlan, Labels, imitate};
-use experiments::rollout::{Measures, play};
 use highway_planner::PlannerConfig;
 use rl_core::{Env, rng_from_seed};
+use runner::highway::imitation::{ImitationPlan, Labels, imitate};
+use runner::rollout::{Measures, play};
 use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};
 use serde_json::json;
 
@@ -96,7 +96,7 @@ fn main() -> anyhow::Result<()> {
         ("last", out.last.clone()),
     ] {
         let mut env = HighwayEnv::new(cfg.clone())?;
-        let s = experiments::seeds::highway_eval(0);
+        let s = runner::seeds::highway_eval(0);
         let mut g = GreedyPolicy::new(net.clone());
         let m = Measures::of(&play(
             &mut env,

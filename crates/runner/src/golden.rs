@@ -8,10 +8,16 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use serde_json::Value;
 
+use crate::narrate::{Narrator, say};
 use crate::report::write_json;
 
 /// The environments whose golden files can be replayed.
-const KINDS: &[&str] = &["taxi table", "cartpole traces", "highway scene"];
+const KINDS: &[&str] = &[
+    "taxi table",
+    "cartpole traces",
+    "highway scene",
+    "road network",
+];
 
 /// The replay of one file.
 #[derive(Debug)]
@@ -32,9 +38,10 @@ pub struct FileOutcome {
 pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<String>, Value)> {
     // Each env crate has its own `golden` module with the same two functions.
     macro_rules! replay_with {
-        ($krate:ident, $kind:expr) => {
-            if $krate::golden::recognises(doc) {
-                let r = $krate::golden::replay(doc)?;
+        ($module:path, $kind:expr) => {{
+            use $module as golden;
+            if golden::recognises(doc) {
+                let r = golden::replay(doc)?;
                 return Ok((
                     $kind,
                     r.checked,
@@ -42,11 +49,11 @@ pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<Strin
                     r.emitted,
                 ));
             }
-        };
+        }};
     }
-    replay_with!(env_taxi, "taxi table");
-    replay_with!(env_cartpole, "cartpole traces");
-    replay_with!(env_highway, "highway scene");
+    replay_with!(env_taxi::golden, "taxi table");
+    replay_with!(env_cartpole::golden, "cartpole traces");
+    replay_with!(env_highway::golden, "highway scene");
     bail!(
         "not a golden file of a known kind (known: {})",
         KINDS.join(", ")
@@ -70,10 +77,10 @@ pub fn replay_file(path: &Path) -> Result<FileOutcome> {
     })
 }
 
-/// Replays every file, prints one line each and the tally; writes the emitted
+/// Replays every file, tells one line each and the tally; writes the emitted
 /// documents into `emit` when given. Returns the number of failures (a file that
 /// cannot be read or recognised counts as failed).
-pub fn run(files: &[PathBuf], emit: Option<&Path>) -> Result<usize> {
+pub fn run(files: &[PathBuf], emit: Option<&Path>, narrator: &dyn Narrator) -> Result<usize> {
     if files.is_empty() {
         bail!("no golden files given: pass one or more paths, e.g. data/golden/*.json");
     }
@@ -91,7 +98,8 @@ pub fn run(files: &[PathBuf], emit: Option<&Path>) -> Result<usize> {
                 match &outcome.divergence {
                     None => {
                         passed += 1;
-                        println!(
+                        say!(
+                            narrator,
                             "ok     {} ({}, {} values)",
                             path.display(),
                             outcome.kind,
@@ -100,7 +108,12 @@ pub fn run(files: &[PathBuf], emit: Option<&Path>) -> Result<usize> {
                     }
                     Some(d) => {
                         failed += 1;
-                        println!("FAILED {} ({}): {d}", path.display(), outcome.kind);
+                        say!(
+                            narrator,
+                            "FAILED {} ({}): {d}",
+                            path.display(),
+                            outcome.kind
+                        );
                     }
                 }
                 if let Some(dir) = emit {
@@ -112,10 +125,10 @@ pub fn run(files: &[PathBuf], emit: Option<&Path>) -> Result<usize> {
             }
             Err(err) => {
                 failed += 1;
-                println!("FAILED {}: {err:#}", path.display());
+                say!(narrator, "FAILED {}: {err:#}", path.display());
             }
         }
     }
-    println!("{passed} passed, {failed} failed");
+    say!(narrator, "{passed} passed, {failed} failed");
     Ok(failed)
 }

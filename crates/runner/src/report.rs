@@ -9,6 +9,8 @@ use rl_io::AtomicFile;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::narrate::{Narrator, say};
+
 pub use rl_io::with_suffix;
 
 /// Writes `contents` to `path` atomically (see [`rl_io::write_atomic`]): an interrupted run
@@ -272,12 +274,17 @@ impl<M: Clone> Summary<M> {
 }
 
 impl<M> Summary<M> {
-    /// Prints the checks as a table.
-    pub fn print_checks(&self) {
-        println!("\nchecks against data/expected/{}.json:", self.experiment);
+    /// Tells the checks as a table.
+    pub fn say_checks(&self, narrator: &dyn Narrator) {
+        say!(
+            narrator,
+            "\nchecks against data/expected/{}.json:",
+            self.experiment
+        );
         for c in &self.checks {
             let value = c.value.map_or("missing".to_string(), |v| format!("{v:.4}"));
-            println!(
+            say!(
+                narrator,
                 "  [{}] {:<44} {:>12}  {}",
                 if c.ok { " ok " } else { "FAIL" },
                 c.name,
@@ -285,7 +292,8 @@ impl<M> Summary<M> {
                 c.threshold
             );
         }
-        println!(
+        say!(
+            narrator,
             "{}: {} of {} checks held",
             if self.passed { "PASSED" } else { "FAILED" },
             self.checks.iter().filter(|c| c.ok).count(),

@@ -23,8 +23,8 @@ use rl_core::{Env, EnvPolicy, Episode, FnPolicy, RandomPolicy, rng_from_seed};
 use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};
 use serde_json::{Value, json};
 
+use crate::narrate::{Narrator, say};
 use crate::plot::{Series, line_chart};
-use crate::progress::TrainProgress;
 use crate::report::{
     Expected, JsonLines, Summary, create_run_dir, write_atomic, write_json, write_sealed_json,
 };
@@ -32,8 +32,8 @@ use crate::rollout::{Measures, play};
 use crate::seeds::{self, TrainSeeds};
 use crate::tensorboard::EventWriter;
 use crate::train::{
-    CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainObserver, TrainPlan, Trained, Validation,
-    train,
+    CheckpointPlan, Guard, Hooks, NoStop, Outcome, TrainObserver, TrainPlan, TrainProgress,
+    Trained, Unobserved, Validation, train,
 };
 use imitation::Imitation;
 use metrics::{Baselines, EvalConfigs, HighwayMetrics};
@@ -46,64 +46,53 @@ pub const EVAL_CONFIG_DURATION: f64 = 200.0;
 pub const DENSE_TRAFFIC: f64 = 1.5;
 /// Steps between checkpoints unless told otherwise.
 pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
-/// The most evaluation episodes per seed a run takes.
-pub const MAX_EVAL_EPISODES: usize = 100_000;
+pub use crate::MAX_EVAL_EPISODES;
 /// The most seeds a run trains.
 pub const MAX_SEEDS: u64 = 1024;
 /// The most threads a run takes.
 pub const MAX_THREADS: usize = 1024;
 
-/// Options of `reproduce highway-*` and `reproduce highway`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct HighwayArgs {
+/// The options of a highway run as its caller gives them (the command line's `reproduce
+/// highway-*`, the Python binding's keywords); [`HighwayPlan::new`] works out the rest and
+/// checks them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HighwayOptions {
     /// The run folder (default `results/<experiment>`).
-    #[arg(long)]
     pub out: Option<PathBuf>,
     /// Seed of the first training seed; the others follow it.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Training seeds, trained in parallel.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=MAX_SEEDS))]
+    /// Training seeds, trained in parallel: 1 to [`MAX_SEEDS`].
     pub seeds: u64,
     /// Training steps per seed instead of the run's number (for quick runs).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
     /// Evaluation episodes per seed (default: 100 for the study's runs, 300 for highway-best).
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_EVAL_EPISODES as u64))]
     pub eval_episodes: Option<usize>,
-    /// Change one hyperparameter of the agent's preset (`--set batch_size=32`); repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    /// Changes to the agent's preset, each `key=value` with a JSON value (`batch_size=32`).
     pub overrides: Vec<String>,
-    /// Change one key of the training env's config, a JSON value (`--env-set lanes_count=3`); repeatable.
-    #[arg(long = "env-set", value_name = "KEY=VALUE")]
+    /// Changes to the training env's config, each `key=value` with a JSON value
+    /// (`lanes_count=3`).
     pub env_overrides: Vec<String>,
     /// Checkpoint each seed every this many steps, at an episode end; 0 never.
-    #[arg(long, default_value_t = DEFAULT_CHECKPOINT_EVERY)]
     pub checkpoint_every: u64,
     /// Continue an interrupted run from the checkpoints in its folder.
-    #[arg(long)]
     pub resume: bool,
-    /// Stop at the first checkpoint after this step, as an interruption would (for testing --resume).
-    #[arg(long, hide = true)]
+    /// Stop at the first checkpoint after this step, as an interruption would (for testing
+    /// resuming).
     pub stop_after: Option<u64>,
-    /// Train behind the safety shield, storing each vetoed action as a failing transition with this reward.
-    #[arg(long, value_name = "REWARD", conflicts_with = "shield_teacher")]
-    pub shielded_training: Option<f32>,
-    /// Train with the shield as a teacher: the agent's actions are executed, and each one the shield judges unsafe is also stored as a failing transition with this reward.
-    #[arg(long, value_name = "REWARD")]
-    pub shield_teacher: Option<f32>,
-    /// Validate the greedy agent every this many steps and evaluate the best one; 0 never. DQN runs only: highway-best validates after each imitation round and refuses it.
-    #[arg(long)]
+    /// Train with the safety shield, as a guard or a teacher, instead of the run's way.
+    pub shield_training: Option<ShieldTraining>,
+    /// Validate the greedy agent every this many steps and evaluate the best one; 0 never.
+    /// DQN runs only: highway-best validates after each imitation round and refuses it.
     pub validate_every: Option<u64>,
-    /// Threads to train and evaluate on (default: one per core); the results do not depend on it.
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_THREADS as u64))]
+    /// Threads to train and evaluate on, 1 to [`MAX_THREADS`] (default: one per core); the
+    /// results do not depend on it.
     pub threads: Option<usize>,
 }
 
-impl HighwayArgs {
-    /// The command line's defaults with the run folder `out`.
+impl HighwayOptions {
+    /// The defaults (the command line's) with the run folder `out`.
     pub fn new(out: PathBuf) -> Self {
-        HighwayArgs {
+        HighwayOptions {
             out: Some(out),
             seed: 0,
             seeds: 3,
@@ -114,8 +103,7 @@ impl HighwayArgs {
             checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
             resume: false,
             stop_after: None,
-            shielded_training: None,
-            shield_teacher: None,
+            shield_training: None,
             validate_every: None,
             threads: None,
         }
@@ -126,21 +114,6 @@ impl HighwayArgs {
         self.out
             .clone()
             .unwrap_or_else(|| PathBuf::from("results").join(name))
-    }
-
-    /// The shield during training the command line asks for, if any.
-    fn shield_training(&self) -> Option<ShieldTraining> {
-        match (self.shielded_training, self.shield_teacher) {
-            (Some(veto_reward), _) => Some(ShieldTraining {
-                guard: true,
-                veto_reward,
-            }),
-            (None, Some(veto_reward)) => Some(ShieldTraining {
-                guard: false,
-                veto_reward,
-            }),
-            (None, None) => None,
-        }
     }
 }
 
@@ -266,13 +239,14 @@ fn train_seeds<W>(
     shield_training: Option<ShieldTraining>,
     validate_every: Option<u64>,
     watcher: &W,
+    narrator: &dyn Narrator,
 ) -> Result<(Vec<Trained>, f64)>
 where
     W: Sync + ?Sized,
     for<'w> &'w W: TrainObserver,
 {
     let (dqn, train_env, seeds, steps) = (&plan.dqn, &plan.envs.train, &plan.seeds, plan.steps);
-    let progress = TrainProgress::new(steps * seeds.len() as u64);
+    let progress = TrainProgress::new(narrator, steps * seeds.len() as u64);
     let threads = plan.threads.min(seeds.len());
     let context = json!({"experiment": plan.run.name, "env": train_env.to_json(), "dqn": dqn,
                          "shield_training": shield_training.map(|s| format!("{s:?}"))});
@@ -335,7 +309,13 @@ where
 /// Trains every seed by imitation of the planner, one seed after the other, each
 /// collecting on `threads` threads; `watcher` hears each round's validation and the
 /// checkpoint written after it.
-fn imitate_seeds<W>(plan: &HighwayPlan, im: &Imitation, watcher: &W) -> Result<(Vec<Trained>, f64)>
+fn imitate_seeds<W>(
+    plan: &HighwayPlan,
+    im: &Imitation,
+    rounds: &imitation::ImitationPlan,
+    watcher: &W,
+    narrator: &dyn Narrator,
+) -> Result<(Vec<Trained>, f64)>
 where
     W: Sync + ?Sized,
     for<'w> &'w W: TrainObserver,
@@ -344,7 +324,6 @@ where
     let probe = HighwayEnv::new(train_env.clone())?;
     let obs_dim = probe.observation_space().shape().iter().product::<usize>();
     let n_actions = probe.action_space().n;
-    let rounds = imitation::ImitationPlan::new(im, dqn, plan.steps)?;
     let started = Instant::now();
     let mut trained = Vec::new();
     let context = json!({"experiment": plan.run.name, "env": train_env.to_json(), "dqn": dqn,
@@ -359,14 +338,15 @@ where
         let out = imitation::imitate(
             agent.network().clone(),
             train_env,
-            &rounds,
+            rounds,
             seed,
             threads,
             checkpoints.as_ref(),
             |round, labels, m, secs| {
                 let mut watcher = watcher;
                 watcher.validated(seed, labels as u64, m.mean_return)?;
-                println!(
+                say!(
+                    narrator,
                     "  seed {seed}, round {}/{}: validation return {:.2}, crashes {:.1}%, {:.1} m/s ({secs:.0} s)",
                     round + 1,
                     rounds.rounds,
@@ -592,8 +572,10 @@ pub struct HighwayPlan {
     pub dqn: DqnConfig,
     /// The env configs.
     pub envs: EnvConfigs,
-    /// How the networks are trained, with the command line's changes.
+    /// How the networks are trained, with the caller's changes.
     pub trainer: Trainer,
+    /// An imitation run's rounds, worked out from `trainer` once; `None` for a DQN run.
+    pub rounds: Option<imitation::ImitationPlan>,
     /// Checkpoints (DQN runs; an imitation run keeps none).
     pub checkpoints: Checkpoints,
 }
@@ -607,33 +589,27 @@ impl HighwayPlan {
     /// The plan of `run` under `args`, or why `args` are refused: every bound is checked
     /// here, each error names the option and what is allowed. In an imitation run a
     /// `--set` key of [`Imitation`] changes the imitation, any other the network's config.
-    pub fn new(run: &Run, args: &HighwayArgs) -> Result<Self> {
-        // The command line's parser refuses these already; a library caller's arguments too.
-        if !(1..=MAX_SEEDS).contains(&args.seeds) {
-            bail!("seeds = {}: allowed: 1 to {MAX_SEEDS}", args.seeds);
-        }
+    pub fn new(run: &Run, args: &HighwayOptions) -> Result<Self> {
+        // The one check of every count, for the command line and the binding alike.
+        crate::count_within("seeds", args.seeds, MAX_SEEDS)?;
         if args.steps == Some(0) {
             bail!("steps = 0: allowed: at least 1");
         }
-        if let Some(n) = args.eval_episodes
-            && !(1..=MAX_EVAL_EPISODES).contains(&n)
-        {
-            bail!("eval_episodes = {n}: allowed: 1 to {MAX_EVAL_EPISODES}");
+        if let Some(n) = args.eval_episodes {
+            crate::count_within("eval_episodes", n, MAX_EVAL_EPISODES)?;
         }
-        if let Some(n) = args.threads
-            && !(1..=MAX_THREADS).contains(&n)
-        {
-            bail!("threads = {n}: allowed: 1 to {MAX_THREADS}");
+        if let Some(n) = args.threads {
+            crate::count_within("threads", n, MAX_THREADS)?;
         }
         let steps = args.steps.unwrap_or(run.steps);
-        let (dqn, trainer) = match run.trainer {
+        let (dqn, trainer, rounds) = match run.trainer {
             Trainer::Imitation(im) => {
                 imitation_refusals(args)?;
                 let (dqn, im) =
                     crate::overrides::apply_pair(&run.dqn, &im, "imitation", &args.overrides)?;
                 dqn.validate()?;
-                imitation::ImitationPlan::new(&im, &dqn, steps)?;
-                (dqn, Trainer::Imitation(im))
+                let rounds = imitation::ImitationPlan::new(&im, &dqn, steps)?;
+                (dqn, Trainer::Imitation(im), Some(rounds))
             }
             Trainer::Dqn {
                 shield_training,
@@ -646,12 +622,12 @@ impl HighwayPlan {
                     Some(every) => Some(every),
                     None => validate_every,
                 };
-                let shield_training = args.shield_training().or(shield_training);
+                let shield_training = args.shield_training.or(shield_training);
                 let trainer = Trainer::Dqn {
                     shield_training,
                     validate_every,
                 };
-                (dqn, trainer)
+                (dqn, trainer, None)
             }
         };
         let envs = EnvConfigs::new(run, &args.env_overrides)?;
@@ -668,6 +644,7 @@ impl HighwayPlan {
             dqn,
             envs,
             trainer,
+            rounds,
             checkpoints: Checkpoints {
                 every: args.checkpoint_every,
                 resume: args.resume,
@@ -678,14 +655,14 @@ impl HighwayPlan {
 }
 
 /// The options an imitation run cannot honour, refused with the reason.
-fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
+fn imitation_refusals(args: &HighwayOptions) -> Result<()> {
     if args.stop_after.is_some() {
         bail!(
             "highway-best checkpoints after every imitation round: --stop-after applies to \
              the DQN runs only"
         );
     }
-    if args.shielded_training.is_some() || args.shield_teacher.is_some() {
+    if args.shield_training.is_some() {
         bail!(
             "highway-best's teacher is the planner: --shielded-training and --shield-teacher \
              apply to the DQN runs only"
@@ -699,30 +676,23 @@ fn imitation_refusals(args: &HighwayArgs) -> Result<()> {
     Ok(())
 }
 
-/// Checks `args` for `run` as [`run`] does before it writes anything: an error is a bad
-/// option (an unknown `--set` key, a value out of range, an option the run cannot honour).
-pub fn check_args(run: &Run, args: &HighwayArgs) -> Result<()> {
-    HighwayPlan::new(run, args).map(|_| ())
+/// Trains the run on every seed, evaluates and writes the run folder, telling `narrator`.
+pub fn run(
+    run: &Run,
+    args: &HighwayOptions,
+    narrator: &dyn Narrator,
+) -> Result<Summary<HighwayMetrics>> {
+    run_plan(&HighwayPlan::new(run, args)?, &Unobserved, narrator)
 }
 
-/// Trains the run on every seed, evaluates and writes the run folder.
-pub fn run(run: &Run, args: &HighwayArgs) -> Result<Summary<HighwayMetrics>> {
-    run_watched(run, args, &crate::train::Unobserved)
-}
-
-/// [`run`], with `watcher` also told how every seed's training goes (from the seed's
-/// thread: each seed trains on one). An error from it stops the run.
-pub fn run_watched<W>(run: &Run, args: &HighwayArgs, watcher: &W) -> Result<Summary<HighwayMetrics>>
-where
-    W: Sync + ?Sized,
-    for<'w> &'w W: TrainObserver,
-{
-    run_plan(&HighwayPlan::new(run, args)?, watcher)
-}
-
-/// Trains, evaluates and writes the run folder of `plan`, `watcher` told how every seed's
-/// training goes.
-pub fn run_plan<W>(plan: &HighwayPlan, watcher: &W) -> Result<Summary<HighwayMetrics>>
+/// Trains, evaluates and writes the run folder of `plan`. `watcher` is told how every
+/// seed's training goes (from the seed's thread: each seed trains on one), and an error
+/// from it stops the run; `narrator` hears the run's account and progress.
+pub fn run_plan<W>(
+    plan: &HighwayPlan,
+    watcher: &W,
+    narrator: &dyn Narrator,
+) -> Result<Summary<HighwayMetrics>>
 where
     W: Sync + ?Sized,
     for<'w> &'w W: TrainObserver,
@@ -744,18 +714,27 @@ where
     )?;
 
     // Training.
-    println!(
+    say!(
+        narrator,
         "{}: {} ({} seeds, {steps} steps each)",
         run.name,
         run.about,
         seeds.len()
     );
-    let (mut trained, train_seconds) = match &plan.trainer {
-        Trainer::Imitation(im) => imitate_seeds(plan, im, watcher)?,
-        Trainer::Dqn {
-            shield_training,
-            validate_every,
-        } => train_seeds(plan, *shield_training, *validate_every, watcher)?,
+    let (mut trained, train_seconds) = match (&plan.trainer, &plan.rounds) {
+        (Trainer::Imitation(im), Some(rounds)) => {
+            imitate_seeds(plan, im, rounds, watcher, narrator)?
+        }
+        (Trainer::Imitation(_), None) => {
+            bail!("an imitation plan without its rounds: build the plan with HighwayPlan::new")
+        }
+        (
+            Trainer::Dqn {
+                shield_training,
+                validate_every,
+            },
+            _,
+        ) => train_seeds(plan, *shield_training, *validate_every, watcher, narrator)?,
     };
     // With validation, each seed is evaluated with its best-validated network.
     let mut selected_steps = Vec::new();
@@ -766,7 +745,8 @@ where
         }
     }
     let steps_here: u64 = trained.iter().map(|r| r.steps_here).sum();
-    println!(
+    say!(
+        narrator,
         "trained {} seeds x {steps} steps in {train_seconds:.1} s ({:.0} steps/s over all threads{})",
         trained.len(),
         steps_here as f64 / train_seconds,
@@ -784,7 +764,13 @@ where
     if run.gifs
         && let Some(r) = trained.first()
     {
-        output::write_gifs(out, &envs.train, &r.agent, seeds::highway_eval(r.seed))?;
+        output::write_gifs(
+            out,
+            &envs.train,
+            &r.agent,
+            seeds::highway_eval(r.seed),
+            narrator,
+        )?;
     }
 
     // Output.
@@ -809,10 +795,10 @@ where
     let per_seed = output::per_seed_table(&summary.metrics);
     write_atomic(&out.join("per_seed.md"), per_seed.as_bytes())?;
     write_json(&out.join("summary.json"), &summary)?;
-    output::print_table(&summary.metrics);
-    println!("\nper seed:\n{per_seed}");
-    summary.print_checks();
-    println!("results in {}", out.display());
+    output::say_table(&summary.metrics, narrator);
+    say!(narrator, "\nper seed:\n{per_seed}");
+    summary.say_checks(narrator);
+    say!(narrator, "results in {}", out.display());
     Ok(summary)
 }
 
@@ -856,19 +842,20 @@ fn write_training_records(
 /// `reproduce highway`: the three runs, each in `<out>/<run>/`, then one figure of their
 /// training curves (like the study's Figure 3.3.1) and a table of the measures they share.
 pub fn run_all(
-    args: &HighwayArgs,
+    args: &HighwayOptions,
+    narrator: &dyn Narrator,
 ) -> Result<Summary<std::collections::BTreeMap<String, HighwayMetrics>>> {
     let started = Instant::now();
     let out = args.out_for("highway");
     let _lock = create_run_dir(&out)?;
     let mut summaries = Vec::new();
     for r in runs::runs() {
-        let sub = HighwayArgs {
+        let sub = HighwayOptions {
             out: Some(out.join(r.name)),
             ..args.clone()
         };
-        summaries.push((r.name, run(&r, &sub)?));
-        println!();
+        summaries.push((r.name, run(&r, &sub, narrator)?));
+        say!(narrator);
     }
 
     let mut series = Vec::new();
@@ -890,11 +877,12 @@ pub fn run_all(
         summaries.iter().map(|(n, s)| (*n, &s.metrics)).collect();
     let table = output::common_measures_table(&table_runs);
     write_atomic(&out.join("table.md"), table.as_bytes())?;
-    println!("the three runs on a common measure:\n{table}");
+    say!(narrator, "the three runs on a common measure:\n{table}");
 
     let summary = Summary::combine("highway", &summaries, started.elapsed().as_secs_f64());
     write_json(&out.join("summary.json"), &summary)?;
-    println!(
+    say!(
+        narrator,
         "{}: {} of 3 runs passed their checks; results in {}",
         if summary.passed { "PASSED" } else { "FAILED" },
         summaries.iter().filter(|(_, s)| s.passed).count(),
@@ -907,10 +895,10 @@ pub fn run_all(
 mod tests {
     use super::*;
 
-    fn with_set(items: &[&str]) -> HighwayArgs {
-        HighwayArgs {
+    fn with_set(items: &[&str]) -> HighwayOptions {
+        HighwayOptions {
             overrides: items.iter().map(|s| s.to_string()).collect(),
-            ..HighwayArgs::new(PathBuf::from("unused"))
+            ..HighwayOptions::new(PathBuf::from("unused"))
         }
     }
 
@@ -951,60 +939,60 @@ mod tests {
     #[test]
     fn a_library_caller_s_counts_are_checked_as_the_command_line_s() {
         let run = runs::by_name("highway-ddqn").unwrap();
-        let base = HighwayArgs::new(PathBuf::from("unused"));
-        assert!(check_args(&run, &base).is_ok());
+        let base = HighwayOptions::new(PathBuf::from("unused"));
+        assert!(HighwayPlan::new(&run, &base).is_ok());
         for (args, says) in [
             (
-                HighwayArgs {
+                HighwayOptions {
                     seeds: 0,
                     ..base.clone()
                 },
                 "seeds = 0",
             ),
             (
-                HighwayArgs {
+                HighwayOptions {
                     seeds: MAX_SEEDS + 1,
                     ..base.clone()
                 },
                 "seeds = 1025",
             ),
             (
-                HighwayArgs {
+                HighwayOptions {
                     steps: Some(0),
                     ..base.clone()
                 },
                 "steps = 0",
             ),
             (
-                HighwayArgs {
+                HighwayOptions {
                     eval_episodes: Some(0),
                     ..base.clone()
                 },
                 "eval_episodes = 0",
             ),
             (
-                HighwayArgs {
+                HighwayOptions {
                     eval_episodes: Some(MAX_EVAL_EPISODES + 1),
                     ..base.clone()
                 },
                 "eval_episodes = 100001",
             ),
             (
-                HighwayArgs {
+                HighwayOptions {
                     threads: Some(0),
                     ..base.clone()
                 },
                 "threads = 0",
             ),
             (
-                HighwayArgs {
+                HighwayOptions {
                     threads: Some(MAX_THREADS + 1),
                     ..base.clone()
                 },
                 "threads = 1025",
             ),
         ] {
-            let err = check_args(&run, &args).unwrap_err().to_string();
+            let err = HighwayPlan::new(&run, &args).unwrap_err().to_string();
             assert!(err.starts_with(says), "{err}");
         }
     }
@@ -1012,18 +1000,21 @@ mod tests {
     #[test]
     fn a_plan_works_out_the_trainer_once() {
         let run = runs::by_name("highway-ddqn").unwrap();
-        let base = HighwayArgs::new(PathBuf::from("unused"));
-        let plan = |args: &HighwayArgs| HighwayPlan::new(&run, args).unwrap().trainer;
+        let base = HighwayOptions::new(PathBuf::from("unused"));
+        let plan = |args: &HighwayOptions| HighwayPlan::new(&run, args).unwrap().trainer;
         assert_eq!(plan(&base), Trainer::DQN);
         // 0 is never, as training reads it and config.json records it.
-        let never = HighwayArgs {
+        let never = HighwayOptions {
             validate_every: Some(0),
             ..base.clone()
         };
         assert_eq!(plan(&never).validate_every(), None);
-        let every = HighwayArgs {
+        let every = HighwayOptions {
             validate_every: Some(500),
-            shield_teacher: Some(-1.0),
+            shield_training: Some(ShieldTraining {
+                guard: false,
+                veto_reward: -1.0,
+            }),
             ..base.clone()
         };
         assert_eq!(
@@ -1041,18 +1032,30 @@ mod tests {
             (p.seeds, p.steps, p.eval_episodes),
             (vec![0, 1, 2], 20_000, 100)
         );
+        assert!(p.rounds.is_none());
+        // An imitation run's rounds are worked out with the plan, from the changed settings.
+        let best = HighwayPlan::new(&runs::best(), &with_set(&["rounds=4"])).unwrap();
+        let rounds = best.rounds.expect("an imitation plan has its rounds");
+        assert_eq!(rounds.rounds, 4);
+        assert_eq!(
+            rounds.episodes_per_round as u64,
+            best.steps.div_ceil(4).div_ceil(40)
+        );
         assert!(p.threads >= 1);
         let best = runs::best();
         for refused in [
-            HighwayArgs {
+            HighwayOptions {
                 validate_every: Some(500),
                 ..base.clone()
             },
-            HighwayArgs {
-                shielded_training: Some(-1.0),
+            HighwayOptions {
+                shield_training: Some(ShieldTraining {
+                    guard: true,
+                    veto_reward: -1.0,
+                }),
                 ..base.clone()
             },
-            HighwayArgs {
+            HighwayOptions {
                 stop_after: Some(100),
                 ..base.clone()
             },

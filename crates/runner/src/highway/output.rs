@@ -9,6 +9,7 @@ use rl_core::rng_from_seed;
 use safety_shield::{SafetyShield, ShieldConfig, ShieldedPolicy};
 
 use super::metrics::HighwayMetrics;
+use crate::narrate::{Narrator, say};
 use crate::plot::{Series, line_chart};
 use crate::rollout::{Measures, play, record_gif};
 use crate::seeds;
@@ -22,7 +23,13 @@ const GIF_SEARCH_EPISODES: usize = 100;
 /// One evaluation episode of the greedy agent, without and with the shield, as GIFs: the
 /// first of the evaluation seeds from `seed` in which the shield changes an action (so
 /// the two differ), or the first one if it never does.
-pub fn write_gifs(out: &Path, config: &HighwayConfig, agent: &Dqn, seed: u64) -> Result<()> {
+pub fn write_gifs(
+    out: &Path,
+    config: &HighwayConfig,
+    agent: &Dqn,
+    seed: u64,
+    narrator: &dyn Narrator,
+) -> Result<()> {
     let greedy = GreedyPolicy::new(agent.network().clone());
     let mut env = HighwayEnv::new(config.clone())?;
     // The greedy policy and the shield draw nothing from the generator.
@@ -37,13 +44,17 @@ pub fn write_gifs(out: &Path, config: &HighwayConfig, agent: &Dqn, seed: u64) ->
             break;
         }
     }
-    println!("drawing evaluation episode {chosen} with and without the shield");
+    say!(
+        narrator,
+        "drawing evaluation episode {chosen} with and without the shield"
+    );
     record_gif(
         &mut env,
         &mut greedy.clone(),
         chosen,
         &mut rng,
         &out.join("episode.gif"),
+        narrator,
     )?;
     let mut shielded = ShieldedPolicy::new(greedy, SafetyShield::new(ShieldConfig::default())?);
     record_gif(
@@ -52,6 +63,7 @@ pub fn write_gifs(out: &Path, config: &HighwayConfig, agent: &Dqn, seed: u64) ->
         chosen,
         &mut rng,
         &out.join("episode_shielded.gif"),
+        narrator,
     )
 }
 
@@ -152,16 +164,27 @@ pub fn mean_curve(curves: &[Vec<(f64, f64)>]) -> Vec<(f64, f64, f64, f64)> {
         .collect()
 }
 
-/// Prints the run's evaluation table.
-pub fn print_table(m: &HighwayMetrics) {
-    println!(
+/// Tells the run's evaluation table.
+pub fn say_table(m: &HighwayMetrics, narrator: &dyn Narrator) {
+    say!(
+        narrator,
         "\n{:<38} {:>9} {:>8} {:>8} {:>10} {:>8}",
-        "policy / configuration", "episodes", "return", "crash", "speed m/s", "length"
+        "policy / configuration",
+        "episodes",
+        "return",
+        "crash",
+        "speed m/s",
+        "length"
     );
     let row = |name: &str, e: &Measures| {
-        println!(
+        say!(
+            narrator,
             "{name:<38} {:>9} {:>8.2} {:>8.3} {:>10.2} {:>8.1}",
-            e.episodes, e.mean_return, e.crash_rate, e.mean_speed, e.mean_length
+            e.episodes,
+            e.mean_return,
+            e.crash_rate,
+            e.mean_speed,
+            e.mean_length
         )
     };
     row("agent, training config", &m.eval);

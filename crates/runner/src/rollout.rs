@@ -16,6 +16,8 @@ use env_highway::{Driving, HighwayEnv};
 use rl_core::{Env, EnvPolicy, Episode, Rng, StepObserver};
 use serde::{Deserialize, Serialize};
 
+#[cfg(feature = "full")]
+use crate::narrate::{Narrator, say};
 use crate::seeds;
 
 /// Plays `episodes` episodes of `policy`, resetting `env` from `first_seed`, `first_seed + 1`, ...
@@ -38,13 +40,14 @@ where
 
 #[cfg(feature = "full")]
 /// Plays one highway episode from reset seed `seed` and writes every simulation frame into
-/// an animated GIF played at real time.
+/// an animated GIF played at real time, telling `narrator` where.
 pub fn record_gif<P: EnvPolicy<HighwayEnv> + ?Sized>(
     env: &mut HighwayEnv,
     policy: &mut P,
     seed: u64,
     rng: &mut Rng,
     path: &Path,
+    narrator: &dyn Narrator,
 ) -> Result<()> {
     use env_highway::render::GifRecorder;
     let obs = env.reset(Some(seed));
@@ -62,7 +65,7 @@ pub fn record_gif<P: EnvPolicy<HighwayEnv> + ?Sized>(
     let fps = f64::from(env.config().simulation_frequency);
     gif.save_gif(path, fps)
         .with_context(|| format!("writing {}", path.display()))?;
-    println!("wrote {} frames to {}", gif.len(), path.display());
+    say!(narrator, "wrote {} frames to {}", gif.len(), path.display());
     Ok(())
 }
 

@@ -10,11 +10,11 @@ use std::time::Instant;
 use agent_dqn::{Dqn, DqnConfig, GreedyPolicy};
 use anyhow::{Context, Result};
 use env_cartpole::{CartPole, CartPoleConfig};
-use indicatif::ProgressBar;
 use rl_core::{Episode, rng_from_seed};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use crate::narrate::{Narrator, Progress, say};
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
 use crate::rollout::{Measures, play};
@@ -40,30 +40,27 @@ const CHECK_EPISODES: usize = 100;
 /// at the first check of 475 was measured at 474.4 on the final evaluation.
 const STOP_RETURN: f64 = 490.0;
 
-/// Options of `reproduce cartpole`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct CartPoleArgs {
+pub use crate::MAX_EVAL_EPISODES;
+
+/// The options of a CartPole run (the command line's `reproduce cartpole`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CartPoleOptions {
     /// The run folder.
-    #[arg(long, default_value = "results/cartpole")]
     pub out: PathBuf,
     /// Seed of the run.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Training episodes at most (the study's 1000 unless changed).
-    #[arg(long)]
     pub episodes: Option<usize>,
-    /// Final greedy evaluation episodes.
-    #[arg(long, default_value_t = 100)]
+    /// Final greedy evaluation episodes, 1 to [`MAX_EVAL_EPISODES`].
     pub eval_episodes: usize,
     /// Change one hyperparameter of the `study_cartpole()` preset (`--set batch_size=32`); repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
 }
 
-impl CartPoleArgs {
+impl CartPoleOptions {
     /// The command line's defaults with the run folder `out`.
     pub fn new(out: PathBuf) -> Self {
-        CartPoleArgs {
+        CartPoleOptions {
             out,
             seed: 0,
             episodes: None,
@@ -120,10 +117,10 @@ struct EpisodeLine {
     updates: u64,
 }
 
-/// Writes each training episode to `metrics.jsonl` and moves the bar.
+/// Writes each training episode to `metrics.jsonl` and tells the progress.
 struct Lines<'a> {
     metrics: JsonLines,
-    bar: &'a ProgressBar,
+    progress: &'a dyn Progress,
     episodes: usize,
 }
 
@@ -139,8 +136,8 @@ impl TrainObserver for Lines<'_> {
             updates: end.agent.updates(),
             mean_loss: end.mean_loss,
         })?;
-        self.bar.set_position(self.episodes as u64);
-        self.bar.set_message(format!(
+        self.progress.advance(1);
+        self.progress.note(&format!(
             "return {:.0}, epsilon {:.3}",
             end.record.ret,
             end.agent.epsilon()
@@ -153,7 +150,7 @@ impl TrainObserver for Lines<'_> {
 /// the greedy policy.
 struct SolvedCheck<'a> {
     seed: u64,
-    bar: &'a ProgressBar,
+    narrator: &'a dyn Narrator,
     last_check: usize,
     solved_at: Option<usize>,
     stopped_at: Option<usize>,
@@ -174,9 +171,10 @@ impl StopRule for SolvedCheck<'_> {
         let first = seeds::cartpole_check(self.seed, done as u64 - 1);
         let outcomes = greedy_episodes(agent, CHECK_EPISODES, first)?;
         let mean = outcomes.iter().map(|o| o.episode_return).sum::<f64>() / outcomes.len() as f64;
-        self.bar.println(format!(
+        say!(
+            self.narrator,
             "episode {done}: greedy check {mean:.1} over {CHECK_EPISODES} episodes"
-        ));
+        );
         if mean >= SOLVED_RETURN && self.solved_at.is_none() {
             self.solved_at = Some(done);
         }
@@ -198,7 +196,7 @@ fn greedy_episodes(agent: &Dqn, episodes: usize, first: u64) -> Result<Vec<Episo
 }
 
 /// Trains until solved or out of episodes, evaluates on fresh seeds and writes the run folder.
-pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
+pub fn run(args: &CartPoleOptions, narrator: &dyn Narrator) -> Result<Summary<CartPoleMetrics>> {
     let started = Instant::now();
     let expected = Expected::parse(EXPECTED, "cartpole")?;
 
@@ -209,6 +207,7 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     let episodes = args.episodes.unwrap_or(STUDY_EPISODES);
     config.total_timesteps = (episodes * 500) as u64;
     config.validate()?;
+    crate::count_within("eval_episodes", args.eval_episodes, MAX_EVAL_EPISODES)?;
     let _lock = create_run_dir(&args.out)?;
     write_json(
         &args.out.join("config.json"),
@@ -218,11 +217,14 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     )?;
 
     // Training: the shared DQN loop, stopped early once the greedy policy is solved.
-    println!(
+    say!(
+        narrator,
         "CartPole-v1: training the study's DQN ({:?} hidden, batch {}, memory {}) for up to {episodes} episodes",
-        config.hidden_layers, config.batch_size, config.buffer_size
+        config.hidden_layers,
+        config.batch_size,
+        config.buffer_size
     );
-    let bar = crate::progress::bar(episodes as u64, "episodes");
+    let progress = narrator.progress(episodes as u64, "episodes");
     let plan = TrainPlan {
         seeds: TrainSeeds::cartpole(args.seed),
         steps: config.total_timesteps,
@@ -234,14 +236,14 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     };
     let mut check = SolvedCheck {
         seed: args.seed,
-        bar: &bar,
+        narrator,
         last_check: 0,
         solved_at: None,
         stopped_at: None,
     };
     let mut lines = Lines {
         metrics: JsonLines::create(&args.out.join("metrics.jsonl"))?,
-        bar: &bar,
+        progress: progress.as_ref(),
         episodes: 0,
     };
     let train_started = Instant::now();
@@ -257,7 +259,7 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
         &mut lines,
     )?;
     let train_seconds = train_started.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    progress.finish();
     lines.metrics.finish()?;
     let Outcome::Finished(trained) = outcome else {
         unreachable!("a run without checkpoints never stops at one")
@@ -266,7 +268,8 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
     let returns: Vec<f64> = trained.episodes.iter().map(|e| e.ret).collect();
     let (solved_at, stopped_at) = (check.solved_at, check.stopped_at);
     let updates_per_second = agent.updates() as f64 / train_seconds;
-    println!(
+    say!(
+        narrator,
         "trained {} episodes, {} steps, {} updates in {train_seconds:.1} s ({updates_per_second:.0} updates/s){}",
         returns.len(),
         agent.steps(),
@@ -317,12 +320,15 @@ pub fn run(args: &CartPoleArgs) -> Result<Summary<CartPoleMetrics>> {
         started.elapsed().as_secs_f64(),
     )?;
     write_json(&args.out.join("summary.json"), &summary)?;
-    println!(
+    say!(
+        narrator,
         "\ngreedy evaluation over {} fresh episodes: mean return {:.1} +- {:.1} (solved at >= {SOLVED_RETURN}; the study: \"high reward consistently after 300 episodes\")",
-        eval.episodes, eval.mean_return, eval.std_return
+        eval.episodes,
+        eval.mean_return,
+        eval.std_return
     );
-    summary.print_checks();
-    println!("results in {}", args.out.display());
+    summary.say_checks(narrator);
+    say!(narrator, "results in {}", args.out.display());
     Ok(summary)
 }
 

@@ -17,6 +17,7 @@ use rl_core::{
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use crate::narrate::{Narrator, say};
 use crate::plot::{Series, line_chart, moving_average};
 use crate::report::{Expected, JsonLines, Summary, create_run_dir, write_json};
 use crate::seeds;
@@ -42,27 +43,25 @@ const BLOCK: usize = 100;
 
 const EXPECTED: &str = include_str!("../../../data/expected/taxi.json");
 
-/// Options of `reproduce taxi`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct TaxiArgs {
+pub use crate::MAX_EVAL_EPISODES;
+
+/// The options of a Taxi run (the command line's `reproduce taxi`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaxiOptions {
     /// The run folder.
-    #[arg(long, default_value = "results/taxi")]
     pub out: PathBuf,
     /// Seed of the training run; evaluation uses seeds derived from it.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Training episodes (the study's 100,000 unless changed, for smoke runs).
-    #[arg(long)]
     pub episodes: Option<usize>,
-    /// Evaluation episodes per agent (the study's 100).
-    #[arg(long, default_value_t = 100)]
+    /// Evaluation episodes per agent (the study's 100), 1 to [`MAX_EVAL_EPISODES`].
     pub eval_episodes: usize,
 }
 
-impl TaxiArgs {
+impl TaxiOptions {
     /// The command line's defaults with the run folder `out`.
     pub fn new(out: PathBuf) -> Self {
-        TaxiArgs {
+        TaxiOptions {
             out,
             seed: 0,
             episodes: None,
@@ -209,7 +208,7 @@ fn evaluate_all_starts(policy: &mut impl Policy<usize, usize>, rng: &mut Rng) ->
 }
 
 /// Trains, evaluates, compares with the study and writes the run folder.
-pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
+pub fn run(args: &TaxiOptions, narrator: &dyn Narrator) -> Result<Summary<TaxiMetrics>> {
     let started = Instant::now();
     let expected = Expected::parse(EXPECTED, "taxi")?;
 
@@ -219,6 +218,7 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
         config.episodes = episodes;
     }
     config.validate()?;
+    crate::count_within("eval_episodes", args.eval_episodes, MAX_EVAL_EPISODES)?;
     let _lock = create_run_dir(&args.out)?;
     write_json(
         &args.out.join("config.json"),
@@ -234,11 +234,12 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
     let mut learner = QLearning::new(config.clone(), QTable::zeros(500, 6, "Taxi-v3"));
 
     // Training loop.
-    println!(
+    say!(
+        narrator,
         "Taxi-v3: training Q-learning for {} episodes (study: Table 1.1)",
         config.episodes
     );
-    let bar = crate::progress::bar(config.episodes as u64, "episodes");
+    let progress = narrator.progress(config.episodes as u64, "episodes");
     let mut returns = Vec::with_capacity(config.episodes);
     let mut metrics = JsonLines::create(&args.out.join("metrics.jsonl"))?;
     let (mut block_return, mut block_length, mut block_delta) = (0.0, 0usize, 0f64);
@@ -256,15 +257,16 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
                 "episode": episode + 1, "mean_return": block_return / n, "mean_length": block_length as f64 / n,
                 "epsilon": s.epsilon, "max_delta": block_delta, "steps": learner.steps_done()}))?;
             (block_return, block_length, block_delta) = (0.0, 0, 0.0);
-            bar.set_position(episode as u64 + 1);
+            progress.advance((episode % BLOCK + 1) as u64);
         }
     }
     let train_seconds = train_started.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    progress.finish();
     metrics.finish()?;
     let train_steps = learner.steps_done();
     let steps_per_second = train_steps as f64 / train_seconds;
-    println!(
+    say!(
+        narrator,
         "trained {} episodes, {train_steps} steps in {train_seconds:.3} s ({:.1} M steps/s)",
         config.episodes,
         steps_per_second / 1e6
@@ -367,17 +369,21 @@ pub fn run(args: &TaxiArgs) -> Result<Summary<TaxiMetrics>> {
 
     let summary = Summary::new("taxi", &expected, metrics, started.elapsed().as_secs_f64())?;
     write_json(&args.out.join("summary.json"), &summary)?;
-    print_tables(
-        &q_agent,
-        &random_agent,
-        &greedy_all,
-        &optimal_all,
-        &q328,
-        &opt328,
-        plateau,
+    say!(
+        narrator,
+        "{}",
+        tables(
+            &q_agent,
+            &random_agent,
+            &greedy_all,
+            &optimal_all,
+            &q328,
+            &opt328,
+            plateau,
+        )
     );
-    summary.print_checks();
-    println!("results in {}", args.out.display());
+    summary.say_checks(narrator);
+    say!(narrator, "results in {}", args.out.display());
     Ok(summary)
 }
 
@@ -394,7 +400,7 @@ fn plateau_episode(returns: &[f64]) -> usize {
         .map_or(returns.len(), |(i, _)| i + 1)
 }
 
-fn print_tables(
+fn tables(
     q: &TripMeasures,
     random: &TripMeasures,
     greedy_all: &TripMeasures,
@@ -402,69 +408,51 @@ fn print_tables(
     q328: &[f64],
     opt328: &[f64],
     plateau: usize,
-) {
+) -> String {
     let fmt6 = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:>7.2}"))
             .collect::<Vec<_>>()
             .join(" ")
     };
-    println!(
-        "\nTable 1.2: Q-values of state {STATE_328}   [south   north    east    west  pickup dropoff]"
-    );
-    println!(
-        "  study                           {}",
-        fmt6(&STUDY_Q_VALUES_STATE_328)
-    );
-    println!("  ours                            {}", fmt6(q328));
-    println!("  exact optimum (gamma 0.95)      {}", fmt6(opt328));
-
-    println!(
-        "\nTable 1.3: over {} episodes           penalties/ep  timesteps/trip  reward/move",
-        q.episodes
-    );
     let row =
-        |name: &str, p: f64, t: f64, r: f64| println!("  {name:<34} {p:>12.2} {t:>15.2} {r:>12.3}");
-    row(
-        "study, Q-learning agent",
-        STUDY_Q_AGENT[0],
-        STUDY_Q_AGENT[1],
-        STUDY_Q_AGENT[2],
-    );
-    row(
-        "ours, Q-learning agent",
-        q.penalties_per_episode,
-        q.timesteps_per_trip,
-        q.rewards_per_move,
-    );
-    row(
-        "study, random agent",
-        STUDY_RANDOM_AGENT[0],
-        STUDY_RANDOM_AGENT[1],
-        STUDY_RANDOM_AGENT[2],
-    );
-    row(
-        "ours, random agent",
-        random.penalties_per_episode,
-        random.timesteps_per_trip,
-        random.rewards_per_move,
-    );
-    println!("  over all {} start states:", greedy_all.episodes);
-    row(
-        "ours, Q-learning agent",
-        greedy_all.penalties_per_episode,
-        greedy_all.timesteps_per_trip,
-        greedy_all.rewards_per_move,
-    );
-    row(
-        "exact optimum",
-        optimal_all.penalties_per_episode,
-        optimal_all.timesteps_per_trip,
-        optimal_all.rewards_per_move,
-    );
-    println!(
-        "  mean return over all starts: ours {:.3}, optimum {:.3}",
-        greedy_all.mean_return, optimal_all.mean_return
-    );
-    println!("\nreward curve reaches its top at episode {plateau} (study: about 600)");
+        |name: &str, p: f64, t: f64, r: f64| format!("  {name:<34} {p:>12.2} {t:>15.2} {r:>12.3}");
+    let trips = |name: &str, m: &TripMeasures| {
+        row(
+            name,
+            m.penalties_per_episode,
+            m.timesteps_per_trip,
+            m.rewards_per_move,
+        )
+    };
+    let [p, t, r] = STUDY_Q_AGENT;
+    let [rp, rt, rr] = STUDY_RANDOM_AGENT;
+    [
+        format!(
+            "\nTable 1.2: Q-values of state {STATE_328}   [south   north    east    west  pickup dropoff]"
+        ),
+        format!(
+            "  study                           {}",
+            fmt6(&STUDY_Q_VALUES_STATE_328)
+        ),
+        format!("  ours                            {}", fmt6(q328)),
+        format!("  exact optimum (gamma 0.95)      {}", fmt6(opt328)),
+        format!(
+            "\nTable 1.3: over {} episodes           penalties/ep  timesteps/trip  reward/move",
+            q.episodes
+        ),
+        row("study, Q-learning agent", p, t, r),
+        trips("ours, Q-learning agent", q),
+        row("study, random agent", rp, rt, rr),
+        trips("ours, random agent", random),
+        format!("  over all {} start states:", greedy_all.episodes),
+        trips("ours, Q-learning agent", greedy_all),
+        trips("exact optimum", optimal_all),
+        format!(
+            "  mean return over all starts: ours {:.3}, optimum {:.3}",
+            greedy_all.mean_return, optimal_all.mean_return
+        ),
+        format!("\nreward curve reaches its top at episode {plateau} (study: about 600)"),
+    ]
+    .join("\n")
 }

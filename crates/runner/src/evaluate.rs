@@ -11,25 +11,32 @@ use safety_shield::{SafetyShield, ShieldedPolicy};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use crate::narrate::Narrator;
 use crate::report::read_sealed_json;
 use crate::rollout::{Measured, Measures, play, record_gif};
 
 /// The environments `evaluate` can run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EnvId {
     /// Taxi-v3.
     Taxi,
     /// CartPole-v1.
     Cartpole,
     /// highway-env's highway-v0.
-    #[value(name = "highway-v0")]
     HighwayV0,
     /// highway-env's highway-fast-v0.
-    #[value(name = "highway-fast-v0")]
     HighwayFastV0,
 }
 
 impl EnvId {
+    /// Every one, in the order `--help` lists them.
+    pub const ALL: [EnvId; 4] = [
+        EnvId::Taxi,
+        EnvId::Cartpole,
+        EnvId::HighwayV0,
+        EnvId::HighwayFastV0,
+    ];
+
     /// The name as written on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -42,6 +49,19 @@ impl EnvId {
 
     fn is_highway(self) -> bool {
         matches!(self, EnvId::HighwayV0 | EnvId::HighwayFastV0)
+    }
+}
+
+impl std::str::FromStr for EnvId {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        EnvId::ALL
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = EnvId::ALL.iter().map(|e| e.name()).collect();
+                format!("unknown env `{s}`: one of {}", names.join(", "))
+            })
     }
 }
 
@@ -118,47 +138,43 @@ impl std::str::FromStr for FixedPolicy {
     }
 }
 
-/// Options of `evaluate`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct EvaluateArgs {
+/// What plays the evaluation episodes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EvalPolicy {
+    /// A built-in policy.
+    Fixed(FixedPolicy),
+    /// A saved DQN agent (a `model_seed*` folder of a run), played greedily.
+    Agent(PathBuf),
+}
+
+/// The most episodes one evaluation plays.
+pub const MAX_EVAL_EPISODES: u64 = 100_000_000;
+
+/// What an evaluation plays, where and how often (the command line's `evaluate`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateOptions {
     /// The environment.
-    #[arg(long, value_enum)]
     pub env: EnvId,
-    /// `random`, `idle`, `actions:A,B,C` (the last action repeated; restarted every episode)
-    /// or `planner[:BUDGET]` (highway: tree search on copies of the env, BUDGET env steps per
-    /// decision, default 100).
-    #[arg(long, required_unless_present = "agent", conflicts_with = "agent")]
-    pub policy: Option<FixedPolicy>,
-    /// A saved DQN agent (a `model_seed*` folder of a run) to play greedily.
-    #[arg(long)]
-    pub agent: Option<PathBuf>,
+    /// The policy.
+    pub policy: EvalPolicy,
     /// Pass every action through the safety shield (highway envs).
-    #[arg(long)]
     pub shield: bool,
-    /// Episodes to play.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    /// Episodes to play, 1 to [`MAX_EVAL_EPISODES`].
     pub episodes: u64,
     /// Seed of the first episode and of the policy's generator.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// An environment config as a JSON object (a highway-env config dict for highway).
-    #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Where to write the summary (printed to stdout as well).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
     /// Write an animated GIF of the first episode (highway envs).
-    #[arg(long)]
     pub gif: Option<PathBuf>,
 }
 
-impl EvaluateArgs {
+impl EvaluateOptions {
     /// The policy as the summary names it: as given, or `agent:<folder>`, with `+shield`.
     pub fn policy_text(&self) -> String {
-        let text = match (&self.policy, &self.agent) {
-            (_, Some(dir)) => format!("agent:{}", dir.display()),
-            (Some(p), None) => p.to_string(),
-            (None, None) => String::new(),
+        let text = match &self.policy {
+            EvalPolicy::Agent(dir) => format!("agent:{}", dir.display()),
+            EvalPolicy::Fixed(p) => p.to_string(),
         };
         if self.shield {
             format!("{text}+shield")
@@ -296,7 +312,7 @@ fn read_config(path: Option<&Path>) -> Result<Map<String, Value>> {
 fn timed_play<E, P, O>(
     env: &mut E,
     policy: &mut P,
-    args: &EvaluateArgs,
+    args: &EvaluateOptions,
     rng: &mut Rng,
     observer: O,
 ) -> Result<(Measures, f64)>
@@ -358,21 +374,29 @@ impl Driver {
 fn record_and_play<P: EnvPolicy<HighwayEnv> + Clone>(
     env: &mut HighwayEnv,
     mut policy: P,
-    args: &EvaluateArgs,
+    args: &EvaluateOptions,
     rng: &mut Rng,
+    narrator: &dyn Narrator,
 ) -> Result<(Measures, f64, P)> {
     if let Some(path) = &args.gif {
         // A copy of the fresh policy with a generator of its own plays the GIF's episode,
         // so that the evaluation is the same with and without it.
         let mut gif_rng = rng_from_seed(args.seed);
-        record_gif(env, &mut policy.clone(), args.seed, &mut gif_rng, path)?;
+        record_gif(
+            env,
+            &mut policy.clone(),
+            args.seed,
+            &mut gif_rng,
+            path,
+            narrator,
+        )?;
     }
     let (measures, seconds) = timed_play(env, &mut policy, args, rng, CrashAndSpeed)?;
     Ok((measures, seconds, policy))
 }
 
 /// Runs `evaluate` and returns the summary.
-pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
+pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummary> {
     let config = read_config(args.config.as_deref())?;
     let mut rng = rng_from_seed(args.seed);
     let env_name = args.env.name();
@@ -382,7 +406,8 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
     if args.shield && !args.env.is_highway() {
         bail!("--shield guards highway agents only; {env_name} has no shield");
     }
-    if args.agent.is_some() && args.env == EnvId::Taxi {
+    crate::count_within("episodes", args.episodes, MAX_EVAL_EPISODES)?;
+    if matches!(args.policy, EvalPolicy::Agent(_)) && args.env == EnvId::Taxi {
         bail!("--agent loads DQN agents (highway, cartpole); a taxi agent is a Q-table");
     }
     let mut shield_rate = None;
@@ -397,13 +422,10 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             reject_unknown(&config, &["is_rainy", "fickle_passenger"], env_name)?;
             let mut env = env_taxi::make(taxi);
             let space = *env.action_space();
-            let mut policy = fixed(
-                args.policy.as_ref().expect("clap requires it"),
-                space,
-                space.n,
-                None,
-                env_name,
-            )?;
+            let EvalPolicy::Fixed(policy) = &args.policy else {
+                bail!("--agent loads DQN agents (highway, cartpole); a taxi agent is a Q-table");
+            };
+            let mut policy = fixed(policy, space, space.n, None, env_name)?;
             timed_play(&mut env, &mut policy, args, &mut rng, ())?
         }
         EnvId::Cartpole => {
@@ -414,41 +436,41 @@ pub fn run(args: &EvaluateArgs) -> Result<EvalSummary> {
             reject_unknown(&config, &["sutton_barto_reward"], env_name)?;
             let mut env = env_cartpole::CartPole::new(cartpole);
             let space = *env.action_space();
-            let mut policy: Box<dyn Policy<[f32; 4], usize>> = match (&args.agent, &args.policy) {
-                (Some(dir), _) => Box::new(agent_policy(dir, 4, space.n, env_name)?),
-                (None, Some(p)) => Box::new(fixed(p, space, space.n, None, env_name)?),
-                (None, None) => bail!("give --policy or --agent"),
+            let mut policy: Box<dyn Policy<[f32; 4], usize>> = match &args.policy {
+                EvalPolicy::Agent(dir) => Box::new(agent_policy(dir, 4, space.n, env_name)?),
+                EvalPolicy::Fixed(p) => Box::new(fixed(p, space, space.n, None, env_name)?),
             };
             timed_play(&mut env, &mut *policy, args, &mut rng, ())?
         }
         EnvId::HighwayV0 | EnvId::HighwayFastV0 => {
             let mut highway = env_highway::HighwayConfig::for_env_id(env_name)?;
-            if let Some(dir) = &args.agent {
+            if let EvalPolicy::Agent(dir) = &args.policy {
                 highway = with_agent_interface(highway, dir)?;
             }
             let highway = highway.updated(&Value::Object(config))?;
             let mut env = HighwayEnv::new(highway)?;
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let (obs_dim, n) = (env.observation_space().flat_dim(), env.action_space().n);
-            let driver = match (&args.agent, &args.policy) {
-                (Some(dir), _) => Driver::Agent(agent_policy(dir, obs_dim, n, env_name)?),
-                (None, Some(FixedPolicy::Planner(budget))) => {
+            let driver = match &args.policy {
+                EvalPolicy::Agent(dir) => Driver::Agent(agent_policy(dir, obs_dim, n, env_name)?),
+                EvalPolicy::Fixed(FixedPolicy::Planner(budget)) => {
                     let budget = budget.unwrap_or(DEFAULT_PLANNER_BUDGET);
                     Driver::Planner(Box::new(Planner::new(PlannerConfig::with_budget(budget))?))
                 }
-                (None, Some(p)) => Driver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?),
-                (None, None) => bail!("give --policy or --agent"),
+                EvalPolicy::Fixed(p) => {
+                    Driver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?)
+                }
             };
             if args.shield {
                 let shielded = ShieldedPolicy::new(driver, SafetyShield::new(Default::default())?);
                 let (measures, seconds, shielded) =
-                    record_and_play(&mut env, shielded, args, &mut rng)?;
+                    record_and_play(&mut env, shielded, args, &mut rng, narrator)?;
                 shield_rate = Some(shielded.shield.stats().intervention_rate());
                 planner_steps = shielded.policy.planner_steps();
                 (measures, seconds)
             } else {
                 let (measures, seconds, driver) =
-                    record_and_play(&mut env, driver, args, &mut rng)?;
+                    record_and_play(&mut env, driver, args, &mut rng, narrator)?;
                 planner_steps = driver.planner_steps();
                 (measures, seconds)
             }

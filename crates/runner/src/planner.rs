@@ -16,6 +16,7 @@ use rl_core::{Env, Episode, FnPolicy, play_episode, rng_from_seed};
 use serde::{Deserialize, Serialize};
 
 use crate::highway::parallel::map_on_threads;
+use crate::narrate::{Narrator, say};
 use crate::report::{Expected, Summary, create_run_dir, write_atomic, write_json};
 use crate::rollout::{Measures, play};
 use crate::seeds;
@@ -27,27 +28,27 @@ const EXPECTED: &str = include_str!("../../../data/expected/highway-planner.json
 /// machine), within the 20 ms per decision a planner may take; 200 doubles that.
 pub const DEFAULT_BUDGETS: [usize; 3] = [25, 50, 100];
 
-/// Options of `reproduce highway-planner`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct PlannerArgs {
+/// The most evaluation episodes per budget.
+pub const MAX_EPISODES: u64 = 1_000_000;
+
+/// The options of the planner's run (the command line's `reproduce highway-planner`).
+/// [`run`] checks them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerOptions {
     /// The run folder.
-    #[arg(long, default_value = "results/highway-planner")]
     pub out: PathBuf,
     /// Seed of the run: the evaluation episodes start at its evaluation seed.
-    #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Evaluation episodes per budget.
-    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub episodes: u64,
     /// The budgets in env steps per decision, comma-separated (each 5 to 1,000,000).
-    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_BUDGETS)]
     pub budgets: Vec<usize>,
 }
 
-impl PlannerArgs {
+impl PlannerOptions {
     /// The command line's defaults with the run folder `out`.
     pub fn new(out: PathBuf) -> Self {
-        PlannerArgs {
+        PlannerOptions {
             out,
             seed: 0,
             episodes: 300,
@@ -179,9 +180,10 @@ pub fn table(m: &PlannerMetrics) -> String {
 }
 
 /// Runs `reproduce highway-planner`.
-pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
+pub fn run(args: &PlannerOptions, narrator: &dyn Narrator) -> Result<Summary<PlannerMetrics>> {
     let started = Instant::now();
     let expected = Expected::parse(EXPECTED, "highway-planner")?;
+    crate::count_within("episodes", args.episodes, MAX_EPISODES)?;
     if args.budgets.is_empty() {
         bail!("--budgets needs at least one budget");
     }
@@ -198,7 +200,8 @@ pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
     let env_config = HighwayConfig::highway_v0();
     let first_seed = seeds::highway_eval(args.seed);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!(
+    say!(
+        narrator,
         "highway-planner: {} episodes per budget from seed {first_seed}, on {threads} threads",
         args.episodes
     );
@@ -220,9 +223,14 @@ pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
             decisions_per_second: decisions / seconds.max(1e-12),
             ms_per_decision: seconds / decisions * 1e3,
         };
-        println!(
+        say!(
+            narrator,
             "  budget {:>5}: return {:.2}, crash rate {:.3}, speed {:.2} m/s, {:.1} ms per decision",
-            b.budget, b.eval.mean_return, b.eval.crash_rate, b.eval.mean_speed, b.ms_per_decision
+            b.budget,
+            b.eval.mean_return,
+            b.eval.crash_rate,
+            b.eval.mean_speed,
+            b.ms_per_decision
         );
         budgets.push(b);
     }
@@ -256,7 +264,7 @@ pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
     };
     let table = table(&metrics);
     write_atomic(&args.out.join("table.md"), table.as_bytes())?;
-    println!("\n{table}");
+    say!(narrator, "\n{table}");
     let summary = Summary::new(
         "highway-planner",
         &expected,
@@ -264,7 +272,7 @@ pub fn run(args: &PlannerArgs) -> Result<Summary<PlannerMetrics>> {
         started.elapsed().as_secs_f64(),
     )?;
     write_json(&args.out.join("summary.json"), &summary)?;
-    summary.print_checks();
-    println!("results in {}", args.out.display());
+    summary.say_checks(narrator);
+    say!(narrator, "results in {}", args.out.display());
     Ok(summary)
 }
