@@ -17,6 +17,9 @@ pub enum Error {
     /// A golden file is malformed.
     #[error("golden file: {0}")]
     Golden(String),
+    /// A road network or a lane is malformed, or a lane asked of it is not there.
+    #[error("road network: {0}")]
+    Network(String),
     /// Writing a picture or a file failed.
     #[error("io: {0}")]
     Io(String),

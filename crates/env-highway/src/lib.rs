@@ -4,10 +4,16 @@
 //! The ego vehicle drives on a straight multi-lane highway among traffic driven
 //! by the Intelligent Driver Model (longitudinal) and MOBIL (lane changes). It is
 //! rewarded for driving fast, on the rightmost lanes, and without collisions.
-//! The code follows the reference's split: [`road`] (lanes, network), [`vehicle`]
-//! (kinematics and controllers), [`behavior`] (IDM, MOBIL), [`traffic`] (the road
-//! with its vehicles: one simulation frame, neighbour search, collisions) and
-//! [`mod@env`] (scene creation, observation, action, reward, episode ends).
+//! Under the scenarios to come: [`lanes`] (every lane kind of highway-env's scenarios) and
+//! [`network`] (its road network of named nodes), replayed against the reference by
+//! [`network_golden`], and [`scenarios`] (merge, roundabout, exit, two-way, u-turn: so far
+//! their roads).
+//!
+//! The code follows the reference's split, each module built on those before it:
+//! [`road`] (lanes, network), [`vehicle`] (kinematics and controllers), [`behavior`]
+//! (IDM, MOBIL), [`traffic`] (the road with its vehicles: one simulation frame,
+//! neighbour search, the behaviour applied, collisions) and [`mod@env`] (scene creation,
+//! observation, action, reward, episode ends).
 //!
 //! # Action Space
 //! `Discrete(5)`, `DiscreteMetaAction`: 0 LANE_LEFT, 1 IDLE, 2 LANE_RIGHT, 3 FASTER,
@@ -98,11 +104,15 @@ pub mod config;
 pub mod env;
 mod error;
 pub mod golden;
+pub mod lanes;
 mod measure;
+pub mod network;
+pub mod network_golden;
 pub mod observation;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod road;
+pub mod scenarios;
 pub mod scene;
 pub mod traffic;
 pub mod vehicle;

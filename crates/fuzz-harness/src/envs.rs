@@ -307,6 +307,9 @@ pub fn golden(data: &[u8]) {
     if env_taxi::golden::recognises(&doc) {
         let _ = env_taxi::golden::replay(&doc);
     }
+    if env_highway::network_golden::recognises(&doc) {
+        let _ = env_highway::network_golden::replay(&doc);
+    }
     if env_cartpole::golden::recognises(&doc) {
         let _ = env_cartpole::golden::replay(&doc);
     }

@@ -54,6 +54,7 @@ pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<Strin
     replay_with!(env_taxi::golden, "taxi table");
     replay_with!(env_cartpole::golden, "cartpole traces");
     replay_with!(env_highway::golden, "highway scene");
+    replay_with!(env_highway::network_golden, "road network");
     bail!(
         "not a golden file of a known kind (known: {})",
         KINDS.join(", ")

@@ -1,0 +1,702 @@
+//! highway-env's road network (`road/road.py`'s `RoadNetwork`): a graph of named nodes
+//! with lanes between them, the lane closest to a position, the lane that follows another
+//! with and without a route, side lanes, routes between nodes and the roads a route
+//! connects.
+//!
+//! The graph keeps the reference's order: nodes and roads in the order their first lane
+//! was added (a Python dict's), lanes of a road in the order added. Where the reference
+//! breaks a tie by that order (the closest lane, the next road) this does too; where it
+//! sorts (the breadth-first search), this sorts the node names the same way.
+
+use serde_json::Value;
+
+use crate::error::{Error, Result};
+use crate::lanes::Lane;
+
+/// A node of the network, by its place in [`RoadNetwork::node_names`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(pub u32);
+
+/// A lane of the network: the reference's `(from, to, id)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct LaneId {
+    /// The node the lane starts at.
+    pub from: NodeId,
+    /// The node it ends at.
+    pub to: NodeId,
+    /// Its place among the lanes of the road `from -> to`.
+    pub id: usize,
+}
+
+/// A step of a route: a road, and the lane on it when the route names one (`None`: any).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct RouteStep {
+    /// The node the road starts at.
+    pub from: NodeId,
+    /// The node it ends at.
+    pub to: NodeId,
+    /// The lane, if the route names one.
+    pub id: Option<usize>,
+}
+
+impl From<LaneId> for RouteStep {
+    fn from(l: LaneId) -> Self {
+        RouteStep {
+            from: l.from,
+            to: l.to,
+            id: Some(l.id),
+        }
+    }
+}
+
+/// The most nodes a network holds.
+pub const MAX_NODES: usize = 1 << 16;
+/// The most lanes a network holds.
+pub const MAX_LANES: usize = 1 << 16;
+/// The most partial paths a breadth-first search extends before it gives up with what it
+/// found: the number of paths can grow exponentially with the network, and the reference,
+/// which has no such bound, would search on.
+pub const MAX_SEARCH: usize = 1 << 20;
+
+/// The lanes from one node to another.
+#[derive(Debug, Clone, PartialEq)]
+struct Road {
+    to: NodeId,
+    lanes: Vec<Lane>,
+}
+
+/// A graph of named nodes with lanes between them (`RoadNetwork`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RoadNetwork {
+    /// Node names, in the order first seen.
+    names: Vec<String>,
+    /// Per node, the roads leaving it in the order their first lane was added.
+    roads: Vec<Vec<Road>>,
+    /// The nodes with roads leaving them, in the order their first road was added (the
+    /// reference's `graph` keys).
+    origins: Vec<NodeId>,
+    lane_count: usize,
+}
+
+impl RoadNetwork {
+    /// An empty network.
+    pub fn new() -> Self {
+        RoadNetwork::default()
+    }
+
+    /// The node named `name`, if the network has it.
+    pub fn node(&self, name: &str) -> Option<NodeId> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| NodeId(i as u32))
+    }
+
+    /// The name of a node.
+    pub fn name(&self, node: NodeId) -> &str {
+        &self.names[node.0 as usize]
+    }
+
+    /// Every node's name, in the order first seen.
+    pub fn node_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The lanes in all.
+    pub fn lane_count(&self) -> usize {
+        self.lane_count
+    }
+
+    fn intern(&mut self, name: &str) -> Result<NodeId> {
+        if let Some(node) = self.node(name) {
+            return Ok(node);
+        }
+        if self.names.len() >= MAX_NODES {
+            return Err(Error::Network(format!(
+                "a network holds at most {MAX_NODES} nodes"
+            )));
+        }
+        self.names.push(name.to_string());
+        self.roads.push(Vec::new());
+        Ok(NodeId(self.names.len() as u32 - 1))
+    }
+
+    /// Adds a lane from node `from` to node `to` (creating the nodes), after the road's
+    /// lanes so far; returns its index (`add_lane`).
+    pub fn add_lane(&mut self, from: &str, to: &str, lane: Lane) -> Result<LaneId> {
+        if self.lane_count >= MAX_LANES {
+            return Err(Error::Network(format!(
+                "a network holds at most {MAX_LANES} lanes"
+            )));
+        }
+        let (from, to) = (self.intern(from)?, self.intern(to)?);
+        if self.roads[from.0 as usize].is_empty() {
+            self.origins.push(from);
+        }
+        let roads = &mut self.roads[from.0 as usize];
+        let road = match roads.iter().position(|r| r.to == to) {
+            Some(i) => &mut roads[i],
+            None => {
+                roads.push(Road {
+                    to,
+                    lanes: Vec::new(),
+                });
+                roads.last_mut().expect("just pushed")
+            }
+        };
+        road.lanes.push(lane);
+        self.lane_count += 1;
+        Ok(LaneId {
+            from,
+            to,
+            id: road.lanes.len() - 1,
+        })
+    }
+
+    /// Whether roads leave `node` (the reference's `node in graph`).
+    pub fn has_roads_from(&self, node: NodeId) -> bool {
+        self.roads
+            .get(node.0 as usize)
+            .is_some_and(|r| !r.is_empty())
+    }
+
+    /// The nodes the roads leaving `node` go to, in the reference's order.
+    pub fn next_nodes(&self, node: NodeId) -> impl Iterator<Item = NodeId> + '_ {
+        self.roads
+            .get(node.0 as usize)
+            .into_iter()
+            .flatten()
+            .map(|r| r.to)
+    }
+
+    /// The lanes of the road `from -> to`; empty when there is none.
+    pub fn lanes(&self, from: NodeId, to: NodeId) -> &[Lane] {
+        self.roads
+            .get(from.0 as usize)
+            .and_then(|roads| roads.iter().find(|r| r.to == to))
+            .map_or(&[], |r| &r.lanes)
+    }
+
+    /// The lane of an index (`get_lane`), or why there is none.
+    pub fn lane(&self, index: LaneId) -> Result<&Lane> {
+        self.lanes(index.from, index.to)
+            .get(index.id)
+            .ok_or_else(|| {
+                Error::Network(format!(
+                    "no lane ({}, {}, {}): the road has {} lanes",
+                    self.name(index.from),
+                    self.name(index.to),
+                    index.id,
+                    self.lanes(index.from, index.to).len()
+                ))
+            })
+    }
+
+    /// The lane of a route step, its lane or the road's only one (`get_lane` with a lane id
+    /// of `None`).
+    pub fn step_lane(&self, step: RouteStep) -> Result<(LaneId, &Lane)> {
+        let lanes = self.lanes(step.from, step.to);
+        let id = match step.id {
+            Some(id) => id,
+            None if lanes.len() == 1 => 0,
+            None => {
+                return Err(Error::Network(format!(
+                    "the road ({}, {}) has {} lanes: a step on it must name one",
+                    self.name(step.from),
+                    self.name(step.to),
+                    lanes.len()
+                )));
+            }
+        };
+        let index = LaneId {
+            from: step.from,
+            to: step.to,
+            id,
+        };
+        Ok((index, self.lane(index)?))
+    }
+
+    /// Sets every lane's speed limit from its id on its road, as exit-v0 does after
+    /// building its roads.
+    pub fn set_speed_limits(&mut self, limit: impl Fn(usize) -> f64) {
+        for road in self.roads.iter_mut().flatten() {
+            for (id, lane) in road.lanes.iter_mut().enumerate() {
+                lane.sides.speed_limit = limit(id);
+            }
+        }
+    }
+
+    /// Every lane with its index, in the reference's order (`lanes_dict`).
+    pub fn lanes_with_ids(&self) -> impl Iterator<Item = (LaneId, &Lane)> + '_ {
+        self.origins.iter().flat_map(move |&from| {
+            self.roads[from.0 as usize].iter().flat_map(move |road| {
+                road.lanes.iter().enumerate().map(move |(id, lane)| {
+                    (
+                        LaneId {
+                            from,
+                            to: road.to,
+                            id,
+                        },
+                        lane,
+                    )
+                })
+            })
+        })
+    }
+
+    /// The lane closest to a position, weighing the angle to `heading` as one metre a
+    /// radian when given (`get_closest_lane_index`); the first of equals. `None` for an
+    /// empty network.
+    pub fn closest_lane_index(&self, position: [f64; 2], heading: Option<f64>) -> Option<LaneId> {
+        let mut best: Option<(LaneId, f64)> = None;
+        for (index, lane) in self.lanes_with_ids() {
+            let d = lane.distance_with_heading(position, heading, 1.0);
+            // numpy's argmin: the first minimum; a NaN distance wins as numpy's does.
+            let better = match best {
+                None => true,
+                Some((_, b)) => d < b || (d.is_nan() && !b.is_nan()),
+            };
+            if better {
+                best = Some((index, d));
+            }
+        }
+        best.map(|(index, _)| index)
+    }
+
+    /// The lane to follow once `current` is done (`next_lane`). With a route: its first step
+    /// is dropped when it is the current road, and the next step is followed when it starts
+    /// where the current road ends (any other route is ignored, as the reference only
+    /// warns). Without one, the road whose closest lane is nearest to `position` projected
+    /// on the current lane's centre. On a road of as many lanes as the current one, the
+    /// lane keeps its id (or takes the route's); otherwise it is the one nearest the
+    /// projection. At a dead end, `current` itself.
+    pub fn next_lane(
+        &self,
+        current: LaneId,
+        route: Option<&mut Vec<RouteStep>>,
+        position: [f64; 2],
+    ) -> Result<LaneId> {
+        let (from, to, id) = (current.from, current.to, current.id);
+        let mut next: Option<(NodeId, Option<usize>)> = None;
+        if let Some(route) = route
+            && !route.is_empty()
+        {
+            if (route[0].from, route[0].to) == (from, to) {
+                route.remove(0);
+            }
+            if let Some(step) = route.first()
+                && step.from == to
+            {
+                next = Some((step.to, step.id));
+            }
+        }
+        let lane = self.lane(current)?;
+        let (long, _) = lane.local_coordinates(position);
+        let projected = lane.position(long, 0.0);
+        match next {
+            None => {
+                if !self.has_roads_from(to) {
+                    return Ok(current);
+                }
+                let mut best: Option<(NodeId, usize, f64)> = None;
+                for next_to in self.next_nodes(to) {
+                    let (next_id, d) =
+                        self.next_lane_given_next_road(from, to, id, next_to, None, projected)?;
+                    // Python's `min`: the first of equals.
+                    if best.is_none_or(|(_, _, b)| d < b) {
+                        best = Some((next_to, next_id, d));
+                    }
+                }
+                let (next_to, next_id, _) = best.expect("a node in the graph has a road");
+                Ok(LaneId {
+                    from: to,
+                    to: next_to,
+                    id: next_id,
+                })
+            }
+            Some((next_to, next_id)) => {
+                let (next_id, _) =
+                    self.next_lane_given_next_road(from, to, id, next_to, next_id, projected)?;
+                Ok(LaneId {
+                    from: to,
+                    to: next_to,
+                    id: next_id,
+                })
+            }
+        }
+    }
+
+    /// The lane of the road `to -> next_to` that follows lane `id` of `from -> to`, and its
+    /// distance to `position` (`next_lane_given_next_road`).
+    fn next_lane_given_next_road(
+        &self,
+        from: NodeId,
+        to: NodeId,
+        id: usize,
+        next_to: NodeId,
+        next_id: Option<usize>,
+        position: [f64; 2],
+    ) -> Result<(usize, f64)> {
+        let next_lanes = self.lanes(to, next_to);
+        if next_lanes.is_empty() {
+            return Err(Error::Network(format!(
+                "no road ({}, {})",
+                self.name(to),
+                self.name(next_to)
+            )));
+        }
+        let next_id = if self.lanes(from, to).len() == next_lanes.len() {
+            next_id.unwrap_or(id)
+        } else {
+            let mut best = (0, f64::INFINITY);
+            for (l, lane) in next_lanes.iter().enumerate() {
+                let d = lane.distance(position);
+                if l == 0 || d < best.1 {
+                    best = (l, d);
+                }
+            }
+            best.0
+        };
+        let index = LaneId {
+            from: to,
+            to: next_to,
+            id: next_id,
+        };
+        Ok((next_id, self.lane(index)?.distance(position)))
+    }
+
+    /// The paths from `start` to `goal`, shortest first, each path its nodes from `start`
+    /// (`bfs_paths`), at most `limit` of them, after at most [`MAX_SEARCH`] partial paths.
+    /// A start with no roads gives one empty path, as the reference's generator yields
+    /// before it fails.
+    pub fn bfs_paths(&self, start: NodeId, goal: NodeId, limit: usize) -> Vec<Vec<NodeId>> {
+        let mut found = Vec::new();
+        let mut queue = std::collections::VecDeque::from([(start, vec![start])]);
+        let mut extended = 0;
+        while let Some((node, path)) = queue.pop_front() {
+            extended += 1;
+            if found.len() >= limit || extended > MAX_SEARCH {
+                break;
+            }
+            if !self.has_roads_from(node) {
+                found.push(Vec::new());
+                break;
+            }
+            let mut next: Vec<NodeId> = self
+                .next_nodes(node)
+                .filter(|n| !path.contains(n))
+                .collect();
+            next.sort_by(|a, b| self.name(*a).cmp(self.name(*b)));
+            for n in next {
+                if n == goal {
+                    let mut p = path.clone();
+                    p.push(n);
+                    found.push(p);
+                    if found.len() >= limit {
+                        break;
+                    }
+                } else if self.has_roads_from(n) {
+                    let mut p = path.clone();
+                    p.push(n);
+                    queue.push_back((n, p));
+                }
+            }
+        }
+        found
+    }
+
+    /// The shortest path from `start` to `goal` (`shortest_path`); empty when there is none.
+    pub fn shortest_path(&self, start: NodeId, goal: NodeId) -> Vec<NodeId> {
+        self.bfs_paths(start, goal, 1).pop().unwrap_or_default()
+    }
+
+    /// Every lane of the road of `lane` (`all_side_lanes`).
+    pub fn all_side_lanes(&self, lane: LaneId) -> Vec<LaneId> {
+        (0..self.lanes(lane.from, lane.to).len())
+            .map(|id| LaneId { id, ..lane })
+            .collect()
+    }
+
+    /// The lanes beside `lane` on its road, the one of lower id first (`side_lanes`).
+    pub fn side_lanes(&self, lane: LaneId) -> Vec<LaneId> {
+        let mut out = Vec::new();
+        if lane.id > 0 {
+            out.push(LaneId {
+                id: lane.id - 1,
+                ..lane
+            });
+        }
+        if lane.id + 1 < self.lanes(lane.from, lane.to).len() {
+            out.push(LaneId {
+                id: lane.id + 1,
+                ..lane
+            });
+        }
+        out
+    }
+
+    /// Whether `a` is on the road of `b` (and the same lane, with `same_lane`).
+    pub fn is_same_road(a: RouteStep, b: RouteStep, same_lane: bool) -> bool {
+        (a.from, a.to) == (b.from, b.to) && (!same_lane || a.id == b.id)
+    }
+
+    /// Whether the road of `a` leads to the road of `b` (and the same lane, with
+    /// `same_lane`).
+    pub fn is_leading_to_road(a: RouteStep, b: RouteStep, same_lane: bool) -> bool {
+        a.to == b.from && (!same_lane || a.id == b.id)
+    }
+
+    /// Whether `b` is on, or leads to, a road within `depth` roads of `a` along `route`,
+    /// or along every road when the route says nothing there (`is_connected_road`). Its
+    /// work grows as the roads leaving a node to the power `depth`; the scenarios ask for
+    /// a depth of at most a few.
+    pub fn is_connected_road(
+        &self,
+        a: RouteStep,
+        b: RouteStep,
+        route: &[RouteStep],
+        same_lane: bool,
+        depth: usize,
+    ) -> bool {
+        if Self::is_same_road(b, a, same_lane) || Self::is_leading_to_road(b, a, same_lane) {
+            return true;
+        }
+        if depth == 0 {
+            return false;
+        }
+        match route.first() {
+            Some(first) if (first.from, first.to) == (a.from, a.to) => {
+                self.is_connected_road(a, b, &route[1..], same_lane, depth)
+            }
+            Some(first) if first.from == a.to => {
+                self.is_connected_road(*first, b, &route[1..], same_lane, depth - 1)
+            }
+            _ => self.next_nodes(a.to).any(|next| {
+                let step = RouteStep {
+                    from: a.to,
+                    to: next,
+                    id: a.id,
+                };
+                self.is_connected_road(step, b, route, same_lane, depth - 1)
+            }),
+        }
+    }
+
+    /// The position and heading `longitudinal` metres along `route` at `lateral`
+    /// (`position_heading_along_route`): lanes are passed while the distance is longer
+    /// than them; a step without a lane id takes `current`'s where the current road has
+    /// that many lanes, else lane 0, as the reference does (an error where that lane is
+    /// missing on the step's road, where the reference fails too).
+    pub fn position_heading_along_route(
+        &self,
+        route: &[RouteStep],
+        longitudinal: f64,
+        lateral: f64,
+        current: LaneId,
+    ) -> Result<([f64; 2], f64)> {
+        let head = |route: &[RouteStep]| -> Result<LaneId> {
+            let step = route
+                .first()
+                .ok_or_else(|| Error::Network("an empty route".into()))?;
+            let id =
+                step.id
+                    .unwrap_or(if current.id < self.lanes(current.from, current.to).len() {
+                        current.id
+                    } else {
+                        0
+                    });
+            Ok(LaneId {
+                from: step.from,
+                to: step.to,
+                id,
+            })
+        };
+        let mut route = route;
+        let mut longitudinal = longitudinal;
+        let mut index = head(route)?;
+        while route.len() > 1 && longitudinal > self.lane(index)?.length() {
+            longitudinal -= self.lane(index)?.length();
+            route = &route[1..];
+            index = head(route)?;
+        }
+        let lane = self.lane(index)?;
+        Ok((
+            lane.position(longitudinal, lateral),
+            lane.heading_at(longitudinal),
+        ))
+    }
+
+    /// The network of its roads in order, each `[from, to, [lane config, ...]]` (the
+    /// reference's `graph` as a list: `[[f, t, [l.to_config() for l in lanes]] for f, ts in
+    /// graph.items() for t, lanes in ts.items()]`). A list, not the `to_config()` object,
+    /// because the order of the roads decides ties (the closest lane, the next road) and a
+    /// JSON object's order is not kept by every reader.
+    pub fn from_roads(roads: &Value) -> Result<Self> {
+        let roads = roads.as_array().ok_or_else(|| {
+            Error::Network("a network is a list of roads [from, to, [lanes]]".into())
+        })?;
+        let mut network = RoadNetwork::new();
+        for road in roads {
+            let (from, to, lanes) = match road.as_array().map(Vec::as_slice) {
+                Some([Value::String(from), Value::String(to), Value::Array(lanes)]) => {
+                    (from, to, lanes)
+                }
+                _ => {
+                    return Err(Error::Network(format!(
+                        "a road is [from, to, [lanes]] with node names as strings, got {road}"
+                    )));
+                }
+            };
+            for lane in lanes {
+                let lane = Lane::from_config(lane)
+                    .map_err(|e| Error::Network(format!("the road ({from}, {to}): {e}")))?;
+                network.add_lane(from, to, lane)?;
+            }
+        }
+        Ok(network)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lanes::LaneSides;
+
+    fn straight(x0: f64, x1: f64, y: f64) -> Lane {
+        Lane::straight([x0, y], [x1, y], LaneSides::default())
+    }
+
+    /// a -> b (2 lanes) -> c (2 lanes) and b -> d (1 lane).
+    fn fork() -> RoadNetwork {
+        let mut net = RoadNetwork::new();
+        for y in [0.0, 4.0] {
+            net.add_lane("a", "b", straight(0.0, 100.0, y)).unwrap();
+        }
+        for y in [0.0, 4.0] {
+            net.add_lane("b", "c", straight(100.0, 200.0, y)).unwrap();
+        }
+        net.add_lane("b", "d", straight(100.0, 200.0, 30.0))
+            .unwrap();
+        net
+    }
+
+    #[test]
+    fn the_next_lane_keeps_its_id_on_a_road_of_as_many_lanes_and_follows_a_route() {
+        let net = fork();
+        let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| net.node(n).unwrap());
+        let current = LaneId {
+            from: a,
+            to: b,
+            id: 1,
+        };
+        // Without a route: the road whose lane is nearest, the same id on it.
+        assert_eq!(
+            net.next_lane(current, None, [99.0, 4.0]).unwrap(),
+            LaneId {
+                from: b,
+                to: c,
+                id: 1
+            }
+        );
+        // Along a route to d, the single lane there.
+        let mut route = vec![
+            RouteStep {
+                from: a,
+                to: b,
+                id: None,
+            },
+            RouteStep {
+                from: b,
+                to: d,
+                id: None,
+            },
+        ];
+        assert_eq!(
+            net.next_lane(current, Some(&mut route), [99.0, 4.0])
+                .unwrap(),
+            LaneId {
+                from: b,
+                to: d,
+                id: 0
+            }
+        );
+        // The finished step was dropped.
+        assert_eq!(route.len(), 1);
+        // A dead end keeps the lane.
+        let end = LaneId {
+            from: b,
+            to: c,
+            id: 0,
+        };
+        assert_eq!(net.next_lane(end, None, [199.0, 0.0]).unwrap(), end);
+    }
+
+    #[test]
+    fn routes_are_found_breadth_first_in_name_order() {
+        let mut net = fork();
+        net.add_lane("c", "e", straight(200.0, 300.0, 0.0)).unwrap();
+        net.add_lane("d", "e", straight(200.0, 300.0, 30.0))
+            .unwrap();
+        let [a, b, c, d, e] = ["a", "b", "c", "d", "e"].map(|n| net.node(n).unwrap());
+        assert_eq!(
+            net.bfs_paths(a, e, 10),
+            vec![vec![a, b, c, e], vec![a, b, d, e]]
+        );
+        assert_eq!(net.shortest_path(a, e), vec![a, b, c, e]);
+        // A start without roads: one empty path, as the reference's generator yields.
+        assert_eq!(net.bfs_paths(e, a, 10), vec![Vec::<NodeId>::new()]);
+        assert!(net.shortest_path(c, a).is_empty());
+    }
+
+    #[test]
+    fn side_lanes_and_connected_roads() {
+        let net = fork();
+        let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| net.node(n).unwrap());
+        let l = LaneId {
+            from: a,
+            to: b,
+            id: 0,
+        };
+        assert_eq!(net.side_lanes(l), vec![LaneId { id: 1, ..l }]);
+        assert_eq!(net.all_side_lanes(l).len(), 2);
+        let step = |from, to, id| RouteStep { from, to, id };
+        // b -> d is one road on from a -> b: connected at depth 1, not 0.
+        assert!(!net.is_connected_road(step(a, b, Some(0)), step(b, d, Some(0)), &[], false, 0));
+        assert!(net.is_connected_road(step(a, b, Some(0)), step(b, d, Some(0)), &[], false, 1));
+        // Along a route to c only, d is not reached.
+        let route = [step(a, b, None), step(b, c, None)];
+        assert!(!net.is_connected_road(step(a, b, Some(0)), step(b, d, Some(0)), &route, false, 1));
+    }
+
+    #[test]
+    fn lanes_that_are_not_there_are_errors_naming_them() {
+        let net = fork();
+        let [a, b] = ["a", "b"].map(|n| net.node(n).unwrap());
+        let err = net
+            .lane(LaneId {
+                from: a,
+                to: b,
+                id: 5,
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("no lane (a, b, 5): the road has 2 lanes"),
+            "{err}"
+        );
+        let err = net
+            .step_lane(RouteStep {
+                from: a,
+                to: b,
+                id: None,
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("must name one"), "{err}");
+        assert!(
+            RoadNetwork::new()
+                .closest_lane_index([0.0, 0.0], None)
+                .is_none()
+        );
+    }
+}

@@ -1,0 +1,75 @@
+//! highway-env's other discrete-action scenarios, each in a file of its own as the
+//! reference has them (`envs/*.py`). So far their roads: each file's `road` builds the
+//! network its env's `_make_road` builds, lane for lane and in the same order, checked
+//! against the networks recorded in `data/golden/road_network.json`. Their traffic,
+//! observations, rewards and ends follow.
+
+pub mod exit;
+pub mod merge;
+pub mod roundabout;
+pub mod two_way;
+pub mod u_turn;
+
+use crate::lanes::{DEFAULT_WIDTH, Lane, LaneSides, LineType};
+use crate::network::RoadNetwork;
+
+/// Adds `lanes` straight lanes along +x from `start` to `start + length`, 4 m apart, on the
+/// road `from -> to` (`RoadNetwork.straight_road_network` with its default angle of 0):
+/// a continuous line left of lane 0 and right of the last, striped lines between.
+pub fn straight_road_network(
+    net: &mut RoadNetwork,
+    lanes: usize,
+    start: f64,
+    length: f64,
+    speed_limit: f64,
+    (from, to): (&str, &str),
+) -> crate::Result<()> {
+    for lane in 0..lanes {
+        let y = lane as f64 * DEFAULT_WIDTH;
+        let line_types = [
+            if lane == 0 {
+                LineType::ContinuousLine
+            } else {
+                LineType::Striped
+            },
+            if lane == lanes - 1 {
+                LineType::ContinuousLine
+            } else {
+                LineType::None
+            },
+        ];
+        let sides = LaneSides {
+            line_types,
+            speed_limit,
+            ..LaneSides::default()
+        };
+        net.add_lane(
+            from,
+            to,
+            Lane::straight([start, y], [start + length, y], sides),
+        )?;
+    }
+    Ok(())
+}
+
+/// Line types by name, as the reference's `c, s, n` shorthands.
+pub(crate) const C: LineType = LineType::Continuous;
+pub(crate) const CL: LineType = LineType::ContinuousLine;
+pub(crate) const S: LineType = LineType::Striped;
+pub(crate) const N: LineType = LineType::None;
+
+/// Sides with these line types and the defaults otherwise.
+pub(crate) fn lines(left: LineType, right: LineType) -> LaneSides {
+    LaneSides {
+        line_types: [left, right],
+        ..LaneSides::default()
+    }
+}
+
+/// `np.deg2rad`: `x * (pi / 180)`.
+pub(crate) fn deg2rad(x: f64) -> f64 {
+    x * (std::f64::consts::PI / 180.0)
+}
+
+#[cfg(test)]
+mod tests;
