@@ -2,7 +2,7 @@
 //! what `rl-core` and `xtask` stay free of, and the habits every file keeps. It lives with
 //! the workspace's tooling, as it reads the whole workspace and depends on nothing.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 fn workspace() -> PathBuf {
@@ -334,5 +334,106 @@ fn golden_replays_compare_through_rl_core_s_one_comparer() {
     assert!(
         builders.is_empty(),
         "these build their own golden divergence instead of using rl_core::golden::Comparer: {builders:?}"
+    );
+}
+
+/// The modules a Rust source's `crate::` paths name (`crate::road::X`, `crate::{a, b::c}`),
+/// among `known`.
+fn crate_paths(text: &str, known: &BTreeSet<String>) -> BTreeSet<String> {
+    let ident = |s: &str| -> String {
+        s.trim_start()
+            .chars()
+            .take_while(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_')
+            .collect()
+    };
+    let mut found = BTreeSet::new();
+    for (i, _) in text.match_indices("crate::") {
+        let rest = &text[i + "crate::".len()..];
+        if let Some(group) = rest.strip_prefix('{') {
+            let body = &group[..group.find('}').unwrap_or(group.len())];
+            found.extend(body.split(',').map(ident));
+        } else {
+            found.insert(ident(rest));
+        }
+    }
+    found.retain(|m| known.contains(m));
+    found
+}
+
+#[test]
+fn env_highway_s_modules_build_on_each_other_without_a_circle() {
+    let src = workspace().join("crates/env-highway/src");
+    let module_of = |file: &Path| -> String {
+        let rel = file.strip_prefix(&src).unwrap();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
+        first.trim_end_matches(".rs").to_string()
+    };
+    let files = rust_files(&src);
+    let known: BTreeSet<String> = files
+        .iter()
+        .map(|f| module_of(f))
+        .filter(|m| m != "lib")
+        .collect();
+    let mut uses: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for file in &files {
+        let module = module_of(file);
+        if module == "lib" || file.file_name().is_some_and(|n| n == "tests.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(file).unwrap();
+        // A module's unit tests may reach above it; its code may not.
+        let code = text
+            .split("#[cfg(test)]\nmod tests")
+            .next()
+            .unwrap_or_default();
+        let mut named = crate_paths(code, &known);
+        named.remove(&module);
+        uses.entry(module).or_default().extend(named);
+    }
+    assert!(uses.len() > 15, "found only {:?}", uses.keys());
+    // Depth-first search for a path back to where it started.
+    fn circle(
+        at: &str,
+        uses: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(k) = path.iter().position(|m| m == at) {
+            let mut c = path[k..].to_vec();
+            c.push(at.to_string());
+            return Some(c);
+        }
+        if done.contains(at) {
+            return None;
+        }
+        path.push(at.to_string());
+        for next in uses.get(at).into_iter().flatten() {
+            if let Some(c) = circle(next, uses, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(at.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    for module in uses.keys() {
+        let found = circle(module, &uses, &mut Vec::new(), &mut done);
+        assert!(
+            found.is_none(),
+            "env-highway's modules import each other in a circle: {}",
+            found.unwrap().join(" -> ")
+        );
+    }
+    // The reader sees both forms of a path, and a circle where there is one.
+    let known: BTreeSet<String> = ["a", "b", "c"].map(String::from).into();
+    assert_eq!(
+        crate_paths("use crate::{a::X, b};\nlet y = crate::c::f();", &known),
+        known
     );
 }

@@ -14,14 +14,7 @@ use crate::vehicle::{MetaAction, Vehicle, VehicleKind};
 
 /// Speed of the ego at reset \[m/s\] (`HighwayEnv._create_vehicles`).
 pub const EGO_INITIAL_SPEED: f64 = 25.0;
-/// Traffic speeds at reset are uniform in these fractions of the lane's speed limit (`Vehicle.create_random`).
-pub const TRAFFIC_SPEED_FRACTIONS: [f64; 2] = [0.7, 0.8];
-/// Base spawn gap \[m\] and its growth with speed \[s\] (`default_spacing = 12 + 1.0 * speed`).
-pub const SPAWN_GAP: [f64; 2] = [12.0, 1.0];
-/// Decay of the spawn gap with the number of lanes \[1/lane\] (`exp(-5/40 * lanes)`).
-pub const SPAWN_LANE_DECAY: f64 = -5.0 / 40.0;
-/// Random factor range of each spawn gap (`uniform(0.9, 1.1)`).
-pub const SPAWN_JITTER: [f64; 2] = [0.9, 1.1];
+pub use crate::vehicle::{SPAWN_GAP, SPAWN_JITTER, SPAWN_LANE_DECAY, TRAFFIC_SPEED_FRACTIONS};
 
 /// The reward terms of the last step (`HighwayEnv._rewards`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -126,7 +119,7 @@ impl HighwayEnv {
     }
 
     fn assemble(config: HighwayConfig, road: Road, ego: usize, rng: Rng) -> Self {
-        let observation_space = observation::space(&config.observation);
+        let observation_space = observation::space(&config);
         let actions = action_table(&config);
         let action_space = Discrete::new(actions.len());
         let mut env = HighwayEnv {
@@ -149,7 +142,7 @@ impl HighwayEnv {
     /// The spaces change at once; the scene, its lanes and vehicles, at the next reset.
     pub fn configure(&mut self, value: &serde_json::Value) -> Result<()> {
         let config = self.config.clone().updated(value)?;
-        self.observation_space = observation::space(&config.observation);
+        self.observation_space = observation::space(&config);
         self.actions = action_table(&config);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
@@ -229,6 +222,12 @@ impl HighwayEnv {
             ObservationConfig::OccupancyGrid(g) => {
                 observation::occupancy_grid(&self.road, self.ego, g)
             }
+            ObservationConfig::TimeToCollision(t) => observation::time_to_collision(
+                &self.road,
+                self.ego,
+                t,
+                self.config.policy_frequency,
+            ),
         }
     }
 

@@ -27,7 +27,9 @@
 //! the ego, sorted by distance; vehicles more than 10 m behind are not seen;
 //! x, y, vx, vy are mapped from +-200 m, +-4 lanes_count m, +-80 m/s to [-1, 1]
 //! and clipped. OccupancyGrid: presence/vx/vy/on_road layers on an 11 x 11 grid
-//! of 5 m cells around the ego.
+//! of 5 m cells around the ego. TimeToCollision: `3 x 3 x (horizon x policy_frequency)`,
+//! for the ego's target speed and those either side, its lane and those either side, the
+//! time cells in which it would meet a vehicle (1, or 0.5 half a car length off).
 //!
 //! # Rewards
 //! `collision_reward * crashed + right_lane_reward * lane / (lanes - 1) +

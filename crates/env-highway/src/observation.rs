@@ -1,22 +1,21 @@
-//! Observations: Kinematics of the nearest vehicles and the bird's-eye OccupancyGrid
-//! (`envs/common/observation.py`).
+//! Observations: Kinematics of the nearest vehicles, the bird's-eye OccupancyGrid and the
+//! TimeToCollision grid (`envs/common/observation.py`, `envs/common/finite_mdp.py`).
 
 use rl_core::rand::RngExt;
 use rl_core::{BoxSpace, Rng};
 
 use crate::config::{
-    Feature, KinematicsConfig, ObservationConfig, OccupancyGridConfig, VehicleOrder,
+    Feature, HighwayConfig, KinematicsConfig, ObservationConfig, OccupancyGridConfig,
+    TimeToCollisionConfig, VehicleOrder,
 };
 use crate::road::{LANE_WIDTH, wrap_to_pi};
 use crate::traffic::Road;
-use crate::vehicle::{MAX_SPEED, Vehicle};
+use crate::vehicle::{LENGTH, MAX_SPEED, Vehicle, not_zero};
 
 /// The maximum distance of an observed vehicle \[m\] (`AbstractEnv.PERCEPTION_DISTANCE = 5 MAX_SPEED`).
 pub const PERCEPTION_DISTANCE: f64 = 5.0 * MAX_SPEED;
 
-/// How far the `on_road` layer samples each lane ahead of and behind the ego \[m\]
-/// (`OccupancyGridObservation.fill_road_layer_by_lanes`: `lane_perception_distance = 100`).
-pub const LANE_PERCEPTION_DISTANCE: f64 = 100.0;
+pub use crate::config::LANE_PERCEPTION_DISTANCE;
 
 /// `utils.lmap`: map `v` from `[x0, x1]` to `[y0, y1]`.
 #[inline]
@@ -214,8 +213,8 @@ pub fn occupancy_grid(road: &Road, ego: usize, cfg: &OccupancyGridConfig) -> Vec
 /// Kinematics: `Box(-inf, inf, [vehicles_count, features])`, even where the
 /// values are normalised and clipped. OccupancyGrid: `Box(-inf, inf, [layers, nx, ny])`,
 /// or `[0, 255]` as an image (whose values the reference returns as `uint8`).
-pub fn space(cfg: &ObservationConfig) -> BoxSpace<Vec<f32>> {
-    match cfg {
+pub fn space(config: &HighwayConfig) -> BoxSpace<Vec<f32>> {
+    match &config.observation {
         ObservationConfig::Kinematics(k) => BoxSpace::uniform(
             f32::NEG_INFINITY,
             f32::INFINITY,
@@ -230,5 +229,100 @@ pub fn space(cfg: &ObservationConfig) -> BoxSpace<Vec<f32>> {
                 BoxSpace::uniform(f32::NEG_INFINITY, f32::INFINITY, shape)
             }
         }
+        ObservationConfig::TimeToCollision(t) => {
+            let rows = ttc_speed_rows(config.action.target_speeds.len());
+            let cells = t.time_cells(config.policy_frequency);
+            BoxSpace::uniform(0.0, 1.0, vec![rows, TTC_LANES, cells])
+        }
     }
+}
+
+/// Lanes of a TimeToCollision observation: the ego's and one each side.
+pub const TTC_LANES: usize = 3;
+
+/// Speed rows of a TimeToCollision observation: the ego's target speed and one each side,
+/// as the reference's repeat-and-slice gives them (2 with a single target speed, whose one
+/// row is repeated once).
+pub fn ttc_speed_rows(target_speeds: usize) -> usize {
+    if target_speeds == 1 { 2 } else { 3 }
+}
+
+/// The TimeToCollision observation (`TimeToCollisionObservation.observe` over
+/// `compute_ttc_grid`): for each target speed of the ego and each lane of its road, 1 where
+/// a vehicle would be met at that time cell (0.5 half a car length either side), the
+/// speeds and lanes next to the ego's sliced out, lanes off the road padded with ones.
+/// On the one straight road every vehicle is on a road connected to the ego's, with as
+/// many lanes, so each marks its own lane.
+pub fn time_to_collision(
+    road: &Road,
+    ego: usize,
+    cfg: &TimeToCollisionConfig,
+    policy_frequency: u32,
+) -> Vec<f32> {
+    let v = &road.vehicles[ego];
+    let speeds = &v.target_speeds;
+    let (n_speeds, n_lanes) = (speeds.len(), road.network.lanes_count());
+    let cells = cfg.time_cells(policy_frequency);
+    let quantum = 1.0 / f64::from(policy_frequency);
+    let mut grid = vec![0.0f64; n_speeds * n_lanes * cells];
+    let dir = v.direction();
+    let margin = LENGTH / 2.0 + LENGTH / 2.0;
+    for (s, &ego_speed) in speeds.iter().enumerate() {
+        for (j, other) in road.vehicles.iter().enumerate() {
+            if j == ego || ego_speed == other.speed {
+                continue;
+            }
+            let other_dir = other.direction();
+            let projected = other.speed * (other_dir[0] * dir[0] + other_dir[1] * dir[1]);
+            let lane = other.lane_index.id();
+            for (m, cost) in [(0.0, 1.0), (-margin, 0.5), (margin, 0.5)] {
+                let distance = v.lane_distance_to(other, &road.network) + m;
+                let ttc = distance / not_zero(ego_speed - projected);
+                if ttc < 0.0 || lane >= n_lanes {
+                    continue;
+                }
+                let t = ttc / quantum;
+                for time in [t.trunc(), t.ceil()] {
+                    if time >= 0.0 && time < cells as f64 {
+                        let cell = &mut grid[(s * n_lanes + lane) * cells + time as usize];
+                        *cell = cell.max(cost);
+                    }
+                }
+            }
+        }
+    }
+    // Pad the lanes with ones either side and take the ego's lane and its neighbours.
+    let value = |s: usize, padded_lane: usize, t: usize| -> f64 {
+        if (n_lanes..2 * n_lanes).contains(&padded_lane) {
+            grid[(s * n_lanes + padded_lane - n_lanes) * cells + t]
+        } else {
+            1.0
+        }
+    };
+    // Repeat the lowest and highest speed rows `n_speeds` more times (once, for a single
+    // speed) and take the ego's speed row and its neighbours.
+    let repeated = if n_speeds == 1 { 1 } else { 1 + n_speeds };
+    let source_row = |p: usize| -> usize {
+        if n_speeds == 1 || p < repeated {
+            0
+        } else if p < repeated + n_speeds - 2 {
+            p - repeated + 1
+        } else {
+            n_speeds - 1
+        }
+    };
+    let rows = ttc_speed_rows(n_speeds);
+    let lane_id = v.lane_index.id();
+    let first_row = n_speeds + v.speed_index - 1;
+    let first_lane = n_lanes + lane_id - 1;
+    let mut out = Vec::with_capacity(rows * TTC_LANES * cells);
+    for r in 0..rows {
+        let s = source_row(first_row + r);
+        for c in 0..TTC_LANES {
+            for t in 0..cells {
+                out.push(value(s, first_lane + c, t) as f32);
+            }
+        }
+    }
+    out
 }

@@ -1,6 +1,7 @@
 //! The road with its vehicles (`road/road.py`'s `Road`): one simulation frame
 //! (every vehicle acts, every vehicle steps, pairwise collisions), neighbour search
-//! and the close-vehicles query of the observation.
+//! and the close-vehicles query of the observation; IDM and MOBIL (`behavior`) applied to
+//! each traffic vehicle with its neighbours (`IDMVehicle.act`).
 //!
 //! Vehicles keep the reference's road order (it decides tie-breaks and the order of
 //! collision pairs); a second array keeps their indices sorted by longitudinal
@@ -8,9 +9,13 @@
 //! Every lane of the highway starts at x = 0 and points along +x, so a vehicle's
 //! longitudinal coordinate on any lane is exactly its x.
 
+use crate::behavior::{
+    ACC_MAX, LANE_CHANGE_DELAY, LANE_CHANGE_MAX_BRAKING_IMPOSED, LANE_CHANGE_MIN_ACC_GAIN,
+    POLITENESS, acceleration, accelerations, desired_gap, do_every, max_desired_gap,
+};
 use crate::collision::is_colliding;
 use crate::road::{LaneIndex, RoadNetwork};
-use crate::vehicle::{MetaAction, Vehicle, VehicleKind, diagonal};
+use crate::vehicle::{MAX_STEERING_ANGLE, MetaAction, Vehicle, VehicleKind, clip, diagonal};
 
 /// Lateral margin beyond a lane's half-width within which a vehicle counts as on the
 /// lane for the neighbour search \[m\] (`Road.neighbour_vehicles`: `on_lane(..., margin=1)`).
@@ -459,9 +464,139 @@ impl Road {
     }
 }
 
+/// The traffic's behaviour on this road: IDM and MOBIL (`behavior`'s models) applied to
+/// each vehicle with the neighbours this road finds (`IDMVehicle.act`).
+impl Road {
+    /// `IDMVehicle.act` for vehicle `i`: MOBIL lane change, lane keeping, IDM on the
+    /// current lane (and the target lane during a lane change).
+    pub(crate) fn idm_act(&mut self, i: usize) {
+        if self.vehicles[i].crashed {
+            return;
+        }
+        self.vehicles[i].follow_road(&self.network);
+        if self.vehicles[i].enable_lane_change {
+            self.change_lane_policy(i);
+        }
+        let v = &self.vehicles[i];
+        let steering = clip(
+            v.steering_control(&self.network, v.target_lane_index),
+            -MAX_STEERING_ANGLE,
+            MAX_STEERING_ANGLE,
+        );
+        let get = |k: Option<usize>| k.map(|k| &self.vehicles[k]);
+        let (front, _rear) = self.neighbour_vehicles(i, v.lane_index);
+        let acc = if v.lane_index != v.target_lane_index {
+            let (target_front, _rear) = self.neighbour_vehicles(i, v.target_lane_index);
+            let [acc, target_acc] = accelerations(
+                &self.network,
+                v.delta,
+                Some(v),
+                [get(front), get(target_front)],
+            );
+            // Python's min(a, b) keeps a unless b < a.
+            if target_acc < acc { target_acc } else { acc }
+        } else {
+            acceleration(&self.network, v.delta, Some(v), get(front))
+        };
+        let acc = clip(acc, -ACC_MAX, ACC_MAX);
+        let v = &mut self.vehicles[i];
+        v.action.steering = steering;
+        v.action.acceleration = acc;
+    }
+
+    /// `change_lane_policy`: abort an ongoing lane change when someone else is
+    /// changing into the same lane just ahead; otherwise, once per
+    /// `LANE_CHANGE_DELAY`, ask MOBIL about each side lane.
+    fn change_lane_policy(&mut self, i: usize) {
+        let me = &self.vehicles[i];
+        if me.lane_index != me.target_lane_index {
+            let abort = self.lane_change_aborted(i);
+            if abort {
+                let lane = self.vehicles[i].lane_index;
+                self.vehicles[i].target_lane_index = lane;
+            }
+            return;
+        }
+        if !do_every(LANE_CHANGE_DELAY, me.timer) {
+            return;
+        }
+        self.vehicles[i].timer = 0.0;
+        let lane_index = self.vehicles[i].lane_index;
+        for candidate in self.network.side_lanes(lane_index) {
+            let me = &self.vehicles[i];
+            if !self.network.lane(candidate).is_reachable_from(me.position) {
+                continue;
+            }
+            if me.speed.abs() < 1.0 {
+                continue;
+            }
+            if self.mobil(i, candidate) {
+                self.vehicles[i].target_lane_index = candidate;
+            }
+        }
+    }
+
+    /// Whether vehicle `i`, changing lanes, gives way: another vehicle not yet on the
+    /// target lane is changing into it ahead of `i`, closer than the desired gap.
+    fn lane_change_aborted(&self, i: usize) -> bool {
+        let me = &self.vehicles[i];
+        let cuts_in = |j: usize| self.cuts_in(i, j);
+        // Only vehicles ahead within the largest desired gap can cut in: look them up
+        // in the index (every lane starts at x = 0, so the lane distance is the gap in x).
+        let nearby = max_desired_gap(me.speed, self.max_abs_speed())
+            .map(|gap| (me.position[0], me.position[0] + gap))
+            .filter(|(x0, x1)| x0.is_finite() && x1.is_finite())
+            .and_then(|(x0, x1)| self.vehicles_between(x0, x1));
+        match nearby {
+            Some(mut nearby) => nearby.any(cuts_in),
+            None => (0..self.vehicles.len()).any(cuts_in),
+        }
+    }
+
+    /// Whether vehicle `j` cuts in ahead of vehicle `i`, as `change_lane_policy` tests it.
+    fn cuts_in(&self, i: usize, j: usize) -> bool {
+        let me = &self.vehicles[i];
+        let v = &self.vehicles[j];
+        let target = me.target_lane_index;
+        j != i && v.lane_index != target && v.target_lane_index == target && {
+            let d = me.lane_distance_to(v, &self.network);
+            let d_star = desired_gap(me, v);
+            0.0 < d && d < d_star
+        }
+    }
+
+    /// MOBIL: change lane when it is safe for the new follower and gains at least
+    /// `LANE_CHANGE_MIN_ACC_GAIN` (politeness 0, no route).
+    fn mobil(&self, i: usize, lane_index: LaneIndex) -> bool {
+        let net = &self.network;
+        let me = &self.vehicles[i];
+        let delta = me.delta;
+        let get = |k: Option<usize>| k.map(|k| &self.vehicles[k]);
+        let (new_preceding, new_following) = self.neighbour_vehicles(i, lane_index);
+        let (new_preceding, new_following) = (get(new_preceding), get(new_following));
+        let [new_following_a, new_following_pred_a] =
+            accelerations(net, delta, new_following, [new_preceding, Some(me)]);
+        if new_following_pred_a < -LANE_CHANGE_MAX_BRAKING_IMPOSED {
+            return false;
+        }
+        let (old_preceding, old_following) = self.neighbour_vehicles(i, me.lane_index);
+        let (old_preceding, old_following) = (get(old_preceding), get(old_following));
+        let [self_pred_a, self_a] =
+            accelerations(net, delta, Some(me), [new_preceding, old_preceding]);
+        let [old_following_a, old_following_pred_a] =
+            accelerations(net, delta, old_following, [Some(me), old_preceding]);
+        let jerk = self_pred_a - self_a
+            + POLITENESS
+                * (new_following_pred_a - new_following_a + old_following_pred_a - old_following_a);
+        let too_small = jerk < LANE_CHANGE_MIN_ACC_GAIN;
+        !too_small
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rl_core::rand::RngExt as _;
 
     fn road(positions: &[[f64; 2]]) -> Road {
         let net = RoadNetwork::highway(3);
@@ -476,7 +611,6 @@ mod tests {
     fn indexed_neighbour_search_matches_the_all_pairs_scan() {
         let mut positions = Vec::new();
         let mut rng = rl_core::rng_from_seed(5);
-        use rl_core::rand::RngExt;
         for _ in 0..60 {
             // Coarse positions make ties and lane-straddling vehicles common.
             let x = (rng.random_range(0..40) as f64) * 2.5;
@@ -498,7 +632,6 @@ mod tests {
     #[test]
     fn the_broad_phase_keeps_every_pair_that_can_touch() {
         use crate::collision::is_colliding;
-        use rl_core::rand::RngExt;
         let mut rng = rl_core::rng_from_seed(9);
         let mut touching = 0;
         for round in 0..20 {
@@ -575,7 +708,6 @@ mod tests {
 
     #[test]
     fn sorting_the_index_gives_the_insertion_sort_in_every_case() {
-        use rl_core::rand::RngExt;
         let mut rng = rl_core::rng_from_seed(4);
         let mut merged = 0;
         for round in 0..200 {
@@ -658,5 +790,39 @@ mod tests {
             road.close_vehicles_to(0, 200.0, None, true, true),
             vec![4, 2, 1, 3]
         );
+    }
+
+    #[test]
+    fn the_lane_change_abort_sees_what_a_scan_of_every_vehicle_sees() {
+        let mut rng = rl_core::rng_from_seed(8);
+        let (mut aborted, mut kept) = (0, 0);
+        for _ in 0..30 {
+            let net = RoadNetwork::highway(4);
+            let vehicles = (0..80)
+                .map(|_| {
+                    let p = [rng.random_range(0.0..300.0), rng.random_range(-1.0..13.0)];
+                    Vehicle::new_idm(&net, p, 0.0, rng.random_range(-5.0..45.0))
+                })
+                .collect();
+            let mut road = Road::new(net, vehicles);
+            // Acting indexes the road and notes the top speed; it moves nobody.
+            road.act();
+            for v in &mut road.vehicles {
+                v.target_lane_index = LaneIndex(rng.random_range(0..4));
+            }
+            for i in 0..road.vehicles.len() {
+                if road.vehicles[i].lane_index == road.vehicles[i].target_lane_index {
+                    continue;
+                }
+                let scan = (0..road.vehicles.len()).any(|j| road.cuts_in(i, j));
+                assert_eq!(road.lane_change_aborted(i), scan, "vehicle {i}");
+                if scan {
+                    aborted += 1;
+                } else {
+                    kept += 1;
+                }
+            }
+        }
+        assert!(aborted > 20 && kept > 20, "{aborted} aborted, {kept} kept");
     }
 }

@@ -7,6 +7,18 @@ use crate::road::{LaneIndex, RoadNetwork, wrap_to_pi};
 
 /// Vehicle length \[m\] (`Vehicle.LENGTH`).
 pub const LENGTH: f64 = 5.0;
+
+/// The parameters of `Vehicle.create_random`, which places the traffic of a new scene.
+/// The IDM exponent of a vehicle until it is randomised \[\] (`IDMVehicle.DELTA`).
+pub const DELTA: f64 = 4.0;
+/// Traffic speeds at reset are uniform in these fractions of the lane's speed limit (`Vehicle.create_random`).
+pub const TRAFFIC_SPEED_FRACTIONS: [f64; 2] = [0.7, 0.8];
+/// Base spawn gap \[m\] and its growth with speed \[s\] (`default_spacing = 12 + 1.0 * speed`).
+pub const SPAWN_GAP: [f64; 2] = [12.0, 1.0];
+/// Decay of the spawn gap with the number of lanes \[1/lane\] (`exp(-5/40 * lanes)`).
+pub const SPAWN_LANE_DECAY: f64 = -5.0 / 40.0;
+/// Random factor range of each spawn gap (`uniform(0.9, 1.1)`).
+pub const SPAWN_JITTER: [f64; 2] = [0.9, 1.1];
 /// Vehicle width \[m\] (`Vehicle.WIDTH`).
 pub const WIDTH: f64 = 2.0;
 /// Maximum reachable speed \[m/s\] (`Vehicle.MAX_SPEED`).
@@ -181,7 +193,7 @@ impl Vehicle {
             action: Control::default(),
             impact: None,
             timer: 0.0,
-            delta: crate::behavior::DELTA,
+            delta: DELTA,
             enable_lane_change: true,
             speed_index: 0,
             target_speeds: Vec::new(),
@@ -201,14 +213,6 @@ impl Vehicle {
         v.target_speeds = target_speeds.to_vec();
         v.speed_index = v.speed_to_index(v.target_speed);
         v.target_speed = v.target_speeds[v.speed_index];
-        v
-    }
-
-    /// A traffic vehicle (`IDMVehicle`) with its lane-change timer started at
-    /// `(sum(position) * pi) mod LANE_CHANGE_DELAY`.
-    pub fn new_idm(network: &RoadNetwork, position: [f64; 2], heading: f64, speed: f64) -> Self {
-        let mut v = Vehicle::new(VehicleKind::Idm, network, position, heading, speed);
-        v.timer = crate::behavior::initial_timer(position);
         v
     }
 

@@ -18,7 +18,8 @@ use serde_json::Value;
 
 pub use action::ActionConfig;
 pub use observation::{
-    Feature, FeatureRanges, KinematicsConfig, ObservationConfig, OccupancyGridConfig, VehicleOrder,
+    Feature, FeatureRanges, KinematicsConfig, LANE_PERCEPTION_DISTANCE, ObservationConfig,
+    OccupancyGridConfig, TimeToCollisionConfig, VehicleOrder,
 };
 
 use crate::error::{Error, Result};

@@ -7,6 +7,10 @@ use serde_json::Value;
 use super::read;
 use crate::error::{Error, Result};
 
+/// How far the `on_road` layer samples each lane ahead of and behind the ego \[m\]
+/// (`OccupancyGridObservation.fill_road_layer_by_lanes`: `lane_perception_distance = 100`).
+pub const LANE_PERCEPTION_DISTANCE: f64 = 100.0;
+
 /// A feature of a vehicle row in a Kinematics observation (`Vehicle.to_dict` keys),
 /// written in a config dict by its reference name ([`Feature::name`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -201,8 +205,37 @@ impl OccupancyGridConfig {
     }
 }
 
+/// TimeToCollision settings (`TimeToCollisionObservation`): the grid of predicted times to
+/// collision, for each target speed and lane, over `horizon` seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimeToCollisionConfig {
+    /// Seconds ahead (default 10).
+    pub horizon: f64,
+}
+
+impl Default for TimeToCollisionConfig {
+    fn default() -> Self {
+        TimeToCollisionConfig { horizon: 10.0 }
+    }
+}
+
+impl TimeToCollisionConfig {
+    /// Time cells of the grid, `int(horizon / (1 / policy_frequency))` as the reference
+    /// computes them.
+    pub fn time_cells(&self, policy_frequency: u32) -> usize {
+        let cells = self.horizon / (1.0 / f64::from(policy_frequency));
+        if cells.is_finite() && cells > 0.0 {
+            cells as usize
+        } else {
+            0
+        }
+    }
+}
+
 /// The observation type and its settings: the `observation` dict, tagged by its `type`
-/// (`"Kinematics"` or `"OccupancyGrid"`), its missing keys taking that type's defaults.
+/// (`"Kinematics"`, `"OccupancyGrid"` or `"TimeToCollision"`), its missing keys taking
+/// that type's defaults.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "type")]
 pub enum ObservationConfig {
@@ -210,6 +243,8 @@ pub enum ObservationConfig {
     Kinematics(KinematicsConfig),
     /// Bird's-eye occupancy grid.
     OccupancyGrid(OccupancyGridConfig),
+    /// Times to collision per target speed and lane.
+    TimeToCollision(TimeToCollisionConfig),
 }
 
 impl Default for ObservationConfig {
@@ -221,10 +256,13 @@ impl Default for ObservationConfig {
 impl ObservationConfig {
     /// Reads an `observation` dict: its `type`, then that type's keys.
     pub(crate) fn from_value(value: &Value) -> Result<Self> {
-        let kinds = ["Kinematics", "OccupancyGrid"];
+        let kinds = ["Kinematics", "OccupancyGrid", "TimeToCollision"];
         let (kind, mut keys) = read::split_tag("observation", value, &kinds)?;
         if kind == "Kinematics" {
             return read::parse("observation", &Value::Object(keys)).map(Self::Kinematics);
+        }
+        if kind == "TimeToCollision" {
+            return read::parse("observation", &Value::Object(keys)).map(Self::TimeToCollision);
         }
         // The reference reads OccupancyGrid's `absolute` but implements only false.
         if let Some(absolute) = keys.remove("absolute")

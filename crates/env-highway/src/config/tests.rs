@@ -627,3 +627,39 @@ fn grid_work_is_bounded_per_observation() {
         &["1 on_road layers x 1,000 lanes x 20,000 samples"],
     );
 }
+
+#[test]
+fn a_time_to_collision_observation_takes_its_shape_from_the_horizon_and_the_target_speeds() {
+    let ttc = |extra: serde_json::Value| {
+        let mut config = serde_json::json!({"observation": {"type": "TimeToCollision"}});
+        if let (Some(c), Some(e)) = (config.as_object_mut(), extra.as_object()) {
+            c.extend(e.clone());
+        }
+        HighwayConfig::highway_v0().updated(&config)
+    };
+    let shape = |c: &HighwayConfig| crate::observation::space(c).shape().to_vec();
+    assert_eq!(shape(&ttc(serde_json::json!({})).unwrap()), [3, 3, 10]);
+    let three = ttc(
+        serde_json::json!({"policy_frequency": 3, "observation": {"type": "TimeToCollision", "horizon": 5}}),
+    );
+    assert_eq!(shape(&three.unwrap()), [3, 3, 15]);
+    // Two target speeds (the fewest the action takes): still the ego's speed row and one
+    // each side, the lowest and highest repeated.
+    let two = ttc(
+        serde_json::json!({"action": {"type": "DiscreteMetaAction", "target_speeds": [20, 30]}}),
+    );
+    let two = two.unwrap();
+    assert_eq!(shape(&two), [3, 3, 10]);
+    let mut env = crate::HighwayEnv::new(two).unwrap();
+    assert_eq!(rl_core::Env::reset(&mut env, Some(3)).len(), 3 * 3 * 10);
+    for bad in [0.0, -1.0, 0.5] {
+        let err =
+            ttc(serde_json::json!({"observation": {"type": "TimeToCollision", "horizon": bad}}))
+                .unwrap_err()
+                .to_string();
+        assert!(err.contains("observation.horizon"), "{err}");
+    }
+    let huge =
+        ttc(serde_json::json!({"observation": {"type": "TimeToCollision", "horizon": 1e12}}));
+    assert!(huge.unwrap_err().to_string().contains("time cells"));
+}

@@ -1,15 +1,16 @@
 //! Checks of a configuration against what the environment supports, and against the
 //! budgets of memory and work of [`super::limits`].
 
+use super::LANE_PERCEPTION_DISTANCE;
 use super::limits::{self, bytes, count};
 use super::{
     Feature, FeatureRanges, HighwayConfig, IDM_VEHICLE_TYPE, ObservationConfig, OccupancyGridConfig,
 };
-use crate::env::{SPAWN_GAP, SPAWN_JITTER, SPAWN_LANE_DECAY, TRAFFIC_SPEED_FRACTIONS};
 use crate::error::{Error, Result};
-use crate::observation::LANE_PERCEPTION_DISTANCE;
 use crate::road::{LANE_WIDTH, SPEED_LIMIT};
-use crate::vehicle::{MAX_SPEED, diagonal};
+use crate::vehicle::{
+    MAX_SPEED, SPAWN_GAP, SPAWN_JITTER, SPAWN_LANE_DECAY, TRAFFIC_SPEED_FRACTIONS, diagonal,
+};
 
 /// An error naming `key` unless `ok`.
 fn ensure(ok: bool, key: &str, message: impl Into<String>) -> Result<()> {
@@ -203,6 +204,21 @@ impl HighwayConfig {
                 )
             }
             ObservationConfig::OccupancyGrid(g) => self.validate_grid_budget(g),
+            ObservationConfig::TimeToCollision(t) => {
+                let cells = t.time_cells(self.policy_frequency) as f64;
+                let values = 9.0 * cells;
+                ensure(
+                    values <= limits::MAX_OBSERVATION_VALUES as f64,
+                    "observation.horizon",
+                    format!(
+                        "the observation would have 3 x 3 x {} time cells = {} values ({} of f32); {}",
+                        count(cells),
+                        count(values),
+                        bytes(4.0 * values),
+                        observation_limit()
+                    ),
+                )
+            }
         }
     }
 
@@ -352,6 +368,15 @@ impl HighwayConfig {
                 }
                 check_ranges(&k.features_range)
             }
+            ObservationConfig::TimeToCollision(t) => ensure(
+                t.horizon.is_finite() && t.time_cells(self.policy_frequency) >= 1,
+                "observation.horizon",
+                format!(
+                    "must be a finite number of seconds giving at least one time cell of 1 / \
+                     policy_frequency, got {}",
+                    t.horizon
+                ),
+            ),
             ObservationConfig::OccupancyGrid(g) => {
                 for k in 0..2 {
                     let step = "steps must be positive";
