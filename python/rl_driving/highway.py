@@ -14,6 +14,7 @@ from gymnasium import spaces
 from rl_driving import _native
 from rl_driving._copy import Copyable
 from rl_driving._json import dumps
+from rl_driving.views import ActionTypeView, RoadView, SceneViews, VehicleView
 
 
 def load_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict[str, Any]:
@@ -109,12 +110,18 @@ class HighwayEnv(Copyable):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """A new scene; ``options={"scene": scene}`` starts from a recorded one instead."""
+        """A new scene, drawn or, with ``options={"scene": scene}``, recorded.
+
+        As in highway-env, ``options={"config": {...}}`` configures the env first.
+        """
         super().reset(seed=seed)
         options = dict(options or {})
         scene = options.pop("scene", None)
+        config = options.pop("config", None)
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; allowed: scene")
+            raise ValueError(f"unknown reset options {sorted(options)}; allowed: config, scene")
+        if config is not None:
+            self.configure(config)
         self._sync_config()
         if scene is not None:
             obs = self._core.reset_to_scene(dumps(load_scene(scene)))
@@ -149,6 +156,33 @@ class HighwayEnv(Copyable):
     def time(self) -> float:
         """Simulated seconds since the reset."""
         return self._core.time()
+
+    def _views(self) -> SceneViews:
+        return SceneViews(self._core.views_json())
+
+    @property
+    def vehicle(self) -> VehicleView:
+        """The ego vehicle, a read-only snapshot (highway-env's ``env.vehicle``)."""
+        return self._views().vehicle
+
+    @property
+    def controlled_vehicles(self) -> list[VehicleView]:
+        """The vehicles the agent controls: the ego alone."""
+        return self._views().controlled_vehicles
+
+    @property
+    def action_type(self) -> ActionTypeView:
+        """The action type: ``actions`` (index to label) and ``actions_indexes``."""
+        return ActionTypeView(
+            self._core.action_labels(),
+            self.config.get("action", {}),
+            self.vehicle.target_speeds,
+        )
+
+    @property
+    def road(self) -> RoadView:
+        """The road, a read-only snapshot: ``road.network`` and ``road.vehicles``."""
+        return self._views().road
 
     def scene(self) -> dict[str, Any]:
         """The current scene in the golden files' ``vehicles`` shape."""

@@ -220,6 +220,55 @@ impl HighwayCore {
         scene::road_to_json(self.env.road()).to_string()
     }
 
+    /// The label of each action index (`DiscreteMetaAction.actions`), in index order.
+    fn action_labels(&self) -> Vec<&'static str> {
+        (0..self.env.action_space().n)
+            .filter_map(|i| self.env.meta_action(i).map(|a| a.label()))
+            .collect()
+    }
+
+    /// The scene as Python's read-only views read it, in JSON: `ego` (its place among the
+    /// vehicles), `vehicles` (the scene's shape, each with `on_road`) and `lanes` (each
+    /// lane's index and geometry).
+    fn views_json(&self) -> String {
+        let road = self.env.road();
+        let vehicles: Vec<Value> = road
+            .vehicles
+            .iter()
+            .map(|v| {
+                let mut out = scene::vehicle_to_json(v);
+                out["on_road"] = Value::Bool(v.on_road(&road.network));
+                out
+            })
+            .collect();
+        let line = |t: env_highway::road::LineType| match t {
+            env_highway::road::LineType::None => 0,
+            env_highway::road::LineType::Striped => 1,
+            env_highway::road::LineType::Continuous => 2,
+            env_highway::road::LineType::ContinuousLine => 3,
+        };
+        let lanes: Vec<Value> = road
+            .network
+            .lanes()
+            .iter()
+            .enumerate()
+            .map(|(id, l)| {
+                serde_json::json!({
+                    "index": [env_highway::road::FROM_NODE, env_highway::road::TO_NODE, id],
+                    "start": l.start,
+                    "end": l.position(l.length, 0.0),
+                    "width": l.width,
+                    "line_types": [line(l.line_types[0]), line(l.line_types[1])],
+                    "speed_limit": l.speed_limit,
+                    "forbidden": l.forbidden,
+                    "priority": 0,
+                })
+            })
+            .collect();
+        serde_json::json!({"ego": self.env.ego_index(), "vehicles": vehicles, "lanes": lanes})
+            .to_string()
+    }
+
     /// The current frame, `(screen_height, screen_width, 3)` `uint8`, drawn without a display.
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let frame = py.detach(|| render::render(&self.env));
