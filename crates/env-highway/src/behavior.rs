@@ -2,8 +2,9 @@
 //! functions of a vehicle and its neighbours, and the IDM vehicle (`vehicle/behavior.py`);
 //! `traffic` applies them on the road with the neighbours it finds.
 
-use crate::road::{RoadNetwork, py_mod};
-use crate::vehicle::{LENGTH, Vehicle, VehicleKind, clip, not_zero};
+use crate::geometry::{LaneGeometry, Lanes};
+use crate::road::py_mod;
+use crate::vehicle::{Body, LENGTH, Vehicle, VehicleKind, clip, not_zero};
 
 /// Maximum acceleration \[m/s^2\] (`IDMVehicle.ACC_MAX`).
 pub const ACC_MAX: f64 = 6.0;
@@ -36,10 +37,10 @@ pub fn initial_timer(position: [f64; 2]) -> f64 {
     )
 }
 
-impl Vehicle {
+impl<N: Lanes> Vehicle<N> {
     /// A traffic vehicle (`IDMVehicle`) with its lane-change timer started at
     /// `(sum(position) * pi) mod LANE_CHANGE_DELAY`.
-    pub fn new_idm(network: &RoadNetwork, position: [f64; 2], heading: f64, speed: f64) -> Self {
+    pub fn new_idm(network: &N, position: [f64; 2], heading: f64, speed: f64) -> Self {
         let mut v = Vehicle::new(VehicleKind::Idm, network, position, heading, speed);
         v.timer = initial_timer(position);
         v
@@ -54,11 +55,11 @@ pub(crate) fn do_every(duration: f64, timer: f64) -> bool {
 
 /// IDM acceleration of `ego` behind `front` (`IDMVehicle.acceleration`), with the
 /// exponent `delta` of the vehicle doing the reasoning (not necessarily `ego`).
-pub fn acceleration(
-    network: &RoadNetwork,
+pub fn acceleration<N: Lanes, F: Body + ?Sized>(
+    network: &N,
     delta: f64,
-    ego: Option<&Vehicle>,
-    front: Option<&Vehicle>,
+    ego: Option<&Vehicle<N>>,
+    front: Option<&F>,
 ) -> f64 {
     let Some(ego) = ego else {
         return 0.0;
@@ -73,8 +74,8 @@ pub fn acceleration(
 
 /// The free-road term of the IDM: `COMFORT_ACC_MAX (1 - (v / v0)^delta)`.
 #[inline]
-fn free_road_acceleration(network: &RoadNetwork, delta: f64, ego: &Vehicle) -> f64 {
-    let speed_limit = network.lane(ego.lane_index).speed_limit;
+fn free_road_acceleration<N: Lanes>(network: &N, delta: f64, ego: &Vehicle<N>) -> f64 {
+    let speed_limit = network.lane_at(ego.lane_index).limit();
     let ego_target_speed = clip(ego.target_speed, 0.0, speed_limit);
     let speed = if 0.0 > ego.speed { 0.0 } else { ego.speed };
     COMFORT_ACC_MAX * (1.0 - (speed / not_zero(ego_target_speed).abs()).powf(delta))
@@ -82,7 +83,12 @@ fn free_road_acceleration(network: &RoadNetwork, delta: f64, ego: &Vehicle) -> f
 
 /// The IDM acceleration from its free-road term, minus the interaction with `front`.
 #[inline]
-fn with_front(network: &RoadNetwork, free: f64, ego: &Vehicle, front: Option<&Vehicle>) -> f64 {
+fn with_front<N: Lanes, F: Body + ?Sized>(
+    network: &N,
+    free: f64,
+    ego: &Vehicle<N>,
+    front: Option<&F>,
+) -> f64 {
     let mut acc = free;
     if let Some(front) = front {
         let d = ego.lane_distance_to(front, network);
@@ -94,14 +100,14 @@ fn with_front(network: &RoadNetwork, free: f64, ego: &Vehicle, front: Option<&Ve
 
 /// [`acceleration`] for several fronts of one ego, sharing the free-road term.
 #[inline]
-pub(crate) fn accelerations<const N: usize>(
-    network: &RoadNetwork,
+pub(crate) fn accelerations<N: Lanes, F: Body + ?Sized, const K: usize>(
+    network: &N,
     delta: f64,
-    ego: Option<&Vehicle>,
-    fronts: [Option<&Vehicle>; N],
-) -> [f64; N] {
+    ego: Option<&Vehicle<N>>,
+    fronts: [Option<&F>; K],
+) -> [f64; K] {
     match ego {
-        None => [0.0; N],
+        None => [0.0; K],
         Some(ego) => {
             let free = free_road_acceleration(network, delta, ego);
             fronts.map(|f| with_front(network, free, ego, f))
@@ -110,10 +116,10 @@ pub(crate) fn accelerations<const N: usize>(
 }
 
 /// Desired gap between `ego` and the vehicle ahead, with projected velocities (`desired_gap`).
-pub fn desired_gap(ego: &Vehicle, front: &Vehicle) -> f64 {
+pub fn desired_gap<N: Lanes>(ego: &Vehicle<N>, front: &(impl Body + ?Sized)) -> f64 {
     let ab = -COMFORT_ACC_MAX * COMFORT_ACC_MIN;
     let ev = ego.velocity();
-    let fv = front.velocity();
+    let fv = front.moving();
     let dir = ego.direction();
     let dv = (ev[0] - fv[0]) * dir[0] + (ev[1] - fv[1]) * dir[1];
     DISTANCE_WANTED + ego.speed * TIME_WANTED + ego.speed * dv / (2.0 * ab.sqrt())

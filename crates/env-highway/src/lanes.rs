@@ -15,6 +15,7 @@
 use serde_json::Value;
 
 use crate::error::{Error, Result};
+use crate::geometry::LaneGeometry;
 pub use crate::road::LineType;
 use crate::road::wrap_to_pi;
 
@@ -538,6 +539,27 @@ impl Lane {
 #[inline]
 fn py_max0(x: f64) -> f64 {
     if 0.0 > x { 0.0 } else { x }
+}
+
+impl LaneGeometry for Lane {
+    fn local_coordinates(&self, position: [f64; 2]) -> (f64, f64) {
+        Lane::local_coordinates(self, position)
+    }
+    fn heading_at(&self, longitudinal: f64) -> f64 {
+        Lane::heading_at(self, longitudinal)
+    }
+    fn is_on_lane(&self, position: [f64; 2]) -> bool {
+        self.on_lane(position, 0.0)
+    }
+    fn reachable_from(&self, position: [f64; 2]) -> bool {
+        self.is_reachable_from(position)
+    }
+    fn is_after_end(&self, position: [f64; 2]) -> bool {
+        self.after_end(position, None)
+    }
+    fn limit(&self) -> f64 {
+        self.sides.speed_limit
+    }
 }
 
 #[cfg(test)]

@@ -105,6 +105,7 @@ pub mod collision;
 pub mod config;
 pub mod env;
 mod error;
+pub mod geometry;
 pub mod golden;
 pub mod lanes;
 mod measure;

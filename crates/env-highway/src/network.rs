@@ -11,6 +11,7 @@
 use serde_json::Value;
 
 use crate::error::{Error, Result};
+use crate::geometry::Lanes;
 use crate::lanes::Lane;
 
 /// A node of the network, by its place in [`RoadNetwork::node_names`].
@@ -554,6 +555,43 @@ impl RoadNetwork {
             }
         }
         Ok(network)
+    }
+}
+
+/// The general network as vehicles drive it. Its vehicles' lanes are indices the network
+/// gave (the closest lane, the next lane, a side lane), so they name lanes it has.
+impl Lanes for RoadNetwork {
+    type Index = LaneId;
+    type Lane = Lane;
+    type Route = Option<Vec<RouteStep>>;
+
+    fn lane_at(&self, index: LaneId) -> &Lane {
+        &self.lanes(index.from, index.to)[index.id]
+    }
+    fn closest_lane(&self, position: [f64; 2], heading: f64) -> LaneId {
+        self.closest_lane_index(position, Some(heading))
+            .expect("a network vehicles drive on has lanes")
+    }
+    /// A route step naming a road the network does not have is a route the network did
+    /// not plan; the lane is kept, where the reference raises.
+    fn lane_after(
+        &self,
+        current: LaneId,
+        route: &mut Option<Vec<RouteStep>>,
+        position: [f64; 2],
+    ) -> LaneId {
+        self.next_lane(current, route.as_mut(), position)
+            .unwrap_or(current)
+    }
+    fn lane_beside(&self, index: LaneId, step: i64) -> LaneId {
+        let n = self.lanes(index.from, index.to).len() as i64;
+        LaneId {
+            id: (index.id as i64 + step).clamp(0, n - 1) as usize,
+            ..index
+        }
+    }
+    fn same_road(a: LaneId, b: LaneId) -> bool {
+        (a.from, a.to) == (b.from, b.to)
     }
 }
 

@@ -3,6 +3,8 @@
 //! Every lane of the highway goes from node `"0"` to node `"1"`; a lane index
 //! `("0", "1", id)` is therefore stored as its `id` alone ([`LaneIndex`]).
 
+use crate::geometry::{LaneGeometry, Lanes};
+
 /// Default lane width \[m\] (`AbstractLane.DEFAULT_WIDTH`).
 pub const LANE_WIDTH: f64 = 4.0;
 /// Vehicle length used by the lane geometry \[m\] (`AbstractLane.VEHICLE_LENGTH`).
@@ -283,6 +285,63 @@ impl RoadNetwork {
     /// has no successor road, so the reference keeps the current lane.
     pub fn next_lane(&self, index: LaneIndex) -> LaneIndex {
         index
+    }
+}
+
+/// The straight lane as a vehicle sees it: its own methods, which are the general
+/// straight lane's arithmetic for +x.
+impl LaneGeometry for StraightLane {
+    #[inline]
+    fn local_coordinates(&self, position: [f64; 2]) -> (f64, f64) {
+        StraightLane::local_coordinates(self, position)
+    }
+    #[inline]
+    fn heading_at(&self, longitudinal: f64) -> f64 {
+        StraightLane::heading_at(self, longitudinal)
+    }
+    #[inline]
+    fn is_on_lane(&self, position: [f64; 2]) -> bool {
+        self.on_lane(position)
+    }
+    #[inline]
+    fn reachable_from(&self, position: [f64; 2]) -> bool {
+        self.is_reachable_from(position)
+    }
+    #[inline]
+    fn is_after_end(&self, position: [f64; 2]) -> bool {
+        self.after_end(position)
+    }
+    #[inline]
+    fn limit(&self) -> f64 {
+        self.speed_limit
+    }
+}
+
+/// The straight road: one road of parallel lanes, nothing to plan.
+impl Lanes for RoadNetwork {
+    type Index = LaneIndex;
+    type Lane = StraightLane;
+    type Route = ();
+
+    #[inline]
+    fn lane_at(&self, index: LaneIndex) -> &StraightLane {
+        self.lane(index)
+    }
+    #[inline]
+    fn closest_lane(&self, position: [f64; 2], heading: f64) -> LaneIndex {
+        self.closest_lane_index(position, heading)
+    }
+    #[inline]
+    fn lane_after(&self, current: LaneIndex, _route: &mut (), _position: [f64; 2]) -> LaneIndex {
+        self.next_lane(current)
+    }
+    #[inline]
+    fn lane_beside(&self, index: LaneIndex, step: i64) -> LaneIndex {
+        LaneIndex((index.0 as i64 + step).clamp(0, self.lanes_count() as i64 - 1) as usize)
+    }
+    #[inline]
+    fn same_road(_a: LaneIndex, _b: LaneIndex) -> bool {
+        true
     }
 }
 

@@ -3,7 +3,8 @@
 
 use std::f64::consts::PI;
 
-use crate::road::{LaneIndex, RoadNetwork, wrap_to_pi};
+use crate::geometry::{LaneGeometry, Lanes};
+use crate::road::{RoadNetwork, wrap_to_pi};
 
 /// Vehicle length \[m\] (`Vehicle.LENGTH`).
 pub const LENGTH: f64 = 5.0;
@@ -75,10 +76,19 @@ impl VehicleKind {
     }
 }
 
-/// One vehicle on the highway: the union of the reference's `Vehicle`,
-/// `ControlledVehicle`, `MDPVehicle` and `IDMVehicle` state.
+/// What the IDM needs of the vehicle or object ahead: where it is and how it moves.
+pub trait Body {
+    /// Centre position \[m\].
+    fn centre(&self) -> [f64; 2];
+    /// Velocity \[m/s\].
+    fn moving(&self) -> [f64; 2];
+}
+
+/// One vehicle on a road: the union of the reference's `Vehicle`,
+/// `ControlledVehicle`, `MDPVehicle` and `IDMVehicle` state. `N` is the road it drives
+/// on: highway-v0's straight road unless said.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Vehicle {
+pub struct Vehicle<N: Lanes = RoadNetwork> {
     /// Behaviour class.
     pub kind: VehicleKind,
     /// Centre position \[m\].
@@ -88,9 +98,11 @@ pub struct Vehicle {
     /// Speed \[m/s\].
     pub speed: f64,
     /// The lane the vehicle is on (closest lane, updated after every step).
-    pub lane_index: LaneIndex,
+    pub lane_index: N::Index,
     /// The lane the vehicle is steering to.
-    pub target_lane_index: LaneIndex,
+    pub target_lane_index: N::Index,
+    /// The planned route (`ControlledVehicle.route`), followed at the ends of lanes.
+    pub route: N::Route,
     /// The speed the vehicle is tracking \[m/s\].
     pub target_speed: f64,
     /// Crashed vehicles brake to a stop with zero steering.
@@ -168,17 +180,28 @@ pub fn diagonal() -> f64 {
     (LENGTH * LENGTH + WIDTH * WIDTH).sqrt()
 }
 
-impl Vehicle {
+impl<N: Lanes> Body for Vehicle<N> {
+    #[inline]
+    fn centre(&self) -> [f64; 2] {
+        self.position
+    }
+    #[inline]
+    fn moving(&self) -> [f64; 2] {
+        self.velocity()
+    }
+}
+
+impl<N: Lanes> Vehicle<N> {
     /// A vehicle of `kind` at rest in its closest lane, with the reference's defaults
-    /// (target lane = current lane, target speed = speed).
+    /// (target lane = current lane, target speed = speed, no route).
     pub fn new(
         kind: VehicleKind,
-        network: &RoadNetwork,
+        network: &N,
         position: [f64; 2],
         heading: f64,
         speed: f64,
     ) -> Self {
-        let lane_index = network.closest_lane_index(position, heading);
+        let lane_index = network.closest_lane(position, heading);
         Vehicle {
             kind,
             position,
@@ -186,6 +209,7 @@ impl Vehicle {
             speed,
             lane_index,
             target_lane_index: lane_index,
+            route: N::Route::default(),
             // `target_speed or speed`
             target_speed: speed,
             crashed: false,
@@ -203,7 +227,7 @@ impl Vehicle {
 
     /// The ego vehicle (`MDPVehicle`): its target speed snaps to the closest of `target_speeds`.
     pub fn new_mdp(
-        network: &RoadNetwork,
+        network: &N,
         position: [f64; 2],
         heading: f64,
         speed: f64,
@@ -242,15 +266,15 @@ impl Vehicle {
     }
 
     /// Whether the vehicle is on its current lane.
-    pub fn on_road(&self, network: &RoadNetwork) -> bool {
-        network.lane(self.lane_index).on_lane(self.position)
+    pub fn on_road(&self, network: &N) -> bool {
+        network.lane_at(self.lane_index).is_on_lane(self.position)
     }
 
     /// Signed longitudinal distance to `other` along this vehicle's lane \[m\].
     #[inline]
-    pub fn lane_distance_to(&self, other: &Vehicle, network: &RoadNetwork) -> f64 {
-        let lane = network.lane(self.lane_index);
-        lane.local_coordinates(other.position).0 - lane.local_coordinates(self.position).0
+    pub fn lane_distance_to(&self, other: &(impl Body + ?Sized), network: &N) -> f64 {
+        let lane = network.lane_at(self.lane_index);
+        lane.local_coordinates(other.centre()).0 - lane.local_coordinates(self.position).0
     }
 
     /// Index of the target speed closest to `speed`, assuming uniform target speeds
@@ -284,7 +308,7 @@ impl Vehicle {
 
     /// Integrate the kinematic bicycle model over `dt` seconds (`Vehicle.step`),
     /// then update the current lane. IDM vehicles advance their timer first.
-    pub fn step(&mut self, dt: f64, network: &RoadNetwork) {
+    pub fn step(&mut self, dt: f64, network: &N) {
         if self.kind == VehicleKind::Idm {
             self.timer += dt;
         }
@@ -315,13 +339,13 @@ impl Vehicle {
         let sin_beta = if beta == 0.0 { beta } else { beta.sin() };
         self.heading += self.speed * sin_beta / (LENGTH / 2.0) * dt;
         self.speed += self.action.acceleration * dt;
-        self.lane_index = network.closest_lane_index(self.position, self.heading);
+        self.lane_index = network.closest_lane(self.position, self.heading);
         self.refresh_direction();
     }
 
     /// Steering command to follow the centre of `target_lane_index` (`steering_control`).
-    pub fn steering_control(&self, network: &RoadNetwork, target_lane_index: LaneIndex) -> f64 {
-        let target_lane = network.lane(target_lane_index);
+    pub fn steering_control(&self, network: &N, target_lane_index: N::Index) -> f64 {
+        let target_lane = network.lane_at(target_lane_index);
         let (s, r) = target_lane.local_coordinates(self.position);
         let lane_next_coords = s + self.speed * TAU_PURSUIT;
         let lane_future_heading = target_lane.heading_at(lane_next_coords);
@@ -346,8 +370,14 @@ impl Vehicle {
     }
 
     /// The ego's low-level control (`ControlledVehicle.act` without a high-level action).
-    pub fn controlled_act(&mut self, network: &RoadNetwork) {
+    pub fn controlled_act(&mut self, network: &N) {
         self.follow_road(network);
+        self.track_targets(network);
+    }
+
+    /// Steer to the target lane and track the target speed (the end of
+    /// `ControlledVehicle.act`).
+    fn track_targets(&mut self, network: &N) {
         let steering = clip(
             self.steering_control(network, self.target_lane_index),
             -MAX_STEERING_ANGLE,
@@ -361,12 +391,13 @@ impl Vehicle {
     }
 
     /// At the end of the target lane, switch to the next one (`follow_road`).
-    pub fn follow_road(&mut self, network: &RoadNetwork) {
+    pub fn follow_road(&mut self, network: &N) {
         if network
-            .lane(self.target_lane_index)
-            .after_end(self.position)
+            .lane_at(self.target_lane_index)
+            .is_after_end(self.position)
         {
-            self.target_lane_index = network.next_lane(self.target_lane_index);
+            self.target_lane_index =
+                network.lane_after(self.target_lane_index, &mut self.route, self.position);
         }
     }
 
@@ -417,14 +448,15 @@ impl MetaAction {
     }
 }
 
-impl Vehicle {
+impl<N: Lanes> Vehicle<N> {
     /// Apply a high-level action to the ego's targets (`MDPVehicle.act` and
-    /// `ControlledVehicle.act`), then compute its low-level command.
+    /// `ControlledVehicle.act`), then compute its low-level command. The road is followed
+    /// once, before a lane change, as `ControlledVehicle.act` does.
     ///
     /// FASTER and SLOWER move from the index of the *current* speed; a lane
     /// change is relative to the target lane and is ignored when the lane is
     /// not reachable; both saturate at the ends.
-    pub fn apply_meta_action(&mut self, network: &RoadNetwork, action: MetaAction) {
+    pub fn apply_meta_action(&mut self, network: &N, action: MetaAction) {
         match action {
             MetaAction::Faster | MetaAction::Slower => {
                 let step: i64 = if action == MetaAction::Faster { 1 } else { -1 };
@@ -433,30 +465,27 @@ impl Vehicle {
                 self.speed_index = idx;
                 self.target_speed = self.target_speeds[idx];
             }
-            MetaAction::LaneLeft | MetaAction::LaneRight => {
-                // follow_road comes first in ControlledVehicle.act.
-                self.follow_road(network);
-                let step: i64 = if action == MetaAction::LaneRight {
-                    1
-                } else {
-                    -1
-                };
-                let id = (self.target_lane_index.0 as i64 + step)
-                    .clamp(0, network.lanes_count() as i64 - 1) as usize;
-                let candidate = LaneIndex(id);
-                if network.lane(candidate).is_reachable_from(self.position) {
-                    self.target_lane_index = candidate;
-                }
-            }
-            MetaAction::Idle => {}
+            MetaAction::LaneLeft | MetaAction::LaneRight | MetaAction::Idle => {}
         }
-        self.controlled_act(network);
+        self.follow_road(network);
+        if let Some(step) = match action {
+            MetaAction::LaneLeft => Some(-1),
+            MetaAction::LaneRight => Some(1),
+            _ => None,
+        } {
+            let candidate = network.lane_beside(self.target_lane_index, step);
+            if network.lane_at(candidate).reachable_from(self.position) {
+                self.target_lane_index = candidate;
+            }
+        }
+        self.track_targets(network);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::road::LaneIndex;
 
     #[test]
     fn constants_follow_the_reference() {
