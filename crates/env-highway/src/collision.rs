@@ -1,6 +1,7 @@
-//! Collision tests between vehicles: the circle pre-check and the separating-axis test on
+//! Collision tests between vehicles and road objects: the circle pre-check and the separating-axis test on
 //! rectangles with the displacement over one frame (`RoadObject._is_colliding`, `utils.are_polygons_intersecting`).
 
+use crate::geometry::Lanes;
 use crate::vehicle::{Vehicle, diagonal};
 
 /// The outcome of one pairwise test.
@@ -118,19 +119,58 @@ pub fn are_polygons_intersecting(
     }
 }
 
+/// What the collision test needs of a vehicle or a road object: a rectangle that moves.
+pub trait Collider {
+    /// Centre position \[m\].
+    fn at(&self) -> [f64; 2];
+    /// Speed \[m/s\].
+    fn speed_now(&self) -> f64;
+    /// Velocity \[m/s\].
+    fn velocity_now(&self) -> [f64; 2];
+    /// Diagonal of the rectangle \[m\].
+    fn diagonal_length(&self) -> f64;
+    /// The rectangle's corners, closed (`RoadObject.polygon`).
+    fn corners(&self) -> [[f64; 2]; 5];
+}
+
+impl<N: Lanes> Collider for Vehicle<N> {
+    #[inline]
+    fn at(&self) -> [f64; 2] {
+        self.position
+    }
+    #[inline]
+    fn speed_now(&self) -> f64 {
+        self.speed
+    }
+    #[inline]
+    fn velocity_now(&self) -> [f64; 2] {
+        self.velocity()
+    }
+    #[inline]
+    fn diagonal_length(&self) -> f64 {
+        diagonal()
+    }
+    #[inline]
+    fn corners(&self) -> [[f64; 2]; 5] {
+        self.polygon()
+    }
+}
+
 /// `_is_colliding(a, b, dt)`: a distance pre-check with `a`'s speed, then the rectangle test.
-pub fn is_colliding(a: &Vehicle, b: &Vehicle, dt: f64) -> CollisionTest {
-    let dx = b.position[0] - a.position[0];
-    let dy = b.position[1] - a.position[1];
-    let diag = diagonal();
-    if (dx * dx + dy * dy).sqrt() > (diag + diag) / 2.0 + a.speed * dt {
+pub fn is_colliding(a: &impl Collider, b: &impl Collider, dt: f64) -> CollisionTest {
+    let (pa, pb) = (a.at(), b.at());
+    let dx = pb[0] - pa[0];
+    let dy = pb[1] - pa[1];
+    if (dx * dx + dy * dy).sqrt()
+        > (a.diagonal_length() + b.diagonal_length()) / 2.0 + a.speed_now() * dt
+    {
         return NO_COLLISION;
     }
-    let va = a.velocity();
-    let vb = b.velocity();
+    let va = a.velocity_now();
+    let vb = b.velocity_now();
     are_polygons_intersecting(
-        &a.polygon(),
-        &b.polygon(),
+        &a.corners(),
+        &b.corners(),
         [va[0] * dt, va[1] * dt],
         [vb[0] * dt, vb[1] * dt],
     )

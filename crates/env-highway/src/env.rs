@@ -5,7 +5,7 @@ use rl_core::rand::RngExt;
 use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 
 use crate::behavior::DELTA_RANGE;
-use crate::config::{HighwayConfig, ObservationConfig};
+use crate::config::{ActionConfig, HighwayConfig, ObservationConfig};
 use crate::error::{Error, Result};
 use crate::observation;
 use crate::road::{LaneIndex, RoadNetwork};
@@ -120,7 +120,7 @@ impl HighwayEnv {
 
     fn assemble(config: HighwayConfig, road: Road, ego: usize, rng: Rng) -> Self {
         let observation_space = observation::space(&config);
-        let actions = action_table(&config);
+        let actions = action_table(&config.action);
         let action_space = Discrete::new(actions.len());
         let mut env = HighwayEnv {
             config,
@@ -143,7 +143,7 @@ impl HighwayEnv {
     pub fn configure(&mut self, value: &serde_json::Value) -> Result<()> {
         let config = self.config.clone().updated(value)?;
         self.observation_space = observation::space(&config);
-        self.actions = action_table(&config);
+        self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
         Ok(())
@@ -367,9 +367,9 @@ impl HighwayEnv {
 }
 
 /// The action index table of `DiscreteMetaAction`.
-fn action_table(config: &HighwayConfig) -> Vec<MetaAction> {
+pub(crate) fn action_table(action: &ActionConfig) -> Vec<MetaAction> {
     use MetaAction::*;
-    match (config.action.longitudinal, config.action.lateral) {
+    match (action.longitudinal, action.lateral) {
         (true, true) => vec![LaneLeft, Idle, LaneRight, Faster, Slower],
         (true, false) => vec![Slower, Idle, Faster],
         _ => vec![LaneLeft, Idle, LaneRight],

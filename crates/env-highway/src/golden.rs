@@ -19,9 +19,14 @@ pub const REL_TOL: f64 = 1e-9;
 /// The result of replaying one golden document (the shared shape, with a JSON document).
 pub type Replay = rl_core::golden::Replay<Value>;
 
-/// Whether a document is a highway golden trace (a scene, its config and steps).
+/// Whether a document is a highway golden trace (a scene, its config and steps) of
+/// highway-v0 or highway-fast-v0 (or of no `env_id`, recorded before ids were written).
 pub fn recognises(doc: &Value) -> bool {
-    doc.get("vehicles").is_some_and(Value::is_array)
+    let highway = |id: &str| matches!(id, "highway-v0" | "highway-fast-v0");
+    doc.get("env_id")
+        .and_then(Value::as_str)
+        .is_none_or(highway)
+        && doc.get("vehicles").is_some_and(Value::is_array)
         && doc.get("steps").is_some_and(Value::is_array)
         && doc.get("config").is_some_and(Value::is_object)
         && doc.get("initial_obs").is_some()
@@ -29,7 +34,7 @@ pub fn recognises(doc: &Value) -> bool {
 
 /// Compares a recorded number with `got` to [`ABS_TOL`] and [`REL_TOL`]; a recorded value
 /// that is not a number is an error naming the field.
-fn float(
+pub(crate) fn float(
     cmp: &mut Comparer,
     location: &str,
     field: impl Fn() -> String,
@@ -50,7 +55,7 @@ fn float(
 }
 
 /// Compares a recorded value with `got` exactly (numbers by value, whatever their JSON form).
-fn exact(
+pub(crate) fn exact(
     cmp: &mut Comparer,
     location: &str,
     field: impl FnOnce() -> String,
@@ -95,7 +100,7 @@ fn obs(
     Ok(reshape(got, shape))
 }
 
-fn flatten(v: &Value) -> Vec<&Value> {
+pub(crate) fn flatten(v: &Value) -> Vec<&Value> {
     match v {
         Value::Array(a) => a.iter().flat_map(flatten).collect(),
         other => vec![other],
@@ -114,7 +119,7 @@ fn reshape(flat: &[f32], shape: &[usize]) -> Value {
     )
 }
 
-fn get<'a>(v: &'a Value, key: &str, location: &str) -> Result<&'a Value> {
+pub(crate) fn get<'a>(v: &'a Value, key: &str, location: &str) -> Result<&'a Value> {
     v.get(key)
         .ok_or_else(|| Error::Golden(format!("{location}: missing `{key}`")))
 }

@@ -4,10 +4,12 @@
 //! The ego vehicle drives on a straight multi-lane highway among traffic driven
 //! by the Intelligent Driver Model (longitudinal) and MOBIL (lane changes). It is
 //! rewarded for driving fast, on the rightmost lanes, and without collisions.
-//! Under the scenarios to come: [`lanes`] (every lane kind of highway-env's scenarios) and
+//! highway-env's other scenarios stand on [`lanes`] (every lane kind they build) and
 //! [`network`] (its road network of named nodes), replayed against the reference by
-//! [`network_golden`], and [`scenarios`] (merge, roundabout, exit, two-way, u-turn: so far
-//! their roads).
+//! [`network_golden`]; [`world`] is the road with its vehicles and [`objects`] on such a
+//! network, and [`scenarios`] has their roads and envs (merge-v0 and merge-v1 so far, in
+//! [`scenarios::env::ScenarioEnv`]). [`geometry`]'s traits let one vehicle model drive
+//! both kinds of road.
 //!
 //! The code follows the reference's split, each module built on those before it:
 //! [`road`] (lanes, network), [`vehicle`] (kinematics and controllers), [`behavior`]
@@ -111,6 +113,7 @@ pub mod lanes;
 mod measure;
 pub mod network;
 pub mod network_golden;
+pub mod objects;
 pub mod observation;
 #[cfg(feature = "render")]
 pub mod render;
@@ -119,6 +122,7 @@ pub mod scenarios;
 pub mod scene;
 pub mod traffic;
 pub mod vehicle;
+pub mod world;
 
 pub use batch::NANOS_PER_VEHICLE_FRAME;
 pub use config::{

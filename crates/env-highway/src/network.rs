@@ -154,6 +154,12 @@ impl RoadNetwork {
         })
     }
 
+    /// The nodes roads leave, in the order their first road was added (the reference's
+    /// `graph` keys).
+    pub fn origins(&self) -> &[NodeId] {
+        &self.origins
+    }
+
     /// Whether roads leave `node` (the reference's `node in graph`).
     pub fn has_roads_from(&self, node: NodeId) -> bool {
         self.roads

@@ -8,9 +8,11 @@ use crate::config::{
     Feature, HighwayConfig, KinematicsConfig, ObservationConfig, OccupancyGridConfig,
     TimeToCollisionConfig, VehicleOrder,
 };
+use crate::geometry::Lanes;
 use crate::road::{LANE_WIDTH, wrap_to_pi};
 use crate::traffic::Road;
 use crate::vehicle::{LENGTH, MAX_SPEED, Vehicle, not_zero};
+use crate::world::{Entity, NetVehicle, World};
 
 /// The maximum distance of an observed vehicle \[m\] (`AbstractEnv.PERCEPTION_DISTANCE = 5 MAX_SPEED`).
 pub const PERCEPTION_DISTANCE: f64 = 5.0 * MAX_SPEED;
@@ -95,15 +97,28 @@ pub fn kinematics(road: &Road, ego: usize, cfg: &KinematicsConfig, rng: &mut Rng
             rows.push(feature(road, &road.vehicles[k], origin, f));
         }
     }
+    let defaults;
+    let ranges = match &cfg.features_range {
+        Some(r) => r,
+        None => {
+            defaults = default_kinematics_ranges(road.network.lanes_count());
+            &defaults
+        }
+    };
+    finish_kinematics(rows, cfg, ranges, rng)
+}
+
+/// The rest of `KinematicObservation.observe` from the rows of the ego and the observed
+/// (`to_dict`, relative unless `absolute`): normalised with `ranges` and clipped, padded
+/// with zero rows, the non-ego rows shuffled when asked, as float32.
+pub(crate) fn finish_kinematics(
+    mut rows: Vec<f64>,
+    cfg: &KinematicsConfig,
+    ranges: &[(Feature, [f64; 2])],
+    rng: &mut Rng,
+) -> Vec<f32> {
+    let n_features = cfg.features.len();
     if cfg.normalize {
-        let defaults;
-        let ranges = match &cfg.features_range {
-            Some(r) => r,
-            None => {
-                defaults = default_kinematics_ranges(road.network.lanes_count());
-                &defaults
-            }
-        };
         for (f, range) in ranges {
             if let Some(col) = cfg.features.iter().position(|g| g == f) {
                 for row in rows.chunks_mut(n_features) {
@@ -128,6 +143,128 @@ pub fn kinematics(road: &Road, ego: usize, cfg: &KinematicsConfig, rng: &mut Rng
         }
     }
     rows.into_iter().map(|x| x as f32).collect()
+}
+
+/// The direction from a world vehicle to the end of its route (`destination_direction`):
+/// zero without a route or at the destination.
+fn destination_direction(world: &World, v: &NetVehicle) -> [f64; 2] {
+    let destination = match v.route.as_ref().and_then(|r| r.last()) {
+        Some(last) => {
+            let lane = world.network.lanes(last.from, last.to);
+            match lane.get(last.id.unwrap_or(0)) {
+                Some(lane) => lane.position(lane.length(), 0.0),
+                None => v.position,
+            }
+        }
+        None => v.position,
+    };
+    let d = [
+        destination[0] - v.position[0],
+        destination[1] - v.position[1],
+    ];
+    if d[0] != 0.0 || d[1] != 0.0 {
+        let norm = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        [d[0] / norm, d[1] / norm]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// A feature of a world vehicle or object as `to_dict` computes it, before any origin is
+/// subtracted; NaN for what an object's dict does not have (pandas' missing value).
+/// `intentions`: whether the destination is observed (`observe_intentions`; the ego's own
+/// row always has it).
+fn world_feature(world: &World, e: Entity, f: Feature, intentions: bool) -> f64 {
+    match e {
+        Entity::Vehicle(k) => {
+            let v = &world.vehicles[k];
+            match f {
+                Feature::CosD | Feature::SinD if !intentions => 0.0,
+                Feature::CosD => destination_direction(world, v)[0],
+                Feature::SinD => destination_direction(world, v)[1],
+                Feature::LongOff | Feature::LatOff | Feature::AngOff => {
+                    let lane = world.network.lane_at(v.lane_index);
+                    let (s, r) = lane.local_coordinates(v.position);
+                    match f {
+                        Feature::LongOff => s,
+                        Feature::LatOff => r,
+                        _ => lane.local_angle(v.heading, s),
+                    }
+                }
+                Feature::Presence => 1.0,
+                Feature::X => v.position[0],
+                Feature::Y => v.position[1],
+                Feature::Vx => v.velocity()[0],
+                Feature::Vy => v.velocity()[1],
+                Feature::Heading => v.heading,
+                Feature::CosH => v.direction()[0],
+                Feature::SinH => v.direction()[1],
+                Feature::OnRoad => 0.0,
+            }
+        }
+        Entity::Object(k) => {
+            let o = &world.objects[k];
+            match f {
+                Feature::Presence => 1.0,
+                Feature::X => o.position[0],
+                Feature::Y => o.position[1],
+                Feature::Vx | Feature::Vy | Feature::CosD | Feature::SinD => 0.0,
+                Feature::CosH => o.heading.cos(),
+                Feature::SinH => o.heading.sin(),
+                _ => f64::NAN,
+            }
+        }
+    }
+}
+
+/// The Kinematics normalisation ranges of a world's ego (`normalize_obs` without
+/// `features_range`): y spans as many lane widths as the ego's road has lanes. The
+/// reference computes them at the episode's first observation and keeps them.
+pub fn world_kinematics_ranges(world: &World, ego: usize) -> Vec<(Feature, [f64; 2])> {
+    let lanes = world
+        .network
+        .all_side_lanes(world.vehicles[ego].lane_index)
+        .len();
+    default_kinematics_ranges(lanes)
+}
+
+/// The Kinematics observation of vehicle `ego` of a world: the ego's row, then the
+/// closest vehicles and objects (obstacles too unless `include_obstacles` is false).
+pub fn world_kinematics(
+    world: &World,
+    ego: usize,
+    cfg: &KinematicsConfig,
+    ranges: &[(Feature, [f64; 2])],
+    rng: &mut Rng,
+) -> Vec<f32> {
+    let others = world.close_objects_to(
+        ego,
+        PERCEPTION_DISTANCE,
+        Some(cfg.vehicles_count - 1),
+        cfg.see_behind,
+        cfg.order == VehicleOrder::Sorted,
+        !cfg.include_obstacles,
+    );
+    let me = Entity::Vehicle(ego);
+    let mut rows: Vec<f64> = Vec::with_capacity(cfg.vehicles_count * cfg.features.len());
+    rows.extend(
+        cfg.features
+            .iter()
+            .map(|&f| world_feature(world, me, f, true)),
+    );
+    for &e in others.iter().take(cfg.vehicles_count - 1) {
+        for &f in &cfg.features {
+            let value = world_feature(world, e, f, cfg.observe_intentions);
+            let relative =
+                !cfg.absolute && matches!(f, Feature::X | Feature::Y | Feature::Vx | Feature::Vy);
+            rows.push(if relative {
+                value - world_feature(world, me, f, true)
+            } else {
+                value
+            });
+        }
+    }
+    finish_kinematics(rows, cfg, ranges, rng)
 }
 
 /// The OccupancyGrid observation: `features.len() x nx x ny`, flat, row-major.

@@ -175,6 +175,24 @@ pub(crate) fn clip(x: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// The corners of a `length` x `width` rectangle centred at `position` and turned to the
+/// unit vector `[c, s]`, closed (first corner repeated), as `RoadObject.polygon`.
+pub fn rectangle(position: [f64; 2], [c, s]: [f64; 2], length: f64, width: f64) -> [[f64; 2]; 5] {
+    let pts = [
+        [-length / 2.0, -width / 2.0],
+        [-length / 2.0, width / 2.0],
+        [length / 2.0, width / 2.0],
+        [length / 2.0, -width / 2.0],
+    ];
+    let mut out = [[0.0; 2]; 5];
+    for (o, p) in out.iter_mut().zip(pts.iter()) {
+        o[0] = c * p[0] + -s * p[1] + position[0];
+        o[1] = s * p[0] + c * p[1] + position[1];
+    }
+    out[4] = out[0];
+    out
+}
+
 /// Diagonal of a vehicle's rectangle \[m\].
 pub fn diagonal() -> f64 {
     (LENGTH * LENGTH + WIDTH * WIDTH).sqrt()
@@ -403,20 +421,7 @@ impl<N: Lanes> Vehicle<N> {
 
     /// The rectangle's corners, closed (first corner repeated), as `RoadObject.polygon`.
     pub fn polygon(&self) -> [[f64; 2]; 5] {
-        let [c, s] = self.direction();
-        let pts = [
-            [-LENGTH / 2.0, -WIDTH / 2.0],
-            [-LENGTH / 2.0, WIDTH / 2.0],
-            [LENGTH / 2.0, WIDTH / 2.0],
-            [LENGTH / 2.0, -WIDTH / 2.0],
-        ];
-        let mut out = [[0.0; 2]; 5];
-        for (o, p) in out.iter_mut().zip(pts.iter()) {
-            o[0] = c * p[0] + -s * p[1] + self.position[0];
-            o[1] = s * p[0] + c * p[1] + self.position[1];
-        }
-        out[4] = out[0];
-        out
+        rectangle(self.position, self.direction(), LENGTH, WIDTH)
     }
 }
 

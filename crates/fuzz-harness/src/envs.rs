@@ -310,6 +310,9 @@ pub fn golden(data: &[u8]) {
     if env_highway::network_golden::recognises(&doc) {
         let _ = env_highway::network_golden::replay(&doc);
     }
+    if env_highway::scenarios::golden::recognises(&doc) {
+        let _ = env_highway::scenarios::golden::replay(&doc);
+    }
     if env_cartpole::golden::recognises(&doc) {
         let _ = env_cartpole::golden::replay(&doc);
     }

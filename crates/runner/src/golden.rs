@@ -17,6 +17,7 @@ const KINDS: &[&str] = &[
     "cartpole traces",
     "highway scene",
     "road network",
+    "scenario scene",
 ];
 
 /// The replay of one file.
@@ -55,6 +56,7 @@ pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<Strin
     replay_with!(env_cartpole::golden, "cartpole traces");
     replay_with!(env_highway::golden, "highway scene");
     replay_with!(env_highway::network_golden, "road network");
+    replay_with!(env_highway::scenarios::golden, "scenario scene");
     bail!(
         "not a golden file of a known kind (known: {})",
         KINDS.join(", ")

@@ -9,6 +9,7 @@ mod action;
 pub mod limits;
 mod observation;
 mod read;
+pub mod scenario;
 #[cfg(test)]
 mod tests;
 mod validate;
@@ -21,6 +22,7 @@ pub use observation::{
     Feature, FeatureRanges, KinematicsConfig, LANE_PERCEPTION_DISTANCE, ObservationConfig,
     OccupancyGridConfig, TimeToCollisionConfig, VehicleOrder,
 };
+pub use scenario::{CommonKeys, ScenarioConfig, ScenarioKeys};
 
 use crate::error::{Error, Result};
 

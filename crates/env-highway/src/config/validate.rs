@@ -4,7 +4,8 @@
 use super::LANE_PERCEPTION_DISTANCE;
 use super::limits::{self, bytes, count};
 use super::{
-    Feature, FeatureRanges, HighwayConfig, IDM_VEHICLE_TYPE, ObservationConfig, OccupancyGridConfig,
+    ActionConfig, Feature, FeatureRanges, HighwayConfig, IDM_VEHICLE_TYPE, ObservationConfig,
+    OccupancyGridConfig,
 };
 use crate::error::{Error, Result};
 use crate::road::{LANE_WIDTH, SPEED_LIMIT};
@@ -13,7 +14,7 @@ use crate::vehicle::{
 };
 
 /// An error naming `key` unless `ok`.
-fn ensure(ok: bool, key: &str, message: impl Into<String>) -> Result<()> {
+pub(crate) fn ensure(ok: bool, key: &str, message: impl Into<String>) -> Result<()> {
     if ok {
         Ok(())
     } else {
@@ -31,7 +32,7 @@ fn observation_limit() -> String {
 }
 
 /// A positive, finite number.
-fn positive(x: f64) -> bool {
+pub(crate) fn positive(x: f64) -> bool {
     x > 0.0 && x.is_finite()
 }
 
@@ -85,34 +86,15 @@ impl HighwayConfig {
             "collision_reward",
             "must differ from high_speed_reward + right_lane_reward when normalize_reward is true",
         )?;
-        let hz = "must be a positive integer [Hz]";
-        ensure(self.simulation_frequency > 0, "simulation_frequency", hz)?;
-        ensure(self.policy_frequency > 0, "policy_frequency", hz)?;
-        ensure(
-            self.simulation_frequency
-                .is_multiple_of(self.policy_frequency),
-            "simulation_frequency",
-            format!(
-                "must be a multiple of policy_frequency ({})",
-                self.policy_frequency
-            ),
-        )?;
-        ensure(
-            self.other_vehicles_type == IDM_VEHICLE_TYPE,
-            "other_vehicles_type",
-            format!("only `{IDM_VEHICLE_TYPE}` is implemented"),
-        )?;
-        ensure(
-            self.screen_width > 0 && self.screen_height > 0,
-            "screen_width",
-            "screen_width and screen_height must be positive",
-        )?;
-        let pixels = "must be a positive number of pixels per metre";
-        ensure(positive(self.scaling), "scaling", pixels)?;
-        let finite = self.centering_position.iter().all(|c| c.is_finite());
-        ensure(finite, "centering_position", "must be two finite numbers")?;
-        let manual = "manual control is not supported; use false";
-        ensure(!self.manual_control, "manual_control", manual)?;
+        validate_common(&Common {
+            simulation_frequency: self.simulation_frequency,
+            policy_frequency: self.policy_frequency,
+            other_vehicles_type: &self.other_vehicles_type,
+            screen: [self.screen_width, self.screen_height],
+            scaling: self.scaling,
+            centering_position: self.centering_position,
+            manual_control: self.manual_control,
+        })?;
         self.validate_observation()?;
         self.validate_action()?;
         self.validate_budgets()
@@ -317,106 +299,160 @@ impl HighwayConfig {
     }
 
     fn validate_observation(&self) -> Result<()> {
-        let check_ranges = |ranges: &Option<FeatureRanges>| {
-            // A dict names each feature once; the observation looks each range up.
-            let n = ranges.as_ref().map_or(0, Vec::len);
-            ensure(
-                n <= Feature::ALL.len(),
-                "observation.features_range",
-                format!(
-                    "{} ranges for {} features; the limit is one per feature",
-                    count(n as f64),
-                    Feature::ALL.len()
-                ),
-            )?;
-            ranges.iter().flatten().try_for_each(|(f, [lo, hi])| {
-                ensure(
-                    lo.is_finite() && hi.is_finite() && lo != hi,
-                    &format!("observation.features_range.{}", f.name()),
-                    "must be [min, max] with finite, distinct bounds",
-                )
-            })
-        };
-        match &self.observation {
-            ObservationConfig::Kinematics(k) => {
-                let rows = "must be at least 1";
-                ensure(k.vehicles_count > 0, "observation.vehicles_count", rows)?;
-                let one = "must name at least one feature";
-                ensure(!k.features.is_empty(), "observation.features", one)?;
-                ensure(
-                    !k.features.contains(&Feature::OnRoad),
-                    "observation.features",
-                    "`on_road` is an OccupancyGrid layer, not a Kinematics feature",
-                )?;
-                // highway-env selects the features from a table by name, so a name
-                // listed twice selects its column twice over, twice: the observation
-                // then has more columns than its space declares.
-                let repeated = k
-                    .features
-                    .iter()
-                    .enumerate()
-                    .find(|(i, f)| k.features[..*i].contains(f));
-                if let Some((_, f)) = repeated {
-                    return Err(Error::config(
-                        "observation.features",
-                        format!(
-                            "lists `{}` twice; each feature may appear once (highway-env would \
-                             return more columns than its observation space declares)",
-                            f.name()
-                        ),
-                    ));
-                }
-                check_ranges(&k.features_range)
-            }
-            ObservationConfig::TimeToCollision(t) => ensure(
-                t.horizon.is_finite() && t.time_cells(self.policy_frequency) >= 1,
-                "observation.horizon",
-                format!(
-                    "must be a finite number of seconds giving at least one time cell of 1 / \
-                     policy_frequency, got {}",
-                    t.horizon
-                ),
-            ),
-            ObservationConfig::OccupancyGrid(g) => {
-                for k in 0..2 {
-                    let step = "steps must be positive";
-                    ensure(positive(g.grid_step[k]), "observation.grid_step", step)?;
-                    ensure(
-                        g.grid_size[k][0] < g.grid_size[k][1],
-                        "observation.grid_size",
-                        "must be [[min_x, max_x], [min_y, max_y]] with min < max",
-                    )?;
-                }
-                let cells = "must be at most the grid size";
-                ensure(!g.grid_shape().contains(&0), "observation.grid_step", cells)?;
-                let one = "must name at least one layer";
-                ensure(!g.features.is_empty(), "observation.features", one)?;
-                check_ranges(&g.features_range)
-            }
-        }
+        validate_observation(&self.observation, self.policy_frequency)
     }
 
     fn validate_action(&self) -> Result<()> {
-        let a = &self.action;
-        ensure(
-            a.longitudinal || a.lateral,
-            "action.longitudinal",
-            "at least longitudinal or lateral actions must be included",
-        )?;
-        let ts = &a.target_speeds;
-        ensure(
-            ts.len() >= 2 && ts.iter().all(|s| s.is_finite()) && ts.windows(2).all(|w| w[0] < w[1]),
-            "action.target_speeds",
-            "must be at least two finite, increasing speeds",
-        )?;
-        let fastest = ts.iter().fold(0.0_f64, |m, s| m.max(s.abs()));
-        ensure(
-            fastest <= limits::MAX_TARGET_SPEED,
-            "action.target_speeds",
-            format!(
-                "a target speed of {fastest} m/s is beyond the vehicle's reach; the limit is {} m/s in magnitude",
-                limits::MAX_TARGET_SPEED
-            ),
-        )
+        validate_action(&self.action)
     }
+}
+
+/// The keys every highway-env env has (`AbstractEnv.default_config`), as checked.
+pub(crate) struct Common<'a> {
+    pub simulation_frequency: u32,
+    pub policy_frequency: u32,
+    pub other_vehicles_type: &'a str,
+    pub screen: [u32; 2],
+    pub scaling: f64,
+    pub centering_position: [f64; 2],
+    pub manual_control: bool,
+}
+
+/// Checks the keys every env has: the frequencies, the traffic model, the rendering.
+pub(crate) fn validate_common(c: &Common) -> Result<()> {
+    let hz = "must be a positive integer [Hz]";
+    ensure(c.simulation_frequency > 0, "simulation_frequency", hz)?;
+    ensure(c.policy_frequency > 0, "policy_frequency", hz)?;
+    ensure(
+        c.simulation_frequency.is_multiple_of(c.policy_frequency),
+        "simulation_frequency",
+        format!(
+            "must be a multiple of policy_frequency ({})",
+            c.policy_frequency
+        ),
+    )?;
+    ensure(
+        c.other_vehicles_type == IDM_VEHICLE_TYPE,
+        "other_vehicles_type",
+        format!("only `{IDM_VEHICLE_TYPE}` is implemented"),
+    )?;
+    ensure(
+        c.screen[0] > 0 && c.screen[1] > 0,
+        "screen_width",
+        "screen_width and screen_height must be positive",
+    )?;
+    let pixels = "must be a positive number of pixels per metre";
+    ensure(positive(c.scaling), "scaling", pixels)?;
+    let finite = c.centering_position.iter().all(|c| c.is_finite());
+    ensure(finite, "centering_position", "must be two finite numbers")?;
+    let manual = "manual control is not supported; use false";
+    ensure(!c.manual_control, "manual_control", manual)
+}
+
+/// Checks an `observation` dict's values (`policy_frequency` sizes a TimeToCollision grid).
+pub(crate) fn validate_observation(
+    observation: &ObservationConfig,
+    policy_frequency: u32,
+) -> Result<()> {
+    let check_ranges = |ranges: &Option<FeatureRanges>| {
+        // A dict names each feature once; the observation looks each range up.
+        let n = ranges.as_ref().map_or(0, Vec::len);
+        ensure(
+            n <= Feature::ALL.len(),
+            "observation.features_range",
+            format!(
+                "{} ranges for {} features; the limit is one per feature",
+                count(n as f64),
+                Feature::ALL.len()
+            ),
+        )?;
+        ranges.iter().flatten().try_for_each(|(f, [lo, hi])| {
+            ensure(
+                lo.is_finite() && hi.is_finite() && lo != hi,
+                &format!("observation.features_range.{}", f.name()),
+                "must be [min, max] with finite, distinct bounds",
+            )
+        })
+    };
+    match observation {
+        ObservationConfig::Kinematics(k) => {
+            let rows = "must be at least 1";
+            ensure(k.vehicles_count > 0, "observation.vehicles_count", rows)?;
+            let one = "must name at least one feature";
+            ensure(!k.features.is_empty(), "observation.features", one)?;
+            ensure(
+                !k.features.contains(&Feature::OnRoad),
+                "observation.features",
+                "`on_road` is an OccupancyGrid layer, not a Kinematics feature",
+            )?;
+            // highway-env selects the features from a table by name, so a name
+            // listed twice selects its column twice over, twice: the observation
+            // then has more columns than its space declares.
+            let repeated = k
+                .features
+                .iter()
+                .enumerate()
+                .find(|(i, f)| k.features[..*i].contains(f));
+            if let Some((_, f)) = repeated {
+                return Err(Error::config(
+                    "observation.features",
+                    format!(
+                        "lists `{}` twice; each feature may appear once (highway-env would \
+                         return more columns than its observation space declares)",
+                        f.name()
+                    ),
+                ));
+            }
+            check_ranges(&k.features_range)
+        }
+        ObservationConfig::TimeToCollision(t) => ensure(
+            t.horizon.is_finite() && t.time_cells(policy_frequency) >= 1,
+            "observation.horizon",
+            format!(
+                "must be a finite number of seconds giving at least one time cell of 1 / \
+                 policy_frequency, got {}",
+                t.horizon
+            ),
+        ),
+        ObservationConfig::OccupancyGrid(g) => {
+            for k in 0..2 {
+                let step = "steps must be positive";
+                ensure(positive(g.grid_step[k]), "observation.grid_step", step)?;
+                ensure(
+                    g.grid_size[k][0] < g.grid_size[k][1],
+                    "observation.grid_size",
+                    "must be [[min_x, max_x], [min_y, max_y]] with min < max",
+                )?;
+            }
+            let cells = "must be at most the grid size";
+            ensure(!g.grid_shape().contains(&0), "observation.grid_step", cells)?;
+            let one = "must name at least one layer";
+            ensure(!g.features.is_empty(), "observation.features", one)?;
+            check_ranges(&g.features_range)
+        }
+    }
+}
+
+/// Checks an `action` dict's values.
+pub(crate) fn validate_action(a: &ActionConfig) -> Result<()> {
+    ensure(
+        a.longitudinal || a.lateral,
+        "action.longitudinal",
+        "at least longitudinal or lateral actions must be included",
+    )?;
+    let ts = &a.target_speeds;
+    ensure(
+        ts.len() >= 2 && ts.iter().all(|s| s.is_finite()) && ts.windows(2).all(|w| w[0] < w[1]),
+        "action.target_speeds",
+        "must be at least two finite, increasing speeds",
+    )?;
+    let fastest = ts.iter().fold(0.0_f64, |m, s| m.max(s.abs()));
+    ensure(
+        fastest <= limits::MAX_TARGET_SPEED,
+        "action.target_speeds",
+        format!(
+            "a target speed of {fastest} m/s is beyond the vehicle's reach; the limit is {} m/s in magnitude",
+            limits::MAX_TARGET_SPEED
+        ),
+    )
 }

@@ -3,9 +3,21 @@
 
 use std::f64::consts::PI;
 
-use crate::lanes::{DEFAULT_WIDTH, Lane, LaneSides};
-use crate::network::RoadNetwork;
+use rl_core::Rng;
+use rl_core::rand::RngExt;
+use serde::{Deserialize, Serialize};
 
+use crate::config::scenario::finite;
+use crate::config::{ScenarioConfig, ScenarioKeys};
+use crate::geometry::Lanes;
+use crate::lanes::{DEFAULT_WIDTH, Lane, LaneSides};
+use crate::network::{LaneId, RoadNetwork};
+use crate::objects::{ObjectKind, RoadObject};
+use crate::observation::lmap;
+use crate::vehicle::Vehicle;
+use crate::world::World;
+
+use super::env::{Rewards, Scenario, weighted_sum};
 use super::{CL, N, S, lines, straight_road_network};
 
 /// Amplitude of the ramp's swing \[m\].
@@ -159,4 +171,200 @@ pub fn generic_road(l: MergeLengths) -> crate::Result<MergeRoad> {
         network: net,
         obstacle,
     })
+}
+
+/// merge-v0's own config keys and their defaults (`MergeEnv.default_config`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MergeKeys {
+    /// Reward weight of a collision (default -1).
+    pub collision_reward: f64,
+    /// Reward weight of the lane id (default 0.1; the ramp is lane 2 of `b -> c`).
+    pub right_lane_reward: f64,
+    /// Reward weight of the speed mapped from `reward_speed_range` (default 0.2).
+    pub high_speed_reward: f64,
+    /// Speeds mapped to 0 and 1 by the speed term \[m/s\] (default [20, 30]).
+    pub reward_speed_range: [f64; 2],
+    /// Reward weight of the merging vehicles' relative speed deficit (default -0.5).
+    pub merging_speed_reward: f64,
+    /// Reward weight of a lane change action, 0 or 2 (default -0.05).
+    pub lane_change_reward: f64,
+}
+
+impl Default for MergeKeys {
+    fn default() -> Self {
+        MergeKeys {
+            collision_reward: -1.0,
+            right_lane_reward: 0.1,
+            high_speed_reward: 0.2,
+            reward_speed_range: [20.0, 30.0],
+            merging_speed_reward: -0.5,
+            lane_change_reward: -0.05,
+        }
+    }
+}
+
+impl ScenarioKeys for MergeKeys {
+    fn validate(&self) -> crate::Result<()> {
+        for (key, value) in [
+            ("collision_reward", self.collision_reward),
+            ("right_lane_reward", self.right_lane_reward),
+            ("high_speed_reward", self.high_speed_reward),
+            ("merging_speed_reward", self.merging_speed_reward),
+            ("lane_change_reward", self.lane_change_reward),
+        ] {
+            finite(key, value)?;
+        }
+        let [lo, hi] = self.reward_speed_range;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(crate::Error::config(
+                "reward_speed_range",
+                "must be [min, max] with min < max",
+            ));
+        }
+        if self.collision_reward + self.merging_speed_reward
+            == self.high_speed_reward + self.right_lane_reward
+        {
+            return Err(crate::Error::config(
+                "collision_reward",
+                "collision_reward + merging_speed_reward must differ from high_speed_reward + \
+                 right_lane_reward, the bounds the reward is mapped from",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The ego's distance along `a -> b` lane 1 at reset, and its speed \[m\], \[m/s\].
+const EGO_START: (f64, f64) = (30.0, 30.0);
+/// The traffic on the highway at reset: distance along `a -> b` and speed, each jittered
+/// by U(-5, 5) m and U(-1, 1) m/s, on a uniformly drawn lane (`_make_vehicles`).
+const TRAFFIC: [(f64, f64); 3] = [(90.0, 29.0), (70.0, 31.0), (5.0, 31.5)];
+/// The merging vehicle: distance along `j -> k`, speed and target speed.
+const MERGING: (f64, f64, f64) = (110.0, 20.0, 30.0);
+/// The ego passes the ramp at this x, which ends the episode \[m\].
+const END_X: f64 = 370.0;
+
+/// merge-v0 and merge-v1, which searches connected lanes for neighbours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Merge {
+    /// `merge-v0`.
+    V0,
+    /// `merge-v1` (`ConnectedLaneMergeEnv`).
+    V1,
+}
+
+impl Scenario for Merge {
+    type Keys = MergeKeys;
+
+    fn id(&self) -> &'static str {
+        match self {
+            Merge::V0 => "merge-v0",
+            Merge::V1 => "merge-v1",
+        }
+    }
+
+    fn default_config(&self) -> ScenarioConfig<MergeKeys> {
+        let mut config = ScenarioConfig::<MergeKeys>::default();
+        config.common.neighbour_vehicles_connected_lanes = *self == Merge::V1;
+        config
+    }
+
+    fn empty_world(&self, config: &ScenarioConfig<MergeKeys>) -> World {
+        let MergeRoad { network, obstacle } = road().expect("merge-v0's road is well formed");
+        let objects = vec![RoadObject::new(
+            ObjectKind::Obstacle,
+            &network,
+            obstacle,
+            0.0,
+        )];
+        World::new(
+            network,
+            Vec::new(),
+            objects,
+            config.common.neighbour_vehicles_connected_lanes,
+        )
+    }
+
+    fn create(&self, config: &ScenarioConfig<MergeKeys>, rng: &mut Rng) -> (World, usize) {
+        let mut world = self.empty_world(config);
+        let net = &world.network;
+        let node = |name: &str| net.node(name).expect("a node of merge-v0's road");
+        let (a, b, j, k) = (node("a"), node("b"), node("j"), node("k"));
+        let at = |from, to, id, s: f64| net.lane_at(LaneId { from, to, id }).position(s, 0.0);
+        let ego = Vehicle::new_mdp(
+            net,
+            at(a, b, 1, EGO_START.0),
+            0.0,
+            EGO_START.1,
+            &config.action.target_speeds,
+        );
+        let mut vehicles = vec![ego];
+        for (s, speed) in TRAFFIC {
+            let lane = rng.random_range(0..2);
+            let position = at(a, b, lane, s + rng.random_range(-5.0..5.0));
+            let speed = speed + rng.random_range(-1.0..1.0);
+            vehicles.push(Vehicle::new_idm(net, position, 0.0, speed));
+        }
+        let mut merging = Vehicle::new_idm(net, at(j, k, 0, MERGING.0), 0.0, MERGING.1);
+        merging.target_speed = MERGING.2;
+        vehicles.push(merging);
+        world.vehicles = vehicles;
+        (world, 0)
+    }
+
+    fn rewards(
+        &self,
+        config: &ScenarioConfig<MergeKeys>,
+        world: &World,
+        ego: usize,
+        action: Option<usize>,
+    ) -> Rewards {
+        let v = &world.vehicles[ego];
+        let net = &world.network;
+        let ramp = net
+            .node("b")
+            .zip(net.node("c"))
+            .map(|(from, to)| LaneId { from, to, id: 2 });
+        let merging: f64 = world
+            .vehicles
+            .iter()
+            .filter(|w| Some(w.lane_index) == ramp)
+            .map(|w| (w.target_speed - w.speed) / w.target_speed)
+            .sum();
+        vec![
+            ("collision_reward", f64::from(u8::from(v.crashed))),
+            ("right_lane_reward", v.lane_index.id as f64 / 1.0),
+            (
+                "high_speed_reward",
+                lmap(v.speed, config.keys.reward_speed_range, [0.0, 1.0]),
+            ),
+            (
+                "lane_change_reward",
+                f64::from(u8::from(matches!(action, Some(0 | 2)))),
+            ),
+            ("merging_speed_reward", merging),
+        ]
+    }
+
+    fn reward(&self, config: &ScenarioConfig<MergeKeys>, rewards: &Rewards) -> f64 {
+        let k = &config.keys;
+        lmap(
+            weighted_sum(config, rewards),
+            [
+                k.collision_reward + k.merging_speed_reward,
+                k.high_speed_reward + k.right_lane_reward,
+            ],
+            [0.0, 1.0],
+        )
+    }
+
+    fn terminated(&self, _config: &ScenarioConfig<MergeKeys>, world: &World, ego: usize) -> bool {
+        let v = &world.vehicles[ego];
+        v.crashed || v.position[0] > END_X
+    }
+
+    fn truncated(&self, _config: &ScenarioConfig<MergeKeys>, _world: &World, _time: f64) -> bool {
+        false
+    }
 }

@@ -1,10 +1,13 @@
 //! highway-env's other discrete-action scenarios, each in a file of its own as the
-//! reference has them (`envs/*.py`). So far their roads: each file's `road` builds the
-//! network its env's `_make_road` builds, lane for lane and in the same order, checked
-//! against the networks recorded in `data/golden/road_network.json`. Their traffic,
-//! observations, rewards and ends follow.
+//! reference has them (`envs/*.py`). Each file's `road` builds the network its env's
+//! `_make_road` builds, lane for lane and in the same order, checked against the networks
+//! recorded in `data/golden/road_network.json`. [`env`] is the env of a scenario; merge's
+//! file has its traffic, rewards and ends too ([`merge::Merge`]: merge-v0 and merge-v1),
+//! replayed against recorded episodes by [`golden`]. The others' follow.
 
+pub mod env;
 pub mod exit;
+pub mod golden;
 pub mod merge;
 pub mod roundabout;
 pub mod two_way;

@@ -135,3 +135,83 @@ fn generic_roads_refuse_what_the_reference_asserts_against() {
     let err = roundabout::generic_road(-1.0, 2).unwrap_err().to_string();
     assert!(err.contains("roundabout_radius"), "{err}");
 }
+
+mod merge_env {
+    use rl_core::{Env, Space};
+    use serde_json::json;
+
+    use crate::scenarios::env::{Scenario, ScenarioEnv};
+    use crate::scenarios::merge::Merge;
+
+    #[test]
+    fn merge_v1_differs_from_v0_only_in_searching_connected_lanes() {
+        let (v0, v1) = (Merge::V0.default_config(), Merge::V1.default_config());
+        assert!(!v0.common.neighbour_vehicles_connected_lanes);
+        assert!(v1.common.neighbour_vehicles_connected_lanes);
+        let mut v1_as_v0 = v1.clone();
+        v1_as_v0.common.neighbour_vehicles_connected_lanes = false;
+        assert_eq!(v0, v1_as_v0);
+        assert_eq!(v0.to_json()["merging_speed_reward"], json!(-0.5));
+        assert_eq!(v0.to_json()["observation"]["type"], json!("Kinematics"));
+        // The dict reads back as the same configuration.
+        assert_eq!(v0.clone().updated(&v0.to_json()).unwrap(), v0);
+    }
+
+    #[test]
+    fn bad_keys_values_and_actions_are_refused_with_what_is_allowed() {
+        let err = |config: serde_json::Value| {
+            ScenarioEnv::new(Merge::V0, &config, 0)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        let unknown = err(json!({"lanes_count": 3}));
+        assert!(unknown.contains("lanes_count") && unknown.contains("merging_speed_reward"));
+        assert!(err(json!({"policy_frequency": 4})).contains("simulation_frequency"));
+        let grid = err(json!({"observation": {"type": "OccupancyGrid"}}));
+        assert!(grid.contains("Kinematics"), "{grid}");
+        assert!(err(json!({"reward_speed_range": [30, 20]})).contains("reward_speed_range"));
+        let mut env = ScenarioEnv::new(Merge::V0, &json!({}), 0).unwrap();
+        let e = env.step(5).unwrap_err().to_string();
+        assert!(e.contains('5') && e.contains("Discrete(5)"), "{e}");
+    }
+
+    #[test]
+    fn same_seed_same_episode_and_the_scene_is_merge_v0_s() {
+        let run = |seed| {
+            let mut env = ScenarioEnv::new(Merge::V0, &json!({}), seed).unwrap();
+            let mut obs = vec![env.reset(Some(seed))];
+            for t in 0..30 {
+                let s = env.step([1, 3, 4][t % 3]).unwrap();
+                assert!(env.observation_space().contains(&s.obs));
+                obs.push(s.obs);
+                if s.terminated || s.truncated {
+                    break;
+                }
+            }
+            (obs, env.world().vehicles.clone())
+        };
+        assert_eq!(run(3), run(3));
+        assert_ne!(run(3).0, run(4).0);
+        let env = ScenarioEnv::new(Merge::V0, &json!({}), 5).unwrap();
+        let world = env.world();
+        assert_eq!(world.vehicles.len(), 5);
+        assert_eq!(world.objects.len(), 1);
+        assert_eq!(world.objects[0].position, [310.0, 8.0]);
+        let ego = env.ego();
+        assert_eq!(
+            (ego.position, ego.speed, ego.target_speed),
+            ([30.0, 4.0], 30.0, 30.0)
+        );
+        let merging = &world.vehicles[4];
+        assert_eq!(world.network.name(merging.lane_index.from), "j");
+        assert_eq!((merging.speed, merging.target_speed), (20.0, 30.0));
+        for v in &world.vehicles[1..4] {
+            assert_eq!(world.network.name(v.lane_index.to), "b");
+            assert!(
+                v.delta == crate::vehicle::DELTA,
+                "merge-v0 does not randomise its traffic"
+            );
+        }
+    }
+}

@@ -1,0 +1,47 @@
+//! Speed of the scenario envs: one policy step of merge-v0 and merge-v1 (the same cycle of
+//! actions as highway-v0's bench, reset at each episode's end), and a reset.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use env_highway::scenarios::env::{Scenario, ScenarioEnv};
+use env_highway::scenarios::merge::Merge;
+use rl_core::Env;
+
+fn steps<S: Scenario>(c: &mut Criterion, scenario: S) {
+    let name = scenario.id();
+    let mut env = ScenarioEnv::new(scenario, &serde_json::json!({}), 0).unwrap();
+    let mut episode = 0;
+    let actions = [1, 3, 1, 0, 1, 2, 4, 1];
+    let mut t = 0;
+    c.bench_function(&format!("{name} step (IDLE-heavy cycle)"), |b| {
+        b.iter(|| {
+            let s = env.step(black_box(actions[t % actions.len()])).unwrap();
+            t += 1;
+            if s.done() {
+                episode += 1;
+                env.reset(Some(episode));
+            }
+            black_box(s.reward)
+        })
+    });
+    let mut seed = 0;
+    c.bench_function(&format!("{name} reset"), |b| {
+        b.iter(|| {
+            seed += 1;
+            black_box(env.reset(Some(seed)))
+        })
+    });
+}
+
+fn bench(c: &mut Criterion) {
+    steps(c, Merge::V0);
+    steps(c, Merge::V1);
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(30);
+    targets = bench
+}
+criterion_main!(benches);

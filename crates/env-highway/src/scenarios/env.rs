@@ -1,0 +1,290 @@
+//! The env of a scenario on the general network (`envs/common/abstract.py`'s `AbstractEnv`
+//! with a scenario's `_reset`, `_rewards`, `_reward`, `_is_terminated`, `_is_truncated`):
+//! the frame loop, the DiscreteMetaAction of the ego, the Kinematics observation, `info`.
+//!
+//! A [`Scenario`] says what differs: its road and vehicles, its reward terms and how they
+//! combine, its episode ends. [`ScenarioEnv`] does the rest, as the reference's base class.
+
+use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
+use serde_json::Value;
+
+use crate::config::{Feature, ObservationConfig, ScenarioConfig, ScenarioKeys};
+use crate::env::action_table;
+use crate::error::Result;
+use crate::observation;
+use crate::vehicle::MetaAction;
+use crate::world::{NetVehicle, World};
+
+/// The reward terms of a step by name, in the reference's order (`info["rewards"]`).
+pub type Rewards = Vec<(&'static str, f64)>;
+
+/// What a scenario env says beyond the observation and reward (`AbstractEnv._info`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioInfo {
+    /// Ego speed \[m/s\].
+    pub speed: f64,
+    /// Ego crashed.
+    pub crashed: bool,
+    /// The action of the step (`None` after a reset).
+    pub action: Option<usize>,
+    /// The reward terms.
+    pub rewards: Rewards,
+}
+
+/// One of highway-env's scenarios: what its env does that the base env does not.
+pub trait Scenario: Clone + std::fmt::Debug + PartialEq {
+    /// Its own config keys.
+    type Keys: ScenarioKeys;
+
+    /// The env id (`merge-v0`, ...).
+    fn id(&self) -> &'static str;
+    /// The id's default configuration (`default_config`).
+    fn default_config(&self) -> ScenarioConfig<Self::Keys>;
+    /// The scenario's road with its objects and no vehicles (`_make_road`).
+    fn empty_world(&self, config: &ScenarioConfig<Self::Keys>) -> World;
+    /// A new scene (`_reset`: `_make_road`, `_make_vehicles`): the world and the index of
+    /// the ego among its vehicles.
+    fn create(&self, config: &ScenarioConfig<Self::Keys>, rng: &mut Rng) -> (World, usize);
+    /// The reward terms (`_rewards`) after `action` (`None` at a reset).
+    fn rewards(
+        &self,
+        config: &ScenarioConfig<Self::Keys>,
+        world: &World,
+        ego: usize,
+        action: Option<usize>,
+    ) -> Rewards;
+    /// The scalar reward from the terms (`_reward`).
+    fn reward(&self, config: &ScenarioConfig<Self::Keys>, rewards: &Rewards) -> f64;
+    /// Whether the episode reached a terminal state (`_is_terminated`).
+    fn terminated(&self, config: &ScenarioConfig<Self::Keys>, world: &World, ego: usize) -> bool;
+    /// Whether the episode is cut short (`_is_truncated`); `time` is the simulated time \[s\].
+    fn truncated(&self, config: &ScenarioConfig<Self::Keys>, world: &World, time: f64) -> bool;
+}
+
+/// `sum(config.get(name, 0) * value)`: the terms weighted by the config keys of their names
+/// (a term without a key weighs 0).
+pub fn weighted_sum<K: ScenarioKeys>(config: &ScenarioConfig<K>, rewards: &Rewards) -> f64 {
+    let keys = serde_json::to_value(&config.keys).expect("config keys serialise");
+    rewards
+        .iter()
+        .map(|(name, value)| keys.get(*name).and_then(Value::as_f64).unwrap_or(0.0) * value)
+        .sum()
+}
+
+/// A scenario's env.
+#[derive(Debug, Clone)]
+pub struct ScenarioEnv<S: Scenario> {
+    scenario: S,
+    config: ScenarioConfig<S::Keys>,
+    world: World,
+    ego: usize,
+    rng: Rng,
+    time: f64,
+    steps: u64,
+    ranges: Vec<(Feature, [f64; 2])>,
+    actions: Vec<MetaAction>,
+    action_space: Discrete,
+    observation_space: BoxSpace<Vec<f32>>,
+    info: ScenarioInfo,
+}
+
+impl<S: Scenario> ScenarioEnv<S> {
+    /// The scenario's env with its default configuration updated by a highway-env config
+    /// dict, reset with `seed`.
+    pub fn new(scenario: S, config: &Value, seed: u64) -> Result<Self> {
+        let config = scenario.default_config().updated(config)?;
+        let mut rng = rng_from_seed(seed);
+        let (world, ego) = scenario.create(&config, &mut rng);
+        let mut env = Self::assemble(scenario, config, world, ego, rng);
+        env.start();
+        Ok(env)
+    }
+
+    /// The env on a given scene (a recorded one, to replay), with `config`.
+    pub fn from_world(
+        scenario: S,
+        config: ScenarioConfig<S::Keys>,
+        world: World,
+        ego: usize,
+        seed: u64,
+    ) -> Self {
+        let mut env = Self::assemble(scenario, config, world, ego, rng_from_seed(seed));
+        env.start();
+        env
+    }
+
+    fn assemble(
+        scenario: S,
+        config: ScenarioConfig<S::Keys>,
+        world: World,
+        ego: usize,
+        rng: Rng,
+    ) -> Self {
+        let ObservationConfig::Kinematics(k) = &config.observation else {
+            unreachable!("a scenario config is checked to observe Kinematics")
+        };
+        let observation_space = BoxSpace::uniform(
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            vec![k.vehicles_count, k.features.len()],
+        );
+        let actions = action_table(&config.action);
+        let action_space = Discrete::new(actions.len());
+        ScenarioEnv {
+            scenario,
+            config,
+            world,
+            ego,
+            rng,
+            time: 0.0,
+            steps: 0,
+            ranges: Vec::new(),
+            actions,
+            action_space,
+            observation_space,
+            info: ScenarioInfo {
+                speed: 0.0,
+                crashed: false,
+                action: None,
+                rewards: Vec::new(),
+            },
+        }
+    }
+
+    /// The start of an episode on the current scene: time 0, the observation's ranges
+    /// fixed from the ego's road, the reset's info.
+    fn start(&mut self) {
+        self.time = 0.0;
+        self.steps = 0;
+        self.world.connected_lanes = self.config.common.neighbour_vehicles_connected_lanes;
+        let ObservationConfig::Kinematics(k) = &self.config.observation else {
+            unreachable!("a scenario config is checked to observe Kinematics")
+        };
+        self.ranges = match &k.features_range {
+            Some(r) => r.clone(),
+            None => observation::world_kinematics_ranges(&self.world, self.ego),
+        };
+        self.info = self.make_info(None);
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &S {
+        &self.scenario
+    }
+    /// The configuration.
+    pub fn config(&self) -> &ScenarioConfig<S::Keys> {
+        &self.config
+    }
+    /// The road, its vehicles and objects.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    /// The index of the ego in `world().vehicles`.
+    pub fn ego_index(&self) -> usize {
+        self.ego
+    }
+    /// The ego vehicle.
+    pub fn ego(&self) -> &NetVehicle {
+        &self.world.vehicles[self.ego]
+    }
+    /// Simulated time since the reset \[s\].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// The info of the last step or reset.
+    pub fn info(&self) -> &ScenarioInfo {
+        &self.info
+    }
+    /// The meta-action of an action index.
+    pub fn meta_action(&self, action: usize) -> Option<MetaAction> {
+        self.actions.get(action).copied()
+    }
+
+    /// The observation of the current state.
+    pub fn observe(&mut self) -> Vec<f32> {
+        let ObservationConfig::Kinematics(k) = &self.config.observation else {
+            unreachable!("a scenario config is checked to observe Kinematics")
+        };
+        observation::world_kinematics(&self.world, self.ego, k, &self.ranges, &mut self.rng)
+    }
+
+    fn make_info(&self, action: Option<usize>) -> ScenarioInfo {
+        let v = self.ego();
+        ScenarioInfo {
+            speed: v.speed,
+            crashed: v.crashed,
+            action,
+            rewards: self
+                .scenario
+                .rewards(&self.config, &self.world, self.ego, action),
+        }
+    }
+
+    /// One policy step of `simulation_frequency / policy_frequency` frames, the action
+    /// applied on the first (`AbstractEnv._simulate`).
+    fn simulate(&mut self, action: MetaAction) {
+        let frames = u64::from(self.config.common.frames_per_action());
+        let dt = 1.0 / f64::from(self.config.common.simulation_frequency);
+        for _ in 0..frames {
+            if self.steps.is_multiple_of(frames) {
+                let network = &self.world.network;
+                self.world.vehicles[self.ego].apply_meta_action(network, action);
+            }
+            self.world.act();
+            self.world.step(dt);
+            self.steps += 1;
+        }
+    }
+}
+
+impl<S: Scenario> Env for ScenarioEnv<S> {
+    type Obs = Vec<f32>;
+    type Action = usize;
+    type ObsSpace = BoxSpace<Vec<f32>>;
+    type ActSpace = Discrete;
+
+    fn observation_space(&self) -> &Self::ObsSpace {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &Self::ActSpace {
+        &self.action_space
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        if let Some(seed) = seed {
+            self.rng = rng_from_seed(seed);
+        }
+        let (world, ego) = self.scenario.create(&self.config, &mut self.rng);
+        self.world = world;
+        self.ego = ego;
+        self.start();
+        self.observe()
+    }
+
+    fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
+        let meta = self
+            .meta_action(action)
+            .ok_or_else(|| rl_core::Error::InvalidAction {
+                action: action.to_string(),
+                space: self.action_space.to_string(),
+            })?;
+        self.time += 1.0 / f64::from(self.config.common.policy_frequency);
+        self.simulate(meta);
+        let obs = self.observe();
+        self.info = self.make_info(Some(action));
+        let reward = self.scenario.reward(&self.config, &self.info.rewards);
+        let terminated = self
+            .scenario
+            .terminated(&self.config, &self.world, self.ego);
+        let truncated = self
+            .scenario
+            .truncated(&self.config, &self.world, self.time);
+        Ok(Step {
+            obs,
+            reward,
+            terminated,
+            truncated,
+        })
+    }
+}
