@@ -1,4 +1,4 @@
-//! Speed of the scenario envs: one policy step of merge-v0 and merge-v1 (the same cycle of
+//! Speed of the scenario envs: one policy step of each (the same cycle of
 //! actions as highway-v0's bench, reset at each episode's end), and a reset.
 
 use std::hint::black_box;
@@ -6,6 +6,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use env_highway::scenarios::env::{Scenario, ScenarioEnv};
 use env_highway::scenarios::merge::Merge;
+use env_highway::scenarios::roundabout::Roundabout;
 use rl_core::Env;
 
 fn steps<S: Scenario>(c: &mut Criterion, scenario: S) {
@@ -37,6 +38,8 @@ fn steps<S: Scenario>(c: &mut Criterion, scenario: S) {
 fn bench(c: &mut Criterion) {
     steps(c, Merge::V0);
     steps(c, Merge::V1);
+    steps(c, Roundabout::V0);
+    steps(c, Roundabout::V1);
 }
 
 criterion_group! {

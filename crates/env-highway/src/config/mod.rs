@@ -8,7 +8,7 @@
 mod action;
 pub mod limits;
 mod observation;
-mod read;
+pub(crate) mod read;
 pub mod scenario;
 #[cfg(test)]
 mod tests;

@@ -16,9 +16,10 @@ use crate::world::NetVehicle;
 
 use super::env::{Scenario, ScenarioEnv};
 use super::merge::Merge;
+use super::roundabout::Roundabout;
 
 /// The scenario ids this replay knows.
-pub const IDS: &[&str] = &["merge-v0", "merge-v1"];
+pub const IDS: &[&str] = &["merge-v0", "merge-v1", "roundabout-v0", "roundabout-v1"];
 
 /// Whether a document is a scenario trace: a known `env_id`, its scene with `objects`, and
 /// steps.
@@ -42,6 +43,8 @@ pub fn replay(doc: &Value) -> Result<Replay> {
     match doc["env_id"].as_str() {
         Some("merge-v0") => replay_with(Merge::V0, doc),
         Some("merge-v1") => replay_with(Merge::V1, doc),
+        Some("roundabout-v0") => replay_with(Roundabout::V0, doc),
+        Some("roundabout-v1") => replay_with(Roundabout::V1, doc),
         _ => unreachable!("recognised above"),
     }
 }

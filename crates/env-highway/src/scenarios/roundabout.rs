@@ -5,9 +5,25 @@
 
 use std::f64::consts::PI;
 
-use crate::lanes::Lane;
-use crate::network::RoadNetwork;
+use rand_distr::StandardNormal;
+use rl_core::Rng;
+use rl_core::rand::RngExt;
+use serde::{Deserialize, Serialize};
 
+use crate::behavior::DELTA_RANGE;
+use crate::config::scenario::finite;
+use crate::config::{
+    ActionConfig, CommonKeys, Feature, KinematicsConfig, ObservationConfig, ScenarioConfig,
+    ScenarioKeys,
+};
+use crate::geometry::Lanes;
+use crate::lanes::Lane;
+use crate::network::{LaneId, RoadNetwork};
+use crate::observation::lmap;
+use crate::vehicle::{DEFAULT_TARGET_SPEEDS, Vehicle};
+use crate::world::{NetVehicle, World};
+
+use super::env::{Rewards, Scenario, weighted_sum};
 use super::{C, N, S, deg2rad, lines};
 
 /// Radius of the inner ring lane \[m\] (roundabout-v0).
@@ -420,4 +436,265 @@ pub fn generic_road(radius: f64, lanes: usize) -> crate::Result<RoadNetwork> {
         Lane::straight([-dev / 2.0, -2.0], [-access, -2.0], nc),
     )?;
     Ok(net)
+}
+
+/// roundabout-v0's own config keys and their defaults (`RoundaboutEnv.default_config`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RoundaboutKeys {
+    /// Where the vehicle entering from the west goes: 0 east (`exr`), 1 south (`sxr`),
+    /// 2 north (`nxr`); `null` draws it (default).
+    #[serde(deserialize_with = "crate::config::read::whole_or_null")]
+    pub incoming_vehicle_destination: Option<usize>,
+    /// Reward weight of a collision (default -1).
+    pub collision_reward: f64,
+    /// Reward weight of the ego's speed index over 2 (default 0.2).
+    pub high_speed_reward: f64,
+    /// Read by no reward term (default 0); kept for compatibility.
+    pub right_lane_reward: f64,
+    /// Reward weight of a lane change action, 0 or 2 (default -0.05).
+    pub lane_change_reward: f64,
+    /// Episode duration before truncation \[s\] (default 11).
+    pub duration: f64,
+    /// Map the reward from `[collision_reward, high_speed_reward]` to [0, 1] (default true).
+    pub normalize_reward: bool,
+}
+
+impl Default for RoundaboutKeys {
+    fn default() -> Self {
+        RoundaboutKeys {
+            incoming_vehicle_destination: None,
+            collision_reward: -1.0,
+            high_speed_reward: 0.2,
+            right_lane_reward: 0.0,
+            lane_change_reward: -0.05,
+            duration: 11.0,
+            normalize_reward: true,
+        }
+    }
+}
+
+impl ScenarioKeys for RoundaboutKeys {
+    fn validate(&self) -> crate::Result<()> {
+        if self
+            .incoming_vehicle_destination
+            .is_some_and(|d| d >= DESTINATIONS.len())
+        {
+            return Err(crate::Error::config(
+                "incoming_vehicle_destination",
+                "allowed: null (drawn), 0 (east), 1 (south), 2 (north)",
+            ));
+        }
+        for (key, value) in [
+            ("collision_reward", self.collision_reward),
+            ("high_speed_reward", self.high_speed_reward),
+            ("right_lane_reward", self.right_lane_reward),
+            ("lane_change_reward", self.lane_change_reward),
+        ] {
+            finite(key, value)?;
+        }
+        if !(self.duration > 0.0 && self.duration <= MAX_DURATION) {
+            return Err(crate::Error::config(
+                "duration",
+                format!("must be a positive number of seconds up to {MAX_DURATION}"),
+            ));
+        }
+        if self.normalize_reward && self.collision_reward == self.high_speed_reward {
+            return Err(crate::Error::config(
+                "collision_reward",
+                "must differ from high_speed_reward when normalize_reward is true",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The longest episode a config may ask for \[s\]: a day.
+pub const MAX_DURATION: f64 = 86_400.0;
+/// The exits the traffic is routed to (`_make_vehicles`' `destinations`).
+pub const DESTINATIONS: [&str; 3] = ["exr", "sxr", "nxr"];
+/// Standard deviations of the traffic's placement along its lane and of its speed
+/// (`position_deviation`, `speed_deviation`) \[m\], \[m/s\].
+const DEVIATION: (f64, f64) = (2.0, 2.0);
+/// The ego: where on `ser -> ses` it starts, where the lane's heading is taken, its
+/// speed and destination.
+const EGO: (f64, f64, f64, &str) = (125.0, 140.0, 8.0, "nxs");
+
+/// roundabout-v0 and roundabout-v1, which searches connected lanes for neighbours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Roundabout {
+    /// `roundabout-v0`.
+    V0,
+    /// `roundabout-v1` (`ConnectedLaneRoundaboutEnv`).
+    V1,
+}
+
+/// An IDM vehicle on a lane at a distance along it, heading with the lane
+/// (`make_on_lane`).
+fn on_lane(net: &RoadNetwork, lane: LaneId, longitudinal: f64, speed: f64) -> NetVehicle {
+    let l = net.lane_at(lane);
+    Vehicle::new_idm(
+        net,
+        l.position(longitudinal, 0.0),
+        l.heading_at(longitudinal),
+        speed,
+    )
+}
+
+impl Scenario for Roundabout {
+    type Keys = RoundaboutKeys;
+
+    fn id(&self) -> &'static str {
+        match self {
+            Roundabout::V0 => "roundabout-v0",
+            Roundabout::V1 => "roundabout-v1",
+        }
+    }
+
+    fn default_config(&self) -> ScenarioConfig<RoundaboutKeys> {
+        let defaults = ScenarioConfig::<RoundaboutKeys>::default();
+        ScenarioConfig {
+            observation: ObservationConfig::Kinematics(KinematicsConfig {
+                absolute: true,
+                features_range: Some(vec![
+                    (Feature::X, [-100.0, 100.0]),
+                    (Feature::Y, [-100.0, 100.0]),
+                    (Feature::Vx, [-15.0, 15.0]),
+                    (Feature::Vy, [-15.0, 15.0]),
+                ]),
+                ..KinematicsConfig::default()
+            }),
+            action: ActionConfig {
+                target_speeds: vec![0.0, 8.0, 16.0],
+                ..defaults.action
+            },
+            common: CommonKeys {
+                screen_width: 600,
+                screen_height: 600,
+                centering_position: [0.5, 0.6],
+                neighbour_vehicles_connected_lanes: *self == Roundabout::V1,
+                ..defaults.common
+            },
+            keys: defaults.keys,
+        }
+    }
+
+    fn empty_world(&self, config: &ScenarioConfig<RoundaboutKeys>) -> World {
+        let network = road().expect("roundabout-v0's road is well formed");
+        World::new(
+            network,
+            Vec::new(),
+            Vec::new(),
+            config.common.neighbour_vehicles_connected_lanes,
+        )
+    }
+
+    fn create(&self, config: &ScenarioConfig<RoundaboutKeys>, rng: &mut Rng) -> (World, usize) {
+        let mut world = self.empty_world(config);
+        let net = &world.network;
+        let node = |name: &str| net.node(name).expect("a node of roundabout-v0's road");
+        let lane = |from, to, id| LaneId {
+            from: node(from),
+            to: node(to),
+            id,
+        };
+        let (ego_start, ego_destination) = (lane("ser", "ses", 0), node(EGO.3));
+        let lanes = [
+            lane("we", "sx", 1),
+            lane("we", "sx", 0),
+            lane("eer", "ees", 0),
+        ];
+        let destinations = DESTINATIONS.map(node);
+        let normal = |rng: &mut Rng| -> f64 { rng.sample(StandardNormal) };
+        let (position_deviation, speed_deviation) = DEVIATION;
+        let ego_lane = net.lane_at(ego_start);
+        let ego = Vehicle::new_mdp(
+            net,
+            ego_lane.position(EGO.0, 0.0),
+            ego_lane.heading_at(EGO.1),
+            EGO.2,
+            &config.action.target_speeds,
+        );
+        world.vehicles.push(ego);
+        world.plan_route_to(0, ego_destination);
+        // The incoming vehicle, then two on the ring, then the one entering from the east.
+        let mut place = |world: &mut World, lane: LaneId, s: f64, destination: Option<usize>| {
+            let longitudinal = s + normal(rng) * position_deviation;
+            let speed = 16.0 + normal(rng) * speed_deviation;
+            let v = on_lane(&world.network, lane, longitudinal, speed);
+            let destination =
+                destination.unwrap_or_else(|| rng.random_range(0..destinations.len()));
+            world.vehicles.push(v);
+            let k = world.vehicles.len() - 1;
+            world.plan_route_to(k, destinations[destination]);
+            world.vehicles[k].delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
+        };
+        let incoming = config.keys.incoming_vehicle_destination;
+        place(&mut world, lanes[0], 5.0, incoming);
+        for i in [1.0, -1.0] {
+            place(&mut world, lanes[1], 20.0 * i, None);
+        }
+        place(&mut world, lanes[2], 50.0, None);
+        (world, 0)
+    }
+
+    fn rewards(
+        &self,
+        _config: &ScenarioConfig<RoundaboutKeys>,
+        world: &World,
+        ego: usize,
+        action: Option<usize>,
+    ) -> Rewards {
+        let v = &world.vehicles[ego];
+        vec![
+            ("collision_reward", f64::from(u8::from(v.crashed))),
+            (
+                "high_speed_reward",
+                v.speed_index as f64 / (DEFAULT_TARGET_SPEEDS.len() - 1) as f64,
+            ),
+            (
+                "lane_change_reward",
+                f64::from(u8::from(matches!(action, Some(0 | 2)))),
+            ),
+            (
+                "on_road_reward",
+                f64::from(u8::from(v.on_road(&world.network))),
+            ),
+        ]
+    }
+
+    fn reward(&self, config: &ScenarioConfig<RoundaboutKeys>, rewards: &Rewards) -> f64 {
+        let k = &config.keys;
+        let mut reward = weighted_sum(config, rewards);
+        if k.normalize_reward {
+            reward = lmap(
+                reward,
+                [k.collision_reward, k.high_speed_reward],
+                [0.0, 1.0],
+            );
+        }
+        let on_road = rewards
+            .iter()
+            .find(|(name, _)| *name == "on_road_reward")
+            .map_or(0.0, |r| r.1);
+        reward * on_road
+    }
+
+    fn terminated(
+        &self,
+        _config: &ScenarioConfig<RoundaboutKeys>,
+        world: &World,
+        ego: usize,
+    ) -> bool {
+        world.vehicles[ego].crashed
+    }
+
+    fn truncated(
+        &self,
+        config: &ScenarioConfig<RoundaboutKeys>,
+        _world: &World,
+        time: f64,
+    ) -> bool {
+        time >= config.keys.duration
+    }
 }

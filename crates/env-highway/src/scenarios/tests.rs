@@ -215,3 +215,69 @@ mod merge_env {
         }
     }
 }
+
+mod roundabout_env {
+    use rl_core::Env;
+    use serde_json::json;
+
+    use crate::scenarios::env::{Scenario, ScenarioEnv};
+    use crate::scenarios::roundabout::Roundabout;
+
+    #[test]
+    fn the_ego_and_traffic_are_routed_and_the_episode_is_cut_at_eleven_seconds() {
+        let mut env = ScenarioEnv::new(Roundabout::V0, &json!({}), 1).unwrap();
+        let world = env.world();
+        assert_eq!(world.vehicles.len(), 5);
+        let name = |n| world.network.name(n).to_string();
+        let route = world.vehicles[0].route.as_ref().unwrap();
+        assert_eq!(name(route.last().unwrap().to), "nxs");
+        assert_eq!(env.ego().target_speeds, vec![0.0, 8.0, 16.0]);
+        assert_eq!(env.ego().speed_index, 1);
+        for v in &world.vehicles[1..] {
+            let end = name(v.route.as_ref().unwrap().last().unwrap().to);
+            assert!(["exr", "sxr", "nxr"].contains(&end.as_str()), "{end}");
+            assert!((3.5..4.5).contains(&v.delta), "randomised: {}", v.delta);
+        }
+        let mut steps = 0;
+        loop {
+            let s = env.step(1).unwrap();
+            steps += 1;
+            if s.terminated || s.truncated {
+                assert!(s.truncated || env.ego().crashed);
+                break;
+            }
+        }
+        assert!(steps <= 11);
+    }
+
+    #[test]
+    fn the_incoming_vehicle_goes_where_the_config_says_and_only_there() {
+        let config = Roundabout::V1.default_config();
+        assert!(config.common.neighbour_vehicles_connected_lanes);
+        for (d, exit) in ["exr", "sxr", "nxr"].iter().enumerate() {
+            for seed in 0..4 {
+                let env = ScenarioEnv::new(
+                    Roundabout::V0,
+                    &json!({"incoming_vehicle_destination": d}),
+                    seed,
+                )
+                .unwrap();
+                let w = env.world();
+                let last = w.vehicles[1].route.as_ref().unwrap().last().unwrap().to;
+                assert_eq!(w.network.name(last), *exit);
+            }
+        }
+        let e = ScenarioEnv::new(
+            Roundabout::V0,
+            &json!({"incoming_vehicle_destination": 3}),
+            0,
+        )
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(
+            e.contains("incoming_vehicle_destination") && e.contains("north"),
+            "{e}"
+        );
+    }
+}
