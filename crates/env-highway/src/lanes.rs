@@ -171,6 +171,57 @@ impl Circular {
     }
 }
 
+impl Circular {
+    /// The box of the arc from the start phase to the end phase: its ends and the points
+    /// of the circle at a multiple of a quarter turn between them; the whole circle's box
+    /// when the arc is not a sweep of at most a turn.
+    fn arc_bounds(&self) -> [f64; 4] {
+        use std::f64::consts::FRAC_PI_2;
+        let at = |phi: f64| {
+            [
+                self.center[0] + self.radius * phi.cos(),
+                self.center[1] + self.radius * phi.sin(),
+            ]
+        };
+        let (lo, hi) = (
+            self.start_phase.min(self.end_phase),
+            self.start_phase.max(self.end_phase),
+        );
+        let one_sweep = self.length >= 0.0 && hi - lo <= 4.0 * FRAC_PI_2;
+        if !one_sweep {
+            let r = self.radius.abs();
+            return [
+                self.center[0] - r,
+                self.center[1] - r,
+                self.center[0] + r,
+                self.center[1] + r,
+            ];
+        }
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut take = |p: [f64; 2]| {
+            b = [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ];
+        };
+        take(at(self.start_phase));
+        take(at(self.end_phase));
+        let first = (lo / FRAC_PI_2).ceil() as i64;
+        let last = (hi / FRAC_PI_2).floor() as i64;
+        for k in first..=last {
+            take(at(k as f64 * FRAC_PI_2));
+        }
+        b
+    }
+}
+
 /// The centre line of a lane, one of the kinds the scenarios build.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
@@ -297,6 +348,34 @@ impl Lane {
                 l.phase_at(longitudinal) + std::f64::consts::PI / 2.0 * l.direction()
             }
         }
+    }
+
+    /// An axis-aligned box no farther from any position than the lane's
+    /// [`Lane::distance`] (which is at least the distance to the centre line's band: the
+    /// segment of a straight lane, the segment widened by the amplitude of a sine, the arc of
+    /// a circular lane), as `[min_x, min_y, max_x, max_y]`; `None` when the lane's
+    /// arithmetic may give NaN for finite positions (a zero-length base) or is not finite.
+    pub fn bounds(&self) -> Option<[f64; 4]> {
+        let segment = |l: &Straight, widen: f64| -> Option<[f64; 4]> {
+            let positive = l.length > 0.0;
+            if !positive {
+                return None;
+            }
+            let n = l.direction_lateral;
+            let (wx, wy) = (widen * n[0].abs(), widen * n[1].abs());
+            Some([
+                l.start[0].min(l.end[0]) - wx,
+                l.start[1].min(l.end[1]) - wy,
+                l.start[0].max(l.end[0]) + wx,
+                l.start[1].max(l.end[1]) + wy,
+            ])
+        };
+        let b = match &self.shape {
+            Shape::Straight(l) => segment(l, 0.0)?,
+            Shape::Sine(l) => segment(&l.base, l.amplitude.abs())?,
+            Shape::Circular(l) => l.arc_bounds(),
+        };
+        b.iter().all(|x| x.is_finite()).then_some(b)
     }
 
     /// Width at a longitudinal coordinate \[m\] (the same everywhere on these lanes).

@@ -12,7 +12,7 @@ use serde_json::Value;
 
 use crate::error::{Error, Result};
 use crate::geometry::Lanes;
-use crate::lanes::Lane;
+use crate::lanes::{Lane, MAX_COORDINATE};
 
 /// A node of the network, by its place in [`RoadNetwork::node_names`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -77,6 +77,28 @@ pub struct RoadNetwork {
     /// reference's `graph` keys).
     origins: Vec<NodeId>,
     lane_count: usize,
+    /// Every lane's bounds in the reference's order, for the closest-lane search; built on
+    /// the first search after a lane is added.
+    bounds: BoundsCache,
+}
+
+/// Every lane with its [`Lane::bounds`] (`None`: always looked at), in the reference's
+/// order. A cache: never part of a network's identity.
+#[derive(Debug, Clone, Default)]
+struct BoundsCache(std::sync::OnceLock<Vec<(LaneId, Option<[f64; 4]>)>>);
+
+impl PartialEq for BoundsCache {
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
+}
+
+/// The square of the distance from a position to a box \[m^2\] (0 inside).
+#[inline]
+fn box_distance_squared(p: [f64; 2], b: &[f64; 4]) -> f64 {
+    let dx = (b[0] - p[0]).max(p[0] - b[2]).max(0.0);
+    let dy = (b[1] - p[1]).max(p[1] - b[3]).max(0.0);
+    dx * dx + dy * dy
 }
 
 impl RoadNetwork {
@@ -147,6 +169,7 @@ impl RoadNetwork {
         };
         road.lanes.push(lane);
         self.lane_count += 1;
+        self.bounds = BoundsCache::default();
         Ok(LaneId {
             from,
             to,
@@ -254,7 +277,67 @@ impl RoadNetwork {
     /// The lane closest to a position, weighing the angle to `heading` as one metre a
     /// radian when given (`get_closest_lane_index`); the first of equals. `None` for an
     /// empty network.
+    ///
+    /// Only lanes that can be closest are measured: a lane's box is never farther than its
+    /// distance, so a lane whose box is farther (with a margin for rounding) than the
+    /// distance of the lane of the nearest box cannot be the first minimum. A position or
+    /// heading that is not finite, or such a distance, measures every lane.
     pub fn closest_lane_index(&self, position: [f64; 2], heading: Option<f64>) -> Option<LaneId> {
+        let finite = position
+            .iter()
+            .all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE)
+            && heading.is_none_or(f64::is_finite);
+        if !finite {
+            return self.closest_lane_scan(position, heading);
+        }
+        let index = self.bounds.0.get_or_init(|| {
+            self.lanes_with_ids()
+                .map(|(id, lane)| (id, lane.bounds()))
+                .collect()
+        });
+        // Squared distances to the boxes: the comparisons need no square root.
+        let lower = |b: &Option<[f64; 4]>| {
+            b.as_ref()
+                .map_or(f64::NEG_INFINITY, |b| box_distance_squared(position, b))
+        };
+        let mut nearest: Option<(LaneId, f64)> = None;
+        for (id, b) in index {
+            let l = lower(b);
+            if nearest.is_none_or(|(_, n)| l < n) {
+                nearest = Some((*id, l));
+            }
+        }
+        let nearest = nearest?;
+        let measure = |id: LaneId| {
+            self.lane_at(id)
+                .distance_with_heading(position, heading, 1.0)
+        };
+        let reach = measure(nearest.0);
+        let margin = 1e-6 + 1e-9 * (reach.abs() + position[0].abs() + position[1].abs());
+        let limit = reach + margin;
+        if !limit.is_finite() {
+            return self.closest_lane_scan(position, heading);
+        }
+        let limit = limit * limit;
+        let mut best: Option<(LaneId, f64)> = None;
+        for (id, b) in index {
+            if lower(b) > limit {
+                continue;
+            }
+            let d = measure(*id);
+            let better = match best {
+                None => true,
+                Some((_, b)) => d < b || (d.is_nan() && !b.is_nan()),
+            };
+            if better {
+                best = Some((*id, d));
+            }
+        }
+        best.map(|(index, _)| index)
+    }
+
+    /// [`RoadNetwork::closest_lane_index`] measuring every lane, as the reference does.
+    pub fn closest_lane_scan(&self, position: [f64; 2], heading: Option<f64>) -> Option<LaneId> {
         let mut best: Option<(LaneId, f64)> = None;
         for (index, lane) in self.lanes_with_ids() {
             let d = lane.distance_with_heading(position, heading, 1.0);
@@ -742,5 +825,59 @@ mod tests {
                 .closest_lane_index([0.0, 0.0], None)
                 .is_none()
         );
+    }
+
+    #[test]
+    fn the_pruned_closest_lane_search_finds_what_a_scan_of_every_lane_finds() {
+        use crate::scenarios::{exit, merge, roundabout, two_way, u_turn};
+        use rl_core::rand::RngExt;
+        let networks = [
+            merge::road().unwrap().network,
+            roundabout::road().unwrap(),
+            roundabout::generic_road(35.0, 3).unwrap(),
+            exit::road(
+                exit::DEFAULT_LANES,
+                exit::ROAD_LENGTH,
+                exit::EXIT_POSITION,
+                exit::EXIT_LENGTH,
+            )
+            .unwrap(),
+            two_way::road(two_way::LENGTH).unwrap(),
+            u_turn::road(u_turn::LENGTH).unwrap(),
+        ];
+        let mut rng = rl_core::rng_from_seed(11);
+        let mut checked = 0;
+        for net in &networks {
+            // Points on and near lanes (where ties and near-ties are), and anywhere.
+            let lanes: Vec<LaneId> = net.lanes_with_ids().map(|(id, _)| id).collect();
+            for _ in 0..3000 {
+                let p = if rng.random_bool(0.7) {
+                    let lane = net.lane_at(lanes[rng.random_range(0..lanes.len())]);
+                    let s = rng.random_range(-20.0..lane.length() + 20.0);
+                    let r = (rng.random_range(-12.0..12.0_f64) * 2.0).round() / 2.0;
+                    lane.position(s, r)
+                } else {
+                    [
+                        rng.random_range(-600.0..1200.0),
+                        rng.random_range(-300.0..300.0),
+                    ]
+                };
+                for heading in [None, Some(0.0), Some(rng.random_range(-4.0..4.0))] {
+                    assert_eq!(
+                        net.closest_lane_index(p, heading),
+                        net.closest_lane_scan(p, heading),
+                        "{p:?} {heading:?}"
+                    );
+                    checked += 1;
+                }
+            }
+            for p in [[f64::NAN, 0.0], [1e12, 3.0], [0.0, f64::INFINITY]] {
+                assert_eq!(
+                    net.closest_lane_index(p, Some(0.1)),
+                    net.closest_lane_scan(p, Some(0.1))
+                );
+            }
+        }
+        assert!(checked >= 50_000);
     }
 }
