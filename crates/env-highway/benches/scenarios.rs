@@ -7,6 +7,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use env_highway::scenarios::env::{Scenario, ScenarioEnv};
 use env_highway::scenarios::merge::Merge;
 use env_highway::scenarios::roundabout::Roundabout;
+use env_highway::scenarios::two_way::TwoWay;
+use env_highway::scenarios::u_turn::UTurn;
 use rl_core::Env;
 
 fn steps<S: Scenario>(c: &mut Criterion, scenario: S) {
@@ -40,6 +42,9 @@ fn bench(c: &mut Criterion) {
     steps(c, Merge::V1);
     steps(c, Roundabout::V0);
     steps(c, Roundabout::V1);
+    steps(c, TwoWay);
+    steps(c, UTurn::V0);
+    steps(c, UTurn::V1);
 }
 
 criterion_group! {

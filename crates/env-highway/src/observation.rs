@@ -9,6 +9,7 @@ use crate::config::{
     TimeToCollisionConfig, VehicleOrder,
 };
 use crate::geometry::Lanes;
+use crate::network::LaneId;
 use crate::road::{LANE_WIDTH, wrap_to_pi};
 use crate::traffic::Road;
 use crate::vehicle::{LENGTH, MAX_SPEED, Vehicle, not_zero};
@@ -267,6 +268,80 @@ pub fn world_kinematics(
     finish_kinematics(rows, cfg, ranges, rng)
 }
 
+/// Depth of the road search of the world's TimeToCollision grid (`compute_ttc_grid`'s
+/// `is_connected_road(..., depth=3)`).
+const TTC_ROAD_DEPTH: usize = 3;
+
+/// The TimeToCollision observation of vehicle `ego` of a world (`compute_ttc_grid`): the
+/// vehicles on roads connected to the ego's within three roads along its route mark
+/// their lane when their road has as many lanes as the ego's, every lane otherwise. A
+/// vehicle on a lane id beyond the ego's road's lanes marks none (the reference would
+/// index past its grid).
+pub fn world_time_to_collision(
+    world: &World,
+    ego: usize,
+    cfg: &TimeToCollisionConfig,
+    policy_frequency: u32,
+) -> Vec<f32> {
+    let v = &world.vehicles[ego];
+    let net = &world.network;
+    let speeds = &v.target_speeds;
+    let lanes_of = |lane: LaneId| net.lanes(lane.from, lane.to).len();
+    let (n_speeds, n_lanes) = (speeds.len(), lanes_of(v.lane_index));
+    let cells = cfg.time_cells(policy_frequency);
+    let quantum = 1.0 / f64::from(policy_frequency);
+    let mut grid = vec![0.0f64; n_speeds * n_lanes * cells];
+    let dir = v.direction();
+    let margin = LENGTH / 2.0 + LENGTH / 2.0;
+    let route = v.route.as_deref().unwrap_or_default();
+    for (s, &ego_speed) in speeds.iter().enumerate() {
+        for (j, other) in world.vehicles.iter().enumerate() {
+            if j == ego || ego_speed == other.speed {
+                continue;
+            }
+            let other_dir = other.direction();
+            let projected = other.speed * (other_dir[0] * dir[0] + other_dir[1] * dir[1]);
+            for (m, cost) in [(0.0, 1.0), (-margin, 0.5), (margin, 0.5)] {
+                let distance = v.lane_distance_to(other, net) + m;
+                let ttc = distance / not_zero(ego_speed - projected);
+                let connected = || {
+                    net.is_connected_road(
+                        v.lane_index.into(),
+                        other.lane_index.into(),
+                        route,
+                        false,
+                        TTC_ROAD_DEPTH,
+                    )
+                };
+                if ttc < 0.0 || !connected() {
+                    continue;
+                }
+                let lanes = if lanes_of(other.lane_index) == n_lanes {
+                    let id = other.lane_index.id;
+                    id..(id + 1).min(n_lanes).max(id)
+                } else {
+                    0..n_lanes
+                };
+                let t = ttc / quantum;
+                for time in [t.trunc(), t.ceil()] {
+                    if time >= 0.0 && time < cells as f64 {
+                        for lane in lanes.clone() {
+                            let cell = &mut grid[(s * n_lanes + lane) * cells + time as usize];
+                            *cell = cell.max(cost);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    ttc_window(
+        &grid,
+        [n_speeds, n_lanes, cells],
+        v.speed_index,
+        v.lane_index.id,
+    )
+}
+
 /// The OccupancyGrid observation: `features.len() x nx x ny`, flat, row-major.
 pub fn occupancy_grid(road: &Road, ego: usize, cfg: &OccupancyGridConfig) -> Vec<f32> {
     let [nx, ny] = cfg.grid_shape();
@@ -428,6 +503,24 @@ pub fn time_to_collision(
             }
         }
     }
+    ttc_window(
+        &grid,
+        [n_speeds, n_lanes, cells],
+        v.speed_index,
+        v.lane_index.id(),
+    )
+}
+
+/// The observation's window of a TimeToCollision grid of `[speeds, lanes, cells]`
+/// (`TimeToCollisionObservation.observe`): the lanes padded with ones either side, the
+/// lowest and highest speed rows repeated, then the ego's speed and lane and their
+/// neighbours.
+fn ttc_window(
+    grid: &[f64],
+    [n_speeds, n_lanes, cells]: [usize; 3],
+    speed_index: usize,
+    lane_id: usize,
+) -> Vec<f32> {
     // Pad the lanes with ones either side and take the ego's lane and its neighbours.
     let value = |s: usize, padded_lane: usize, t: usize| -> f64 {
         if (n_lanes..2 * n_lanes).contains(&padded_lane) {
@@ -449,8 +542,7 @@ pub fn time_to_collision(
         }
     };
     let rows = ttc_speed_rows(n_speeds);
-    let lane_id = v.lane_index.id();
-    let first_row = n_speeds + v.speed_index - 1;
+    let first_row = n_speeds + speed_index - 1;
     let first_lane = n_lanes + lane_id - 1;
     let mut out = Vec::with_capacity(rows * TTC_LANES * cells);
     for r in 0..rows {

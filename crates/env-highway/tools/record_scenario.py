@@ -87,10 +87,13 @@ def state_json(v) -> dict:
     return out
 
 
-def nested(obs) -> list:
+def nested(obs):
     """The observation in its shape, float32 values widened to float64 (NaN as null)."""
-    values = np.asarray(obs, dtype=np.float64)
-    return [[None if np.isnan(x) else x for x in row] for row in values.tolist()]
+    if isinstance(obs, list):
+        return [nested(x) for x in obs]
+    if isinstance(obs, np.ndarray):
+        return nested(obs.astype(np.float64).tolist())
+    return None if np.isnan(obs) else float(obs)
 
 
 def number(x) -> float:

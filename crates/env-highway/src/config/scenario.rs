@@ -98,7 +98,7 @@ pub trait ScenarioKeys:
 /// A scenario env's configuration: observation, action, the common keys and its own.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScenarioConfig<K: ScenarioKeys> {
-    /// Observation type and settings (`observation`); the scenarios observe Kinematics.
+    /// Observation type and settings (`observation`): Kinematics or TimeToCollision.
     pub observation: ObservationConfig,
     /// Action type and settings (`action`).
     pub action: ActionConfig,
@@ -176,9 +176,9 @@ impl<K: ScenarioKeys> ScenarioConfig<K> {
     pub fn validate(&self) -> Result<()> {
         self.common.validate()?;
         ensure(
-            matches!(self.observation, ObservationConfig::Kinematics(_)),
+            !matches!(self.observation, ObservationConfig::OccupancyGrid(_)),
             "observation.type",
-            "this scenario observes `Kinematics` only so far",
+            "the scenarios observe `Kinematics` or `TimeToCollision` so far",
         )?;
         validate::validate_observation(&self.observation, self.common.policy_frequency)?;
         validate::validate_action(&self.action)?;

@@ -1,6 +1,7 @@
 //! The env of a scenario on the general network (`envs/common/abstract.py`'s `AbstractEnv`
 //! with a scenario's `_reset`, `_rewards`, `_reward`, `_is_terminated`, `_is_truncated`):
-//! the frame loop, the DiscreteMetaAction of the ego, the Kinematics observation, `info`.
+//! the frame loop, the DiscreteMetaAction of the ego, the Kinematics and TimeToCollision
+//! observations, `info`.
 //!
 //! A [`Scenario`] says what differs: its road and vehicles, its reward terms and how they
 //! combine, its episode ends. [`ScenarioEnv`] does the rest, as the reference's base class.
@@ -57,8 +58,16 @@ pub trait Scenario: Clone + std::fmt::Debug + PartialEq {
     fn reward(&self, config: &ScenarioConfig<Self::Keys>, rewards: &Rewards) -> f64;
     /// Whether the episode reached a terminal state (`_is_terminated`).
     fn terminated(&self, config: &ScenarioConfig<Self::Keys>, world: &World, ego: usize) -> bool;
-    /// Whether the episode is cut short (`_is_truncated`); `time` is the simulated time \[s\].
-    fn truncated(&self, config: &ScenarioConfig<Self::Keys>, world: &World, time: f64) -> bool;
+    /// Whether the episode is cut short (`_is_truncated`, and the registry's
+    /// `max_episode_steps` where it sets one); `time` is the simulated time \[s\] and
+    /// `steps` the policy steps since the reset.
+    fn truncated(
+        &self,
+        config: &ScenarioConfig<Self::Keys>,
+        world: &World,
+        time: f64,
+        steps: u64,
+    ) -> bool;
 }
 
 /// `sum(config.get(name, 0) * value)`: the terms weighted by the config keys of their names
@@ -71,6 +80,14 @@ pub fn weighted_sum<K: ScenarioKeys>(config: &ScenarioConfig<K>, rewards: &Rewar
         .sum()
 }
 
+/// The value of the reward term `name` (0 when there is none).
+pub fn term(rewards: &Rewards, name: &str) -> f64 {
+    rewards
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map_or(0.0, |r| r.1)
+}
+
 /// A scenario's env.
 #[derive(Debug, Clone)]
 pub struct ScenarioEnv<S: Scenario> {
@@ -81,6 +98,7 @@ pub struct ScenarioEnv<S: Scenario> {
     rng: Rng,
     time: f64,
     steps: u64,
+    policy_steps: u64,
     ranges: Vec<(Feature, [f64; 2])>,
     actions: Vec<MetaAction>,
     action_space: Discrete,
@@ -120,14 +138,21 @@ impl<S: Scenario> ScenarioEnv<S> {
         ego: usize,
         rng: Rng,
     ) -> Self {
-        let ObservationConfig::Kinematics(k) = &config.observation else {
-            unreachable!("a scenario config is checked to observe Kinematics")
+        let observation_space = match &config.observation {
+            ObservationConfig::Kinematics(k) => BoxSpace::uniform(
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                vec![k.vehicles_count, k.features.len()],
+            ),
+            ObservationConfig::TimeToCollision(t) => {
+                let rows = observation::ttc_speed_rows(config.action.target_speeds.len());
+                let cells = t.time_cells(config.common.policy_frequency);
+                BoxSpace::uniform(0.0, 1.0, vec![rows, observation::TTC_LANES, cells])
+            }
+            ObservationConfig::OccupancyGrid(_) => {
+                unreachable!("a scenario config is checked not to observe OccupancyGrid")
+            }
         };
-        let observation_space = BoxSpace::uniform(
-            f32::NEG_INFINITY,
-            f32::INFINITY,
-            vec![k.vehicles_count, k.features.len()],
-        );
         let actions = action_table(&config.action);
         let action_space = Discrete::new(actions.len());
         ScenarioEnv {
@@ -138,6 +163,7 @@ impl<S: Scenario> ScenarioEnv<S> {
             rng,
             time: 0.0,
             steps: 0,
+            policy_steps: 0,
             ranges: Vec::new(),
             actions,
             action_space,
@@ -156,13 +182,14 @@ impl<S: Scenario> ScenarioEnv<S> {
     fn start(&mut self) {
         self.time = 0.0;
         self.steps = 0;
+        self.policy_steps = 0;
         self.world.connected_lanes = self.config.common.neighbour_vehicles_connected_lanes;
-        let ObservationConfig::Kinematics(k) = &self.config.observation else {
-            unreachable!("a scenario config is checked to observe Kinematics")
-        };
-        self.ranges = match &k.features_range {
-            Some(r) => r.clone(),
-            None => observation::world_kinematics_ranges(&self.world, self.ego),
+        self.ranges = match &self.config.observation {
+            ObservationConfig::Kinematics(k) => match &k.features_range {
+                Some(r) => r.clone(),
+                None => observation::world_kinematics_ranges(&self.world, self.ego),
+            },
+            _ => Vec::new(),
         };
         self.info = self.make_info(None);
     }
@@ -202,10 +229,20 @@ impl<S: Scenario> ScenarioEnv<S> {
 
     /// The observation of the current state.
     pub fn observe(&mut self) -> Vec<f32> {
-        let ObservationConfig::Kinematics(k) = &self.config.observation else {
-            unreachable!("a scenario config is checked to observe Kinematics")
-        };
-        observation::world_kinematics(&self.world, self.ego, k, &self.ranges, &mut self.rng)
+        match &self.config.observation {
+            ObservationConfig::Kinematics(k) => {
+                observation::world_kinematics(&self.world, self.ego, k, &self.ranges, &mut self.rng)
+            }
+            ObservationConfig::TimeToCollision(t) => observation::world_time_to_collision(
+                &self.world,
+                self.ego,
+                t,
+                self.config.common.policy_frequency,
+            ),
+            ObservationConfig::OccupancyGrid(_) => {
+                unreachable!("a scenario config is checked not to observe OccupancyGrid")
+            }
+        }
     }
 
     fn make_info(&self, action: Option<usize>) -> ScenarioInfo {
@@ -270,6 +307,7 @@ impl<S: Scenario> Env for ScenarioEnv<S> {
                 space: self.action_space.to_string(),
             })?;
         self.time += 1.0 / f64::from(self.config.common.policy_frequency);
+        self.policy_steps += 1;
         self.simulate(meta);
         let obs = self.observe();
         self.info = self.make_info(Some(action));
@@ -277,9 +315,9 @@ impl<S: Scenario> Env for ScenarioEnv<S> {
         let terminated = self
             .scenario
             .terminated(&self.config, &self.world, self.ego);
-        let truncated = self
-            .scenario
-            .truncated(&self.config, &self.world, self.time);
+        let truncated =
+            self.scenario
+                .truncated(&self.config, &self.world, self.time, self.policy_steps);
         Ok(Step {
             obs,
             reward,

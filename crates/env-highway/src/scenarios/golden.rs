@@ -17,9 +17,19 @@ use crate::world::NetVehicle;
 use super::env::{Scenario, ScenarioEnv};
 use super::merge::Merge;
 use super::roundabout::Roundabout;
+use super::two_way::TwoWay;
+use super::u_turn::UTurn;
 
 /// The scenario ids this replay knows.
-pub const IDS: &[&str] = &["merge-v0", "merge-v1", "roundabout-v0", "roundabout-v1"];
+pub const IDS: &[&str] = &[
+    "merge-v0",
+    "merge-v1",
+    "roundabout-v0",
+    "roundabout-v1",
+    "two-way-v0",
+    "u-turn-v0",
+    "u-turn-v1",
+];
 
 /// Whether a document is a scenario trace: a known `env_id`, its scene with `objects`, and
 /// steps.
@@ -45,6 +55,9 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         Some("merge-v1") => replay_with(Merge::V1, doc),
         Some("roundabout-v0") => replay_with(Roundabout::V0, doc),
         Some("roundabout-v1") => replay_with(Roundabout::V1, doc),
+        Some("two-way-v0") => replay_with(TwoWay, doc),
+        Some("u-turn-v0") => replay_with(UTurn::V0, doc),
+        Some("u-turn-v1") => replay_with(UTurn::V1, doc),
         _ => unreachable!("recognised above"),
     }
 }

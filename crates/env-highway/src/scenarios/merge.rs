@@ -364,7 +364,13 @@ impl Scenario for Merge {
         v.crashed || v.position[0] > END_X
     }
 
-    fn truncated(&self, _config: &ScenarioConfig<MergeKeys>, _world: &World, _time: f64) -> bool {
+    fn truncated(
+        &self,
+        _config: &ScenarioConfig<MergeKeys>,
+        _world: &World,
+        _time: f64,
+        _steps: u64,
+    ) -> bool {
         false
     }
 }

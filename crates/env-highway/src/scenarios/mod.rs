@@ -13,8 +13,11 @@ pub mod roundabout;
 pub mod two_way;
 pub mod u_turn;
 
+use crate::geometry::Lanes;
 use crate::lanes::{DEFAULT_WIDTH, Lane, LaneSides, LineType};
-use crate::network::RoadNetwork;
+use crate::network::{LaneId, RoadNetwork};
+use crate::vehicle::Vehicle;
+use crate::world::NetVehicle;
 
 /// Adds `lanes` straight lanes along +x from `start` to `start + length`, 4 m apart, on the
 /// road `from -> to` (`RoadNetwork.straight_road_network` with its default angle of 0):
@@ -53,6 +56,23 @@ pub fn straight_road_network(
         )?;
     }
     Ok(())
+}
+
+/// An IDM vehicle on a lane at a distance along it, heading with the lane
+/// (`RoadObject.make_on_lane`).
+pub(crate) fn idm_on_lane(
+    net: &RoadNetwork,
+    lane: LaneId,
+    longitudinal: f64,
+    speed: f64,
+) -> NetVehicle {
+    let l = net.lane_at(lane);
+    Vehicle::new_idm(
+        net,
+        l.position(longitudinal, 0.0),
+        l.heading_at(longitudinal),
+        speed,
+    )
 }
 
 /// Line types by name, as the reference's `c, s, n` shorthands.

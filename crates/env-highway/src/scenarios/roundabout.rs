@@ -21,10 +21,10 @@ use crate::lanes::Lane;
 use crate::network::{LaneId, RoadNetwork};
 use crate::observation::lmap;
 use crate::vehicle::{DEFAULT_TARGET_SPEEDS, Vehicle};
-use crate::world::{NetVehicle, World};
+use crate::world::World;
 
-use super::env::{Rewards, Scenario, weighted_sum};
-use super::{C, N, S, deg2rad, lines};
+use super::env::{Rewards, Scenario, term, weighted_sum};
+use super::{C, N, S, deg2rad, idm_on_lane, lines};
 
 /// Radius of the inner ring lane \[m\] (roundabout-v0).
 pub const RADIUS: f64 = 20.0;
@@ -529,18 +529,6 @@ pub enum Roundabout {
     V1,
 }
 
-/// An IDM vehicle on a lane at a distance along it, heading with the lane
-/// (`make_on_lane`).
-fn on_lane(net: &RoadNetwork, lane: LaneId, longitudinal: f64, speed: f64) -> NetVehicle {
-    let l = net.lane_at(lane);
-    Vehicle::new_idm(
-        net,
-        l.position(longitudinal, 0.0),
-        l.heading_at(longitudinal),
-        speed,
-    )
-}
-
 impl Scenario for Roundabout {
     type Keys = RoundaboutKeys;
 
@@ -621,7 +609,7 @@ impl Scenario for Roundabout {
         let mut place = |world: &mut World, lane: LaneId, s: f64, destination: Option<usize>| {
             let longitudinal = s + normal(rng) * position_deviation;
             let speed = 16.0 + normal(rng) * speed_deviation;
-            let v = on_lane(&world.network, lane, longitudinal, speed);
+            let v = idm_on_lane(&world.network, lane, longitudinal, speed);
             let destination =
                 destination.unwrap_or_else(|| rng.random_range(0..destinations.len()));
             world.vehicles.push(v);
@@ -673,11 +661,7 @@ impl Scenario for Roundabout {
                 [0.0, 1.0],
             );
         }
-        let on_road = rewards
-            .iter()
-            .find(|(name, _)| *name == "on_road_reward")
-            .map_or(0.0, |r| r.1);
-        reward * on_road
+        reward * term(rewards, "on_road_reward")
     }
 
     fn terminated(
@@ -694,6 +678,7 @@ impl Scenario for Roundabout {
         config: &ScenarioConfig<RoundaboutKeys>,
         _world: &World,
         time: f64,
+        _steps: u64,
     ) -> bool {
         time >= config.keys.duration
     }

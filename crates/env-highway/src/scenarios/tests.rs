@@ -281,3 +281,55 @@ mod roundabout_env {
         );
     }
 }
+
+mod two_way_and_u_turn_envs {
+    use rl_core::{Env, Space};
+    use serde_json::json;
+
+    use crate::config::ObservationConfig;
+    use crate::scenarios::env::{Scenario, ScenarioEnv};
+    use crate::scenarios::two_way::{MAX_EPISODE_STEPS, TwoWay};
+    use crate::scenarios::u_turn::UTurn;
+
+    #[test]
+    fn two_way_observes_time_to_collision_and_is_cut_at_the_registry_s_fifteen_steps() {
+        let mut env = ScenarioEnv::new(TwoWay, &json!({}), 0).unwrap();
+        assert_eq!(env.observation_space().shape(), &[3, 3, 5]);
+        let obs = env.reset(Some(0));
+        assert!(env.observation_space().contains(&obs));
+        let config = env.config().clone();
+        assert!(matches!(config.observation, ObservationConfig::TimeToCollision(_)));
+        let world = env.world().clone();
+        assert!(!TwoWay.truncated(&config, &world, 0.0, MAX_EPISODE_STEPS - 1));
+        assert!(TwoWay.truncated(&config, &world, 0.0, MAX_EPISODE_STEPS));
+        let oncoming: Vec<_> = world.vehicles[4..]
+            .iter()
+            .map(|v| world.network.name(v.lane_index.from).to_string())
+            .collect();
+        assert_eq!(oncoming, ["b", "b"]);
+        assert!(world.vehicles[1..].iter().all(|v| !v.enable_lane_change));
+        // Kinematics, as any env may be configured.
+        let env = ScenarioEnv::new(TwoWay, &json!({"observation": {"type": "Kinematics"}}), 0);
+        assert_eq!(env.unwrap().observation_space().shape(), &[5, 5]);
+    }
+
+    #[test]
+    fn u_turn_routes_everyone_to_d_and_randomises_only_the_first_vehicle() {
+        let mut env = ScenarioEnv::new(UTurn::V0, &json!({}), 2).unwrap();
+        assert_eq!(env.observation_space().shape(), &[3, 3, 16]);
+        let world = env.world();
+        assert_eq!(world.vehicles.len(), 7);
+        for v in &world.vehicles {
+            let last = v.route.as_ref().unwrap().last().unwrap().to;
+            assert_eq!(world.network.name(last), "d");
+        }
+        assert!(world.vehicles[1].delta != crate::vehicle::DELTA);
+        assert!(world.vehicles[2..].iter().all(|v| v.delta == crate::vehicle::DELTA));
+        assert!(UTurn::V1.default_config().common.neighbour_vehicles_connected_lanes);
+        let mut steps = 0;
+        while !env.step(1).unwrap().done() {
+            steps += 1;
+        }
+        assert!(steps < 10, "cut at the 10 s duration");
+    }
+}
