@@ -6,7 +6,9 @@ Importing the package registers, in its own namespace:
   environments, configured by the same config dicts;
 - ``rl_driving/Taxi-v3`` (the deterministic Taxi) and ``rl_driving/Taxi-v4`` (Gymnasium 1.4's
   name, with ``is_rainy`` and ``fickle_passenger``), 200 steps per episode;
-- ``rl_driving/CartPole-v1``, 500 steps per episode.
+- ``rl_driving/CartPole-v1``, 500 steps per episode;
+- highway-env's other scenarios: ``rl_driving/merge-v0``, ``merge-v1``, ``roundabout-v0``,
+  ``roundabout-v1``, ``two-way-v0`` (15 steps), ``u-turn-v0`` and ``u-turn-v1``.
 
 ``gymnasium.make("rl_driving:rl_driving/highway-v0")`` imports the package itself, which is what
 lets the child processes of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` find the envs.
@@ -23,6 +25,7 @@ from rl_driving._native import __version__
 from rl_driving.agents import Agent, load_agent
 from rl_driving.classic import CartPoleEnv, TaxiEnv
 from rl_driving.highway import HighwayEnv, HighwayFastEnv, load_scene
+from rl_driving.scenarios import SCENARIOS, ScenarioEnv
 from rl_driving.training import train
 from rl_driving.vector import CartPoleVectorEnv, HighwayFastVectorEnv, HighwayVectorEnv
 
@@ -34,6 +37,7 @@ __all__ = [
     "HighwayFastEnv",
     "HighwayFastVectorEnv",
     "HighwayVectorEnv",
+    "ScenarioEnv",
     "TaxiEnv",
     "__version__",
     "load_agent",
@@ -68,6 +72,10 @@ _ENVS = [
         500,
         475.0,
     ),
+]
+
+_ENVS += [
+    (name, f"rl_driving.scenarios:{cls}", None, steps, None) for name, cls, steps in SCENARIOS
 ]
 
 for _name, _entry, _vector, _steps, _threshold in _ENVS:

@@ -18,6 +18,7 @@ use pyo3::prelude::*;
 mod agent;
 mod cartpole;
 mod highway;
+mod scenario;
 mod taxi;
 mod train;
 mod vector;
@@ -68,12 +69,15 @@ pub(crate) fn seed(seed: Option<i128>) -> PyResult<Option<u64>> {
 fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<highway::HighwayCore>()?;
+    m.add_class::<scenario::ScenarioCore>()?;
     m.add_class::<vector::HighwayVecCore>()?;
     m.add_class::<cartpole::CartPoleCore>()?;
     m.add_class::<cartpole::CartPoleVecCore>()?;
     m.add_class::<taxi::TaxiCore>()?;
     m.add_class::<agent::AgentCore>()?;
     m.add_function(wrap_pyfunction!(highway::highway_default_config, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenario_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenario_default_config, m)?)?;
     m.add_function(wrap_pyfunction!(train::train_highway, m)?)?;
     m.add_function(wrap_pyfunction!(train::run_names, m)?)?;
     m.add_function(wrap_pyfunction!(train::highway_metric_paths, m)?)?;

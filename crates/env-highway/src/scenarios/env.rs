@@ -131,14 +131,20 @@ impl<S: Scenario> ScenarioEnv<S> {
         env
     }
 
-    fn assemble(
-        scenario: S,
-        config: ScenarioConfig<S::Keys>,
-        world: World,
-        ego: usize,
-        rng: Rng,
-    ) -> Self {
-        let observation_space = match &config.observation {
+    /// This env's configuration updated with a highway-env config dict (`configure`): the
+    /// spaces change at once, the scene at the next reset. A bad key or value is an error
+    /// naming it, and changes nothing.
+    pub fn configure(&mut self, value: &Value) -> Result<()> {
+        let config = self.config.clone().updated(value)?;
+        self.observation_space = Self::space_of(&config);
+        self.actions = action_table(&config.action);
+        self.action_space = Discrete::new(self.actions.len());
+        self.config = config;
+        Ok(())
+    }
+
+    fn space_of(config: &ScenarioConfig<S::Keys>) -> BoxSpace<Vec<f32>> {
+        match &config.observation {
             ObservationConfig::Kinematics(k) => BoxSpace::uniform(
                 f32::NEG_INFINITY,
                 f32::INFINITY,
@@ -152,7 +158,17 @@ impl<S: Scenario> ScenarioEnv<S> {
             ObservationConfig::OccupancyGrid(_) => {
                 unreachable!("a scenario config is checked not to observe OccupancyGrid")
             }
-        };
+        }
+    }
+
+    fn assemble(
+        scenario: S,
+        config: ScenarioConfig<S::Keys>,
+        world: World,
+        ego: usize,
+        rng: Rng,
+    ) -> Self {
+        let observation_space = Self::space_of(&config);
         let actions = action_table(&config.action);
         let action_space = Discrete::new(actions.len());
         ScenarioEnv {

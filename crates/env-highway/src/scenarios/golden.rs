@@ -20,16 +20,8 @@ use super::roundabout::Roundabout;
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
 
-/// The scenario ids this replay knows.
-pub const IDS: &[&str] = &[
-    "merge-v0",
-    "merge-v1",
-    "roundabout-v0",
-    "roundabout-v1",
-    "two-way-v0",
-    "u-turn-v0",
-    "u-turn-v1",
-];
+/// The scenario ids this replay knows: every scenario's.
+pub use super::any::IDS;
 
 /// Whether a document is a scenario trace: a known `env_id`, its scene with `objects`, and
 /// steps.
@@ -251,11 +243,17 @@ fn compare_obs(cmp: &mut Comparer, location: &str, expected: &Value, got: &[f32]
     Ok(())
 }
 
-fn replay_with<S: Scenario>(scenario: S, doc: &Value) -> Result<Replay> {
-    let mut map: Map<String, Value> = get(doc, "config", "document")?
-        .as_object()
-        .ok_or_else(|| Error::Golden("`config` must be an object".into()))?
-        .clone();
+/// The env of a recorded scene: the scenario's road with the scene's vehicles and objects,
+/// configured by the document's `config`, `observation_config` and `action_config` over
+/// the scenario's defaults (those it has).
+pub fn scene_env<S: Scenario>(scenario: S, doc: &Value) -> Result<ScenarioEnv<S>> {
+    let mut map: Map<String, Value> = match doc.get("config") {
+        None => Map::new(),
+        Some(c) => c
+            .as_object()
+            .ok_or_else(|| Error::Golden("`config` must be an object".into()))?
+            .clone(),
+    };
     for (from, to) in [
         ("observation_config", "observation"),
         ("action_config", "action"),
@@ -290,7 +288,16 @@ fn replay_with<S: Scenario>(scenario: S, doc: &Value) -> Result<Replay> {
     if world.vehicles[ego].kind != VehicleKind::Mdp {
         return Err(Error::Golden("`ego` must be the MDPVehicle".into()));
     }
-    let mut env = ScenarioEnv::from_world(scenario, config, world, ego, 0);
+    Ok(ScenarioEnv::from_world(scenario, config, world, ego, 0))
+}
+
+fn replay_with<S: Scenario>(scenario: S, doc: &Value) -> Result<Replay> {
+    let mut env = scene_env(scenario, doc)?;
+    let records = |key: &str| -> Result<&Vec<Value>> {
+        get(doc, key, "document")?
+            .as_array()
+            .ok_or_else(|| Error::Golden(format!("`{key}` must be a list")))
+    };
     let mut cmp = Comparer::new();
     let first = env.observe();
     compare_obs(

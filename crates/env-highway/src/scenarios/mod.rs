@@ -5,6 +5,7 @@
 //! file has its traffic, rewards and ends too ([`merge::Merge`]: merge-v0 and merge-v1),
 //! replayed against recorded episodes by [`golden`]. The others' follow.
 
+pub mod any;
 pub mod env;
 pub mod exit;
 pub mod golden;

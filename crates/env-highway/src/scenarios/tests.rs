@@ -298,7 +298,10 @@ mod two_way_and_u_turn_envs {
         let obs = env.reset(Some(0));
         assert!(env.observation_space().contains(&obs));
         let config = env.config().clone();
-        assert!(matches!(config.observation, ObservationConfig::TimeToCollision(_)));
+        assert!(matches!(
+            config.observation,
+            ObservationConfig::TimeToCollision(_)
+        ));
         let world = env.world().clone();
         assert!(!TwoWay.truncated(&config, &world, 0.0, MAX_EPISODE_STEPS - 1));
         assert!(TwoWay.truncated(&config, &world, 0.0, MAX_EPISODE_STEPS));
@@ -324,8 +327,17 @@ mod two_way_and_u_turn_envs {
             assert_eq!(world.network.name(last), "d");
         }
         assert!(world.vehicles[1].delta != crate::vehicle::DELTA);
-        assert!(world.vehicles[2..].iter().all(|v| v.delta == crate::vehicle::DELTA));
-        assert!(UTurn::V1.default_config().common.neighbour_vehicles_connected_lanes);
+        assert!(
+            world.vehicles[2..]
+                .iter()
+                .all(|v| v.delta == crate::vehicle::DELTA)
+        );
+        assert!(
+            UTurn::V1
+                .default_config()
+                .common
+                .neighbour_vehicles_connected_lanes
+        );
         let mut steps = 0;
         while !env.step(1).unwrap().done() {
             steps += 1;

@@ -1,0 +1,218 @@
+//! Any scenario env by its id, as `gym.make` builds one: for callers that pick the
+//! scenario at run time (the Python binding, a command line).
+
+use rl_core::{BoxSpace, Env, Step};
+use serde_json::Value;
+
+use super::env::{Scenario, ScenarioEnv, ScenarioInfo};
+use super::golden;
+use super::merge::Merge;
+use super::roundabout::Roundabout;
+use super::two_way::TwoWay;
+use super::u_turn::UTurn;
+use crate::error::{Error, Result};
+use crate::world::World;
+
+/// The scenario env ids, as highway-env registers them.
+pub const IDS: &[&str] = &[
+    "merge-v0",
+    "merge-v1",
+    "roundabout-v0",
+    "roundabout-v1",
+    "two-way-v0",
+    "u-turn-v0",
+    "u-turn-v1",
+];
+
+/// A scenario env of any id.
+#[derive(Debug, Clone)]
+pub enum AnyScenarioEnv {
+    /// merge-v0, merge-v1.
+    Merge(ScenarioEnv<Merge>),
+    /// roundabout-v0, roundabout-v1.
+    Roundabout(ScenarioEnv<Roundabout>),
+    /// two-way-v0.
+    TwoWay(ScenarioEnv<TwoWay>),
+    /// u-turn-v0, u-turn-v1.
+    UTurn(ScenarioEnv<UTurn>),
+}
+
+/// `$body` with `$env` bound to the inner env, whatever the scenario.
+macro_rules! each {
+    ($self:expr, $env:ident => $body:expr) => {
+        match $self {
+            AnyScenarioEnv::Merge($env) => $body,
+            AnyScenarioEnv::Roundabout($env) => $body,
+            AnyScenarioEnv::TwoWay($env) => $body,
+            AnyScenarioEnv::UTurn($env) => $body,
+        }
+    };
+}
+
+/// `$make` applied to the scenario of an id, wrapped in its variant.
+macro_rules! by_id {
+    ($id:expr, $scenario:ident => $make:expr) => {
+        match $id {
+            "merge-v0" => {
+                let $scenario = Merge::V0;
+                AnyScenarioEnv::Merge($make)
+            }
+            "merge-v1" => {
+                let $scenario = Merge::V1;
+                AnyScenarioEnv::Merge($make)
+            }
+            "roundabout-v0" => {
+                let $scenario = Roundabout::V0;
+                AnyScenarioEnv::Roundabout($make)
+            }
+            "roundabout-v1" => {
+                let $scenario = Roundabout::V1;
+                AnyScenarioEnv::Roundabout($make)
+            }
+            "two-way-v0" => {
+                let $scenario = TwoWay;
+                AnyScenarioEnv::TwoWay($make)
+            }
+            "u-turn-v0" => {
+                let $scenario = UTurn::V0;
+                AnyScenarioEnv::UTurn($make)
+            }
+            "u-turn-v1" => {
+                let $scenario = UTurn::V1;
+                AnyScenarioEnv::UTurn($make)
+            }
+            other => return Err(unknown(other)),
+        }
+    };
+}
+
+fn unknown(id: &str) -> Error {
+    Error::config(
+        "env_id",
+        format!("unknown scenario `{id}`; allowed: {}", IDS.join(", ")),
+    )
+}
+
+/// The default configuration of an id as a highway-env config dict.
+pub fn default_config(id: &str) -> Result<Value> {
+    Ok(match id {
+        "merge-v0" => Merge::V0.default_config().to_json(),
+        "merge-v1" => Merge::V1.default_config().to_json(),
+        "roundabout-v0" => Roundabout::V0.default_config().to_json(),
+        "roundabout-v1" => Roundabout::V1.default_config().to_json(),
+        "two-way-v0" => TwoWay.default_config().to_json(),
+        "u-turn-v0" => UTurn::V0.default_config().to_json(),
+        "u-turn-v1" => UTurn::V1.default_config().to_json(),
+        other => return Err(unknown(other)),
+    })
+}
+
+impl AnyScenarioEnv {
+    /// The env of `id` with its defaults updated by a config dict, reset with `seed`.
+    pub fn new(id: &str, config: &Value, seed: u64) -> Result<Self> {
+        Ok(by_id!(id, s => ScenarioEnv::new(s, config, seed)?))
+    }
+
+    /// The env of a recorded scene of `id` (the shape `tools/record_scenario.py` writes:
+    /// `ego`, `vehicles`, `objects`, and the `config` it was recorded with, if any).
+    pub fn from_scene(id: &str, doc: &Value) -> Result<Self> {
+        Ok(by_id!(id, s => golden::scene_env(s, doc)?))
+    }
+
+    /// Its id.
+    pub fn id(&self) -> &'static str {
+        each!(self, e => e.scenario().id())
+    }
+    /// Its configuration as a highway-env config dict.
+    pub fn config_json(&self) -> Value {
+        each!(self, e => e.config().to_json())
+    }
+    /// Updates the configuration (`configure`): the spaces at once, the scene at the next
+    /// reset.
+    pub fn configure(&mut self, value: &Value) -> Result<()> {
+        each!(self, e => e.configure(value))
+    }
+    /// The observation space.
+    pub fn observation_space(&self) -> &BoxSpace<Vec<f32>> {
+        each!(self, e => e.observation_space())
+    }
+    /// The number of actions.
+    pub fn action_count(&self) -> usize {
+        each!(self, e => e.action_space().n)
+    }
+    /// The label of each action (`DiscreteMetaAction.actions`).
+    pub fn action_labels(&self) -> Vec<&'static str> {
+        (0..self.action_count())
+            .filter_map(|a| each!(self, e => e.meta_action(a)))
+            .map(|m| m.label())
+            .collect()
+    }
+    /// A new episode; `Some(seed)` reseeds.
+    pub fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        each!(self, e => e.reset(seed))
+    }
+    /// The observation of the current state.
+    pub fn observe(&mut self) -> Vec<f32> {
+        each!(self, e => e.observe())
+    }
+    /// One policy step.
+    pub fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
+        each!(self, e => e.step(action))
+    }
+    /// The info of the last step or reset.
+    pub fn info(&self) -> &ScenarioInfo {
+        each!(self, e => e.info())
+    }
+    /// Simulated time since the reset \[s\].
+    pub fn time(&self) -> f64 {
+        each!(self, e => e.time())
+    }
+    /// The road, its vehicles and objects.
+    pub fn world(&self) -> &World {
+        each!(self, e => e.world())
+    }
+    /// The ego's index among the vehicles.
+    pub fn ego_index(&self) -> usize {
+        each!(self, e => e.ego_index())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_id_makes_its_env_and_an_unknown_one_lists_the_known() {
+        for id in IDS {
+            let mut env = AnyScenarioEnv::new(id, &serde_json::json!({}), 0).unwrap();
+            assert_eq!(env.id(), *id);
+            assert_eq!(env.config_json(), default_config(id).unwrap());
+            assert_eq!(env.action_labels().len(), env.action_count());
+            let obs = env.reset(Some(1));
+            assert_eq!(
+                obs.len(),
+                env.observation_space().shape().iter().product::<usize>()
+            );
+            env.step(1).unwrap();
+        }
+        let e = AnyScenarioEnv::new("intersection-v0", &serde_json::json!({}), 0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("intersection-v0") && e.contains("u-turn-v1"),
+            "{e}"
+        );
+        let mut env = AnyScenarioEnv::new("merge-v0", &serde_json::json!({}), 0).unwrap();
+        let bad = env.configure(&serde_json::json!({"merging_speed_reward": "fast"}));
+        assert!(
+            bad.unwrap_err()
+                .to_string()
+                .contains("merging_speed_reward")
+        );
+        env.configure(
+            &serde_json::json!({"action": {"type": "DiscreteMetaAction", "lateral": false}}),
+        )
+        .unwrap();
+        assert_eq!(env.action_labels(), ["SLOWER", "IDLE", "FASTER"]);
+    }
+}

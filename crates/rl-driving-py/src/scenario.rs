@@ -1,0 +1,155 @@
+//! `ScenarioCore`: one env of highway-env's other scenarios (merge, roundabout, two-way,
+//! u-turn), by its id, configured by a highway-env config dict in JSON.
+
+use env_highway::scenarios::any::{self, AnyScenarioEnv};
+use env_highway::scenarios::env::ScenarioInfo;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::highway::{obs_array, parse_json};
+use crate::{core_error, discrete_action, value_error};
+
+/// The scenario env ids.
+#[pyfunction]
+pub fn scenario_ids() -> Vec<&'static str> {
+    any::IDS.to_vec()
+}
+
+/// The defaults of a scenario id as a highway-env config dict in JSON.
+#[pyfunction]
+pub fn scenario_default_config(env_id: &str) -> PyResult<String> {
+    Ok(any::default_config(env_id)
+        .map_err(value_error)?
+        .to_string())
+}
+
+/// highway-env's `info`: `speed`, `crashed`, `action` (absent after a reset) and
+/// `rewards`, the scenario's reward terms by name.
+fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(intern!(py, "speed"), info.speed)?;
+    d.set_item(intern!(py, "crashed"), info.crashed)?;
+    if let Some(a) = info.action {
+        d.set_item(intern!(py, "action"), a)?;
+    }
+    let r = PyDict::new(py);
+    for (name, value) in &info.rewards {
+        r.set_item(*name, *value)?;
+    }
+    d.set_item(intern!(py, "rewards"), r)?;
+    Ok(d)
+}
+
+/// One scenario env. The Python `rl_driving.scenarios.ScenarioEnv` wraps it.
+#[pyclass(module = "rl_driving._native")]
+#[derive(Debug, Clone)]
+pub struct ScenarioCore {
+    env: AnyScenarioEnv,
+}
+
+impl ScenarioCore {
+    fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
+        let shape = self.env.observation_space().shape().to_vec();
+        obs_array(py, values, &[], &shape, false)
+    }
+}
+
+#[pymethods]
+impl ScenarioCore {
+    /// The env of `env_id` with its defaults updated by a config dict in JSON.
+    #[new]
+    fn new(env_id: &str, config_json: &str) -> PyResult<Self> {
+        let config = parse_json(config_json)?;
+        let env = AnyScenarioEnv::new(env_id, &config, 0).map_err(value_error)?;
+        Ok(ScenarioCore { env })
+    }
+
+    /// Update the configuration with a (partial) config dict in JSON; the scene changes at
+    /// the next reset, the spaces at once.
+    fn configure(&mut self, config_json: &str) -> PyResult<()> {
+        let value = parse_json(config_json)?;
+        self.env.configure(&value).map_err(value_error)
+    }
+
+    /// The whole configuration as a highway-env config dict in JSON.
+    fn config_json(&self) -> String {
+        self.env.config_json().to_string()
+    }
+
+    /// A new scene: reseeded from `seed` first when given.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<i128>) -> PyResult<Bound<'py, PyAny>> {
+        let seed = crate::seed(seed)?;
+        let obs = py.detach(|| self.env.reset(seed));
+        self.obs(py, &obs)
+    }
+
+    /// Start from a recorded scene (a `data/golden/scenario_*.json` file's JSON: `ego`,
+    /// `vehicles`, `objects` and the config it was recorded with).
+    fn reset_to_scene<'py>(
+        &mut self,
+        py: Python<'py>,
+        doc_json: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let doc = parse_json(doc_json)?;
+        self.env = AnyScenarioEnv::from_scene(self.env.id(), &doc).map_err(value_error)?;
+        let obs = self.env.observe();
+        self.obs(py, &obs)
+    }
+
+    /// One policy step: `(obs, reward, terminated, truncated, info)`.
+    fn step<'py>(&mut self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
+        let action = discrete_action(action, self.env.action_count())?;
+        let step = py.detach(|| self.env.step(action)).map_err(core_error)?;
+        let info = info_dict(py, self.env.info())?;
+        (
+            self.obs(py, &step.obs)?,
+            step.reward,
+            step.terminated,
+            step.truncated,
+            info,
+        )
+            .into_pyobject(py)
+    }
+
+    /// The `info` of the last reset or step.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        info_dict(py, self.env.info())
+    }
+
+    /// The observation space as `(low, high, shape, dtype)`.
+    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let space = self.env.observation_space();
+        let shape = space.shape().to_vec();
+        let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
+        let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
+        (low, high, shape, "float32").into_pyobject(py)
+    }
+
+    /// The number of actions.
+    fn action_count(&self) -> usize {
+        self.env.action_count()
+    }
+
+    /// Each action's label (`DiscreteMetaAction.actions`).
+    fn action_labels(&self) -> Vec<&'static str> {
+        self.env.action_labels()
+    }
+
+    /// Simulated seconds since the reset.
+    fn time(&self) -> f64 {
+        self.env.time()
+    }
+
+    /// An exact copy: the same scene, generator and time.
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// An exact copy (`copy.deepcopy`), as planners copy the env to look ahead.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+}

@@ -1,0 +1,155 @@
+"""highway-env's other scenarios through Gymnasium: registered ids, spaces and configs as
+highway-env's, recorded highway-env episodes replayed to its numbers, and bad input refused."""
+
+import copy
+import json
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from conftest import GOLDEN
+from gymnasium.utils.env_checker import check_env
+
+import rl_driving
+
+SCENARIO_IDS = [
+    "merge-v0",
+    "merge-v1",
+    "roundabout-v0",
+    "roundabout-v1",
+    "two-way-v0",
+    "u-turn-v0",
+    "u-turn-v1",
+]
+# highway-env 1.12.1's observation shapes and action counts of the default configs.
+SHAPES = {
+    "merge-v0": (5, 5),
+    "merge-v1": (5, 5),
+    "roundabout-v0": (5, 5),
+    "roundabout-v1": (5, 5),
+    "two-way-v0": (3, 3, 5),
+    "u-turn-v0": (3, 3, 16),
+    "u-turn-v1": (3, 3, 16),
+}
+
+
+def test_the_native_module_and_the_package_know_the_same_ids():
+    assert rl_driving._native.scenario_ids() == SCENARIO_IDS
+
+
+@pytest.mark.parametrize("name", SCENARIO_IDS)
+def test_each_id_is_registered_with_highway_envs_spaces_and_passes_the_checker(name):
+    env = gym.make(f"rl_driving/{name}")
+    assert env.observation_space.shape == SHAPES[name]
+    assert env.observation_space.dtype == np.float32
+    assert env.action_space == gym.spaces.Discrete(5)
+    expected_limit = 15 if name == "two-way-v0" else None
+    assert gym.spec(f"rl_driving/{name}").max_episode_steps == expected_limit
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*infinity.*")
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("name", SCENARIO_IDS)
+def test_same_seed_same_episode_and_copies_are_exact(name):
+    def run(env, seed):
+        obs, info = env.reset(seed=seed)
+        out = [obs]
+        for t in range(8):
+            obs, _reward, terminated, truncated, info = env.step([1, 3, 4][t % 3])
+            out.append(obs)
+            if terminated or truncated:
+                break
+        return out, info
+
+    a, info_a = run(gym.make(f"rl_driving/{name}"), 3)
+    b, info_b = run(gym.make(f"rl_driving/{name}"), 3)
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a, b, strict=True))
+    assert info_a == info_b
+    assert set(info_a) == {"speed", "crashed", "action", "rewards"}
+    env = gym.make(f"rl_driving/{name}").unwrapped
+    env.reset(seed=5)
+    clone = copy.deepcopy(env)
+    for _ in range(3):
+        x, y = env.step(1), clone.step(1)
+        assert np.array_equal(x[0], y[0], equal_nan=True) and x[1:] == y[1:]
+    restored = pickle.loads(pickle.dumps(env))
+    assert restored.config == env.config
+
+
+def test_the_config_keys_and_defaults_are_highway_envs():
+    merge = gym.make("rl_driving/merge-v0").unwrapped.config
+    assert merge["merging_speed_reward"] == -0.5 and merge["lane_change_reward"] == -0.05
+    assert merge["high_speed_reward"] == 0.2 and merge["simulation_frequency"] == 15
+    roundabout = gym.make("rl_driving/roundabout-v0").unwrapped.config
+    assert roundabout["action"]["target_speeds"] == [0, 8, 16]
+    assert roundabout["observation"]["absolute"] is True
+    assert roundabout["duration"] == 11 and roundabout["incoming_vehicle_destination"] is None
+    two_way = gym.make("rl_driving/two-way-v0").unwrapped.config
+    assert two_way["observation"] == {"type": "TimeToCollision", "horizon": 5}
+    assert two_way["left_lane_constraint"] == 1
+    u_turn = gym.make("rl_driving/u-turn-v0").unwrapped.config
+    assert u_turn["reward_speed_range"] == [8, 24] and u_turn["screen_width"] == 789
+    assert gym.make("rl_driving/merge-v1").unwrapped.config["neighbour_vehicles_connected_lanes"]
+
+
+def test_bad_keys_and_values_are_refused_naming_them():
+    with pytest.raises(ValueError, match=r"lanes_count.*allowed.*merging_speed_reward"):
+        gym.make("rl_driving/merge-v0", config={"lanes_count": 3})
+    with pytest.raises(ValueError, match="incoming_vehicle_destination"):
+        gym.make("rl_driving/roundabout-v0", config={"incoming_vehicle_destination": 7})
+    with pytest.raises(ValueError, match="Kinematics"):
+        gym.make("rl_driving/u-turn-v0", config={"observation": {"type": "OccupancyGrid"}})
+    env = gym.make("rl_driving/two-way-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"Discrete\(5\)"):
+        env.unwrapped.step(5)
+    with pytest.raises(ValueError, match="render_mode"):
+        gym.make("rl_driving/merge-v0", render_mode="rgb_array")
+    # A config given at reset is checked and applied, as highway-env's configure.
+    env.reset(options={"config": {"observation": {"type": "Kinematics"}}})
+    assert env.observation_space.shape == (5, 5)
+
+
+def _golden_files():
+    return sorted(GOLDEN.glob("scenario_*.json"))
+
+
+@pytest.mark.parametrize("path", _golden_files(), ids=lambda p: p.stem)
+def test_recorded_highway_env_episodes_replay_to_its_numbers(path):
+    doc = json.loads(path.read_text())
+    env = gym.make(f"rl_driving/{doc['env_id']}").unwrapped
+    obs, _ = env.reset(options={"scene": doc})
+
+    def same(expected, got):
+        want = np.array(expected, dtype=np.float64)
+        np.testing.assert_allclose(got.astype(np.float64), want, atol=1e-6, rtol=1e-9)
+
+    same(
+        [[np.nan if x is None else x for x in row] for row in _rows(doc["initial_obs"])],
+        obs.reshape(-1, obs.shape[-1]),
+    )
+    for step in doc["steps"]:
+        obs, reward, terminated, truncated, info = env.step(step["action"])
+        rows = [[np.nan if x is None else x for x in row] for row in _rows(step["obs"])]
+        same(rows, obs.reshape(-1, obs.shape[-1]))
+        assert reward == pytest.approx(step["reward"], abs=1e-6, rel=1e-9)
+        assert (terminated, truncated) == (step["terminated"], step["truncated"])
+        assert info["crashed"] == step["crashed"]
+        assert info["speed"] == pytest.approx(step["speed"], abs=1e-6, rel=1e-9)
+        for name, value in step["rewards"].items():
+            assert info["rewards"][name] == pytest.approx(value, abs=1e-6, rel=1e-9), name
+
+
+def _rows(nested):
+    """The innermost rows of a nested observation list."""
+    if nested and isinstance(nested[0], list) and nested[0] and isinstance(nested[0][0], list):
+        return [row for part in nested for row in _rows(part)]
+    return nested
+
+
+def test_the_replays_cover_every_scenario():
+    ids = {json.loads(p.read_text())["env_id"] for p in _golden_files()}
+    assert ids == set(SCENARIO_IDS)
