@@ -1,4 +1,4 @@
-"""highway-env's other scenarios as Gymnasium envs: merge, roundabout, two-way and u-turn.
+"""highway-env's other scenarios as Gymnasium envs: exit, merge, roundabout, two-way, u-turn.
 
 Each is configured as highway-env configures it (the same keys and defaults, nested
 ``observation`` and ``action`` dicts), simulated in Rust. An unknown key or a bad value is a
@@ -141,6 +141,18 @@ def load_scenario_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict
     return scene
 
 
+class ExitEnv(ScenarioEnv):
+    """highway-env's ``exit-v0``: take the exit of a six-lane highway (``info["is_success"]``)."""
+
+    ENV_ID = "exit-v0"
+
+
+class ConnectedLaneExitEnv(ScenarioEnv):
+    """``exit-v1``: exit-v0 searching connected lanes for neighbours."""
+
+    ENV_ID = "exit-v1"
+
+
 class MergeEnv(ScenarioEnv):
     """highway-env's ``merge-v0``: a highway joined by a ramp that ends at an obstacle."""
 
@@ -185,6 +197,8 @@ class ConnectedLaneUTurnEnv(ScenarioEnv):
 
 # (id, class name, max_episode_steps) as highway-env registers them.
 SCENARIOS = [
+    ("exit-v0", "ExitEnv", None),
+    ("exit-v1", "ConnectedLaneExitEnv", None),
     ("merge-v0", "MergeEnv", None),
     ("merge-v1", "ConnectedLaneMergeEnv", None),
     ("roundabout-v0", "RoundaboutEnv", None),

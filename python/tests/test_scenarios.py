@@ -15,6 +15,8 @@ from gymnasium.utils.env_checker import check_env
 import rl_driving
 
 SCENARIO_IDS = [
+    "exit-v0",
+    "exit-v1",
     "merge-v0",
     "merge-v1",
     "roundabout-v0",
@@ -25,6 +27,8 @@ SCENARIO_IDS = [
 ]
 # highway-env 1.12.1's observation shapes and action counts of the default configs.
 SHAPES = {
+    "exit-v0": (15, 7),
+    "exit-v1": (15, 7),
     "merge-v0": (5, 5),
     "merge-v1": (5, 5),
     "roundabout-v0": (5, 5),
@@ -68,7 +72,9 @@ def test_same_seed_same_episode_and_copies_are_exact(name):
     b, info_b = run(gym.make(f"rl_driving/{name}"), 3)
     assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a, b, strict=True))
     assert info_a == info_b
-    assert set(info_a) == {"speed", "crashed", "action", "rewards"}
+    expected = {"speed", "crashed", "action", "rewards"}
+    # exit-v0's step adds whether the ego is taking the exit.
+    assert set(info_a) == (expected | {"is_success"} if name.startswith("exit") else expected)
     env = gym.make(f"rl_driving/{name}").unwrapped
     env.reset(seed=5)
     clone = copy.deepcopy(env)
@@ -90,6 +96,9 @@ def test_the_config_keys_and_defaults_are_highway_envs():
     two_way = gym.make("rl_driving/two-way-v0").unwrapped.config
     assert two_way["observation"] == {"type": "TimeToCollision", "horizon": 5}
     assert two_way["left_lane_constraint"] == 1
+    exit_ = gym.make("rl_driving/exit-v0").unwrapped.config
+    assert exit_["observation"]["type"] == "ExitObservation" and exit_["lanes_count"] == 6
+    assert exit_["goal_reward"] == 1 and exit_["simulation_frequency"] == 5
     u_turn = gym.make("rl_driving/u-turn-v0").unwrapped.config
     assert u_turn["reward_speed_range"] == [8, 24] and u_turn["screen_width"] == 789
     assert gym.make("rl_driving/merge-v1").unwrapped.config["neighbour_vehicles_connected_lanes"]
@@ -138,6 +147,7 @@ def test_recorded_highway_env_episodes_replay_to_its_numbers(path):
         assert reward == pytest.approx(step["reward"], abs=1e-6, rel=1e-9)
         assert (terminated, truncated) == (step["terminated"], step["truncated"])
         assert info["crashed"] == step["crashed"]
+        assert info.get("is_success") == step.get("is_success")
         assert info["speed"] == pytest.approx(step["speed"], abs=1e-6, rel=1e-9)
         for name, value in step["rewards"].items():
             assert info["rewards"][name] == pytest.approx(value, abs=1e-6, rel=1e-9), name

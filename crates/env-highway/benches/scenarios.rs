@@ -5,6 +5,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use env_highway::scenarios::env::{Scenario, ScenarioEnv};
+use env_highway::scenarios::exit::Exit;
 use env_highway::scenarios::merge::Merge;
 use env_highway::scenarios::roundabout::Roundabout;
 use env_highway::scenarios::two_way::TwoWay;
@@ -38,6 +39,8 @@ fn steps<S: Scenario>(c: &mut Criterion, scenario: S) {
 }
 
 fn bench(c: &mut Criterion) {
+    steps(c, Exit::V0);
+    steps(c, Exit::V1);
     steps(c, Merge::V0);
     steps(c, Merge::V1);
     steps(c, Roundabout::V0);

@@ -216,7 +216,7 @@ impl HighwayEnv {
     /// The observation of the current state.
     pub fn observe(&mut self) -> Vec<f32> {
         match &self.config.observation {
-            ObservationConfig::Kinematics(k) => {
+            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
                 observation::kinematics(&self.road, self.ego, k, &mut self.rng)
             }
             ObservationConfig::OccupancyGrid(g) => {

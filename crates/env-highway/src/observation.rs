@@ -246,13 +246,25 @@ pub fn world_kinematics(
         cfg.order == VehicleOrder::Sorted,
         !cfg.include_obstacles,
     );
+    let rows = world_rows(world, ego, &others, cfg, None);
+    finish_kinematics(rows, cfg, ranges, rng)
+}
+
+/// The rows of a world's Kinematics: the ego's (with `ego_x` for its `x` when given), then
+/// each observed entity's, relative to the ego's own `to_dict` unless `absolute`.
+fn world_rows(
+    world: &World,
+    ego: usize,
+    others: &[Entity],
+    cfg: &KinematicsConfig,
+    ego_x: Option<f64>,
+) -> Vec<f64> {
     let me = Entity::Vehicle(ego);
     let mut rows: Vec<f64> = Vec::with_capacity(cfg.vehicles_count * cfg.features.len());
-    rows.extend(
-        cfg.features
-            .iter()
-            .map(|&f| world_feature(world, me, f, true)),
-    );
+    rows.extend(cfg.features.iter().map(|&f| match (f, ego_x) {
+        (Feature::X, Some(x)) => x,
+        _ => world_feature(world, me, f, true),
+    }));
     for &e in others.iter().take(cfg.vehicles_count - 1) {
         for &f in &cfg.features {
             let value = world_feature(world, e, f, cfg.observe_intentions);
@@ -265,6 +277,37 @@ pub fn world_kinematics(
             });
         }
     }
+    rows
+}
+
+/// exit-v0's observation (`ExitObservation`): Kinematics of the ego and the closest
+/// vehicles (no objects, sorted by distance whatever `order` says), whose ego row has for
+/// `x` the distance along the last lane of `1 -> 2`, the lane the exit leaves from; the
+/// others are relative to the ego's position, not to that distance.
+pub fn world_exit_kinematics(
+    world: &World,
+    ego: usize,
+    cfg: &KinematicsConfig,
+    ranges: &[(Feature, [f64; 2])],
+    rng: &mut Rng,
+) -> Vec<f32> {
+    let net = &world.network;
+    let exit_lane = net
+        .node("1")
+        .zip(net.node("2"))
+        .map(|(from, to)| net.lanes(from, to))
+        .and_then(<[_]>::last);
+    let others = world.close_objects_to(
+        ego,
+        PERCEPTION_DISTANCE,
+        Some(cfg.vehicles_count - 1),
+        cfg.see_behind,
+        true,
+        true,
+    );
+    let position = world.vehicles[ego].position;
+    let ego_x = exit_lane.map(|lane| lane.local_coordinates(position).0);
+    let rows = world_rows(world, ego, &others, cfg, ego_x);
     finish_kinematics(rows, cfg, ranges, rng)
 }
 
@@ -427,11 +470,13 @@ pub fn occupancy_grid(road: &Road, ego: usize, cfg: &OccupancyGridConfig) -> Vec
 /// or `[0, 255]` as an image (whose values the reference returns as `uint8`).
 pub fn space(config: &HighwayConfig) -> BoxSpace<Vec<f32>> {
     match &config.observation {
-        ObservationConfig::Kinematics(k) => BoxSpace::uniform(
-            f32::NEG_INFINITY,
-            f32::INFINITY,
-            vec![k.vehicles_count, k.features.len()],
-        ),
+        ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+            BoxSpace::uniform(
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                vec![k.vehicles_count, k.features.len()],
+            )
+        }
         ObservationConfig::OccupancyGrid(g) => {
             let [nx, ny] = g.grid_shape();
             let shape = vec![g.features.len(), nx, ny];

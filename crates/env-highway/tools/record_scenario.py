@@ -156,6 +156,11 @@ def main() -> None:
                 "rewards": {k: number(v) for k, v in info["rewards"].items()},
                 "speed": float(info["speed"]),
                 "crashed": bool(info["crashed"]),
+                **(
+                    {"is_success": bool(info["is_success"])}
+                    if "is_success" in info
+                    else {}
+                ),
                 "vehicles": [state_json(v) for v in base.road.vehicles],
                 "objects": [
                     {"crashed": bool(o.crashed), "hit": bool(o.hit)}

@@ -39,6 +39,9 @@ fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, P
         r.set_item(*name, *value)?;
     }
     d.set_item(intern!(py, "rewards"), r)?;
+    if let Some(success) = info.is_success {
+        d.set_item(intern!(py, "is_success"), success)?;
+    }
     Ok(d)
 }
 

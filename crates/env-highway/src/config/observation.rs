@@ -245,6 +245,9 @@ pub enum ObservationConfig {
     OccupancyGrid(OccupancyGridConfig),
     /// Times to collision per target speed and lane.
     TimeToCollision(TimeToCollisionConfig),
+    /// exit-v0's Kinematics, whose ego row has the distance along the exit lane for `x`
+    /// (`ExitObservation`); the scenarios' only, the same keys as Kinematics.
+    ExitObservation(KinematicsConfig),
 }
 
 impl Default for ObservationConfig {
@@ -256,10 +259,18 @@ impl Default for ObservationConfig {
 impl ObservationConfig {
     /// Reads an `observation` dict: its `type`, then that type's keys.
     pub(crate) fn from_value(value: &Value) -> Result<Self> {
-        let kinds = ["Kinematics", "OccupancyGrid", "TimeToCollision"];
+        let kinds = [
+            "Kinematics",
+            "OccupancyGrid",
+            "TimeToCollision",
+            "ExitObservation",
+        ];
         let (kind, mut keys) = read::split_tag("observation", value, &kinds)?;
         if kind == "Kinematics" {
             return read::parse("observation", &Value::Object(keys)).map(Self::Kinematics);
+        }
+        if kind == "ExitObservation" {
+            return read::parse("observation", &Value::Object(keys)).map(Self::ExitObservation);
         }
         if kind == "TimeToCollision" {
             return read::parse("observation", &Value::Object(keys)).map(Self::TimeToCollision);

@@ -95,6 +95,12 @@ impl HighwayConfig {
             centering_position: self.centering_position,
             manual_control: self.manual_control,
         })?;
+        ensure(
+            !matches!(self.observation, ObservationConfig::ExitObservation(_)),
+            "observation.type",
+            "`ExitObservation` is exit-v0's (it measures along the exit lane); highway-v0 \
+             observes Kinematics, OccupancyGrid or TimeToCollision",
+        )?;
         self.validate_observation()?;
         self.validate_action()?;
         self.validate_budgets()
@@ -170,7 +176,7 @@ impl HighwayConfig {
             ),
         )?;
         match &self.observation {
-            ObservationConfig::Kinematics(k) => {
+            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
                 let values = k.vehicles_count as f64 * k.features.len() as f64;
                 ensure(
                     values <= limits::MAX_OBSERVATION_VALUES as f64,
@@ -375,7 +381,7 @@ pub(crate) fn validate_observation(
         })
     };
     match observation {
-        ObservationConfig::Kinematics(k) => {
+        ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             let rows = "must be at least 1";
             ensure(k.vehicles_count > 0, "observation.vehicles_count", rows)?;
             let one = "must name at least one feature";

@@ -5,6 +5,7 @@ use rl_core::{BoxSpace, Env, Step};
 use serde_json::Value;
 
 use super::env::{Scenario, ScenarioEnv, ScenarioInfo};
+use super::exit::Exit;
 use super::golden;
 use super::merge::Merge;
 use super::roundabout::Roundabout;
@@ -15,6 +16,8 @@ use crate::world::World;
 
 /// The scenario env ids, as highway-env registers them.
 pub const IDS: &[&str] = &[
+    "exit-v0",
+    "exit-v1",
     "merge-v0",
     "merge-v1",
     "roundabout-v0",
@@ -27,6 +30,8 @@ pub const IDS: &[&str] = &[
 /// A scenario env of any id.
 #[derive(Debug, Clone)]
 pub enum AnyScenarioEnv {
+    /// exit-v0, exit-v1.
+    Exit(ScenarioEnv<Exit>),
     /// merge-v0, merge-v1.
     Merge(ScenarioEnv<Merge>),
     /// roundabout-v0, roundabout-v1.
@@ -41,6 +46,7 @@ pub enum AnyScenarioEnv {
 macro_rules! each {
     ($self:expr, $env:ident => $body:expr) => {
         match $self {
+            AnyScenarioEnv::Exit($env) => $body,
             AnyScenarioEnv::Merge($env) => $body,
             AnyScenarioEnv::Roundabout($env) => $body,
             AnyScenarioEnv::TwoWay($env) => $body,
@@ -53,6 +59,14 @@ macro_rules! each {
 macro_rules! by_id {
     ($id:expr, $scenario:ident => $make:expr) => {
         match $id {
+            "exit-v0" => {
+                let $scenario = Exit::V0;
+                AnyScenarioEnv::Exit($make)
+            }
+            "exit-v1" => {
+                let $scenario = Exit::V1;
+                AnyScenarioEnv::Exit($make)
+            }
             "merge-v0" => {
                 let $scenario = Merge::V0;
                 AnyScenarioEnv::Merge($make)
@@ -96,6 +110,8 @@ fn unknown(id: &str) -> Error {
 /// The default configuration of an id as a highway-env config dict.
 pub fn default_config(id: &str) -> Result<Value> {
     Ok(match id {
+        "exit-v0" => Exit::V0.default_config().to_json(),
+        "exit-v1" => Exit::V1.default_config().to_json(),
         "merge-v0" => Merge::V0.default_config().to_json(),
         "merge-v1" => Merge::V1.default_config().to_json(),
         "roundabout-v0" => Roundabout::V0.default_config().to_json(),

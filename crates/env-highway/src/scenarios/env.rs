@@ -30,6 +30,9 @@ pub struct ScenarioInfo {
     pub action: Option<usize>,
     /// The reward terms.
     pub rewards: Rewards,
+    /// Whether the task is done (`info["is_success"]` of the scenarios that say, after a
+    /// step).
+    pub is_success: Option<bool>,
 }
 
 /// One of highway-env's scenarios: what its env does that the base env does not.
@@ -54,6 +57,16 @@ pub trait Scenario: Clone + std::fmt::Debug + PartialEq {
         ego: usize,
         action: Option<usize>,
     ) -> Rewards;
+    /// Whether the task is done, for the scenarios whose `step` says so in
+    /// `info["is_success"]` (exit); `None` for the others.
+    fn success(
+        &self,
+        _config: &ScenarioConfig<Self::Keys>,
+        _world: &World,
+        _ego: usize,
+    ) -> Option<bool> {
+        None
+    }
     /// The scalar reward from the terms (`_reward`).
     fn reward(&self, config: &ScenarioConfig<Self::Keys>, rewards: &Rewards) -> f64;
     /// Whether the episode reached a terminal state (`_is_terminated`).
@@ -145,11 +158,13 @@ impl<S: Scenario> ScenarioEnv<S> {
 
     fn space_of(config: &ScenarioConfig<S::Keys>) -> BoxSpace<Vec<f32>> {
         match &config.observation {
-            ObservationConfig::Kinematics(k) => BoxSpace::uniform(
-                f32::NEG_INFINITY,
-                f32::INFINITY,
-                vec![k.vehicles_count, k.features.len()],
-            ),
+            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+                BoxSpace::uniform(
+                    f32::NEG_INFINITY,
+                    f32::INFINITY,
+                    vec![k.vehicles_count, k.features.len()],
+                )
+            }
             ObservationConfig::TimeToCollision(t) => {
                 let rows = observation::ttc_speed_rows(config.action.target_speeds.len());
                 let cells = t.time_cells(config.common.policy_frequency);
@@ -189,6 +204,7 @@ impl<S: Scenario> ScenarioEnv<S> {
                 crashed: false,
                 action: None,
                 rewards: Vec::new(),
+                is_success: None,
             },
         }
     }
@@ -201,10 +217,12 @@ impl<S: Scenario> ScenarioEnv<S> {
         self.policy_steps = 0;
         self.world.connected_lanes = self.config.common.neighbour_vehicles_connected_lanes;
         self.ranges = match &self.config.observation {
-            ObservationConfig::Kinematics(k) => match &k.features_range {
-                Some(r) => r.clone(),
-                None => observation::world_kinematics_ranges(&self.world, self.ego),
-            },
+            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+                match &k.features_range {
+                    Some(r) => r.clone(),
+                    None => observation::world_kinematics_ranges(&self.world, self.ego),
+                }
+            }
             _ => Vec::new(),
         };
         self.info = self.make_info(None);
@@ -249,6 +267,13 @@ impl<S: Scenario> ScenarioEnv<S> {
             ObservationConfig::Kinematics(k) => {
                 observation::world_kinematics(&self.world, self.ego, k, &self.ranges, &mut self.rng)
             }
+            ObservationConfig::ExitObservation(k) => observation::world_exit_kinematics(
+                &self.world,
+                self.ego,
+                k,
+                &self.ranges,
+                &mut self.rng,
+            ),
             ObservationConfig::TimeToCollision(t) => observation::world_time_to_collision(
                 &self.world,
                 self.ego,
@@ -270,6 +295,8 @@ impl<S: Scenario> ScenarioEnv<S> {
             rewards: self
                 .scenario
                 .rewards(&self.config, &self.world, self.ego, action),
+            is_success: action
+                .and_then(|_| self.scenario.success(&self.config, &self.world, self.ego)),
         }
     }
 

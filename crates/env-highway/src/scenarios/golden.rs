@@ -15,6 +15,7 @@ use crate::vehicle::{Vehicle, VehicleKind};
 use crate::world::NetVehicle;
 
 use super::env::{Scenario, ScenarioEnv};
+use super::exit::Exit;
 use super::merge::Merge;
 use super::roundabout::Roundabout;
 use super::two_way::TwoWay;
@@ -43,6 +44,8 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         )));
     }
     match doc["env_id"].as_str() {
+        Some("exit-v0") => replay_with(Exit::V0, doc),
+        Some("exit-v1") => replay_with(Exit::V1, doc),
         Some("merge-v0") => replay_with(Merge::V0, doc),
         Some("merge-v1") => replay_with(Merge::V1, doc),
         Some("roundabout-v0") => replay_with(Roundabout::V0, doc),
@@ -372,6 +375,15 @@ fn replay_with<S: Scenario>(scenario: S, doc: &Value) -> Result<Replay> {
             get(s, "crashed", &loc)?,
             json!(info.crashed),
         );
+        if let Some(recorded) = s.get("is_success") {
+            exact(
+                &mut cmp,
+                &loc,
+                || "is_success".into(),
+                recorded,
+                json!(info.is_success),
+            );
+        }
         let states = get(s, "vehicles", &loc)?
             .as_array()
             .filter(|a| a.len() == env.world().vehicles.len())

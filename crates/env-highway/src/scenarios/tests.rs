@@ -345,3 +345,72 @@ mod two_way_and_u_turn_envs {
         assert!(steps < 10, "cut at the 10 s duration");
     }
 }
+
+mod exit_env {
+    use rl_core::{Env, Space};
+    use serde_json::json;
+
+    use crate::scenarios::env::ScenarioEnv;
+    use crate::scenarios::exit::Exit;
+
+    #[test]
+    fn exit_places_its_traffic_on_every_lane_but_the_first_and_routes_it_to_the_end() {
+        let mut counts = [0usize; 6];
+        for seed in 0..20 {
+            let env = ScenarioEnv::new(Exit::V0, &json!({}), seed).unwrap();
+            let w = env.world();
+            assert_eq!(w.vehicles.len(), 21);
+            assert_eq!(env.ego().lane_index.id, 0);
+            assert_eq!(env.ego().speed, 25.0);
+            for v in &w.vehicles[1..] {
+                counts[v.lane_index.id] += 1;
+                assert!(!v.enable_lane_change);
+                let last = v.route.as_ref().unwrap().last().unwrap().to;
+                assert_eq!(w.network.name(last), "3");
+                assert_eq!(v.speed, 26.0 - 3.4 * v.lane_index.id as f64);
+            }
+            // Each vehicle is placed past the ones before it.
+            let xs: Vec<f64> = w.vehicles.iter().map(|v| v.position[0]).collect();
+            assert!(xs.windows(2).all(|p| p[0] < p[1]), "{xs:?}");
+        }
+        assert_eq!(counts[0], 0, "lane 0 has weight 0");
+        // Weights 1 to 5 over 400 vehicles: lane 5 gets about five times lane 1's share.
+        assert!(counts[5] > 2 * counts[1], "{counts:?}");
+    }
+
+    #[test]
+    fn the_exit_observation_measures_the_ego_along_the_exit_lane_and_step_says_success() {
+        let mut env = ScenarioEnv::new(Exit::V0, &json!({"vehicles_count": 0}), 1).unwrap();
+        assert_eq!(env.observation_space().shape(), &[15, 7]);
+        let obs = env.reset(Some(1));
+        assert!(env.observation_space().contains(&obs));
+        // x of the ego row: its distance along the exit lane, which starts at 400 m, mapped
+        // from +-200 m and not clipped.
+        let x = env.ego().position[0];
+        assert!(
+            (f64::from(obs[1]) - ((x - 400.0) / 200.0)).abs() < 1e-5,
+            "{}",
+            obs[1]
+        );
+        assert_eq!(
+            env.info().is_success,
+            None,
+            "reset's info has no is_success"
+        );
+        env.step(1).unwrap();
+        assert_eq!(env.info().is_success, Some(false));
+    }
+}
+
+#[test]
+fn highway_v0_refuses_exit_v0_s_observation_naming_whose_it_is() {
+    let e = crate::HighwayConfig::from_json(&serde_json::json!({
+        "observation": {"type": "ExitObservation"}
+    }))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("observation.type") && e.contains("exit-v0"),
+        "{e}"
+    );
+}
