@@ -211,6 +211,56 @@ fn vec_env_inputs() {
     }
 }
 
+/// `scenario_config`: each scenario id's defaults (the first byte picks the id), and
+/// configs of other observations, frequencies and sizes, a bad key and a misplaced
+/// observation type.
+fn scenario_configs() {
+    let ids = env_highway::scenarios::any::IDS;
+    let seed = |name: &str, id: &str, config: Value| {
+        let pick = ids.iter().position(|i| *i == id).expect("a scenario id") as u8;
+        let mut bytes = vec![pick];
+        bytes.extend(config.to_string().as_bytes());
+        write("scenario_config", name, &bytes);
+    };
+    for id in ids {
+        seed(&format!("{id}_defaults.json"), id, json!({}));
+    }
+    seed(
+        "merge_kinematics_features.json",
+        "merge-v0",
+        json!({"observation": {"type": "Kinematics", "vehicles_count": 8,
+            "features": ["presence", "x", "heading", "cos_d", "long_off"],
+            "observe_intentions": true, "see_behind": true}}),
+    );
+    seed(
+        "roundabout_ttc.json",
+        "roundabout-v0",
+        json!({"observation": {"type": "TimeToCollision", "horizon": 3},
+            "incoming_vehicle_destination": 2}),
+    );
+    seed(
+        "two_way_kinematics_fast.json",
+        "two-way-v0",
+        json!({"observation": {"type": "Kinematics", "order": "shuffled"},
+            "policy_frequency": 5, "simulation_frequency": 15}),
+    );
+    seed(
+        "exit_many_frames.json",
+        "exit-v0",
+        json!({"vehicles_count": 900, "simulation_frequency": 500, "lanes_count": 3}),
+    );
+    seed(
+        "u_turn_bad_key.json",
+        "u-turn-v0",
+        json!({"lanes_count": 2}),
+    );
+    seed(
+        "exit_observation_on_merge.json",
+        "merge-v0",
+        json!({"observation": {"type": "ExitObservation"}}),
+    );
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     golden_and_configs(&root);
@@ -218,5 +268,6 @@ fn main() {
     q_table();
     step_inputs();
     vec_env_inputs();
+    scenario_configs();
     println!("wrote the seeds into {}", root.join("fuzz/seeds").display());
 }

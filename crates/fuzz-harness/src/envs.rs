@@ -325,3 +325,68 @@ pub fn golden(data: &[u8]) {
         }
     }
 }
+
+/// Whether an observation has the space's size and every value within the space's bounds
+/// or NaN (what highway-env's pandas gives for a feature a road object does not have).
+fn within_or_nan(space: &rl_core::BoxSpace<Vec<f32>>, obs: &[f32]) -> bool {
+    obs.len() == space.low().len()
+        && obs
+            .iter()
+            .zip(space.low().iter().zip(space.high()))
+            .all(|(x, (lo, hi))| x.is_nan() || (lo <= x && x <= hi))
+}
+
+/// A scenario env (the first byte picks the id) from a JSON config (the rest), built,
+/// read back through its own JSON, reset and stepped.
+pub fn scenario_config(data: &[u8]) {
+    use env_highway::scenarios::any::{AnyScenarioEnv, IDS};
+    let Some((&pick, rest)) = data.split_first() else {
+        return;
+    };
+    let id = IDS[usize::from(pick) % IDS.len()];
+    let Ok(text) = std::str::from_utf8(rest) else {
+        return;
+    };
+    let Ok(value) = serde_json::from_str::<Value>(text) else {
+        return;
+    };
+    let Ok(mut env) = AnyScenarioEnv::new(id, &value, text.len() as u64) else {
+        return;
+    };
+    let config = env.config_json();
+    let again = AnyScenarioEnv::new(id, &config, 0).expect("a config's own JSON reads back");
+    assert_eq!(
+        again.config_json(),
+        config,
+        "the config changed on its way through JSON"
+    );
+    // The target's caps on work: frames per step and exit's traffic.
+    let policy = config["policy_frequency"].as_u64().unwrap_or(1);
+    let frames = config["simulation_frequency"].as_u64().unwrap_or(1) / policy.max(1);
+    if frames > u64::from(MAX_FRAMES_PER_ACTION) {
+        let hz = policy * u64::from(MAX_FRAMES_PER_ACTION);
+        env.configure(&serde_json::json!({ "simulation_frequency": hz }))
+            .expect("fewer frames per step is a valid config");
+    }
+    if config["vehicles_count"].as_u64().is_some_and(|n| n > 50) {
+        env.configure(&serde_json::json!({ "vehicles_count": 50 }))
+            .expect("fewer vehicles is a valid config");
+    }
+    let obs = env.reset(Some(text.len() as u64));
+    assert!(
+        within_or_nan(env.observation_space(), &obs),
+        "reset left the space"
+    );
+    let n = env.action_count();
+    for k in 0..4 {
+        let step = env.step(k % n).expect("a legal action");
+        assert!(
+            within_or_nan(env.observation_space(), &step.obs),
+            "obs left the space"
+        );
+        if step.done() {
+            break;
+        }
+    }
+    assert!(env.step(n).is_err(), "an action past the end was accepted");
+}

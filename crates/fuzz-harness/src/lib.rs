@@ -37,6 +37,11 @@ pub const TARGETS: &[Target] = &[
         run: envs::highway_config,
     },
     Target {
+        name: "scenario_config",
+        about: "a scenario env (merge, roundabout, exit, two-way, u-turn) from a JSON config, built, reset and stepped",
+        run: envs::scenario_config,
+    },
+    Target {
         name: "golden",
         about: "the golden-trace readers of the three envs",
         run: envs::golden,

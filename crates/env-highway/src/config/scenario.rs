@@ -93,7 +93,18 @@ pub trait ScenarioKeys:
 {
     /// Checks the values, once read.
     fn validate(&self) -> Result<()>;
+    /// The most vehicles a scene of these keys holds, for the work budget of a step.
+    fn max_vehicles(&self) -> usize {
+        DEFAULT_MAX_VEHICLES
+    }
 }
+
+/// The most vehicles of a scenario whose keys do not say (the fixed scenes hold at most 7).
+pub const DEFAULT_MAX_VEHICLES: usize = 8;
+
+/// The most pairs of vehicles one policy step may look at (frames x vehicles^2, the world's
+/// neighbour search and collisions): about a second of work.
+pub const MAX_PAIR_VISITS_PER_STEP: f64 = 1e8;
 
 /// A scenario env's configuration: observation, action, the common keys and its own.
 #[derive(Debug, Clone, PartialEq)]
@@ -181,8 +192,21 @@ impl<K: ScenarioKeys> ScenarioConfig<K> {
             "the scenarios observe `Kinematics` or `TimeToCollision` so far",
         )?;
         validate::validate_observation(&self.observation, self.common.policy_frequency)?;
+        validate::validate_observation_size(&self.observation, self.common.policy_frequency)?;
         validate::validate_action(&self.action)?;
-        self.keys.validate()
+        self.keys.validate()?;
+        let frames = f64::from(self.common.frames_per_action());
+        let vehicles = self.keys.max_vehicles() as f64;
+        let visits = frames * vehicles * vehicles;
+        ensure(
+            visits <= MAX_PAIR_VISITS_PER_STEP,
+            "simulation_frequency",
+            format!(
+                "{frames} frames per step (simulation_frequency / policy_frequency) x {vehicles} \
+                 vehicles squared = {visits:e} pair visits per step; the limit is \
+                 {MAX_PAIR_VISITS_PER_STEP:e} (about a second of work)"
+            ),
+        )
     }
 
     /// The configuration as a highway-env config dict (reads back with

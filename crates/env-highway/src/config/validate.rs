@@ -176,37 +176,8 @@ impl HighwayConfig {
             ),
         )?;
         match &self.observation {
-            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
-                let values = k.vehicles_count as f64 * k.features.len() as f64;
-                ensure(
-                    values <= limits::MAX_OBSERVATION_VALUES as f64,
-                    "observation.vehicles_count",
-                    format!(
-                        "the observation would have {} rows x {} features = {} values ({} of f32); {}",
-                        count(k.vehicles_count as f64),
-                        k.features.len(),
-                        count(values),
-                        bytes(4.0 * values),
-                        observation_limit()
-                    ),
-                )
-            }
             ObservationConfig::OccupancyGrid(g) => self.validate_grid_budget(g),
-            ObservationConfig::TimeToCollision(t) => {
-                let cells = t.time_cells(self.policy_frequency) as f64;
-                let values = 9.0 * cells;
-                ensure(
-                    values <= limits::MAX_OBSERVATION_VALUES as f64,
-                    "observation.horizon",
-                    format!(
-                        "the observation would have 3 x 3 x {} time cells = {} values ({} of f32); {}",
-                        count(cells),
-                        count(values),
-                        bytes(4.0 * values),
-                        observation_limit()
-                    ),
-                )
-            }
+            other => validate_observation_size(other, self.policy_frequency),
         }
     }
 
@@ -310,6 +281,47 @@ impl HighwayConfig {
 
     fn validate_action(&self) -> Result<()> {
         validate_action(&self.action)
+    }
+}
+
+/// Checks the size of a Kinematics, ExitObservation or TimeToCollision observation against
+/// [`limits::MAX_OBSERVATION_VALUES`] (an OccupancyGrid's is the road's, checked apart).
+pub(crate) fn validate_observation_size(
+    observation: &ObservationConfig,
+    policy_frequency: u32,
+) -> Result<()> {
+    match observation {
+        ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+            let values = k.vehicles_count as f64 * k.features.len() as f64;
+            ensure(
+                values <= limits::MAX_OBSERVATION_VALUES as f64,
+                "observation.vehicles_count",
+                format!(
+                    "the observation would have {} rows x {} features = {} values ({} of f32); {}",
+                    count(k.vehicles_count as f64),
+                    k.features.len(),
+                    count(values),
+                    bytes(4.0 * values),
+                    observation_limit()
+                ),
+            )
+        }
+        ObservationConfig::OccupancyGrid(_) => Ok(()),
+        ObservationConfig::TimeToCollision(t) => {
+            let cells = t.time_cells(policy_frequency) as f64;
+            let values = 9.0 * cells;
+            ensure(
+                values <= limits::MAX_OBSERVATION_VALUES as f64,
+                "observation.horizon",
+                format!(
+                    "the observation would have 3 x 3 x {} time cells = {} values ({} of f32); {}",
+                    count(cells),
+                    count(values),
+                    bytes(4.0 * values),
+                    observation_limit()
+                ),
+            )
+        }
     }
 }
 

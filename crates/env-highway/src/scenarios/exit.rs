@@ -147,6 +147,10 @@ pub const MAX_LANES: usize = 64;
 pub const MAX_VEHICLES: usize = 1000;
 
 impl ScenarioKeys for ExitKeys {
+    fn max_vehicles(&self) -> usize {
+        self.vehicles_count + 1
+    }
+
     fn validate(&self) -> crate::Result<()> {
         let err = |key: &str, message: String| Err(crate::Error::config(key, message));
         if !(1..=MAX_LANES).contains(&self.lanes_count) {

@@ -414,3 +414,40 @@ fn highway_v0_refuses_exit_v0_s_observation_naming_whose_it_is() {
         "{e}"
     );
 }
+
+#[test]
+fn scenario_configs_past_the_work_and_size_budgets_are_refused_with_their_sizes() {
+    use crate::scenarios::any::AnyScenarioEnv;
+    use serde_json::json;
+    let err = |id: &str, config: serde_json::Value| {
+        AnyScenarioEnv::new(id, &config, 0)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let frames = err("merge-v0", json!({"simulation_frequency": 100_000_000}));
+    assert!(
+        frames.contains("simulation_frequency") && frames.contains("pair visits"),
+        "{frames}"
+    );
+    // exit's traffic counts: 1,000 vehicles at 500 frames a step is past it, at 5 is not.
+    let exit = err(
+        "exit-v0",
+        json!({"vehicles_count": 1000, "simulation_frequency": 500}),
+    );
+    assert!(exit.contains("simulation_frequency"), "{exit}");
+    assert!(AnyScenarioEnv::new("exit-v0", &json!({"vehicles_count": 30}), 0).is_ok());
+    let rows = err(
+        "roundabout-v0",
+        json!({"observation": {"type": "Kinematics", "vehicles_count": 1_000_000_000_000u64}}),
+    );
+    assert!(
+        rows.contains("observation.vehicles_count") && rows.contains("values"),
+        "{rows}"
+    );
+    let cells = err(
+        "two-way-v0",
+        json!({"observation": {"type": "TimeToCollision", "horizon": 1e12}}),
+    );
+    assert!(cells.contains("observation.horizon"), "{cells}");
+}
