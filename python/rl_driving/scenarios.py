@@ -165,6 +165,18 @@ class ConnectedLaneMergeEnv(ScenarioEnv):
     ENV_ID = "merge-v1"
 
 
+class MergeGenericEnv(ScenarioEnv):
+    """``merge-generic-v0``: merge-v0 with the lanes, traffic and segment lengths as keys."""
+
+    ENV_ID = "merge-generic-v0"
+
+
+class ConnectedLaneMergeGenericEnv(ScenarioEnv):
+    """``merge-generic-v1``: merge-generic-v0 searching connected lanes for neighbours."""
+
+    ENV_ID = "merge-generic-v1"
+
+
 class RoundaboutEnv(ScenarioEnv):
     """highway-env's ``roundabout-v0``: a two-lane roundabout with routed traffic."""
 
@@ -175,6 +187,18 @@ class ConnectedLaneRoundaboutEnv(ScenarioEnv):
     """``roundabout-v1``: roundabout-v0 searching connected lanes for neighbours."""
 
     ENV_ID = "roundabout-v1"
+
+
+class RoundaboutGenericEnv(ScenarioEnv):
+    """``roundabout-generic-v0``: roundabout-v0 with the ring's lanes and radius as keys."""
+
+    ENV_ID = "roundabout-generic-v0"
+
+
+class ConnectedLaneRoundaboutGenericEnv(ScenarioEnv):
+    """``roundabout-generic-v1``: roundabout-generic-v0 searching connected lanes."""
+
+    ENV_ID = "roundabout-generic-v1"
 
 
 class TwoWayEnv(ScenarioEnv):
@@ -201,8 +225,12 @@ SCENARIOS = [
     ("exit-v1", "ConnectedLaneExitEnv", None),
     ("merge-v0", "MergeEnv", None),
     ("merge-v1", "ConnectedLaneMergeEnv", None),
+    ("merge-generic-v0", "MergeGenericEnv", None),
+    ("merge-generic-v1", "ConnectedLaneMergeGenericEnv", None),
     ("roundabout-v0", "RoundaboutEnv", None),
     ("roundabout-v1", "ConnectedLaneRoundaboutEnv", None),
+    ("roundabout-generic-v0", "RoundaboutGenericEnv", None),
+    ("roundabout-generic-v1", "ConnectedLaneRoundaboutGenericEnv", None),
     ("two-way-v0", "TwoWayEnv", 15),
     ("u-turn-v0", "UTurnEnv", None),
     ("u-turn-v1", "ConnectedLaneUTurnEnv", None),

@@ -19,8 +19,12 @@ SCENARIO_IDS = [
     "exit-v1",
     "merge-v0",
     "merge-v1",
+    "merge-generic-v0",
+    "merge-generic-v1",
     "roundabout-v0",
     "roundabout-v1",
+    "roundabout-generic-v0",
+    "roundabout-generic-v1",
     "two-way-v0",
     "u-turn-v0",
     "u-turn-v1",
@@ -31,8 +35,12 @@ SHAPES = {
     "exit-v1": (15, 7),
     "merge-v0": (5, 5),
     "merge-v1": (5, 5),
+    "merge-generic-v0": (5, 5),
+    "merge-generic-v1": (5, 5),
     "roundabout-v0": (5, 5),
     "roundabout-v1": (5, 5),
+    "roundabout-generic-v0": (5, 5),
+    "roundabout-generic-v1": (5, 5),
     "two-way-v0": (3, 3, 5),
     "u-turn-v0": (3, 3, 16),
     "u-turn-v1": (3, 3, 16),
@@ -107,6 +115,10 @@ def test_the_config_keys_and_defaults_are_highway_envs():
 def test_bad_keys_and_values_are_refused_naming_them():
     with pytest.raises(ValueError, match=r"lanes_count.*allowed.*merging_speed_reward"):
         gym.make("rl_driving/merge-v0", config={"lanes_count": 3})
+    with pytest.raises(ValueError, match="after_merge_length"):
+        gym.make("rl_driving/merge-generic-v0", config={"after_merge_length": 50})
+    with pytest.raises(ValueError, match="roundabout_radius"):
+        gym.make("rl_driving/roundabout-generic-v0", config={"roundabout_radius": 0})
     with pytest.raises(ValueError, match="incoming_vehicle_destination"):
         gym.make("rl_driving/roundabout-v0", config={"incoming_vehicle_destination": 7})
     with pytest.raises(ValueError, match="Kinematics"):

@@ -7,8 +7,8 @@ use serde_json::Value;
 use super::env::{Scenario, ScenarioEnv, ScenarioInfo};
 use super::exit::Exit;
 use super::golden;
-use super::merge::Merge;
-use super::roundabout::Roundabout;
+use super::merge::{Merge, MergeGeneric};
+use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
 use crate::error::{Error, Result};
@@ -20,8 +20,12 @@ pub const IDS: &[&str] = &[
     "exit-v1",
     "merge-v0",
     "merge-v1",
+    "merge-generic-v0",
+    "merge-generic-v1",
     "roundabout-v0",
     "roundabout-v1",
+    "roundabout-generic-v0",
+    "roundabout-generic-v1",
     "two-way-v0",
     "u-turn-v0",
     "u-turn-v1",
@@ -34,8 +38,12 @@ pub enum AnyScenarioEnv {
     Exit(ScenarioEnv<Exit>),
     /// merge-v0, merge-v1.
     Merge(ScenarioEnv<Merge>),
+    /// merge-generic-v0, merge-generic-v1.
+    MergeGeneric(ScenarioEnv<MergeGeneric>),
     /// roundabout-v0, roundabout-v1.
     Roundabout(ScenarioEnv<Roundabout>),
+    /// roundabout-generic-v0, roundabout-generic-v1.
+    RoundaboutGeneric(ScenarioEnv<RoundaboutGeneric>),
     /// two-way-v0.
     TwoWay(ScenarioEnv<TwoWay>),
     /// u-turn-v0, u-turn-v1.
@@ -48,7 +56,9 @@ macro_rules! each {
         match $self {
             AnyScenarioEnv::Exit($env) => $body,
             AnyScenarioEnv::Merge($env) => $body,
+            AnyScenarioEnv::MergeGeneric($env) => $body,
             AnyScenarioEnv::Roundabout($env) => $body,
+            AnyScenarioEnv::RoundaboutGeneric($env) => $body,
             AnyScenarioEnv::TwoWay($env) => $body,
             AnyScenarioEnv::UTurn($env) => $body,
         }
@@ -75,6 +85,14 @@ macro_rules! by_id {
                 let $scenario = Merge::V1;
                 AnyScenarioEnv::Merge($make)
             }
+            "merge-generic-v0" => {
+                let $scenario = MergeGeneric::V0;
+                AnyScenarioEnv::MergeGeneric($make)
+            }
+            "merge-generic-v1" => {
+                let $scenario = MergeGeneric::V1;
+                AnyScenarioEnv::MergeGeneric($make)
+            }
             "roundabout-v0" => {
                 let $scenario = Roundabout::V0;
                 AnyScenarioEnv::Roundabout($make)
@@ -82,6 +100,14 @@ macro_rules! by_id {
             "roundabout-v1" => {
                 let $scenario = Roundabout::V1;
                 AnyScenarioEnv::Roundabout($make)
+            }
+            "roundabout-generic-v0" => {
+                let $scenario = RoundaboutGeneric::V0;
+                AnyScenarioEnv::RoundaboutGeneric($make)
+            }
+            "roundabout-generic-v1" => {
+                let $scenario = RoundaboutGeneric::V1;
+                AnyScenarioEnv::RoundaboutGeneric($make)
             }
             "two-way-v0" => {
                 let $scenario = TwoWay;
@@ -114,8 +140,12 @@ pub fn default_config(id: &str) -> Result<Value> {
         "exit-v1" => Exit::V1.default_config().to_json(),
         "merge-v0" => Merge::V0.default_config().to_json(),
         "merge-v1" => Merge::V1.default_config().to_json(),
+        "merge-generic-v0" => MergeGeneric::V0.default_config().to_json(),
+        "merge-generic-v1" => MergeGeneric::V1.default_config().to_json(),
         "roundabout-v0" => Roundabout::V0.default_config().to_json(),
         "roundabout-v1" => Roundabout::V1.default_config().to_json(),
+        "roundabout-generic-v0" => RoundaboutGeneric::V0.default_config().to_json(),
+        "roundabout-generic-v1" => RoundaboutGeneric::V1.default_config().to_json(),
         "two-way-v0" => TwoWay.default_config().to_json(),
         "u-turn-v0" => UTurn::V0.default_config().to_json(),
         "u-turn-v1" => UTurn::V1.default_config().to_json(),

@@ -16,8 +16,8 @@ use crate::world::NetVehicle;
 
 use super::env::{Scenario, ScenarioEnv};
 use super::exit::Exit;
-use super::merge::Merge;
-use super::roundabout::Roundabout;
+use super::merge::{Merge, MergeGeneric};
+use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
 
@@ -48,8 +48,12 @@ pub fn replay(doc: &Value) -> Result<Replay> {
         Some("exit-v1") => replay_with(Exit::V1, doc),
         Some("merge-v0") => replay_with(Merge::V0, doc),
         Some("merge-v1") => replay_with(Merge::V1, doc),
+        Some("merge-generic-v0") => replay_with(MergeGeneric::V0, doc),
+        Some("merge-generic-v1") => replay_with(MergeGeneric::V1, doc),
         Some("roundabout-v0") => replay_with(Roundabout::V0, doc),
         Some("roundabout-v1") => replay_with(Roundabout::V1, doc),
+        Some("roundabout-generic-v0") => replay_with(RoundaboutGeneric::V0, doc),
+        Some("roundabout-generic-v1") => replay_with(RoundaboutGeneric::V1, doc),
         Some("two-way-v0") => replay_with(TwoWay, doc),
         Some("u-turn-v0") => replay_with(UTurn::V0, doc),
         Some("u-turn-v1") => replay_with(UTurn::V1, doc),

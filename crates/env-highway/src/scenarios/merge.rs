@@ -320,43 +320,11 @@ impl Scenario for Merge {
         ego: usize,
         action: Option<usize>,
     ) -> Rewards {
-        let v = &world.vehicles[ego];
-        let net = &world.network;
-        let ramp = net
-            .node("b")
-            .zip(net.node("c"))
-            .map(|(from, to)| LaneId { from, to, id: 2 });
-        let merging: f64 = world
-            .vehicles
-            .iter()
-            .filter(|w| Some(w.lane_index) == ramp)
-            .map(|w| (w.target_speed - w.speed) / w.target_speed)
-            .sum();
-        vec![
-            ("collision_reward", f64::from(u8::from(v.crashed))),
-            ("right_lane_reward", v.lane_index.id as f64 / 1.0),
-            (
-                "high_speed_reward",
-                lmap(v.speed, config.keys.reward_speed_range, [0.0, 1.0]),
-            ),
-            (
-                "lane_change_reward",
-                f64::from(u8::from(matches!(action, Some(0 | 2)))),
-            ),
-            ("merging_speed_reward", merging),
-        ]
+        merge_rewards(&config.keys, world, ego, action)
     }
 
     fn reward(&self, config: &ScenarioConfig<MergeKeys>, rewards: &Rewards) -> f64 {
-        let k = &config.keys;
-        lmap(
-            weighted_sum(config, rewards),
-            [
-                k.collision_reward + k.merging_speed_reward,
-                k.high_speed_reward + k.right_lane_reward,
-            ],
-            [0.0, 1.0],
-        )
+        merge_reward(&config.keys, weighted_sum(config, rewards))
     }
 
     fn terminated(&self, _config: &ScenarioConfig<MergeKeys>, world: &World, ego: usize) -> bool {
@@ -367,6 +335,309 @@ impl Scenario for Merge {
     fn truncated(
         &self,
         _config: &ScenarioConfig<MergeKeys>,
+        _world: &World,
+        _time: f64,
+        _steps: u64,
+    ) -> bool {
+        false
+    }
+}
+
+/// merge-v0's reward terms (`MergeEnv._rewards`): the merging term counts the vehicles on
+/// `b -> c` lane 2, the ramp of the two-lane road, for any number of lanes, as the
+/// reference.
+fn merge_rewards(k: &MergeKeys, world: &World, ego: usize, action: Option<usize>) -> Rewards {
+    let v = &world.vehicles[ego];
+    let net = &world.network;
+    let ramp = net
+        .node("b")
+        .zip(net.node("c"))
+        .map(|(from, to)| LaneId { from, to, id: 2 });
+    let merging: f64 = world
+        .vehicles
+        .iter()
+        .filter(|w| Some(w.lane_index) == ramp)
+        .map(|w| (w.target_speed - w.speed) / w.target_speed)
+        .sum();
+    vec![
+        ("collision_reward", f64::from(u8::from(v.crashed))),
+        ("right_lane_reward", v.lane_index.id as f64 / 1.0),
+        (
+            "high_speed_reward",
+            lmap(v.speed, k.reward_speed_range, [0.0, 1.0]),
+        ),
+        (
+            "lane_change_reward",
+            f64::from(u8::from(matches!(action, Some(0 | 2)))),
+        ),
+        ("merging_speed_reward", merging),
+    ]
+}
+
+/// merge-v0's reward (`MergeEnv._reward`): the weighted terms mapped from
+/// `[collision + merging, high speed + right lane]` to [0, 1].
+fn merge_reward(k: &MergeKeys, weighted: f64) -> f64 {
+    lmap(
+        weighted,
+        [
+            k.collision_reward + k.merging_speed_reward,
+            k.high_speed_reward + k.right_lane_reward,
+        ],
+        [0.0, 1.0],
+    )
+}
+
+/// merge-generic-v0's own config keys: merge-v0's and the road's sizes
+/// (`MergeGenericEnv.default_config`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MergeGenericKeys {
+    /// See [`MergeKeys`].
+    pub collision_reward: f64,
+    /// See [`MergeKeys`].
+    pub right_lane_reward: f64,
+    /// See [`MergeKeys`].
+    pub high_speed_reward: f64,
+    /// See [`MergeKeys`].
+    pub reward_speed_range: [f64; 2],
+    /// See [`MergeKeys`].
+    pub merging_speed_reward: f64,
+    /// See [`MergeKeys`].
+    pub lane_change_reward: f64,
+    /// Highway lanes (default 2).
+    #[serde(deserialize_with = "crate::config::read::whole")]
+    pub lanes_count: usize,
+    /// Highway traffic, each placed in up to ten tries (default 3).
+    #[serde(deserialize_with = "crate::config::read::whole")]
+    pub vehicles_count: usize,
+    /// The ramp before it swings in \[m\] (default 150).
+    pub before_merge_length: f64,
+    /// The swing \[m\] (default 80).
+    pub converge_merge_length: f64,
+    /// The ramp beside the highway \[m\] (default 80).
+    pub parallel_merge_length: f64,
+    /// The highway after the ramp, at least 90 \[m\] (default 150).
+    pub after_merge_length: f64,
+}
+
+impl Default for MergeGenericKeys {
+    fn default() -> Self {
+        let m = MergeKeys::default();
+        let l = MergeLengths::default();
+        MergeGenericKeys {
+            collision_reward: m.collision_reward,
+            right_lane_reward: m.right_lane_reward,
+            high_speed_reward: m.high_speed_reward,
+            reward_speed_range: m.reward_speed_range,
+            merging_speed_reward: m.merging_speed_reward,
+            lane_change_reward: m.lane_change_reward,
+            lanes_count: l.lanes,
+            vehicles_count: 3,
+            before_merge_length: l.before,
+            converge_merge_length: l.converge,
+            parallel_merge_length: l.parallel,
+            after_merge_length: l.after,
+        }
+    }
+}
+
+/// The most lanes and traffic vehicles a merge-generic-v0 config may ask for.
+pub const MAX_GENERIC_LANES: usize = 64;
+/// See [`MAX_GENERIC_LANES`].
+pub const MAX_GENERIC_VEHICLES: usize = 1000;
+/// The longest segment of a merge-generic-v0 road \[m\].
+pub const MAX_SEGMENT: f64 = 100_000.0;
+
+impl MergeGenericKeys {
+    /// The reward keys, as merge-v0's.
+    fn merge(&self) -> MergeKeys {
+        MergeKeys {
+            collision_reward: self.collision_reward,
+            right_lane_reward: self.right_lane_reward,
+            high_speed_reward: self.high_speed_reward,
+            reward_speed_range: self.reward_speed_range,
+            merging_speed_reward: self.merging_speed_reward,
+            lane_change_reward: self.lane_change_reward,
+        }
+    }
+
+    fn lengths(&self) -> MergeLengths {
+        MergeLengths {
+            lanes: self.lanes_count,
+            before: self.before_merge_length,
+            converge: self.converge_merge_length,
+            parallel: self.parallel_merge_length,
+            after: self.after_merge_length,
+        }
+    }
+}
+
+impl ScenarioKeys for MergeGenericKeys {
+    fn max_vehicles(&self) -> usize {
+        self.vehicles_count + 2
+    }
+
+    fn validate(&self) -> crate::Result<()> {
+        self.merge().validate()?;
+        let err = |key: &str, message: String| Err(crate::Error::config(key, message));
+        if !(1..=MAX_GENERIC_LANES).contains(&self.lanes_count) {
+            return err("lanes_count", format!("allowed: 1 to {MAX_GENERIC_LANES}"));
+        }
+        if self.vehicles_count > MAX_GENERIC_VEHICLES {
+            return err(
+                "vehicles_count",
+                format!("allowed: 0 to {MAX_GENERIC_VEHICLES}"),
+            );
+        }
+        for (key, value) in [
+            ("before_merge_length", self.before_merge_length),
+            ("converge_merge_length", self.converge_merge_length),
+            ("parallel_merge_length", self.parallel_merge_length),
+            ("after_merge_length", self.after_merge_length),
+        ] {
+            if !(value > 0.0 && value <= MAX_SEGMENT) {
+                return err(
+                    key,
+                    format!("must be a positive length up to {MAX_SEGMENT} m, got {value}"),
+                );
+            }
+        }
+        if self.after_merge_length < 90.0 {
+            return err(
+                "after_merge_length",
+                format!("must be at least 90, got {}", self.after_merge_length),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// How merge-generic-v0 places its highway traffic: ten tries each, at least this far
+/// along its lane from those placed on it before \[m\].
+const GENERIC_TRIES: usize = 10;
+/// See [`GENERIC_TRIES`].
+const GENERIC_SAFE_DISTANCE: f64 = 15.0;
+
+/// merge-generic-v0 and merge-generic-v1, which searches connected lanes for neighbours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MergeGeneric {
+    /// `merge-generic-v0`.
+    V0,
+    /// `merge-generic-v1` (`ConnectedLaneMergeGenericEnv`).
+    V1,
+}
+
+impl Scenario for MergeGeneric {
+    type Keys = MergeGenericKeys;
+
+    fn id(&self) -> &'static str {
+        match self {
+            MergeGeneric::V0 => "merge-generic-v0",
+            MergeGeneric::V1 => "merge-generic-v1",
+        }
+    }
+
+    fn default_config(&self) -> ScenarioConfig<MergeGenericKeys> {
+        let mut config = ScenarioConfig::<MergeGenericKeys>::default();
+        config.common.neighbour_vehicles_connected_lanes = *self == MergeGeneric::V1;
+        config
+    }
+
+    fn empty_world(&self, config: &ScenarioConfig<MergeGenericKeys>) -> World {
+        let MergeRoad { network, obstacle } = generic_road(config.keys.lengths())
+            .expect("merge-generic-v0's road is well formed for checked lengths");
+        let objects = vec![RoadObject::new(
+            ObjectKind::Obstacle,
+            &network,
+            obstacle,
+            0.0,
+        )];
+        World::new(
+            network,
+            Vec::new(),
+            objects,
+            config.common.neighbour_vehicles_connected_lanes,
+        )
+    }
+
+    /// The ego on `a -> b`'s last lane at 30 m and 30 m/s; the highway traffic at uniform
+    /// places up to the ramp's end, 15 m apart on each lane, at 30 + U(-2, 2) m/s; the
+    /// merging vehicle 60 m along the ramp at 20 m/s, target 30 (`_make_vehicles`).
+    fn create(&self, config: &ScenarioConfig<MergeGenericKeys>, rng: &mut Rng) -> (World, usize) {
+        let mut world = self.empty_world(config);
+        let k = &config.keys;
+        let net = &world.network;
+        let node = |name: &str| net.node(name).expect("a node of merge-generic-v0's road");
+        let (a, b, j, kk) = (node("a"), node("b"), node("j"), node("k"));
+        let at = |from, to, id, s: f64| net.lane_at(LaneId { from, to, id }).position(s, 0.0);
+        let lanes = k.lanes_count;
+        let ego_s = EGO_START.0;
+        let mut vehicles = vec![Vehicle::new_mdp(
+            net,
+            at(a, b, lanes - 1, ego_s),
+            0.0,
+            EGO_START.1,
+            &config.action.target_speeds,
+        )];
+        let mut spawned: Vec<Vec<f64>> = vec![Vec::new(); lanes];
+        spawned[lanes - 1].push(ego_s);
+        let max_pos = k.before_merge_length + k.converge_merge_length + k.parallel_merge_length;
+        for _ in 0..k.vehicles_count {
+            for _ in 0..GENERIC_TRIES {
+                let lane = rng.random_range(0..lanes);
+                let s = rng.random_range(0.0..max_pos);
+                if spawned[lane]
+                    .iter()
+                    .all(|p| (s - p).abs() > GENERIC_SAFE_DISTANCE)
+                {
+                    let speed = 30.0 + rng.random_range(-2.0..2.0);
+                    vehicles.push(Vehicle::new_idm(net, at(a, b, lane, s), 0.0, speed));
+                    spawned[lane].push(s);
+                    break;
+                }
+            }
+        }
+        let mut merging = Vehicle::new_idm(net, at(j, kk, 0, ego_s + 30.0), 0.0, MERGING.1);
+        merging.target_speed = MERGING.2;
+        vehicles.push(merging);
+        world.vehicles = vehicles;
+        (world, 0)
+    }
+
+    fn rewards(
+        &self,
+        config: &ScenarioConfig<MergeGenericKeys>,
+        world: &World,
+        ego: usize,
+        action: Option<usize>,
+    ) -> Rewards {
+        merge_rewards(&config.keys.merge(), world, ego, action)
+    }
+
+    fn reward(&self, config: &ScenarioConfig<MergeGenericKeys>, rewards: &Rewards) -> f64 {
+        merge_reward(&config.keys.merge(), weighted_sum(config, rewards))
+    }
+
+    /// A crash, or the ego past the end of the road less 90 m (`end_position`).
+    fn terminated(
+        &self,
+        config: &ScenarioConfig<MergeGenericKeys>,
+        world: &World,
+        ego: usize,
+    ) -> bool {
+        let k = &config.keys;
+        let end = k.before_merge_length
+            + k.converge_merge_length
+            + k.parallel_merge_length
+            + k.after_merge_length
+            - 90.0;
+        let v = &world.vehicles[ego];
+        v.crashed || v.position[0] > end
+    }
+
+    fn truncated(
+        &self,
+        _config: &ScenarioConfig<MergeGenericKeys>,
         _world: &World,
         _time: f64,
         _steps: u64,

@@ -633,35 +633,17 @@ impl Scenario for Roundabout {
         ego: usize,
         action: Option<usize>,
     ) -> Rewards {
-        let v = &world.vehicles[ego];
-        vec![
-            ("collision_reward", f64::from(u8::from(v.crashed))),
-            (
-                "high_speed_reward",
-                v.speed_index as f64 / (DEFAULT_TARGET_SPEEDS.len() - 1) as f64,
-            ),
-            (
-                "lane_change_reward",
-                f64::from(u8::from(matches!(action, Some(0 | 2)))),
-            ),
-            (
-                "on_road_reward",
-                f64::from(u8::from(v.on_road(&world.network))),
-            ),
-        ]
+        roundabout_rewards(world, ego, action)
     }
 
     fn reward(&self, config: &ScenarioConfig<RoundaboutKeys>, rewards: &Rewards) -> f64 {
         let k = &config.keys;
-        let mut reward = weighted_sum(config, rewards);
-        if k.normalize_reward {
-            reward = lmap(
-                reward,
-                [k.collision_reward, k.high_speed_reward],
-                [0.0, 1.0],
-            );
-        }
-        reward * term(rewards, "on_road_reward")
+        roundabout_reward(
+            weighted_sum(config, rewards),
+            k.normalize_reward,
+            [k.collision_reward, k.high_speed_reward],
+            rewards,
+        )
     }
 
     fn terminated(
@@ -676,6 +658,292 @@ impl Scenario for Roundabout {
     fn truncated(
         &self,
         config: &ScenarioConfig<RoundaboutKeys>,
+        _world: &World,
+        time: f64,
+        _steps: u64,
+    ) -> bool {
+        time >= config.keys.duration
+    }
+}
+
+/// roundabout-v0's reward terms (`RoundaboutEnv._rewards`): collision, the speed index over
+/// the default speeds' last, a lane change action, on road.
+fn roundabout_rewards(world: &World, ego: usize, action: Option<usize>) -> Rewards {
+    let v = &world.vehicles[ego];
+    vec![
+        ("collision_reward", f64::from(u8::from(v.crashed))),
+        (
+            "high_speed_reward",
+            v.speed_index as f64 / (DEFAULT_TARGET_SPEEDS.len() - 1) as f64,
+        ),
+        (
+            "lane_change_reward",
+            f64::from(u8::from(matches!(action, Some(0 | 2)))),
+        ),
+        (
+            "on_road_reward",
+            f64::from(u8::from(v.on_road(&world.network))),
+        ),
+    ]
+}
+
+/// roundabout-v0's reward (`RoundaboutEnv._reward`): the weighted terms, mapped from
+/// `[collision, high speed]` when normalised, times on_road.
+fn roundabout_reward(weighted: f64, normalize: bool, from: [f64; 2], rewards: &Rewards) -> f64 {
+    let reward = if normalize {
+        lmap(weighted, from, [0.0, 1.0])
+    } else {
+        weighted
+    };
+    reward * term(rewards, "on_road_reward")
+}
+
+/// roundabout-generic-v0's own config keys: roundabout-v0's and the ring's size and
+/// traffic (`RoundaboutGenericEnv.default_config`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RoundaboutGenericKeys {
+    /// Where every vehicle goes: 0 east, 1 south, 2 north, 3 or more west; `null` draws
+    /// each vehicle's (default).
+    #[serde(deserialize_with = "crate::config::read::whole_or_null")]
+    pub incoming_vehicle_destination: Option<usize>,
+    /// See [`RoundaboutKeys`].
+    pub collision_reward: f64,
+    /// See [`RoundaboutKeys`].
+    pub high_speed_reward: f64,
+    /// See [`RoundaboutKeys`].
+    pub right_lane_reward: f64,
+    /// See [`RoundaboutKeys`].
+    pub lane_change_reward: f64,
+    /// Episode duration before truncation \[s\] (default 17).
+    pub duration: f64,
+    /// See [`RoundaboutKeys`].
+    pub normalize_reward: bool,
+    /// Radius of the inner ring lane \[m\] (default 20).
+    pub roundabout_radius: f64,
+    /// Ring lanes (default 2).
+    #[serde(deserialize_with = "crate::config::read::whole")]
+    pub roundabout_lanes: usize,
+    /// Traffic vehicles, each placed in up to ten tries (default 5).
+    #[serde(deserialize_with = "crate::config::read::whole")]
+    pub vehicles_count: usize,
+}
+
+impl Default for RoundaboutGenericKeys {
+    fn default() -> Self {
+        let r = RoundaboutKeys::default();
+        RoundaboutGenericKeys {
+            incoming_vehicle_destination: None,
+            collision_reward: r.collision_reward,
+            high_speed_reward: r.high_speed_reward,
+            right_lane_reward: r.right_lane_reward,
+            lane_change_reward: r.lane_change_reward,
+            duration: 17.0,
+            normalize_reward: r.normalize_reward,
+            roundabout_radius: RADIUS,
+            roundabout_lanes: 2,
+            vehicles_count: 5,
+        }
+    }
+}
+
+/// The most traffic vehicles a roundabout-generic-v0 config may ask for.
+pub const MAX_GENERIC_VEHICLES: usize = 1000;
+
+impl ScenarioKeys for RoundaboutGenericKeys {
+    fn max_vehicles(&self) -> usize {
+        self.vehicles_count + 1
+    }
+
+    fn validate(&self) -> crate::Result<()> {
+        RoundaboutKeys {
+            incoming_vehicle_destination: None,
+            collision_reward: self.collision_reward,
+            high_speed_reward: self.high_speed_reward,
+            right_lane_reward: self.right_lane_reward,
+            lane_change_reward: self.lane_change_reward,
+            duration: self.duration,
+            normalize_reward: self.normalize_reward,
+        }
+        .validate()?;
+        generic_road(self.roundabout_radius, self.roundabout_lanes)?;
+        if self.vehicles_count > MAX_GENERIC_VEHICLES {
+            return Err(crate::Error::config(
+                "vehicles_count",
+                format!("allowed: 0 to {MAX_GENERIC_VEHICLES}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// roundabout-generic-v0's exits, the west one too.
+pub const GENERIC_DESTINATIONS: [&str; 4] = ["exr", "sxr", "nxr", "wxr"];
+/// The roads its traffic is placed on.
+const GENERIC_SPAWN_ROADS: [(&str, &str); 7] = [
+    ("we", "sx"),
+    ("sx", "se"),
+    ("ee", "nx"),
+    ("nx", "ne"),
+    ("eer", "ees"),
+    ("ner", "nes"),
+    ("wer", "wes"),
+];
+/// Ten tries for each vehicle, at least 7 m from every vehicle placed before.
+const GENERIC_TRIES: usize = 10;
+/// See [`GENERIC_TRIES`].
+const GENERIC_SAFE_DISTANCE: f64 = 7.0;
+
+/// roundabout-generic-v0 and roundabout-generic-v1, which searches connected lanes for
+/// neighbours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoundaboutGeneric {
+    /// `roundabout-generic-v0`.
+    V0,
+    /// `roundabout-generic-v1` (`ConnectedLaneRoundaboutGenericEnv`).
+    V1,
+}
+
+impl Scenario for RoundaboutGeneric {
+    type Keys = RoundaboutGenericKeys;
+
+    fn id(&self) -> &'static str {
+        match self {
+            RoundaboutGeneric::V0 => "roundabout-generic-v0",
+            RoundaboutGeneric::V1 => "roundabout-generic-v1",
+        }
+    }
+
+    fn default_config(&self) -> ScenarioConfig<RoundaboutGenericKeys> {
+        let base = Roundabout::V0.default_config();
+        ScenarioConfig {
+            observation: base.observation,
+            action: base.action,
+            common: CommonKeys {
+                neighbour_vehicles_connected_lanes: *self == RoundaboutGeneric::V1,
+                ..base.common
+            },
+            keys: RoundaboutGenericKeys::default(),
+        }
+    }
+
+    fn empty_world(&self, config: &ScenarioConfig<RoundaboutGenericKeys>) -> World {
+        let k = &config.keys;
+        let network = generic_road(k.roundabout_radius, k.roundabout_lanes)
+            .expect("roundabout-generic-v0's road is well formed for checked keys");
+        World::new(
+            network,
+            Vec::new(),
+            Vec::new(),
+            config.common.neighbour_vehicles_connected_lanes,
+        )
+    }
+
+    /// The ego 2.5 m before the end of `ser -> ses` at 8 m/s, routed to `nxs`; the traffic
+    /// at uniform places of a drawn lane of the spawn roads, 7 m from every vehicle so far,
+    /// at 14 + N(0, 2) m/s, routed to an exit, with a randomised IDM exponent
+    /// (`RoundaboutGenericEnv._make_vehicles`).
+    fn create(
+        &self,
+        config: &ScenarioConfig<RoundaboutGenericKeys>,
+        rng: &mut Rng,
+    ) -> (World, usize) {
+        let mut world = self.empty_world(config);
+        let net = &world.network;
+        let node = |name: &str| net.node(name).expect("a node of the roundabout's road");
+        let ego_lane_id = LaneId {
+            from: node("ser"),
+            to: node("ses"),
+            id: 0,
+        };
+        let roads = GENERIC_SPAWN_ROADS.map(|(a, b)| (node(a), node(b)));
+        let destinations = GENERIC_DESTINATIONS.map(node);
+        let ego_destination = node(EGO.3);
+        let ego_lane = net.lane_at(ego_lane_id);
+        let ego_s = ego_lane.length() - 2.5;
+        let start = ego_lane.position(ego_s, 0.0);
+        let ego = Vehicle::new_mdp(
+            net,
+            start,
+            ego_lane.heading_at(ego_s),
+            EGO.2,
+            &config.action.target_speeds,
+        );
+        world.vehicles.push(ego);
+        world.plan_route_to(0, ego_destination);
+        let mut points = vec![start];
+        let (_, speed_deviation) = DEVIATION;
+        for _ in 0..config.keys.vehicles_count {
+            for _ in 0..GENERIC_TRIES {
+                let (from, to) = roads[rng.random_range(0..roads.len())];
+                let available = world.network.lanes(from, to).len();
+                let id = rng.random_range(0..available);
+                let lane_id = LaneId { from, to, id };
+                let lane = world.network.lane_at(lane_id);
+                // uniform(5, max(5, length - 5)): 5 on a lane of 10 m or less.
+                let hi = lane.length() - 5.0;
+                let s = if hi > 5.0 {
+                    rng.random_range(5.0..hi)
+                } else {
+                    5.0
+                };
+                let candidate = lane.position(s, 0.0);
+                let safe = points.iter().all(|p| {
+                    let (dx, dy) = (candidate[0] - p[0], candidate[1] - p[1]);
+                    (dx * dx + dy * dy).sqrt() >= GENERIC_SAFE_DISTANCE
+                });
+                if safe {
+                    let normal: f64 = rng.sample(StandardNormal);
+                    let speed = 14.0 + normal * speed_deviation;
+                    let v = idm_on_lane(&world.network, lane_id, s, speed);
+                    let destination = match config.keys.incoming_vehicle_destination {
+                        Some(d) => d.min(destinations.len() - 1),
+                        None => rng.random_range(0..destinations.len()),
+                    };
+                    world.vehicles.push(v);
+                    let k = world.vehicles.len() - 1;
+                    world.plan_route_to(k, destinations[destination]);
+                    world.vehicles[k].delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
+                    points.push(candidate);
+                    break;
+                }
+            }
+        }
+        (world, 0)
+    }
+
+    fn rewards(
+        &self,
+        _config: &ScenarioConfig<RoundaboutGenericKeys>,
+        world: &World,
+        ego: usize,
+        action: Option<usize>,
+    ) -> Rewards {
+        roundabout_rewards(world, ego, action)
+    }
+
+    fn reward(&self, config: &ScenarioConfig<RoundaboutGenericKeys>, rewards: &Rewards) -> f64 {
+        let k = &config.keys;
+        roundabout_reward(
+            weighted_sum(config, rewards),
+            k.normalize_reward,
+            [k.collision_reward, k.high_speed_reward],
+            rewards,
+        )
+    }
+
+    fn terminated(
+        &self,
+        _config: &ScenarioConfig<RoundaboutGenericKeys>,
+        world: &World,
+        ego: usize,
+    ) -> bool {
+        world.vehicles[ego].crashed
+    }
+
+    fn truncated(
+        &self,
+        config: &ScenarioConfig<RoundaboutGenericKeys>,
         _world: &World,
         time: f64,
         _steps: u64,
