@@ -1,0 +1,63 @@
+"""Steps per second of highway-env's scenarios: rl_driving against highway-env 1.12.1, same run.
+
+For each scenario id both envs are made with ``gymnasium.make`` (Gymnasium's default wrappers),
+reset with ``seed=0`` and stepped with uniform random actions from
+``numpy.random.default_rng(0)``, reset at ``terminated or truncated`` (resets counted in the
+time). highway-env gets its own, longer, window (``--slow-seconds``).
+
+Run: ``python python/bench/scenarios.py [--seconds 2] [--slow-seconds 10] [--repeats 3]``
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import highway_env  # noqa: F401  (registers the reference's ids)
+from _timing import fmt, load, measure, table
+from single_env import stepper
+
+import rl_driving
+
+
+def bench(env_id: str, seconds: float, repeats: int):
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    rate = measure(stepper(env.step, env.reset, int(env.action_space.n)), seconds, repeats)
+    env.close()
+    return rate
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=2.0)
+    parser.add_argument("--slow-seconds", type=float, default=10.0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--ids", default=",".join(rl_driving._native.scenario_ids()))
+    args = parser.parse_args()
+    print(f"load before: {load()}")
+    rows = []
+    for env_id in args.ids.split(","):
+        ours = bench(f"rl_driving/{env_id}", args.seconds, args.repeats)
+        theirs = bench(env_id, args.slow_seconds, 1)
+        rows.append(
+            [
+                env_id,
+                fmt(ours.median),
+                fmt(ours.cpu_median),
+                fmt(theirs.median),
+                fmt(theirs.cpu_median),
+                f"{ours.median / theirs.median:,.0f}x",
+            ]
+        )
+    print(
+        table(
+            ["env", "ours, steps/s", "per CPU-s", "highway-env", "per CPU-s", "ratio"],
+            rows,
+        )
+    )
+    print(f"load after: {load()}")
+
+
+if __name__ == "__main__":
+    main()
