@@ -397,6 +397,26 @@ impl Lane {
             && longitudinal < self.length() + VEHICLE_LENGTH
     }
 
+    /// The local coordinates of a position if it is on the lane within `margin`
+    /// ([`Lane::on_lane`]), else `None`. The same answer and coordinates as
+    /// `local_coordinates` then `on_lane_at`; an arc first tests the lateral distance, which
+    /// needs no angle, and measures the angle only for positions beside it.
+    pub fn on_lane_coordinates(&self, position: [f64; 2], margin: f64) -> Option<(f64, f64)> {
+        if let Shape::Circular(l) = &self.shape {
+            let delta = [position[0] - l.center[0], position[1] - l.center[1]];
+            let r = (delta[0] * delta[0] + delta[1] * delta[1]).sqrt();
+            let lateral = l.direction() * (l.radius - r);
+            // The lateral test of `on_lane_at`, on the same number: width_at is constant.
+            let beside = lateral.abs() <= self.width_at(0.0) / 2.0 + margin;
+            if !beside {
+                return None;
+            }
+        }
+        let (longitudinal, lateral) = self.local_coordinates(position);
+        self.on_lane_at(longitudinal, lateral, margin)
+            .then_some((longitudinal, lateral))
+    }
+
     /// Whether a vehicle at a position may change into this lane (`is_reachable_from`):
     /// never into a forbidden lane.
     pub fn is_reachable_from(&self, position: [f64; 2]) -> bool {

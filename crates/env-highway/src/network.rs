@@ -880,4 +880,33 @@ mod tests {
         }
         assert!(checked >= 50_000);
     }
+
+    #[test]
+    fn on_lane_coordinates_answers_as_local_coordinates_then_on_lane_at() {
+        use crate::scenarios::{roundabout, u_turn};
+        use rl_core::rand::RngExt;
+        let mut rng = rl_core::rng_from_seed(5);
+        let mut on = 0;
+        for net in [
+            roundabout::road().unwrap(),
+            u_turn::road(u_turn::LENGTH).unwrap(),
+        ] {
+            for (_, lane) in net.lanes_with_ids() {
+                for _ in 0..2000 {
+                    let p = lane.position(
+                        rng.random_range(-10.0..lane.length() + 10.0),
+                        rng.random_range(-6.0..6.0),
+                    );
+                    for margin in [0.0, 1.0] {
+                        let (s, r) = lane.local_coordinates(p);
+                        let two_steps = lane.on_lane_at(s, r, margin).then_some((s, r));
+                        assert_eq!(lane.on_lane_coordinates(p, margin), two_steps, "{p:?}");
+                        on += usize::from(two_steps.is_some());
+                    }
+                }
+                assert_eq!(lane.on_lane_coordinates([f64::NAN, 0.0], 1.0), None);
+            }
+        }
+        assert!(on > 10_000, "{on}");
+    }
 }

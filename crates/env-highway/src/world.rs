@@ -140,10 +140,10 @@ impl World {
             );
         for (e, position) in others {
             for &(search, offset) in &searched {
-                let (s_v, lat_v) = search.local_coordinates(position);
-                if !search.on_lane_at(s_v, lat_v, NEIGHBOUR_LANE_MARGIN) {
+                let Some((s_v, _)) = search.on_lane_coordinates(position, NEIGHBOUR_LANE_MARGIN)
+                else {
                     continue;
-                }
+                };
                 let s_v = s_v + offset;
                 if s <= s_v && front.is_none_or(|(f, _)| s_v <= f) {
                     front = Some((s_v, e));
