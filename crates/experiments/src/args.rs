@@ -198,7 +198,7 @@ impl PlannerArgs {
 #[derive(Debug, Clone, clap::Args)]
 pub struct EvaluateArgs {
     /// The environment.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(EnvId::ALL.map(EnvId::name))
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(EnvId::all().into_iter().map(EnvId::name))
         .try_map(|name| name.parse::<EnvId>()))]
     pub env: EnvId,
     /// `random`, `idle`, `actions:A,B,C` (the last action repeated; restarted every episode)

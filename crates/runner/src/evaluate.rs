@@ -26,16 +26,27 @@ pub enum EnvId {
     HighwayV0,
     /// highway-env's highway-fast-v0.
     HighwayFastV0,
+    /// One of highway-env's other scenarios, by its id
+    /// (`env_highway::scenarios::any::IDS`).
+    Scenario(&'static str),
 }
 
 impl EnvId {
     /// Every one, in the order `--help` lists them.
-    pub const ALL: [EnvId; 4] = [
-        EnvId::Taxi,
-        EnvId::Cartpole,
-        EnvId::HighwayV0,
-        EnvId::HighwayFastV0,
-    ];
+    pub fn all() -> Vec<EnvId> {
+        let mut all = vec![
+            EnvId::Taxi,
+            EnvId::Cartpole,
+            EnvId::HighwayV0,
+            EnvId::HighwayFastV0,
+        ];
+        all.extend(
+            env_highway::scenarios::any::IDS
+                .iter()
+                .map(|id| EnvId::Scenario(id)),
+        );
+        all
+    }
 
     /// The name as written on the command line.
     pub fn name(self) -> &'static str {
@@ -44,6 +55,7 @@ impl EnvId {
             EnvId::Cartpole => "cartpole",
             EnvId::HighwayV0 => "highway-v0",
             EnvId::HighwayFastV0 => "highway-fast-v0",
+            EnvId::Scenario(id) => id,
         }
     }
 
@@ -55,13 +67,11 @@ impl EnvId {
 impl std::str::FromStr for EnvId {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {
-        EnvId::ALL
-            .into_iter()
-            .find(|e| e.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = EnvId::ALL.iter().map(|e| e.name()).collect();
-                format!("unknown env `{s}`: one of {}", names.join(", "))
-            })
+        let all = EnvId::all();
+        all.iter().copied().find(|e| e.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|e| e.name()).collect();
+            format!("unknown env `{s}`: one of {}", names.join(", "))
+        })
     }
 }
 
@@ -146,6 +156,11 @@ pub enum EvalPolicy {
     /// A saved DQN agent (a `model_seed*` folder of a run), played greedily.
     Agent(PathBuf),
 }
+
+/// The most policy steps of one scenario episode in an evaluation: merge has no time limit,
+/// and with a target speed of 0 an episode need never end; a capped episode is truncated
+/// (it counts in `mean_length` at this many steps).
+pub const SCENARIO_EPISODE_CAP: usize = 1_000;
 
 /// The most episodes one evaluation plays.
 pub const MAX_EVAL_EPISODES: u64 = 100_000_000;
@@ -401,10 +416,13 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
     let mut rng = rng_from_seed(args.seed);
     let env_name = args.env.name();
     if args.gif.is_some() && !args.env.is_highway() {
-        bail!("--gif draws highway scenes only, not {env_name}");
+        bail!("--gif draws highway-v0 and highway-fast-v0 scenes only, not {env_name}");
     }
     if args.shield && !args.env.is_highway() {
-        bail!("--shield guards highway agents only; {env_name} has no shield");
+        bail!(
+            "--shield guards highway-v0 and highway-fast-v0 agents only: its look-ahead models \
+             the straight highway's road and traffic, not {env_name}'s"
+        );
     }
     crate::count_within("episodes", args.episodes, MAX_EVAL_EPISODES)?;
     if matches!(args.policy, EvalPolicy::Agent(_)) && args.env == EnvId::Taxi {
@@ -441,6 +459,25 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
                 EvalPolicy::Fixed(p) => Box::new(fixed(p, space, space.n, None, env_name)?),
             };
             timed_play(&mut env, &mut *policy, args, &mut rng, ())?
+        }
+        EnvId::Scenario(id) => {
+            let EvalPolicy::Fixed(policy) = &args.policy else {
+                bail!("--agent plays agents of highway-v0, highway-fast-v0 and cartpole, not {id}");
+            };
+            let env = env_highway::scenarios::any::AnyScenarioEnv::new(
+                id,
+                &Value::Object(config),
+                args.seed,
+            )?;
+            let labels = env.action_labels();
+            let idle = labels.iter().position(|l| *l == "IDLE");
+            let n = env.action_count();
+            let mut policy = fixed(policy, Discrete::new(n), n, idle, env_name)?;
+            // merge has no time limit, and a target speed of 0 can hold an episode forever:
+            // an evaluation caps every episode.
+            let mut env = rl_core::TimeLimit::new(env, SCENARIO_EPISODE_CAP);
+            let observer = env_highway::scenarios::any::ScenarioDriving;
+            timed_play(&mut env, &mut policy, args, &mut rng, observer)?
         }
         EnvId::HighwayV0 | EnvId::HighwayFastV0 => {
             let mut highway = env_highway::HighwayConfig::for_env_id(env_name)?;
@@ -481,7 +518,7 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
         &args.policy_text(),
         measures,
         seconds,
-        args.env.is_highway(),
+        args.env.is_highway() || matches!(args.env, EnvId::Scenario(_)),
     );
     summary.shield_intervention_rate = shield_rate;
     summary.planner_env_steps_per_decision = planner_steps;

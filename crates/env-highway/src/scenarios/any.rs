@@ -1,7 +1,7 @@
 //! Any scenario env by its id, as `gym.make` builds one: for callers that pick the
 //! scenario at run time (the Python binding, a command line).
 
-use rl_core::{BoxSpace, Env, Step};
+use rl_core::{BoxSpace, Discrete, Env, Step};
 use serde_json::Value;
 
 use super::env::{Scenario, ScenarioEnv, ScenarioInfo};
@@ -220,6 +220,64 @@ impl AnyScenarioEnv {
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {
         each!(self, e => e.ego_index())
+    }
+}
+
+/// The scenario env as any env of the episode loop.
+impl Env for AnyScenarioEnv {
+    type Obs = Vec<f32>;
+    type Action = usize;
+    type ObsSpace = BoxSpace<Vec<f32>>;
+    type ActSpace = Discrete;
+
+    fn observation_space(&self) -> &BoxSpace<Vec<f32>> {
+        AnyScenarioEnv::observation_space(self)
+    }
+    fn action_space(&self) -> &Discrete {
+        each!(self, e => e.action_space())
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        AnyScenarioEnv::reset(self, seed)
+    }
+    fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
+        AnyScenarioEnv::step(self, action)
+    }
+}
+
+/// Keeps a [`crate::Driving`] record (crash, speed) of every scenario episode, from the
+/// env's `info` after each step; through any wrapper that lends the env.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ScenarioDriving;
+
+impl<E: Env + AsRef<AnyScenarioEnv>> rl_core::StepObserver<E> for ScenarioDriving {
+    type Record = crate::Driving;
+
+    fn start(&mut self, _env: &E) -> crate::Driving {
+        crate::Driving::default()
+    }
+
+    fn after_step(
+        &mut self,
+        record: &mut crate::Driving,
+        env: &E,
+        _action: &E::Action,
+        _step: &Step<E::Obs>,
+    ) {
+        let info = env.as_ref().info();
+        record.crashed |= info.crashed;
+        record.speed_sum += info.speed;
+    }
+}
+
+impl AsRef<AnyScenarioEnv> for AnyScenarioEnv {
+    fn as_ref(&self) -> &AnyScenarioEnv {
+        self
+    }
+}
+
+impl AsRef<AnyScenarioEnv> for rl_core::TimeLimit<AnyScenarioEnv> {
+    fn as_ref(&self) -> &AnyScenarioEnv {
+        self.inner()
     }
 }
 

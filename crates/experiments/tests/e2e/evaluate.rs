@@ -290,3 +290,101 @@ fn an_action_sequence_restarts_every_episode() {
     let idle = mean_return_of("actions:1", 1, 12, &config);
     assert!((idle - second).abs() > 1e-9, "{idle} {second}");
 }
+
+#[test]
+fn evaluate_plays_every_scenario_id_and_refuses_what_it_cannot_do_there() {
+    let dir = Scratch::new("eval-scenarios").created();
+    for (k, id) in env_highway_ids().iter().enumerate() {
+        let path = dir.join(format!("{id}.json"));
+        let out = runner()
+            .args([
+                "evaluate",
+                "--env",
+                id,
+                "--policy",
+                "idle",
+                "--episodes",
+                "6",
+            ])
+            .args(["--seed", &k.to_string(), "--out"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{id}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let summary = read_json(&path);
+        assert_eq!(summary["env"], *id);
+        assert_eq!(summary["episodes"], 6);
+        let crash_rate = summary["crash_rate"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&crash_rate), "{id}: {crash_rate}");
+        assert!(summary["mean_speed"].as_f64().unwrap() > 0.0, "{id}");
+        let length = summary["mean_length"].as_f64().unwrap();
+        assert!((1.0..=1000.0).contains(&length), "{id}: {length}");
+    }
+    for (args, message) in [
+        (
+            [
+                "--env",
+                "merge-v0",
+                "--policy",
+                "planner",
+                "--episodes",
+                "1",
+            ],
+            "policy `planner` searches on copies of the highway env",
+        ),
+        (
+            [
+                "--env",
+                "roundabout-v0",
+                "--policy",
+                "actions:7",
+                "--episodes",
+                "1",
+            ],
+            "action 7 does not exist in roundabout-v0",
+        ),
+    ] {
+        let bad = refusal(&runner().arg("evaluate").args(args).output().unwrap());
+        assert!(bad.contains(message), "{bad}");
+    }
+    let shield = refusal(
+        &runner()
+            .args([
+                "evaluate",
+                "--env",
+                "u-turn-v0",
+                "--policy",
+                "idle",
+                "--shield",
+            ])
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        shield.contains("--shield") && shield.contains("u-turn-v0"),
+        "{shield}"
+    );
+}
+
+/// The scenario ids `evaluate --help` lists beside the highway's.
+fn env_highway_ids() -> Vec<String> {
+    let help = runner().args(["evaluate", "--help"]).output().unwrap();
+    let text = String::from_utf8_lossy(&help.stdout).to_string();
+    let ids: Vec<String> = [
+        "merge-v0",
+        "roundabout-v0",
+        "exit-v0",
+        "two-way-v0",
+        "u-turn-v1",
+    ]
+    .iter()
+    .filter(|id| text.contains(*id))
+    .map(|id| id.to_string())
+    .collect();
+    assert_eq!(ids.len(), 5, "{text}");
+    ids
+}
