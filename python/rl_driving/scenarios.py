@@ -18,6 +18,7 @@ from gymnasium import spaces
 from rl_driving import _native
 from rl_driving._copy import Copyable
 from rl_driving._json import dumps
+from rl_driving.views import ActionTypeView
 
 
 def _box(parts: tuple[Any, Any, list[int], str]) -> spaces.Box:
@@ -35,7 +36,8 @@ class ScenarioEnv(Copyable):
     assignments take effect at the next :meth:`reset`. Seeds draw scenes from ChaCha8, not
     numpy: the same distributions as highway-env, other numbers. To start from a scene
     recorded with highway-env (``data/golden/scenario_*.json``), pass it to
-    ``reset(options={"scene": scene})``. Rendering is not available for the scenarios yet.
+    ``reset(options={"scene": scene})``. Rendering and the scene views are not available for
+    the scenarios yet.
     """
 
     metadata = {"render_modes": [], "render_fps": 15}  # noqa: RUF012
@@ -127,6 +129,19 @@ class ScenarioEnv(Copyable):
     def action_labels(self) -> list[str]:
         """Each action's label, in index order (``DiscreteMetaAction.actions``)."""
         return self._core.action_labels()
+
+    @property
+    def action_type(self) -> ActionTypeView:
+        """The action type: ``actions`` (index to label) and ``actions_indexes``."""
+        return ActionTypeView(
+            self._core.action_labels(),
+            self.config.get("action", {}),
+            self._core.target_speeds(),
+        )
+
+    def get_available_actions(self) -> list[int]:
+        """The actions that change something in the current state (highway-env's method)."""
+        return self._core.available_actions()
 
 
 def load_scenario_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict[str, Any]:

@@ -175,3 +175,24 @@ def _rows(nested):
 def test_the_replays_cover_every_scenario():
     ids = {json.loads(p.read_text())["env_id"] for p in _golden_files()}
     assert ids == set(SCENARIO_IDS)
+
+
+@pytest.mark.parametrize("name", SCENARIO_IDS)
+def test_the_action_type_and_the_available_actions_are_highway_envs(name):
+    env = gym.make(f"rl_driving/{name}").unwrapped
+    env.reset(seed=2)
+    at = env.action_type
+    assert at.actions == {0: "LANE_LEFT", 1: "IDLE", 2: "LANE_RIGHT", 3: "FASTER", 4: "SLOWER"}
+    assert at.actions_indexes["FASTER"] == 3
+    assert list(at.target_speeds) == env.config["action"].get("target_speeds", [20, 25, 30])
+    available = env.get_available_actions()
+    assert 1 in available and set(available) <= set(range(5))
+    assert available == sorted(available, key=[1, 0, 2, 3, 4].index)
+
+
+def test_the_available_actions_follow_the_ego():
+    # merge-v0's ego starts on the right lane of two at 30 m/s, the top speed: it may go
+    # left, not right (the ramp is forbidden), and only slow down.
+    env = gym.make("rl_driving/merge-v0").unwrapped
+    env.reset(seed=0)
+    assert env.get_available_actions() == [1, 0, 4]

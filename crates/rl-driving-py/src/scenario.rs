@@ -141,6 +141,16 @@ impl ScenarioCore {
         self.env.action_labels()
     }
 
+    /// The actions that change something in the current state.
+    fn available_actions(&self) -> Vec<usize> {
+        self.env.get_available_actions()
+    }
+
+    /// The ego's discrete target speeds.
+    fn target_speeds(&self) -> Vec<f64> {
+        self.env.target_speeds().to_vec()
+    }
+
     /// Simulated seconds since the reset.
     fn time(&self) -> f64 {
         self.env.time()

@@ -193,6 +193,14 @@ impl AnyScenarioEnv {
             .map(|m| m.label())
             .collect()
     }
+    /// The actions that change something now (`get_available_actions`).
+    pub fn get_available_actions(&self) -> Vec<usize> {
+        each!(self, e => e.get_available_actions())
+    }
+    /// The ego's discrete target speeds \[m/s\].
+    pub fn target_speeds(&self) -> &[f64] {
+        each!(self, e => &e.ego().target_speeds)
+    }
     /// A new episode; `Some(seed)` reseeds.
     pub fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
         each!(self, e => e.reset(seed))

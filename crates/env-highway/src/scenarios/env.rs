@@ -12,6 +12,7 @@ use serde_json::Value;
 use crate::config::{Feature, ObservationConfig, ScenarioConfig, ScenarioKeys};
 use crate::env::action_table;
 use crate::error::Result;
+use crate::geometry::Lanes;
 use crate::observation;
 use crate::vehicle::MetaAction;
 use crate::world::{NetVehicle, World};
@@ -259,6 +260,32 @@ impl<S: Scenario> ScenarioEnv<S> {
     /// The meta-action of an action index.
     pub fn meta_action(&self, action: usize) -> Option<MetaAction> {
         self.actions.get(action).copied()
+    }
+
+    /// The actions that change something now (`DiscreteMetaAction.get_available_actions`):
+    /// IDLE, a lane change to a reachable side lane of the ego's road, FASTER below the top
+    /// speed index, SLOWER above the lowest; in the reference's order.
+    pub fn get_available_actions(&self) -> Vec<usize> {
+        let v = self.ego();
+        let net = &self.world.network;
+        let index = |a: MetaAction| self.actions.iter().position(|&m| m == a);
+        let mut out: Vec<usize> = index(MetaAction::Idle).into_iter().collect();
+        for lane in net.side_lanes(v.lane_index) {
+            let reachable = net.lane_at(lane).is_reachable_from(v.position);
+            if lane.id < v.lane_index.id && reachable {
+                out.extend(index(MetaAction::LaneLeft));
+            }
+            if lane.id > v.lane_index.id && reachable {
+                out.extend(index(MetaAction::LaneRight));
+            }
+        }
+        if v.speed_index + 1 < v.target_speeds.len() {
+            out.extend(index(MetaAction::Faster));
+        }
+        if v.speed_index > 0 {
+            out.extend(index(MetaAction::Slower));
+        }
+        out
     }
 
     /// The observation of the current state.
