@@ -7,9 +7,10 @@
 //! highway-env's other scenarios stand on [`lanes`] (every lane kind they build) and
 //! [`network`] (its road network of named nodes), replayed against the reference by
 //! [`network_golden`]; [`world`] is the road with its vehicles and [`objects`] on such a
-//! network, and [`scenarios`] has their roads and envs (merge-v0 and merge-v1 so far, in
-//! [`scenarios::env::ScenarioEnv`]). [`geometry`]'s traits let one vehicle model drive
-//! both kinds of road.
+//! network, and [`scenarios`] has their roads and envs (merge, merge-generic, roundabout,
+//! roundabout-generic, exit, two-way and u-turn, in [`scenarios::env::ScenarioEnv`], and
+//! by id in [`scenarios::any::AnyScenarioEnv`]). [`geometry`]'s traits let one vehicle
+//! model drive both kinds of road.
 //!
 //! The code follows the reference's split, each module built on those before it:
 //! [`road`] (lanes, network), [`vehicle`] (kinematics and controllers), [`behavior`]

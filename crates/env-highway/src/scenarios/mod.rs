@@ -1,9 +1,9 @@
 //! highway-env's other discrete-action scenarios, each in a file of its own as the
 //! reference has them (`envs/*.py`). Each file's `road` builds the network its env's
 //! `_make_road` builds, lane for lane and in the same order, checked against the networks
-//! recorded in `data/golden/road_network.json`. [`env`] is the env of a scenario; merge's
-//! file has its traffic, rewards and ends too ([`merge::Merge`]: merge-v0 and merge-v1),
-//! replayed against recorded episodes by [`golden`]. The others' follow.
+//! recorded in `data/golden/road_network.json`, and its scenarios' keys, scenes, rewards
+//! and ends. [`env`] is the env of a scenario, [`any`] the env of an id, and [`golden`]
+//! replays recorded highway-env episodes of every id.
 
 pub mod any;
 pub mod env;
