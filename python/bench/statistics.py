@@ -1,0 +1,88 @@
+"""Episode statistics of highway-env's scenarios: rl_driving against highway-env 1.12.1.
+
+For each id and policy (``random``: uniform actions from ``numpy.random.default_rng``;
+``idle``: always IDLE), ``--episodes`` fresh episodes of each env from seeds 0, 1, ...:
+mean and standard deviation of the return and of the length, and the crash rate, with the
+z-score of each difference (Welch's for the means, the pooled two-proportion test for the
+crash rates). Both envs draw their scenes from their own generators: the same
+distributions, other numbers.
+
+Run: ``python python/bench/statistics.py --ids merge-v0,roundabout-v0 [--episodes 1000]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import gymnasium as gym
+import highway_env  # noqa: F401  (registers the reference's ids)
+import numpy as np
+
+import rl_driving  # noqa: F401  (registers ours)
+
+
+def episodes(env_id: str, policy: str, n: int) -> dict[str, list[float]]:
+    env = gym.make(env_id)
+    rng = np.random.default_rng(12345)
+    out: dict[str, list[float]] = {"return": [], "length": [], "crashed": []}
+    for seed in range(n):
+        env.reset(seed=seed)
+        total, length, crashed, done = 0.0, 0, False, False
+        while not done:
+            action = int(rng.integers(5)) if policy == "random" else 1
+            _, reward, terminated, truncated, info = env.step(action)
+            total, length = total + float(reward), length + 1
+            crashed = crashed or bool(info["crashed"])
+            done = terminated or truncated or length >= 1000
+        out["return"].append(total)
+        out["length"].append(float(length))
+        out["crashed"].append(float(crashed))
+    env.close()
+    return out
+
+
+def welch(a: list[float], b: list[float]) -> float:
+    va, vb = np.var(a, ddof=1) / len(a), np.var(b, ddof=1) / len(b)
+    if va + vb == 0:
+        return 0.0 if np.mean(a) == np.mean(b) else math.inf
+    return float((np.mean(a) - np.mean(b)) / math.sqrt(va + vb))
+
+
+def proportions(a: list[float], b: list[float]) -> float:
+    pa, pb = np.mean(a), np.mean(b)
+    p = (sum(a) + sum(b)) / (len(a) + len(b))
+    se = math.sqrt(p * (1 - p) * (1 / len(a) + 1 / len(b)))
+    return 0.0 if se == 0 else float((pa - pb) / se)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ids", required=True)
+    parser.add_argument("--policies", default="random,idle")
+    parser.add_argument("--episodes", type=int, default=1000)
+    args = parser.parse_args()
+    for env_id in args.ids.split(","):
+        for policy in args.policies.split(","):
+            ours = episodes(f"rl_driving/{env_id}", policy, args.episodes)
+            theirs = episodes(env_id, policy, args.episodes)
+            row = {"id": env_id, "policy": policy, "episodes": args.episodes}
+            for key in ("return", "length"):
+                row[key] = [
+                    round(float(np.mean(ours[key])), 4),
+                    round(float(np.std(ours[key], ddof=1)), 4),
+                    round(float(np.mean(theirs[key])), 4),
+                    round(float(np.std(theirs[key], ddof=1)), 4),
+                    round(welch(ours[key], theirs[key]), 2),
+                ]
+            row["crash_rate"] = [
+                round(float(np.mean(ours["crashed"])), 4),
+                round(float(np.mean(theirs["crashed"])), 4),
+                round(proportions(ours["crashed"], theirs["crashed"]), 2),
+            ]
+            print(json.dumps(row), flush=True)
+
+
+if __name__ == "__main__":
+    main()
