@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import copy
 import json
-import os
 from typing import Any
 
 import numpy as np
@@ -18,15 +17,8 @@ from gymnasium import spaces
 from rl_driving import _native
 from rl_driving._copy import Copyable
 from rl_driving._json import dumps
+from rl_driving.highway import _box, load_scene
 from rl_driving.views import ActionTypeView
-
-
-def _box(parts: tuple[Any, Any, list[int], str]) -> spaces.Box:
-    low, high, shape, dtype = parts
-    dtype = np.dtype(dtype)
-    return spaces.Box(
-        low=low.astype(dtype), high=high.astype(dtype), shape=tuple(shape), dtype=dtype
-    )
 
 
 class ScenarioEnv(Copyable):
@@ -103,7 +95,7 @@ class ScenarioEnv(Copyable):
             self.configure(config)
         self._sync_config()
         if scene is not None:
-            obs = self._core.reset_to_scene(dumps(load_scenario_scene(scene)))
+            obs = self._core.reset_to_scene(dumps(load_scene(scene)))
             self._adopt_config()
         else:
             if seed is None and not self._seeded:
@@ -142,18 +134,6 @@ class ScenarioEnv(Copyable):
     def get_available_actions(self) -> list[int]:
         """The actions that change something in the current state (highway-env's method)."""
         return self._core.available_actions()
-
-
-def load_scenario_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict[str, Any]:
-    """A recorded scenario scene: a path to a JSON file or an already loaded dict."""
-    if isinstance(source, dict):
-        scene = source
-    else:
-        with open(source, encoding="utf-8") as f:
-            scene = json.load(f)
-    if not isinstance(scene, dict) or not isinstance(scene.get("vehicles"), list):
-        raise ValueError("a scene is a JSON object with `vehicles`, the list of its vehicles")
-    return scene
 
 
 class ExitEnv(ScenarioEnv):
