@@ -39,6 +39,17 @@ pub trait Lanes {
     fn lane_at(&self, index: Self::Index) -> &Self::Lane;
     /// The lane closest to a position and heading (`get_closest_lane_index`).
     fn closest_lane(&self, position: [f64; 2], heading: f64) -> Self::Index;
+    /// [`Lanes::closest_lane`] for a vehicle that was on `current`: the same lane, found
+    /// sooner where the road can use the hint.
+    fn closest_lane_from(
+        &self,
+        current: Self::Index,
+        position: [f64; 2],
+        heading: f64,
+    ) -> Self::Index {
+        let _ = current;
+        self.closest_lane(position, heading)
+    }
     /// The lane to follow after `current` (`next_lane`), following and consuming `route`.
     fn lane_after(
         &self,

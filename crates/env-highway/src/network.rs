@@ -64,6 +64,8 @@ pub const MAX_SEARCH: usize = 1 << 20;
 struct Road {
     to: NodeId,
     lanes: Vec<Lane>,
+    /// Each lane's [`Lane::bounds`].
+    bounds: Vec<Option<[f64; 4]>>,
 }
 
 /// A graph of named nodes with lanes between them (`RoadNetwork`).
@@ -76,6 +78,8 @@ pub struct RoadNetwork {
     /// The nodes with roads leaving them, in the order their first road was added (the
     /// reference's `graph` keys).
     origins: Vec<NodeId>,
+    /// Per node, the nodes with a road arriving at it, in the order of `origins`.
+    incoming: Vec<Vec<NodeId>>,
     lane_count: usize,
     /// Every lane's bounds in the reference's order, for the closest-lane search; built on
     /// the first search after a lane is added.
@@ -141,6 +145,7 @@ impl RoadNetwork {
         }
         self.names.push(name.to_string());
         self.roads.push(Vec::new());
+        self.incoming.push(Vec::new());
         Ok(NodeId(self.names.len() as u32 - 1))
     }
 
@@ -163,10 +168,16 @@ impl RoadNetwork {
                 roads.push(Road {
                     to,
                     lanes: Vec::new(),
+                    bounds: Vec::new(),
                 });
+                let rank = |n: &NodeId| self.origins.iter().position(|o| o == n);
+                let arriving = &mut self.incoming[to.0 as usize];
+                let at = arriving.partition_point(|n| rank(n) < rank(&from));
+                arriving.insert(at, from);
                 roads.last_mut().expect("just pushed")
             }
         };
+        road.bounds.push(lane.bounds());
         road.lanes.push(lane);
         self.lane_count += 1;
         self.bounds = BoundsCache::default();
@@ -181,6 +192,13 @@ impl RoadNetwork {
     /// `graph` keys).
     pub fn origins(&self) -> &[NodeId] {
         &self.origins
+    }
+
+    /// The nodes with a road arriving at `node`, in the order of [`RoadNetwork::origins`].
+    pub fn incoming(&self, node: NodeId) -> &[NodeId] {
+        self.incoming
+            .get(node.0 as usize)
+            .map_or(&[], Vec::as_slice)
     }
 
     /// Whether roads leave `node` (the reference's `node in graph`).
@@ -205,6 +223,15 @@ impl RoadNetwork {
             .get(from.0 as usize)
             .and_then(|roads| roads.iter().find(|r| r.to == to))
             .map_or(&[], |r| &r.lanes)
+    }
+
+    /// The lane of an index and its [`Lane::bounds`]; the index must be the network's.
+    pub fn lane_with_bounds(&self, index: LaneId) -> (&Lane, Option<[f64; 4]>) {
+        let road = self.roads[index.from.0 as usize]
+            .iter()
+            .find(|r| r.to == index.to)
+            .expect("a lane index of this network");
+        (&road.lanes[index.id], road.bounds[index.id])
     }
 
     /// The lane of an index (`get_lane`), or why there is none.
@@ -290,11 +317,7 @@ impl RoadNetwork {
         if !finite {
             return self.closest_lane_scan(position, heading);
         }
-        let index = self.bounds.0.get_or_init(|| {
-            self.lanes_with_ids()
-                .map(|(id, lane)| (id, lane.bounds()))
-                .collect()
-        });
+        let index = self.bounds_index();
         // Squared distances to the boxes: the comparisons need no square root.
         let lower = |b: &Option<[f64; 4]>| {
             b.as_ref()
@@ -308,20 +331,68 @@ impl RoadNetwork {
             }
         }
         let nearest = nearest?;
+        let reach = self
+            .lane_at(nearest.0)
+            .distance_with_heading(position, heading, 1.0);
+        self.closest_within(index, position, heading, reach)
+            .unwrap_or_else(|| self.closest_lane_scan(position, heading))
+    }
+
+    /// [`RoadNetwork::closest_lane_index`] measuring `hint` first (the lane a vehicle was
+    /// on a frame ago is nearly always the answer, and its distance bounds the search as
+    /// tightly as any): the same lane.
+    pub fn closest_lane_index_from(
+        &self,
+        hint: LaneId,
+        position: [f64; 2],
+        heading: Option<f64>,
+    ) -> Option<LaneId> {
+        let finite = position
+            .iter()
+            .all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE)
+            && heading.is_none_or(f64::is_finite);
+        let Some(lane) = self.lane(hint).ok().filter(|_| finite) else {
+            return self.closest_lane_index(position, heading);
+        };
+        let reach = lane.distance_with_heading(position, heading, 1.0);
+        let index = self.bounds_index();
+        self.closest_within(index, position, heading, reach)
+            .unwrap_or_else(|| self.closest_lane_index(position, heading))
+    }
+
+    fn bounds_index(&self) -> &[(LaneId, Option<[f64; 4]>)] {
+        self.bounds.0.get_or_init(|| {
+            self.lanes_with_ids()
+                .map(|(id, _)| (id, self.lane_with_bounds(id).1))
+                .collect()
+        })
+    }
+
+    /// The first closest lane among those whose boxes are no farther than `reach`, some
+    /// lane's distance (with a margin for rounding); `None` when `reach` is not finite.
+    fn closest_within(
+        &self,
+        index: &[(LaneId, Option<[f64; 4]>)],
+        position: [f64; 2],
+        heading: Option<f64>,
+        reach: f64,
+    ) -> Option<Option<LaneId>> {
         let measure = |id: LaneId| {
             self.lane_at(id)
                 .distance_with_heading(position, heading, 1.0)
         };
-        let reach = measure(nearest.0);
         let margin = 1e-6 + 1e-9 * (reach.abs() + position[0].abs() + position[1].abs());
         let limit = reach + margin;
         if !limit.is_finite() {
-            return self.closest_lane_scan(position, heading);
+            return None;
         }
         let limit = limit * limit;
         let mut best: Option<(LaneId, f64)> = None;
         for (id, b) in index {
-            if lower(b) > limit {
+            let lower = b
+                .as_ref()
+                .map_or(f64::NEG_INFINITY, |b| box_distance_squared(position, b));
+            if lower > limit {
                 continue;
             }
             let d = measure(*id);
@@ -333,7 +404,7 @@ impl RoadNetwork {
                 best = Some((*id, d));
             }
         }
-        best.map(|(index, _)| index)
+        Some(best.map(|(index, _)| index))
     }
 
     /// [`RoadNetwork::closest_lane_index`] measuring every lane, as the reference does.
@@ -661,6 +732,10 @@ impl Lanes for RoadNetwork {
         self.closest_lane_index(position, Some(heading))
             .expect("a network vehicles drive on has lanes")
     }
+    fn closest_lane_from(&self, current: LaneId, position: [f64; 2], heading: f64) -> LaneId {
+        self.closest_lane_index_from(current, position, Some(heading))
+            .expect("a network vehicles drive on has lanes")
+    }
     /// A route step naming a road the network does not have is a route the network did
     /// not plan; the lane is kept, where the reference raises.
     fn lane_after(
@@ -828,7 +903,7 @@ mod tests {
     }
 
     #[test]
-    fn the_pruned_closest_lane_search_finds_what_a_scan_of_every_lane_finds() {
+    fn the_pruned_and_hinted_closest_lane_searches_find_what_a_scan_of_every_lane_finds() {
         use crate::scenarios::{exit, merge, roundabout, two_way, u_turn};
         use rl_core::rand::RngExt;
         let networks = [
@@ -862,12 +937,22 @@ mod tests {
                         rng.random_range(-300.0..300.0),
                     ]
                 };
+                let hint = lanes[rng.random_range(0..lanes.len())];
                 for heading in [None, Some(0.0), Some(rng.random_range(-4.0..4.0))] {
+                    let scan = net.closest_lane_scan(p, heading);
                     assert_eq!(
                         net.closest_lane_index(p, heading),
-                        net.closest_lane_scan(p, heading),
+                        scan,
                         "{p:?} {heading:?}"
                     );
+                    // From any lane, and from the answer itself (a vehicle's usual hint).
+                    for hint in [hint, scan.unwrap()] {
+                        assert_eq!(
+                            net.closest_lane_index_from(hint, p, heading),
+                            scan,
+                            "{p:?} {heading:?} from {hint:?}"
+                        );
+                    }
                     checked += 1;
                 }
             }
@@ -876,9 +961,40 @@ mod tests {
                     net.closest_lane_index(p, Some(0.1)),
                     net.closest_lane_scan(p, Some(0.1))
                 );
+                assert_eq!(
+                    net.closest_lane_index_from(lanes[0], p, Some(0.1)),
+                    net.closest_lane_scan(p, Some(0.1))
+                );
             }
         }
         assert!(checked >= 50_000);
+    }
+
+    #[test]
+    fn the_roads_arriving_at_a_node_are_listed_in_the_order_of_the_origins() {
+        use crate::scenarios::{roundabout, u_turn};
+        let mut crossed = RoadNetwork::new();
+        let lane = || Lane::straight([0.0, 0.0], [10.0, 0.0], Default::default());
+        // "b" becomes an origin after "a", but its road to "z" is added first.
+        for (from, to) in [("a", "x"), ("b", "z"), ("a", "z"), ("c", "z"), ("b", "x")] {
+            crossed.add_lane(from, to, lane()).unwrap();
+        }
+        for net in [
+            crossed,
+            roundabout::road().unwrap(),
+            u_turn::road(u_turn::LENGTH).unwrap(),
+        ] {
+            for k in 0..net.node_names().len() {
+                let node = NodeId(k as u32);
+                let expected: Vec<NodeId> = net
+                    .origins()
+                    .iter()
+                    .copied()
+                    .filter(|&o| !net.lanes(o, node).is_empty())
+                    .collect();
+                assert_eq!(net.incoming(node), expected, "{}", net.name(node));
+            }
+        }
     }
 
     #[test]

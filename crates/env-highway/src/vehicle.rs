@@ -357,7 +357,7 @@ impl<N: Lanes> Vehicle<N> {
         let sin_beta = if beta == 0.0 { beta } else { beta.sin() };
         self.heading += self.speed * sin_beta / (LENGTH / 2.0) * dt;
         self.speed += self.action.acceleration * dt;
-        self.lane_index = network.closest_lane(self.position, self.heading);
+        self.lane_index = network.closest_lane_from(self.lane_index, self.position, self.heading);
         self.refresh_direction();
     }
 

@@ -8,6 +8,8 @@
 //! them in road order as the reference does; highway-v0's many vehicles have the indexed
 //! road of `traffic`.
 
+use smallvec::SmallVec;
+
 use crate::behavior::{
     ACC_MAX, LANE_CHANGE_DELAY, LANE_CHANGE_MAX_BRAKING_IMPOSED, LANE_CHANGE_MIN_ACC_GAIN,
     POLITENESS, acceleration, accelerations, desired_gap, do_every,
@@ -25,6 +27,10 @@ pub type NetVehicle = Vehicle<RoadNetwork>;
 /// Lateral margin beyond a lane's half-width within which a vehicle or object counts as on
 /// the lane for the neighbour search \[m\] (`Road.neighbour_vehicles`: `on_lane(..., margin=1)`).
 const NEIGHBOUR_LANE_MARGIN: f64 = 1.0;
+
+/// The lanes of a neighbour search with their longitudinal offsets: on the stack for
+/// the few that a lane and its connections make.
+type SearchLanes<'a> = SmallVec<[(&'a Lane, f64); 6]>;
 
 /// A vehicle or an object of the world, by its place in its list.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,10 +96,11 @@ impl World {
     /// longitudinal coordinate into `lane`'s: the lane itself, then with connected lanes the
     /// lane of the same id (or the first) on each road leaving its end and on each road
     /// arriving at its start, in the reference's order.
-    fn search_lanes(&self, lane: LaneId) -> Vec<(&Lane, f64)> {
+    fn search_lanes(&self, lane: LaneId) -> SearchLanes<'_> {
         let net = &self.network;
         let own = net.lane_at(lane);
-        let mut out = vec![(own, 0.0)];
+        let mut out = SearchLanes::new();
+        out.push((own, 0.0));
         if self.connected_lanes {
             let pick = |lanes: &'_ [Lane]| -> Option<usize> {
                 if lane.id < lanes.len() {
@@ -110,7 +117,7 @@ impl World {
                     out.push((&lanes[k], own.length()));
                 }
             }
-            for &origin in net.origins() {
+            for &origin in net.incoming(lane.from) {
                 let lanes = net.lanes(origin, lane.from);
                 if let Some(k) = pick(lanes) {
                     out.push((&lanes[k], -lanes[k].length()));
