@@ -14,6 +14,7 @@ use runner::highway::{self, metrics::HighwayMetrics, output::common_measures_tab
 use runner::narrate::{Narrator, say};
 use runner::planner::{self, PlannerMetrics};
 use runner::report::{Check, Summary, create_run_dir, write_atomic, write_json};
+use runner::scenarios::{self, ScenariosMetrics};
 use runner::taxi::{self, TaxiMetrics};
 
 /// Options of `reproduce all`: the parent folder of the runs and the shared settings.
@@ -50,6 +51,8 @@ pub enum Part {
     HighwayBest(Box<Summary<HighwayMetrics>>),
     /// `reproduce highway-planner`.
     HighwayPlanner(Summary<PlannerMetrics>),
+    /// `reproduce scenarios`.
+    Scenarios(Box<Summary<ScenariosMetrics>>),
 }
 
 /// The names of the study's three highway runs, in the order of its Table 3.1 (the
@@ -67,6 +70,7 @@ impl Part {
             Part::Highway(_) => "highway",
             Part::HighwayBest(_) => "highway-best",
             Part::HighwayPlanner(_) => "highway-planner",
+            Part::Scenarios(_) => "scenarios",
         }
     }
 
@@ -78,6 +82,7 @@ impl Part {
             Part::Highway(s) => s.to_value(),
             Part::HighwayBest(s) => s.to_value(),
             Part::HighwayPlanner(s) => s.to_value(),
+            Part::Scenarios(s) => s.to_value(),
         }
     }
 
@@ -92,6 +97,7 @@ impl Part {
             Part::Highway(s) => &s.checks,
             Part::HighwayBest(s) => &s.checks,
             Part::HighwayPlanner(s) => &s.checks,
+            Part::Scenarios(s) => &s.checks,
         }
     }
 
@@ -102,6 +108,7 @@ impl Part {
             Part::Highway(s) => s.wall_seconds,
             Part::HighwayBest(s) => s.wall_seconds,
             Part::HighwayPlanner(s) => s.wall_seconds,
+            Part::Scenarios(s) => s.wall_seconds,
         }
     }
 
@@ -121,13 +128,13 @@ impl Part {
                 .join(" / "),
             Part::HighwayBest(s) => format!("{:.0}", s.metrics.train_steps_per_second),
             // It trains nothing.
-            Part::HighwayPlanner(_) => "-".into(),
+            Part::HighwayPlanner(_) | Part::Scenarios(_) => "-".into(),
         }
     }
 }
 
-/// Runs taxi, cartpole, the three highway runs, highway-best and highway-planner, and
-/// writes the report.
+/// Runs taxi, cartpole, the three highway runs, highway-best, highway-planner and the
+/// scenarios, and writes the report.
 pub fn run(args: &AllArgs, narrator: &dyn Narrator) -> Result<Summary<BTreeMap<String, Value>>> {
     let started = Instant::now();
     let highway_args = |name: &str| highway::HighwayOptions {
@@ -182,6 +189,14 @@ pub fn run(args: &AllArgs, narrator: &dyn Narrator) -> Result<Summary<BTreeMap<S
         },
         narrator,
     )?));
+    say!(narrator);
+    done.push(Part::Scenarios(Box::new(scenarios::run(
+        &scenarios::ScenariosOptions {
+            seed: args.seed,
+            ..scenarios::ScenariosOptions::new(args.out.join("scenarios"))
+        },
+        narrator,
+    )?)));
 
     let wall_seconds = started.elapsed().as_secs_f64();
     let report = render(&args.out, &done, wall_seconds);
@@ -444,6 +459,11 @@ fn render_planner(r: &mut String, m: &PlannerMetrics) {
     r.push_str(&planner::table(m));
 }
 
+fn render_scenarios(r: &mut String, m: &ScenariosMetrics) {
+    r.push_str("highway-env's other scenarios, beyond the study: uniform random actions, always IDLE and the planner on copies of each env (which carry its generator, so a plan sees the future the env will draw).\n\n");
+    r.push_str(&scenarios::table(m));
+}
+
 fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
     let mut r = String::new();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -487,6 +507,7 @@ fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
             Part::Highway(s) => render_highway(&mut r, &s.metrics),
             Part::HighwayBest(s) => render_best(&mut r, &s.metrics, planner),
             Part::HighwayPlanner(s) => render_planner(&mut r, &s.metrics),
+            Part::Scenarios(s) => render_scenarios(&mut r, &s.metrics),
         }
         r.push('\n');
         checks(&mut r, part.checks());

@@ -14,6 +14,7 @@ use runner::{
     evaluate::{EnvId, EvalPolicy, EvaluateOptions, FixedPolicy},
     highway::{DEFAULT_CHECKPOINT_EVERY, HighwayOptions, runs::ShieldTraining},
     planner::{DEFAULT_BUDGETS, PlannerOptions},
+    scenarios::ScenariosOptions,
 };
 
 /// Options of `reproduce taxi`.
@@ -189,6 +190,41 @@ impl PlannerArgs {
             seed: self.seed,
             episodes: self.episodes,
             budgets: self.budgets.clone(),
+        }
+    }
+}
+
+/// Options of `reproduce scenarios`.
+#[cfg(feature = "full")]
+#[derive(Debug, Clone, clap::Args)]
+pub struct ScenariosArgs {
+    /// The run folder.
+    #[arg(long, default_value = "results/scenarios")]
+    pub out: PathBuf,
+    /// Seed of the run: the episodes start at its evaluation seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Episodes per id and policy.
+    #[arg(long, default_value_t = runner::scenarios::DEFAULT_EPISODES)]
+    pub episodes: u64,
+    /// The planner's budget in env steps per decision (5 to 1,000,000).
+    #[arg(long, default_value_t = runner::scenarios::DEFAULT_BUDGET)]
+    pub budget: usize,
+    /// The scenario ids to play, comma-separated; every one by default.
+    #[arg(long, value_delimiter = ',')]
+    pub ids: Vec<String>,
+}
+
+#[cfg(feature = "full")]
+impl ScenariosArgs {
+    /// The run's options.
+    pub fn options(&self) -> ScenariosOptions {
+        ScenariosOptions {
+            out: self.out.clone(),
+            seed: self.seed,
+            episodes: self.episodes,
+            budget: self.budget,
+            ids: self.ids.clone(),
         }
     }
 }

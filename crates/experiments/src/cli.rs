@@ -15,13 +15,13 @@ use crate::all;
 use crate::all::AllArgs;
 use crate::args::TaxiArgs;
 #[cfg(feature = "full")]
-use crate::args::{CartPoleArgs, EvaluateArgs, HighwayArgs, PlannerArgs};
+use crate::args::{CartPoleArgs, EvaluateArgs, HighwayArgs, PlannerArgs, ScenariosArgs};
 #[cfg(feature = "full")]
 use runner::highway;
 use runner::narrate::Narrator;
 use runner::taxi;
 #[cfg(feature = "full")]
-use runner::{cartpole, evaluate, golden, planner, report};
+use runner::{cartpole, evaluate, golden, planner, report, scenarios};
 
 /// `cargo xtask <task>`.
 #[derive(Parser, Debug)]
@@ -93,6 +93,9 @@ pub enum Experiment {
     /// A tree-search planner on copies of highway-v0 at several budgets: the reference of exact prediction.
     #[cfg(feature = "full")]
     HighwayPlanner(PlannerArgs),
+    /// Random, always IDLE and the planner on each of highway-env's other scenarios (merge, roundabout, exit, two-way, u-turn).
+    #[cfg(feature = "full")]
+    Scenarios(ScenariosArgs),
 }
 
 impl Experiment {
@@ -121,6 +124,8 @@ impl Experiment {
             Experiment::HighwayBest(args) => single("highway-best", args),
             #[cfg(feature = "full")]
             Experiment::HighwayPlanner(args) => Ok(planner::run(&args.options(), narrator)?.passed),
+            #[cfg(feature = "full")]
+            Experiment::Scenarios(args) => Ok(scenarios::run(&args.options(), narrator)?.passed),
         }
     }
 }

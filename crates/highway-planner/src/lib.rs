@@ -1,6 +1,7 @@
-//! A planner for the highway environment: a budgeted tree search over action
-//! sequences on copies of [`env_highway::HighwayEnv`], the reference of what exact
-//! prediction of the simulator allows a driver to score.
+//! A planner for the highway environment and highway-env's other scenarios: a budgeted
+//! tree search over action sequences on copies of [`env_highway::HighwayEnv`] or of a
+//! scenario env (any [`Plannable`]), the reference of what exact prediction of the
+//! simulator allows a driver to score.
 //!
 //! # What it knows
 //! Once a scene is drawn its dynamics are deterministic, so a copy of the env
@@ -102,4 +103,4 @@ pub use config::{
     SHORT_CHECK,
 };
 pub use error::{Error, Result};
-pub use planner::{Plan, Planner, PlannerStats, steps_left};
+pub use planner::{Plan, Plannable, Planner, PlannerStats, UNLIMITED_STEPS, steps_left};

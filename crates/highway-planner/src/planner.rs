@@ -4,8 +4,9 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use env_highway::scenarios::any::AnyScenarioEnv;
 use env_highway::{HighwayEnv, MetaAction};
-use rl_core::{Env, EnvPolicy, Rng};
+use rl_core::{Env, EnvPolicy, Rng, TimeLimit};
 
 use crate::config::{Expansion, PlannerConfig};
 use crate::error::Result;
@@ -65,8 +66,78 @@ impl PlannerStats {
     }
 }
 
-/// A planner for [`HighwayEnv`]: searches action sequences on copies of the env and
-/// takes the first action of the best one (see the crate docs).
+/// What the planner needs of an env: copies that predict its future exactly (their
+/// generator included, so a copy draws what the env will draw), the actions worth trying
+/// and the time left.
+pub trait Plannable: Env<Obs = Vec<f32>, Action = usize> + Clone {
+    /// Policy steps left before the episode's time limit; [`UNLIMITED_STEPS`] where it
+    /// has none (or it is farther).
+    fn steps_left(&self) -> usize;
+    /// The actions that change something now, in the env's order.
+    fn available_actions(&self) -> Vec<usize>;
+    /// The action index of a meta-action, if the env has it.
+    fn meta_index(&self, meta: MetaAction) -> Option<usize>;
+    /// Whether the episode just terminated is lost (the crash penalty applies): a crash,
+    /// not a goal reached.
+    fn lost(&self) -> bool;
+}
+
+/// The steps the planner counts on in an episode without a time limit (merge's).
+pub const UNLIMITED_STEPS: usize = 1_000;
+
+impl Plannable for HighwayEnv {
+    fn steps_left(&self) -> usize {
+        steps_left(self)
+    }
+    fn available_actions(&self) -> Vec<usize> {
+        self.get_available_actions()
+    }
+    fn meta_index(&self, meta: MetaAction) -> Option<usize> {
+        self.action_index(meta)
+    }
+    /// highway-v0 ends only in a crash (or off the road, where asked): every end is lost.
+    fn lost(&self) -> bool {
+        true
+    }
+}
+
+impl Plannable for AnyScenarioEnv {
+    fn steps_left(&self) -> usize {
+        AnyScenarioEnv::steps_left(self, UNLIMITED_STEPS).unwrap_or(UNLIMITED_STEPS)
+    }
+    fn available_actions(&self) -> Vec<usize> {
+        self.get_available_actions()
+    }
+    fn meta_index(&self, meta: MetaAction) -> Option<usize> {
+        self.action_index(meta)
+    }
+    /// merge and exit also end at their goal: only a crash is lost.
+    fn lost(&self) -> bool {
+        self.info().crashed
+    }
+}
+
+/// An env under a step cap: its own limit or the cap's, whichever comes first.
+impl<E: Plannable> Plannable for TimeLimit<E> {
+    fn steps_left(&self) -> usize {
+        let capped = self
+            .max_episode_steps()
+            .saturating_sub(self.elapsed_steps());
+        self.inner().steps_left().min(capped)
+    }
+    fn available_actions(&self) -> Vec<usize> {
+        self.inner().available_actions()
+    }
+    fn meta_index(&self, meta: MetaAction) -> Option<usize> {
+        self.inner().meta_index(meta)
+    }
+    fn lost(&self) -> bool {
+        self.inner().lost()
+    }
+}
+
+/// A planner for [`HighwayEnv`] and the scenario envs: searches action sequences on
+/// copies of the env and takes the first action of the best one (see the crate docs).
 #[derive(Debug, Clone)]
 pub struct Planner {
     config: PlannerConfig,
@@ -75,9 +146,9 @@ pub struct Planner {
 
 /// One node of the search tree: the scene after its action sequence.
 #[derive(Debug)]
-struct Node {
+struct Node<E> {
     /// The scene, kept until the node is expanded.
-    env: Option<HighwayEnv>,
+    env: Option<E>,
     /// The index among the root's children of the first action of its sequence.
     branch: usize,
     /// The parent's index (the root's own is 0).
@@ -154,7 +225,7 @@ impl Planner {
     }
 
     /// The action to take in `env`'s current scene, recorded in the statistics.
-    pub fn act(&mut self, env: &HighwayEnv) -> usize {
+    pub fn act<E: Plannable>(&mut self, env: &E) -> usize {
         let plan = self.plan(env);
         let s = &mut self.stats;
         s.decisions += 1;
@@ -169,9 +240,9 @@ impl Planner {
     }
 
     /// The search from `env`'s current scene (the env is not touched); no statistics recorded.
-    pub fn plan(&self, env: &HighwayEnv) -> Plan {
+    pub fn plan<E: Plannable>(&self, env: &E) -> Plan {
         let c = &self.config;
-        let root_actions = env.get_available_actions();
+        let root_actions = env.available_actions();
         let mut search = Search {
             config: c,
             used: 0,
@@ -183,7 +254,7 @@ impl Planner {
                 depth: 0,
                 sum: 0.0,
                 estimate: 0.0,
-                steps_left: steps_left(env),
+                steps_left: env.steps_left(),
             }],
             frontier: BinaryHeap::new(),
             expansions: 0,
@@ -192,10 +263,7 @@ impl Planner {
         search.expand(0);
         while let Some(top) = search.frontier.peek() {
             let node = &search.nodes[top.node];
-            let children = node
-                .env
-                .as_ref()
-                .map_or(0, |e| e.get_available_actions().len());
+            let children = node.env.as_ref().map_or(0, |e| e.available_actions().len());
             if search.used + children * (1 + c.check_steps) > c.budget {
                 break;
             }
@@ -224,7 +292,7 @@ impl Planner {
                 Some((_, w)) if w >= v => acc,
                 _ => Some((a, v)),
             })
-            .map_or_else(|| env.action_index(MetaAction::Idle).unwrap_or(0), |b| b.0);
+            .map_or_else(|| env.meta_index(MetaAction::Idle).unwrap_or(0), |b| b.0);
         Plan {
             action,
             env_steps: search.used,
@@ -236,27 +304,29 @@ impl Planner {
 }
 
 /// The state of one decision's search.
-struct Search<'a> {
+struct Search<'a, E> {
     config: &'a PlannerConfig,
     /// Env steps taken so far.
     used: usize,
-    nodes: Vec<Node>,
+    nodes: Vec<Node<E>>,
     frontier: BinaryHeap<Frontier>,
     expansions: usize,
     /// Steps held back for the siblings still to be created in the current expansion.
     reserved: usize,
 }
 
-impl Search<'_> {
+impl<E: Plannable> Search<'_, E> {
     /// Whether one more env step fits the budget.
     fn can_step(&self) -> bool {
         self.used + self.reserved < self.config.budget
     }
 
-    /// Steps `env` by `action`, counted; an action the env refuses counts as a crash.
-    fn step(&mut self, env: &mut HighwayEnv, action: usize) -> (f64, bool, bool) {
+    /// Steps `env` by `action`, counted: the reward, whether the episode ended lost (a
+    /// crash; an action the env refuses counts as one), whether it ended otherwise.
+    fn step(&mut self, env: &mut E, action: usize) -> (f64, bool, bool) {
         self.used += 1;
         match env.step(action) {
+            Ok(s) if s.terminated && !env.lost() => (s.reward, false, true),
             Ok(s) => (s.reward, s.terminated, s.truncated),
             Err(_) => (0.0, true, false),
         }
@@ -276,7 +346,7 @@ impl Search<'_> {
         };
         let g = self.config.discount;
         let weight = g.powi(depth as i32);
-        let actions = env.get_available_actions();
+        let actions = env.available_actions();
         for (k, &action) in actions.iter().enumerate() {
             // The later siblings' own steps come before this child's safety checks.
             self.reserved = actions.len() - k - 1;
@@ -319,7 +389,7 @@ impl Search<'_> {
     /// The estimated discounted value from a node on, as seen from the node (its
     /// `reward` was the last step's): the reward held for the `left` remaining steps
     /// when a safety check survives, else the best check's rewards until its crash.
-    fn rest(&mut self, env: &HighwayEnv, reward: f64, left: usize) -> f64 {
+    fn rest(&mut self, env: &E, reward: f64, left: usize) -> f64 {
         let held = reward * geometric(self.config.discount, left);
         let steps = self.config.check_steps.min(left);
         if steps == 0 {
@@ -327,7 +397,7 @@ impl Search<'_> {
         }
         let mut best = f64::NEG_INFINITY;
         for meta in [MetaAction::Slower, MetaAction::Idle] {
-            let Some(action) = env.action_index(meta) else {
+            let Some(action) = env.meta_index(meta) else {
                 continue;
             };
             if !self.can_step() {
@@ -348,7 +418,7 @@ impl Search<'_> {
     /// Holds `action` for up to `steps` policy steps from `env` (as the budget allows):
     /// `None` when the ego does not crash, else the discounted rewards until the crash,
     /// less the crash penalty.
-    fn check(&mut self, env: &HighwayEnv, action: usize, steps: usize) -> Option<f64> {
+    fn check(&mut self, env: &E, action: usize, steps: usize) -> Option<f64> {
         let g = self.config.discount;
         let mut sim = env.clone();
         let mut value = 0.0;
@@ -372,8 +442,20 @@ impl Search<'_> {
 }
 
 /// A rollout plays the planner as any other policy; it reads the env, not the observation.
-impl EnvPolicy<HighwayEnv> for Planner {
-    fn act_in(&mut self, env: &HighwayEnv, _obs: &Vec<f32>, _rng: &mut Rng) -> usize {
-        self.act(env)
-    }
+/// (One impl per env: a generic one would overlap rl-core's impl for every `Policy`.)
+macro_rules! plays_in {
+    ($($env:ty),*) => {$(
+        impl EnvPolicy<$env> for Planner {
+            fn act_in(&mut self, env: &$env, _obs: &Vec<f32>, _rng: &mut Rng) -> usize {
+                self.act(env)
+            }
+        }
+    )*};
 }
+
+plays_in!(
+    HighwayEnv,
+    AnyScenarioEnv,
+    TimeLimit<HighwayEnv>,
+    TimeLimit<AnyScenarioEnv>
+);

@@ -128,3 +128,75 @@ fn bad_settings_are_refused_with_the_field_named() {
         "{err}"
     );
 }
+
+/// The scenario envs: their own time limits (or none), a goal that ends an episode
+/// without a crash, and the step cap of an evaluation.
+mod scenarios {
+    use env_highway::scenarios::any::AnyScenarioEnv;
+    use highway_planner::{Plannable, Planner, PlannerConfig, UNLIMITED_STEPS};
+    use rl_core::{Env, TimeLimit};
+
+    fn env(id: &str, seed: u64) -> AnyScenarioEnv {
+        AnyScenarioEnv::new(id, &serde_json::json!({}), seed).unwrap()
+    }
+
+    #[test]
+    fn each_scenario_s_time_left_is_its_own_limit_or_the_cap() {
+        // two-way: the registry's 15 steps; roundabout and u-turn: their durations at one
+        // decision a second; merge: none.
+        for (id, left) in [
+            ("two-way-v0", 15),
+            ("roundabout-v0", 11),
+            ("u-turn-v1", 10),
+            ("merge-v0", UNLIMITED_STEPS),
+        ] {
+            let mut e = env(id, 1);
+            assert_eq!(Plannable::steps_left(&e), left, "{id}");
+            e.step(1).unwrap();
+            let after = if left == UNLIMITED_STEPS {
+                left
+            } else {
+                left - 1
+            };
+            assert_eq!(Plannable::steps_left(&e), after, "{id}");
+            let mut capped = TimeLimit::new(env(id, 1), 4);
+            assert_eq!(capped.steps_left(), 4.min(left), "{id}");
+            capped.step(1).unwrap();
+            assert_eq!(capped.steps_left(), 3.min(left - 1), "{id}");
+        }
+    }
+
+    #[test]
+    fn the_planner_merges_where_always_idle_crashes() {
+        // merge-v0 from these seeds: IDLE runs into the merging traffic or the ramp's end.
+        let planner = Planner::new(PlannerConfig::with_budget(60)).unwrap();
+        for seed in [0, 1, 2] {
+            let mut idle = env("merge-v0", seed);
+            let idle_crashed = loop {
+                let s = idle.step(1).unwrap();
+                if s.terminated || s.truncated {
+                    break idle.info().crashed;
+                }
+            };
+            assert!(idle_crashed, "seed {seed}: IDLE did not crash");
+            let mut planned = TimeLimit::new(env("merge-v0", seed), 100);
+            let mut steps = 0;
+            let crashed = loop {
+                let plan = planner.plan(&planned);
+                assert!(planned.available_actions().contains(&plan.action));
+                assert!(plan.env_steps <= 60, "{plan:?}");
+                let s = planned.step(plan.action).unwrap();
+                steps += 1;
+                if s.terminated || s.truncated {
+                    break planned.inner().info().crashed;
+                }
+            };
+            assert!(
+                !crashed,
+                "seed {seed}: the planner crashed after {steps} steps"
+            );
+            // Passing the end of the road ends merge-v0 before the cap.
+            assert!(steps < 100, "seed {seed}");
+        }
+    }
+}

@@ -84,7 +84,7 @@ pub enum FixedPolicy {
     Idle,
     /// This sequence of action indices, the last one repeated; restarted every episode.
     Actions(Vec<usize>),
-    /// The tree-search planner of `highway-planner` on copies of the env (highway envs),
+    /// The tree-search planner of `highway-planner` on copies of the env (highway and scenario envs),
     /// with this budget of env steps per decision, or [`DEFAULT_PLANNER_BUDGET`].
     Planner(Option<usize>),
 }
@@ -128,7 +128,7 @@ impl std::str::FromStr for FixedPolicy {
                 let Some(list) = s.strip_prefix("actions:") else {
                     return Err(format!(
                         "unknown policy `{s}`: use random, idle, actions:A,B,C (action indices) \
-                         or planner[:BUDGET] (highway)"
+                         or planner[:BUDGET] (highway and the scenarios)"
                     ));
                 };
                 let actions = list
@@ -374,6 +374,31 @@ impl EnvPolicy<HighwayEnv> for Driver {
     }
 }
 
+/// What drives in a scenario in `evaluate`: a fixed policy or the planner.
+#[derive(Debug, Clone)]
+enum ScenarioDriver {
+    Fixed(Fixed<Discrete>),
+    Planner(Box<Planner>),
+}
+
+type CappedScenario = rl_core::TimeLimit<env_highway::scenarios::any::AnyScenarioEnv>;
+
+impl EnvPolicy<CappedScenario> for ScenarioDriver {
+    fn episode_start_in(&mut self, env: &CappedScenario) {
+        match self {
+            ScenarioDriver::Fixed(p) => EnvPolicy::<CappedScenario>::episode_start_in(p, env),
+            ScenarioDriver::Planner(p) => p.episode_start_in(env),
+        }
+    }
+
+    fn act_in(&mut self, env: &CappedScenario, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+        match self {
+            ScenarioDriver::Fixed(p) => p.act(obs, rng),
+            ScenarioDriver::Planner(p) => p.act_in(env, obs, rng),
+        }
+    }
+}
+
 impl Driver {
     /// The planner's mean env steps per decision, for the planner.
     fn planner_steps(&self) -> Option<f64> {
@@ -469,15 +494,26 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
                 &Value::Object(config),
                 args.seed,
             )?;
-            let labels = env.action_labels();
-            let idle = labels.iter().position(|l| *l == "IDLE");
+            let idle = env.action_index(env_highway::MetaAction::Idle);
             let n = env.action_count();
-            let mut policy = fixed(policy, Discrete::new(n), n, idle, env_name)?;
+            let mut driver = match policy {
+                FixedPolicy::Planner(budget) => {
+                    let budget = budget.unwrap_or(DEFAULT_PLANNER_BUDGET);
+                    ScenarioDriver::Planner(Box::new(Planner::new(PlannerConfig::with_budget(
+                        budget,
+                    ))?))
+                }
+                p => ScenarioDriver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?),
+            };
             // merge has no time limit, and a target speed of 0 can hold an episode forever:
             // an evaluation caps every episode.
             let mut env = rl_core::TimeLimit::new(env, SCENARIO_EPISODE_CAP);
             let observer = env_highway::scenarios::any::ScenarioDriving;
-            timed_play(&mut env, &mut policy, args, &mut rng, observer)?
+            let played = timed_play(&mut env, &mut driver, args, &mut rng, observer)?;
+            if let ScenarioDriver::Planner(p) = &driver {
+                planner_steps = Some(p.stats().env_steps_per_decision());
+            }
+            played
         }
         EnvId::HighwayV0 | EnvId::HighwayFastV0 => {
             let mut highway = env_highway::HighwayConfig::for_env_id(env_name)?;

@@ -24,6 +24,8 @@ pub mod planner;
 pub mod plot;
 pub mod report;
 pub mod rollout;
+#[cfg(feature = "full")]
+pub mod scenarios;
 pub mod seeds;
 pub mod taxi;
 pub mod tensorboard;

@@ -12,6 +12,7 @@ use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
 use crate::error::{Error, Result};
+use crate::vehicle::MetaAction;
 use crate::world::World;
 
 /// The scenario env ids, as highway-env registers them.
@@ -196,6 +197,15 @@ impl AnyScenarioEnv {
     /// The actions that change something now (`get_available_actions`).
     pub fn get_available_actions(&self) -> Vec<usize> {
         each!(self, e => e.get_available_actions())
+    }
+    /// The action index of a meta-action, if the action type has it.
+    pub fn action_index(&self, meta: MetaAction) -> Option<usize> {
+        each!(self, e => e.action_index(meta))
+    }
+    /// Policy steps until the time limit, at most `cap` ahead
+    /// ([`ScenarioEnv::steps_left`]).
+    pub fn steps_left(&self, cap: usize) -> Option<usize> {
+        each!(self, e => e.steps_left(cap))
     }
     /// The ego's discrete target speeds \[m/s\].
     pub fn target_speeds(&self) -> &[f64] {

@@ -262,6 +262,30 @@ impl<S: Scenario> ScenarioEnv<S> {
         self.actions.get(action).copied()
     }
 
+    /// The action index of a meta-action, if the action type has it.
+    pub fn action_index(&self, meta: MetaAction) -> Option<usize> {
+        self.actions.iter().position(|&m| m == meta)
+    }
+
+    /// Policy steps until the episode's time limit: the number of steps after which it
+    /// is truncated, looking at most `cap` steps ahead (`None` beyond: merge has no
+    /// limit). Time advances as [`Env::step`] advances it.
+    pub fn steps_left(&self, cap: usize) -> Option<usize> {
+        let dt = 1.0 / f64::from(self.config.common.policy_frequency);
+        let (mut time, mut steps) = (self.time, self.policy_steps);
+        for k in 1..=cap {
+            time += dt;
+            steps += 1;
+            if self
+                .scenario
+                .truncated(&self.config, &self.world, time, steps)
+            {
+                return Some(k);
+            }
+        }
+        None
+    }
+
     /// The actions that change something now (`DiscreteMetaAction.get_available_actions`):
     /// IDLE, a lane change to a reachable side lane of the ego's road, FASTER below the top
     /// speed index, SLOWER above the lowest; in the reference's order.

@@ -292,7 +292,7 @@ fn an_action_sequence_restarts_every_episode() {
 }
 
 #[test]
-fn evaluate_plays_every_scenario_id_and_refuses_what_it_cannot_do_there() {
+fn evaluate_plays_every_scenario_id_with_the_planner_too_and_refuses_what_it_cannot_do_there() {
     let dir = Scratch::new("eval-scenarios").created();
     for (k, id) in env_highway_ids().iter().enumerate() {
         let path = dir.join(format!("{id}.json"));
@@ -324,33 +324,40 @@ fn evaluate_plays_every_scenario_id_and_refuses_what_it_cannot_do_there() {
         let length = summary["mean_length"].as_f64().unwrap();
         assert!((1.0..=1000.0).contains(&length), "{id}: {length}");
     }
-    for (args, message) in [
-        (
-            [
-                "--env",
-                "merge-v0",
-                "--policy",
-                "planner",
-                "--episodes",
-                "1",
-            ],
-            "policy `planner` searches on copies of the highway env",
-        ),
-        (
-            [
+    // The planner searches on copies of a scenario env as on highway's.
+    let path = dir.join("merge-planner.json");
+    let out = runner()
+        .args(["evaluate", "--env", "merge-v0", "--policy", "planner:20"])
+        .args(["--episodes", "2", "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = read_json(&path);
+    assert_eq!(summary["policy"], "planner:20");
+    let per_decision = summary["planner_env_steps_per_decision"].as_f64().unwrap();
+    assert!(0.0 < per_decision && per_decision <= 20.0, "{per_decision}");
+    let bad = refusal(
+        &runner()
+            .args([
+                "evaluate",
                 "--env",
                 "roundabout-v0",
                 "--policy",
                 "actions:7",
-                "--episodes",
-                "1",
-            ],
-            "action 7 does not exist in roundabout-v0",
-        ),
-    ] {
-        let bad = refusal(&runner().arg("evaluate").args(args).output().unwrap());
-        assert!(bad.contains(message), "{bad}");
-    }
+            ])
+            .args(["--episodes", "1"])
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        bad.contains("action 7 does not exist in roundabout-v0"),
+        "{bad}"
+    );
     let shield = refusal(
         &runner()
             .args([
