@@ -18,7 +18,7 @@ from rl_driving import _native
 from rl_driving._copy import Copyable
 from rl_driving._json import dumps
 from rl_driving.highway import _box, load_scene
-from rl_driving.views import ActionTypeView
+from rl_driving.views import ActionTypeView, RoadView, SceneViews, VehicleView
 
 
 class ScenarioEnv(Copyable):
@@ -28,8 +28,10 @@ class ScenarioEnv(Copyable):
     assignments take effect at the next :meth:`reset`. Seeds draw scenes from ChaCha8, not
     numpy: the same distributions as highway-env, other numbers. To start from a scene
     recorded with highway-env (``data/golden/scenario_*.json``), pass it to
-    ``reset(options={"scene": scene})``. Rendering and the scene views are not available for
-    the scenarios yet.
+    ``reset(options={"scene": scene})``. ``vehicle``, ``controlled_vehicles`` and ``road``
+    (its ``network`` of straight, sine and circular lanes, its ``vehicles`` and its
+    ``objects``) are read-only snapshots of the scene, as for highway-v0. Rendering is not
+    available for the scenarios yet.
     """
 
     metadata = {"render_modes": [], "render_fps": 15}  # noqa: RUF012
@@ -134,6 +136,24 @@ class ScenarioEnv(Copyable):
     def get_available_actions(self) -> list[int]:
         """The actions that change something in the current state (highway-env's method)."""
         return self._core.available_actions()
+
+    def _views(self) -> SceneViews:
+        return SceneViews(self._core.views_json())
+
+    @property
+    def vehicle(self) -> VehicleView:
+        """The ego vehicle, a read-only snapshot (highway-env's ``env.vehicle``)."""
+        return self._views().vehicle
+
+    @property
+    def controlled_vehicles(self) -> list[VehicleView]:
+        """The vehicles the agent controls: the ego alone."""
+        return self._views().controlled_vehicles
+
+    @property
+    def road(self) -> RoadView:
+        """The road, a read-only snapshot: ``network``, ``vehicles`` and ``objects``."""
+        return self._views().road
 
 
 class ExitEnv(ScenarioEnv):

@@ -1,4 +1,4 @@
-"""Read-only views of a highway scene, named as highway-env names them.
+"""Read-only views of a highway or scenario scene, named as highway-env names them.
 
 highway-env scripts read ``env.unwrapped.vehicle`` (the ego), ``env.unwrapped.road.vehicles``,
 ``env.unwrapped.controlled_vehicles`` and ``env.unwrapped.road.network`` for custom rewards,
@@ -30,8 +30,22 @@ def _index(value: list) -> LaneIndex:
     return (str(value[0]), str(value[1]), int(value[2]))
 
 
+def _route(value: list | None) -> list[tuple[str, str, int | None]] | None:
+    if value is None:
+        return None
+    return [(str(f), str(t), None if i is None else int(i)) for f, t, i in value]
+
+
+def _wrap_to_pi(x: float) -> float:
+    return float(((x + np.pi) % (2 * np.pi)) - np.pi)
+
+
 class LaneView(_ReadOnly):
-    """A straight lane (highway-env's ``StraightLane``): its geometry and its sides."""
+    """A straight lane (highway-env's ``StraightLane``): its geometry and its sides.
+
+    :class:`SineLaneView` and :class:`CircularLaneView` are the other kinds the scenarios
+    build, with highway-env's attributes and methods of ``SineLane`` and ``CircularLane``.
+    """
 
     __slots__ = (
         "direction",
@@ -55,22 +69,31 @@ class LaneView(_ReadOnly):
         end = np.array(data["end"], dtype=float)
         length = float(np.linalg.norm(end - start))
         direction = (end - start) / length
+        self._set_sides(data, length)
         for name, value in (
             ("start", start),
             ("end", end),
+            ("heading", float(np.arctan2(end[1] - start[1], end[0] - start[0]))),
+            ("direction", direction),
+            ("direction_lateral", np.array([-direction[1], direction[0]])),
+        ):
+            self._set(name, value)
+
+    def _set(self, name: str, value: Any) -> None:
+        if isinstance(value, np.ndarray):
+            value.setflags(write=False)
+        object.__setattr__(self, name, value)
+
+    def _set_sides(self, data: dict[str, Any], length: float) -> None:
+        for name, value in (
             ("width", float(data["width"])),
             ("line_types", list(data["line_types"])),
             ("speed_limit", float(data["speed_limit"])),
             ("forbidden", bool(data["forbidden"])),
             ("priority", int(data["priority"])),
             ("length", length),
-            ("heading", float(np.arctan2(end[1] - start[1], end[0] - start[0]))),
-            ("direction", direction),
-            ("direction_lateral", np.array([-direction[1], direction[0]])),
         ):
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-            object.__setattr__(self, name, value)
+            self._set(name, value)
 
     def position(self, longitudinal: float, lateral: float) -> np.ndarray:
         """The world position of lane coordinates [m]."""
@@ -82,7 +105,7 @@ class LaneView(_ReadOnly):
         return float(np.dot(delta, self.direction)), float(np.dot(delta, self.direction_lateral))
 
     def heading_at(self, longitudinal: float) -> float:
-        """The lane's heading [rad]."""
+        """The lane's heading at a longitudinal coordinate [rad]."""
         return self.heading
 
     def width_at(self, longitudinal: float) -> float:
@@ -94,12 +117,127 @@ class LaneView(_ReadOnly):
         if longitudinal is None or lateral is None:
             longitudinal, lateral = self.local_coordinates(position)
         return bool(
-            abs(lateral) <= self.width / 2 + margin
+            abs(lateral) <= self.width_at(longitudinal) / 2 + margin
             and -self.VEHICLE_LENGTH <= longitudinal < self.length + self.VEHICLE_LENGTH
         )
 
+    def is_reachable_from(self, position: Any) -> bool:
+        """Whether a vehicle at ``position`` may change into this lane."""
+        if self.forbidden:
+            return False
+        longitudinal, lateral = self.local_coordinates(position)
+        return bool(
+            abs(lateral) <= 2 * self.width_at(longitudinal)
+            and 0 <= longitudinal < self.length + self.VEHICLE_LENGTH
+        )
+
+    def after_end(self, position: Any, longitudinal=None, lateral=None) -> bool:
+        """Whether a position is past the lane's end, less half a vehicle."""
+        if not longitudinal:
+            longitudinal, _ = self.local_coordinates(position)
+        return bool(longitudinal > self.length - self.VEHICLE_LENGTH / 2)
+
+    def distance(self, position: Any) -> float:
+        """The L1 distance from a position to the lane [m]."""
+        s, r = self.local_coordinates(position)
+        return float(abs(r) + max(s - self.length, 0) + max(0 - s, 0))
+
+    def local_angle(self, heading: float, long_offset: float) -> float:
+        """The angle of ``heading`` to the lane's at ``long_offset``, in [-pi, pi)."""
+        return _wrap_to_pi(heading - self.heading_at(long_offset))
+
     def __repr__(self) -> str:
         return f"LaneView(start={self.start.tolist()}, end={self.end.tolist()})"
+
+
+class SineLaneView(LaneView):
+    """A sinusoidal lane about a straight line (highway-env's ``SineLane``)."""
+
+    __slots__ = ("amplitude", "phase", "pulsation")
+
+    def __init__(self, data: dict[str, Any]):
+        super().__init__(data)
+        for name in ("amplitude", "pulsation", "phase"):
+            self._set(name, float(data[name]))
+
+    def position(self, longitudinal: float, lateral: float) -> np.ndarray:
+        """The world position of lane coordinates [m]."""
+        offset = self.amplitude * np.sin(self.pulsation * longitudinal + self.phase)
+        return super().position(longitudinal, lateral + offset)
+
+    def heading_at(self, longitudinal: float) -> float:
+        """The lane's heading at a longitudinal coordinate [rad]."""
+        slope = self.amplitude * self.pulsation * np.cos(self.pulsation * longitudinal + self.phase)
+        return float(super().heading_at(longitudinal) + np.arctan(slope))
+
+    def local_coordinates(self, position: Any) -> tuple[float, float]:
+        """The (longitudinal, lateral) lane coordinates of a world position [m]."""
+        longitudinal, lateral = super().local_coordinates(position)
+        offset = self.amplitude * np.sin(self.pulsation * longitudinal + self.phase)
+        return longitudinal, float(lateral - offset)
+
+    def __repr__(self) -> str:
+        return f"SineLaneView(start={self.start.tolist()}, end={self.end.tolist()})"
+
+
+class CircularLaneView(LaneView):
+    """An arc of a circle (highway-env's ``CircularLane``).
+
+    ``direction`` is 1 when the phase grows along the lane (``clockwise``), else -1.
+    """
+
+    __slots__ = ("center", "clockwise", "end_phase", "radius", "start_phase")
+
+    def __init__(self, data: dict[str, Any]):
+        clockwise = bool(data["clockwise"])
+        radius = float(data["radius"])
+        start_phase, end_phase = float(data["start_phase"]), float(data["end_phase"])
+        direction = 1 if clockwise else -1
+        self._set_sides(data, radius * (end_phase - start_phase) * direction)
+        for name, value in (
+            ("center", np.array(data["center"], dtype=float)),
+            ("radius", radius),
+            ("start_phase", start_phase),
+            ("end_phase", end_phase),
+            ("clockwise", clockwise),
+            ("direction", direction),
+        ):
+            self._set(name, value)
+        self._set("start", self.position(0, 0))
+        self._set("end", self.position(self.length, 0))
+        self._set("heading", self.heading_at(0))
+        self._set("direction_lateral", None)
+
+    def position(self, longitudinal: float, lateral: float) -> np.ndarray:
+        """The world position of lane coordinates [m]."""
+        phi = self.direction * longitudinal / self.radius + self.start_phase
+        radius = self.radius - lateral * self.direction
+        return self.center + radius * np.array([np.cos(phi), np.sin(phi)])
+
+    def heading_at(self, longitudinal: float) -> float:
+        """The lane's heading at a longitudinal coordinate [rad]."""
+        phi = self.direction * longitudinal / self.radius + self.start_phase
+        return float(phi + np.pi / 2 * self.direction)
+
+    def local_coordinates(self, position: Any) -> tuple[float, float]:
+        """The (longitudinal, lateral) lane coordinates of a world position [m]."""
+        delta = np.asarray(position, dtype=float) - self.center
+        phi = float(np.arctan2(delta[1], delta[0]))
+        phi = self.start_phase + _wrap_to_pi(phi - self.start_phase)
+        r = float(np.linalg.norm(delta))
+        longitudinal = self.direction * (phi - self.start_phase) * self.radius
+        return float(longitudinal), float(self.direction * (self.radius - r))
+
+    def __repr__(self) -> str:
+        return (
+            f"CircularLaneView(center={self.center.tolist()}, radius={self.radius}, "
+            f"phases=[{self.start_phase}, {self.end_phase}])"
+        )
+
+
+def _lane(data: dict[str, Any]) -> LaneView:
+    kind = data.get("kind", "straight")
+    return {"straight": LaneView, "sine": SineLaneView, "circular": CircularLaneView}[kind](data)
 
 
 class NetworkView(_ReadOnly):
@@ -111,7 +249,7 @@ class NetworkView(_ReadOnly):
         graph: dict[str, dict[str, list[LaneView]]] = {}
         for lane in lanes:
             start, end, _ = _index(lane["index"])
-            graph.setdefault(start, {}).setdefault(end, []).append(LaneView(lane))
+            graph.setdefault(start, {}).setdefault(end, []).append(_lane(lane))
         object.__setattr__(self, "graph", graph)
 
     def get_lane(self, index: LaneIndex) -> LaneView:
@@ -165,6 +303,7 @@ class VehicleView(_ReadOnly):
             "crashed",
             "on_road",
             "check_collisions",
+            "route",
         }
         for name, value in (
             ("kind", str(data["kind"])),
@@ -177,8 +316,9 @@ class VehicleView(_ReadOnly):
             ("crashed", bool(data["crashed"])),
             ("on_road", bool(data["on_road"])),
             ("check_collisions", bool(data["check_collisions"])),
-            # No vehicle of highway-v0 follows a route (highway-env's is None there too).
-            ("route", None),
+            # No vehicle of highway-v0 follows a route (highway-env's is None there too);
+            # a route step names a road and, or not, a lane: (from, to, id or None).
+            ("route", _route(data.get("route"))),
             ("extra", {k: v for k, v in data.items() if k not in known}),
         ):
             object.__setattr__(self, name, value)
@@ -230,15 +370,49 @@ class VehicleView(_ReadOnly):
         )
 
 
+class ObjectView(_ReadOnly):
+    """A static object of the road.
+
+    An ``Obstacle`` is solid (merge's ramp end); a ``Landmark`` is hit, not crashed into.
+    """
+
+    __slots__ = ("crashed", "heading", "hit", "kind", "lane_index", "position", "speed")
+
+    LENGTH = 2.0
+    WIDTH = 2.0
+
+    def __init__(self, data: dict[str, Any]):
+        position = np.array(data["position"], dtype=float)
+        position.setflags(write=False)
+        for name, value in (
+            ("kind", str(data["kind"])),
+            ("position", position),
+            ("heading", float(data["heading"])),
+            ("speed", float(data["speed"])),
+            ("lane_index", _index(data["lane_index"])),
+            ("crashed", bool(data["crashed"])),
+            ("hit", bool(data["hit"])),
+        ):
+            object.__setattr__(self, name, value)
+
+    def __repr__(self) -> str:
+        return f"ObjectView({self.kind}, position={self.position.tolist()})"
+
+
 class RoadView(_ReadOnly):
-    """The road: its ``network`` and its ``vehicles`` in road order."""
+    """The road: its ``network``, its ``vehicles`` in road order and its ``objects``."""
 
     __slots__ = ("network", "objects", "vehicles")
 
-    def __init__(self, network: NetworkView, vehicles: list[VehicleView]):
+    def __init__(
+        self,
+        network: NetworkView,
+        vehicles: list[VehicleView],
+        objects: list[ObjectView] | None = None,
+    ):
         object.__setattr__(self, "network", network)
         object.__setattr__(self, "vehicles", vehicles)
-        object.__setattr__(self, "objects", [])
+        object.__setattr__(self, "objects", list(objects or []))
 
 
 class SceneViews:
@@ -247,7 +421,8 @@ class SceneViews:
     def __init__(self, text: str):
         data = json.loads(text)
         vehicles = [VehicleView(v) for v in data["vehicles"]]
-        self.road = RoadView(NetworkView(data["lanes"]), vehicles)
+        objects = [ObjectView(o) for o in data.get("objects", [])]
+        self.road = RoadView(NetworkView(data["lanes"]), vehicles, objects)
         self.vehicle = vehicles[data["ego"]]
         self.controlled_vehicles = [self.vehicle]
 

@@ -196,3 +196,64 @@ def test_the_available_actions_follow_the_ego():
     env = gym.make("rl_driving/merge-v0").unwrapped
     env.reset(seed=0)
     assert env.get_available_actions() == [1, 0, 4]
+
+
+def _closest_lane(network, position, heading):
+    """highway-env's ``get_closest_lane_index`` on the views' geometry."""
+    best, index = None, None
+    for start, roads in network.graph.items():
+        for end, lanes in roads.items():
+            for i, lane in enumerate(lanes):
+                s, _ = lane.local_coordinates(position)
+                d = lane.distance(position) + abs(lane.local_angle(heading, s))
+                if best is None or d < best:
+                    best, index = d, (start, end, i)
+    return index
+
+
+@pytest.mark.parametrize("name", SCENARIO_IDS)
+def test_the_scene_views_show_every_vehicle_on_the_lane_the_views_geometry_finds(name):
+    env = gym.make(f"rl_driving/{name}").unwrapped
+    env.reset(seed=4)
+    for _ in range(3):
+        env.step(1)
+    road = env.road
+    assert env.vehicle.kind == "MDPVehicle" and env.controlled_vehicles[0].kind == "MDPVehicle"
+    assert env.vehicle.speed == pytest.approx(env.unwrapped._core.info()["speed"])
+    kinds = {type(lane).__name__ for lane in road.network.lanes_list()}
+    assert kinds <= {"LaneView", "SineLaneView", "CircularLaneView"}
+    for v in road.vehicles:
+        lane = road.network.get_lane(v.lane_index)
+        # The lane the simulation put it on is the one the views' own geometry finds.
+        assert _closest_lane(road.network, v.position, v.heading) == v.lane_index, v
+        assert lane.on_lane(v.position) == v.on_road
+        if v.route is not None:
+            assert all(len(step) == 3 for step in v.route)
+    with pytest.raises(AttributeError, match="read-only"):
+        env.vehicle.speed = 3.0
+
+
+def test_the_views_of_each_lane_kind_are_highway_envs_formulas():
+    env = gym.make("rl_driving/roundabout-v0").unwrapped
+    env.reset(seed=0)
+    lanes = {type(lane).__name__: lane for lane in env.road.network.lanes_list()}
+    ring = lanes["CircularLaneView"]
+    for s, r in [(0.0, 0.0), (ring.length / 2, 1.5), (ring.length, -1.0)]:
+        back = ring.local_coordinates(ring.position(s, r))
+        assert back == pytest.approx((s, r), abs=1e-9)
+    assert ring.end == pytest.approx(ring.position(ring.length, 0))
+    sine = lanes["SineLaneView"]
+    s = sine.length / 3
+    p = sine.position(s, 0.5)
+    assert sine.local_coordinates(p) == pytest.approx((s, 0.5), abs=1e-9)
+    # The heading is the centre line's slope.
+    ahead = sine.position(s + 1e-6, 0) - sine.position(s, 0)
+    assert sine.heading_at(s) == pytest.approx(np.arctan2(ahead[1], ahead[0]), abs=1e-5)
+
+
+def test_merge_s_ramp_end_is_an_object_of_the_road():
+    env = gym.make("rl_driving/merge-v0").unwrapped
+    env.reset(seed=0)
+    (obstacle,) = env.road.objects
+    assert obstacle.kind == "Obstacle" and obstacle.lane_index == ("b", "c", 2)
+    assert not obstacle.crashed

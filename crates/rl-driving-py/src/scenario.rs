@@ -156,6 +156,12 @@ impl ScenarioCore {
         self.env.time()
     }
 
+    /// The scene for the read-only views: vehicles, objects and lanes, as JSON.
+    fn views_json(&self) -> String {
+        env_highway::scenarios::views::views_json(self.env.world(), self.env.ego_index())
+            .to_string()
+    }
+
     /// An exact copy: the same scene, generator and time.
     fn __copy__(&self) -> Self {
         self.clone()

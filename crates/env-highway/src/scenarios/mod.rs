@@ -13,6 +13,7 @@ pub mod merge;
 pub mod roundabout;
 pub mod two_way;
 pub mod u_turn;
+pub mod views;
 
 use crate::geometry::Lanes;
 use crate::lanes::{DEFAULT_WIDTH, Lane, LaneSides, LineType};
