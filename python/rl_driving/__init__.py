@@ -14,7 +14,7 @@ Importing the package registers, in its own namespace:
 
 ``gymnasium.make("rl_driving:rl_driving/highway-v0")`` imports the package itself, which is what
 lets the child processes of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` find the envs.
-The highway and CartPole ids have a native vector env:
+The highway, scenario and CartPole ids have a native vector env:
 ``gymnasium.make_vec(id, num_envs, vectorization_mode="vector_entry_point")``.
 
 ``rl_driving.train`` trains one seed of a highway experiment as ``cargo xtask reproduce``
@@ -29,7 +29,12 @@ from rl_driving.classic import CartPoleEnv, TaxiEnv
 from rl_driving.highway import HighwayEnv, HighwayFastEnv, load_scene
 from rl_driving.scenarios import SCENARIOS, ScenarioEnv
 from rl_driving.training import train
-from rl_driving.vector import CartPoleVectorEnv, HighwayFastVectorEnv, HighwayVectorEnv
+from rl_driving.vector import (
+    CartPoleVectorEnv,
+    HighwayFastVectorEnv,
+    HighwayVectorEnv,
+    ScenarioVectorEnv,
+)
 
 __all__ = [
     "Agent",
@@ -40,6 +45,7 @@ __all__ = [
     "HighwayFastVectorEnv",
     "HighwayVectorEnv",
     "ScenarioEnv",
+    "ScenarioVectorEnv",
     "TaxiEnv",
     "__version__",
     "load_agent",
@@ -77,7 +83,14 @@ _ENVS = [
 ]
 
 _ENVS += [
-    (name, f"rl_driving.scenarios:{cls}", None, steps, None) for name, cls, steps in SCENARIOS
+    (
+        name,
+        f"rl_driving.scenarios:{cls}",
+        f"rl_driving.vector:{cls.removesuffix('Env')}VectorEnv",
+        steps,
+        None,
+    )
+    for name, cls, steps in SCENARIOS
 ]
 
 for _name, _entry, _vector, _steps, _threshold in _ENVS:

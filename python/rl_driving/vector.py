@@ -21,7 +21,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from rl_driving import _native
+from rl_driving import _native, scenarios
 from rl_driving._json import dumps
 from rl_driving.highway import HighwayEnv, HighwayFastEnv, _box
 
@@ -139,18 +139,27 @@ class HighwayVectorEnv(VectorEnv):
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         self.config: dict[str, Any] = self.SINGLE.default_config()
         if config is not None:
-            HighwayEnv._check_dict(config)
+            self.SINGLE._check_dict(config)
             self.config.update(config)
-        self._core = _native.HighwayVecCore(
-            self.num_envs,
-            dumps(self.config),
-            self.autoreset_mode.value,
-            num_threads,
-            max_episode_steps,
+        self._core = self._make_core(
+            dumps(self.config), self.autoreset_mode.value, num_threads, max_episode_steps
         )
         self._adopt_config()
         self._seeded = False
         self._ready = False
+
+    def _make_core(
+        self, config_json: str, mode: str, num_threads: int | None, steps: int | None
+    ) -> Any:
+        return _native.HighwayVecCore(self.num_envs, config_json, mode, num_threads, steps)
+
+    @staticmethod
+    def _check_config(config_json: str) -> None:
+        _native.HighwayCore(config_json)  # raises ValueError naming a bad key
+
+    @staticmethod
+    def _info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
+        return _highway_info(parts, mask)
 
     def _adopt_config(self) -> None:
         self.config = json.loads(self._core.config_json())
@@ -162,9 +171,9 @@ class HighwayVectorEnv(VectorEnv):
 
     def configure(self, config: dict[str, Any]) -> None:
         """Update ``self.config`` (checked now, applied at the next reset)."""
-        HighwayEnv._check_dict(config)
+        self.SINGLE._check_dict(config)
         merged = {**self.config, **config}
-        _native.HighwayCore(dumps(merged))
+        self._check_config(dumps(merged))
         self.config.update(config)
 
     def reset(
@@ -191,7 +200,7 @@ class HighwayVectorEnv(VectorEnv):
         obs, parts = self._core.reset(seeds, None if mask is None else mask.tolist())
         self._ready = True
         reset = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
-        return obs, _highway_info(parts, reset)
+        return obs, self._info(parts, reset)
 
     def step(
         self, actions: Any
@@ -201,12 +210,12 @@ class HighwayVectorEnv(VectorEnv):
             raise ResetNeeded("Cannot call `step` before `reset` (or after the config changed).")
         a = _actions(actions, self.num_envs)
         obs, rewards, terminated, truncated, parts, final = self._core.step(a)
-        info = _highway_info(parts, np.ones(self.num_envs, dtype=np.bool_))
+        info = self._info(parts, np.ones(self.num_envs, dtype=np.bool_))
         if final is not None:
             ended, final_obs, final_parts = final
             info["final_obs"] = _final_obs(ended, final_obs)
             info["_final_obs"] = ended.copy()
-            info["final_info"] = _highway_info(final_parts, ended)
+            info["final_info"] = self._info(final_parts, ended)
             info["_final_info"] = ended.copy()
         return obs, rewards, terminated, truncated, info
 
@@ -259,6 +268,62 @@ class HighwayFastVectorEnv(HighwayVectorEnv):
     """N ``highway-fast-v0`` envs (see :class:`HighwayVectorEnv`)."""
 
     SINGLE = HighwayFastEnv
+
+
+def _scenario_info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
+    speed, crashed, action, has_action, rewards, success, has_success = parts
+    info = _masked({"speed": speed, "crashed": crashed}, mask)
+    has_action = has_action & mask
+    if has_action.any():
+        info["action"] = action
+        info["_action"] = has_action
+    info["rewards"] = _masked(dict(rewards), mask)
+    info["_rewards"] = mask.copy()
+    # exit's `is_success`, in the infos of its steps only.
+    has_success = has_success & mask
+    if has_success.any():
+        info["is_success"] = success
+        info["_is_success"] = has_success
+    return info
+
+
+class ScenarioVectorEnv(HighwayVectorEnv):
+    """N envs of one of highway-env's scenarios (``SINGLE`` names it), stepped in Rust.
+
+    They are stepped as :class:`HighwayVectorEnv` steps highway-v0's; ``info`` carries the
+    scenario's own reward terms and, for exit, ``is_success``. They render nothing yet.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
+    SINGLE: type[scenarios.ScenarioEnv] = scenarios.ScenarioEnv
+
+    def _make_core(
+        self, config_json: str, mode: str, num_threads: int | None, steps: int | None
+    ) -> Any:
+        env_id = self.SINGLE.ENV_ID
+        return _native.ScenarioVecCore(env_id, self.num_envs, config_json, mode, num_threads, steps)
+
+    def _check_config(self, config_json: str) -> None:
+        _native.ScenarioCore(self.SINGLE.ENV_ID, config_json)
+
+    @staticmethod
+    def _info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
+        return _scenario_info(parts, mask)
+
+
+# One vector env class per scenario id, named after its env's class (``MergeVectorEnv``
+# for ``MergeEnv``), for the registry's ``vector_entry_point``.
+for _name, _cls, _ in scenarios.SCENARIOS:
+    _vector_name = _cls.removesuffix("Env") + "VectorEnv"
+    globals()[_vector_name] = type(
+        _vector_name,
+        (ScenarioVectorEnv,),
+        {
+            "SINGLE": getattr(scenarios, _cls),
+            "__doc__": f"N ``{_name}`` envs (see :class:`ScenarioVectorEnv`).",
+            "__module__": __name__,
+        },
+    )
 
 
 class CartPoleVectorEnv(VectorEnv):

@@ -4,6 +4,8 @@ import pytest
 from conftest import assert_same
 from gymnasium.vector import AutoresetMode
 
+import rl_driving
+
 VECTOR_IDS = ["rl_driving/highway-fast-v0", "rl_driving/highway-v0", "rl_driving/CartPole-v1"]
 MODES = [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP]
 
@@ -166,3 +168,38 @@ def test_an_own_thread_pool_gives_the_same_numbers(rng):
     for _ in range(40):
         actions = rng.integers(0, 5, size=8)
         assert_same(shared.step(actions), own.step(actions))
+
+
+SCENARIO_IDS = [f"rl_driving/{name}" for name, _, _ in rl_driving.scenarios.SCENARIOS]
+
+
+@pytest.mark.parametrize("env_id", SCENARIO_IDS)
+@pytest.mark.parametrize("mode", MODES)
+def test_each_scenario_s_native_vector_env_is_n_single_envs(env_id, mode, rng):
+    # The same as highway's, with each scenario's own reward terms, exit's `is_success`
+    # and two-way's registered limit of 15 steps.
+    n = 3
+    native, sync = pair(env_id, n, mode)
+    assert isinstance(native.unwrapped, rl_driving.ScenarioVectorEnv)
+    assert native.observation_space == sync.observation_space
+    a, b = native.reset(seed=5), sync.reset(seed=5)
+    assert_same(a, b, "reset")
+    ends = 0
+    for t in range(40):
+        actions = rng.integers(0, native.single_action_space.n, size=n)
+        a, b = native.step(actions), sync.step(actions)
+        assert_same(a, b, f"step {t}")
+        ends += int((a[2] | a[3]).sum())
+    assert ends > 0, "the run must cross episode ends"
+    if env_id.endswith("exit-v0"):
+        assert "is_success" in a[4]
+
+
+def test_a_scenario_vector_config_is_live_and_checked():
+    envs = gym.make_vec("rl_driving/merge-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match="merging_speed_reward"):
+        envs.unwrapped.configure({"no_such_key": 1})
+    envs.unwrapped.configure({"collision_reward": -3})
+    envs.reset(seed=0)
+    assert envs.unwrapped.config["collision_reward"] == -3
+    assert envs.get_attr("time") == (0.0, 0.0)

@@ -19,6 +19,7 @@ mod agent;
 mod cartpole;
 mod highway;
 mod scenario;
+mod scenario_vector;
 mod taxi;
 mod train;
 mod vector;
@@ -71,6 +72,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<highway::HighwayCore>()?;
     m.add_class::<scenario::ScenarioCore>()?;
     m.add_class::<vector::HighwayVecCore>()?;
+    m.add_class::<scenario_vector::ScenarioVecCore>()?;
     m.add_class::<cartpole::CartPoleCore>()?;
     m.add_class::<cartpole::CartPoleVecCore>()?;
     m.add_class::<taxi::TaxiCore>()?;

@@ -45,6 +45,18 @@ fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, P
     Ok(d)
 }
 
+/// The observation space of a scenario env as `(low, high, shape, dtype)`.
+pub(crate) fn space_parts<'py>(
+    py: Python<'py>,
+    env: &AnyScenarioEnv,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let space = env.observation_space();
+    let shape = space.shape().to_vec();
+    let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
+    let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
+    (low, high, shape, "float32").into_pyobject(py)
+}
+
 /// One scenario env. The Python `rl_driving.scenarios.ScenarioEnv` wraps it.
 #[pyclass(module = "rl_driving._native")]
 #[derive(Debug, Clone)]
@@ -124,11 +136,7 @@ impl ScenarioCore {
 
     /// The observation space as `(low, high, shape, dtype)`.
     fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        let space = self.env.observation_space();
-        let shape = space.shape().to_vec();
-        let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
-        let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
-        (low, high, shape, "float32").into_pyobject(py)
+        space_parts(py, &self.env)
     }
 
     /// The number of actions.

@@ -33,6 +33,39 @@ pub(crate) fn autoreset_mode(name: &str) -> PyResult<AutoresetMode> {
     name.parse().map_err(vec_error)
 }
 
+/// One `f64` per env, from its lane of results.
+pub(crate) fn f64s<'py, I>(
+    py: Python<'py>,
+    lanes: &[Lane<I>],
+    f: impl Fn(&Lane<I>) -> f64,
+) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_iter(py, lanes.iter().map(f))
+}
+
+/// One `bool` per env, from its lane of results.
+pub(crate) fn bools<'py, I>(
+    py: Python<'py>,
+    lanes: &[Lane<I>],
+    f: impl Fn(&Lane<I>) -> bool,
+) -> Bound<'py, PyArray1<bool>> {
+    PyArray1::from_iter(py, lanes.iter().map(f))
+}
+
+/// The actions of a step as the envs take them, refused when one is negative (outside every
+/// discrete space: no `usize` to hand on).
+pub(crate) fn checked_actions(given: &[i64], space: String, out: &mut Vec<usize>) -> PyResult<()> {
+    if let Some(index) = given.iter().position(|&a| a < 0) {
+        return Err(vec_error(vec_env::Error::InvalidAction {
+            index,
+            action: given[index].to_string(),
+            space,
+        }));
+    }
+    out.clear();
+    out.extend(given.iter().map(|&a| a as usize));
+    Ok(())
+}
+
 /// N highway envs with one configuration. The Python `rl_driving.HighwayVectorEnv` wraps it.
 #[pyclass(module = "rl_driving._native")]
 #[derive(Debug)]
@@ -57,7 +90,7 @@ impl HighwayVecCore {
         py: Python<'py>,
         f: impl Fn(&Lane<Info>) -> f64,
     ) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_iter(py, self.vec.lanes().iter().map(f))
+        f64s(py, self.vec.lanes(), f)
     }
 
     fn bools<'py>(
@@ -65,7 +98,7 @@ impl HighwayVecCore {
         py: Python<'py>,
         f: impl Fn(&Lane<Info>) -> bool,
     ) -> Bound<'py, PyArray1<bool>> {
-        PyArray1::from_iter(py, self.vec.lanes().iter().map(f))
+        bools(py, self.vec.lanes(), f)
     }
 
     /// `(speed, crashed, action, has_action, rewards)` of the infos chosen by `pick`,
@@ -188,17 +221,8 @@ impl HighwayVecCore {
         py: Python<'py>,
         actions: PyReadonlyArray1<'py, i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let given = actions.as_slice()?;
-        if let Some(index) = given.iter().position(|&a| a < 0) {
-            // Negative, so outside every discrete space; no `usize` to hand on.
-            return Err(vec_error(vec_env::Error::InvalidAction {
-                index,
-                action: given[index].to_string(),
-                space: self.vec.envs()[0].action_space().to_string(),
-            }));
-        }
-        self.actions.clear();
-        self.actions.extend(given.iter().map(|&a| a as usize));
+        let space = self.vec.envs()[0].action_space().to_string();
+        checked_actions(actions.as_slice()?, space, &mut self.actions)?;
         let (vec, actions) = (&mut self.vec, &self.actions);
         py.detach(|| vec.step(actions)).map_err(vec_error)?;
         let lead = [self.vec.num_envs()];

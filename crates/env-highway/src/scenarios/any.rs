@@ -11,6 +11,7 @@ use super::merge::{Merge, MergeGeneric};
 use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
+use crate::config::scenario::ScenarioKeys;
 use crate::error::{Error, Result};
 use crate::vehicle::MetaAction;
 use crate::world::World;
@@ -238,6 +239,14 @@ impl AnyScenarioEnv {
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {
         each!(self, e => e.ego_index())
+    }
+    /// Simulation frames per policy step.
+    pub fn frames_per_action(&self) -> u32 {
+        each!(self, e => e.config().common.frames_per_action())
+    }
+    /// The most vehicles a scene of its configuration holds.
+    pub fn max_vehicles(&self) -> usize {
+        each!(self, e => e.config().keys.max_vehicles())
     }
 }
 

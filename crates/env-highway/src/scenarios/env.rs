@@ -21,7 +21,7 @@ use crate::world::{NetVehicle, World};
 pub type Rewards = Vec<(&'static str, f64)>;
 
 /// What a scenario env says beyond the observation and reward (`AbstractEnv._info`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct ScenarioInfo {
     /// Ego speed \[m/s\].
     pub speed: f64,

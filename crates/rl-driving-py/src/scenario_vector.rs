@@ -1,0 +1,187 @@
+//! `ScenarioVecCore`: a `vec_env::VecEnv` of one scenario id's envs, its buffers handed to
+//! numpy, as `HighwayVecCore` does for highway-v0.
+
+use env_highway::scenarios::any::AnyScenarioEnv;
+use env_highway::scenarios::env::ScenarioInfo;
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyTuple};
+use rl_core::Env;
+use vec_env::{Lane, VecEnv, VecOptions};
+
+use crate::highway::{obs_array, parse_json};
+use crate::value_error;
+use crate::vector::{autoreset_mode, bools, checked_actions, f64s, vec_error};
+
+/// N envs of one scenario id with one configuration. The Python
+/// `rl_driving.vector.ScenarioVectorEnv` wraps it.
+#[pyclass(module = "rl_driving._native")]
+#[derive(Debug)]
+pub struct ScenarioVecCore {
+    vec: VecEnv<AnyScenarioEnv>,
+    shape: Vec<usize>,
+    actions: Vec<usize>,
+}
+
+impl ScenarioVecCore {
+    /// `(speed, crashed, action, has_action, rewards, success, has_success)` of the infos
+    /// chosen by `pick`; `rewards` a list of `(name, values)` in the env's order.
+    fn info_arrays<'py>(
+        &self,
+        py: Python<'py>,
+        pick: impl Fn(&Lane<ScenarioInfo>) -> &ScenarioInfo,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let lanes = self.vec.lanes();
+        let speed = f64s(py, lanes, |l| pick(l).speed);
+        let crashed = bools(py, lanes, |l| pick(l).crashed);
+        let action = PyArray1::from_iter(
+            py,
+            lanes.iter().map(|l| pick(l).action.map_or(0, |a| a as i64)),
+        );
+        let has_action = bools(py, lanes, |l| pick(l).action.is_some());
+        // Every env of the vector has the same terms, in the same order; a final info is
+        // empty where no episode ended.
+        let names: Vec<&'static str> = lanes
+            .iter()
+            .map(&pick)
+            .find(|info| !info.rewards.is_empty())
+            .map_or_else(Vec::new, |info| info.rewards.iter().map(|r| r.0).collect());
+        let rewards = PyList::empty(py);
+        for (k, name) in names.iter().enumerate() {
+            let values = f64s(py, lanes, |l| pick(l).rewards.get(k).map_or(0.0, |r| r.1));
+            rewards.append((name, values))?;
+        }
+        let success = bools(py, lanes, |l| pick(l).is_success == Some(true));
+        let has_success = bools(py, lanes, |l| pick(l).is_success.is_some());
+        (
+            speed,
+            crashed,
+            action,
+            has_action,
+            rewards,
+            success,
+            has_success,
+        )
+            .into_pyobject(py)
+    }
+}
+
+#[pymethods]
+impl ScenarioVecCore {
+    /// `num_envs` envs of `env_id` from a config dict in JSON (over the id's defaults);
+    /// the other arguments as `HighwayVecCore`'s.
+    #[new]
+    #[pyo3(signature = (env_id, num_envs, config_json, autoreset_mode="next_step", num_threads=None, max_episode_steps=None))]
+    fn new(
+        env_id: &str,
+        num_envs: usize,
+        config_json: &str,
+        autoreset_mode: &str,
+        num_threads: Option<usize>,
+        max_episode_steps: Option<u64>,
+    ) -> PyResult<Self> {
+        let options = VecOptions {
+            mode: self::autoreset_mode(autoreset_mode)?,
+            max_episode_steps,
+            num_threads,
+        };
+        let config = parse_json(config_json)?;
+        let env = AnyScenarioEnv::new(env_id, &config, 0).map_err(value_error)?;
+        let shape = env.observation_space().shape().to_vec();
+        let vec = VecEnv::new(env, num_envs, options).map_err(vec_error)?;
+        Ok(ScenarioVecCore {
+            vec,
+            shape,
+            actions: Vec::new(),
+        })
+    }
+
+    /// The number of envs.
+    fn num_envs(&self) -> usize {
+        self.vec.num_envs()
+    }
+
+    /// Update every env's configuration with a (partial) config dict in JSON; it takes
+    /// effect at the next reset, which must follow before a step.
+    fn configure(&mut self, config_json: &str) -> PyResult<()> {
+        let value = parse_json(config_json)?;
+        self.vec
+            .configure(|env| env.configure(&value))
+            .map_err(|e| match e {
+                vec_env::Error::Configure(inner) => value_error(inner),
+                other => vec_error(other),
+            })?;
+        self.shape = self.vec.envs()[0].observation_space().shape().to_vec();
+        Ok(())
+    }
+
+    /// The whole configuration as a highway-env config dict in JSON.
+    fn config_json(&self) -> String {
+        self.vec.envs()[0].config_json().to_string()
+    }
+
+    /// Reset the envs as `HighwayVecCore.reset`; returns `(obs, infos)`.
+    #[pyo3(signature = (seeds, mask=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seeds: Vec<Option<u64>>,
+        mask: Option<Vec<bool>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let vec = &mut self.vec;
+        py.detach(|| vec.reset(&seeds, mask.as_deref()))
+            .map_err(vec_error)?;
+        let lead = [self.vec.num_envs()];
+        let obs = obs_array(py, self.vec.obs(), &lead, &self.shape, false)?;
+        (obs, self.info_arrays(py, |l| &l.info)?).into_pyobject(py)
+    }
+
+    /// Step every env as `HighwayVecCore.step`: `(obs, rewards, terminated, truncated,
+    /// infos, final)`.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let space = self.vec.envs()[0].action_space().to_string();
+        checked_actions(actions.as_slice()?, space, &mut self.actions)?;
+        let (vec, actions) = (&mut self.vec, &self.actions);
+        py.detach(|| vec.step(actions)).map_err(vec_error)?;
+        let lanes = self.vec.lanes();
+        let lead = [self.vec.num_envs()];
+        let obs = obs_array(py, self.vec.obs(), &lead, &self.shape, false)?;
+        let rewards = f64s(py, lanes, |l| l.reward);
+        let terminated = bools(py, lanes, |l| l.terminated);
+        let truncated = bools(py, lanes, |l| l.truncated);
+        let infos = self.info_arrays(py, |l| &l.info)?;
+        let final_part = if self.vec.any_ended() {
+            let ended = bools(py, lanes, |l| l.ended);
+            let final_obs = obs_array(py, self.vec.final_obs(), &lead, &self.shape, false)?;
+            let final_infos = self.info_arrays(py, |l| &l.final_info)?;
+            Some((ended, final_obs, final_infos))
+        } else {
+            None
+        };
+        (obs, rewards, terminated, truncated, infos, final_part).into_pyobject(py)
+    }
+
+    /// The observation space of one env as `(low, high, shape, dtype)`.
+    fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::scenario::space_parts(py, &self.vec.envs()[0])
+    }
+
+    /// The number of discrete actions of one env.
+    fn action_count(&self) -> usize {
+        self.vec.envs()[0].action_count()
+    }
+
+    /// The simulated time of env `index` \[s\].
+    fn time(&self, index: usize) -> PyResult<f64> {
+        self.vec
+            .envs()
+            .get(index)
+            .map(AnyScenarioEnv::time)
+            .ok_or_else(|| PyValueError::new_err(format!("no env {index}")))
+    }
+}
