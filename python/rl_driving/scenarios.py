@@ -11,6 +11,7 @@ import copy
 import json
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
@@ -30,19 +31,20 @@ class ScenarioEnv(Copyable):
     recorded with highway-env (``data/golden/scenario_*.json``), pass it to
     ``reset(options={"scene": scene})``. ``vehicle``, ``controlled_vehicles`` and ``road``
     (its ``network`` of straight, sine and circular lanes, its ``vehicles`` and its
-    ``objects``) are read-only snapshots of the scene, as for highway-v0. Rendering is not
-    available for the scenarios yet.
+    ``objects``) are read-only snapshots of the scene, as for highway-v0;
+    ``render_mode="rgb_array"`` draws it from above, curved lanes included.
     """
 
-    metadata = {"render_modes": [], "render_fps": 15}  # noqa: RUF012
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}  # noqa: RUF012
     ENV_ID = ""
 
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None):
-        if render_mode is not None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
-                f"render_mode {render_mode!r} is not supported by {self.ENV_ID}; allowed: None"
+                f"render_mode {render_mode!r} is not supported by {self.ENV_ID}; "
+                "allowed: None, 'rgb_array'"
             )
-        self.render_mode = None
+        self.render_mode = render_mode
         self._init_kwargs = {"config": copy.deepcopy(config), "render_mode": render_mode}
         self.config: dict[str, Any] = self.default_config()
         if config is not None:
@@ -110,9 +112,15 @@ class ScenarioEnv(Copyable):
         """One decision of the ego, ``1 / policy_frequency`` seconds of simulation."""
         return self._core.step(action)
 
-    def render(self) -> None:
-        """Nothing: the scenarios have no render mode yet."""
-        return None
+    def render(self) -> np.ndarray | None:
+        """The scene seen from above, ``(screen_height, screen_width, 3)`` ``uint8``, headless."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() was called without a render_mode; "
+                'make the env with render_mode="rgb_array"'
+            )
+            return None
+        return self._core.render()
 
     @property
     def time(self) -> float:

@@ -291,10 +291,9 @@ class ScenarioVectorEnv(HighwayVectorEnv):
     """N envs of one of highway-env's scenarios (``SINGLE`` names it), stepped in Rust.
 
     They are stepped as :class:`HighwayVectorEnv` steps highway-v0's; ``info`` carries the
-    scenario's own reward terms and, for exit, ``is_success``. They render nothing yet.
+    scenario's own reward terms and, for exit, ``is_success``.
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
     SINGLE: type[scenarios.ScenarioEnv] = scenarios.ScenarioEnv
 
     def _make_core(

@@ -128,7 +128,7 @@ def test_bad_keys_and_values_are_refused_naming_them():
     with pytest.raises(ValueError, match=r"Discrete\(5\)"):
         env.unwrapped.step(5)
     with pytest.raises(ValueError, match="render_mode"):
-        gym.make("rl_driving/merge-v0", render_mode="rgb_array")
+        rl_driving.scenarios.MergeEnv(render_mode="human")
     # A config given at reset is checked and applied, as highway-env's configure.
     env.reset(options={"config": {"observation": {"type": "Kinematics"}}})
     assert env.observation_space.shape == (5, 5)
@@ -257,3 +257,30 @@ def test_merge_s_ramp_end_is_an_object_of_the_road():
     (obstacle,) = env.road.objects
     assert obstacle.kind == "Obstacle" and obstacle.lane_index == ("b", "c", 2)
     assert not obstacle.crashed
+
+
+@pytest.mark.parametrize("name", SCENARIO_IDS)
+def test_rgb_array_frames_show_the_road_and_the_ego_where_the_config_centres_it(name):
+    env = gym.make(f"rl_driving/{name}", render_mode="rgb_array")
+    env.reset(seed=2)
+    config = env.unwrapped.config
+    frame = env.render()
+    assert frame.shape == (config["screen_height"], config["screen_width"], 3)
+    assert frame.dtype == np.uint8
+    x = int(config["centering_position"][0] * config["screen_width"])
+    y = int(config["centering_position"][1] * config["screen_height"])
+    assert tuple(frame[y, x]) == (50, 200, 0)  # highway-env's EGO_COLOR
+    assert (frame == 255).all(axis=2).any()  # lane markings
+    env.step(1)
+    assert not np.array_equal(env.render(), frame) or env.unwrapped.vehicle.speed == 0
+    copy.deepcopy(env.unwrapped).render()
+
+
+def test_a_scenario_without_render_mode_renders_nothing_and_a_bad_mode_is_refused():
+    env = gym.make("rl_driving/merge-v0")
+    env.reset(seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert env.unwrapped.render() is None
+    with pytest.raises(ValueError, match="rgb_array"):
+        rl_driving.scenarios.MergeEnv(render_mode="ansi")

@@ -1,14 +1,20 @@
-//! Top-down pictures of the highway, like highway-env's `rgb_array` rendering
-//! (`road/graphics.py`, `vehicle/graphics.py`): lanes and their markings, vehicles
-//! as rotated rectangles, the ego in its own colour, the view following the ego.
-//! Drawing only reads the simulation; nothing here affects the physics.
+//! Top-down pictures of the highway and of the scenarios' roads, like highway-env's
+//! `rgb_array` rendering (`road/graphics.py`, `vehicle/graphics.py`): lanes and their
+//! markings (straight, sine and circular lanes alike, marked along their own
+//! coordinates), vehicles and objects as rotated rectangles, the ego in its own colour, the
+//! view following the ego. Drawing only reads the simulation; nothing here affects the
+//! physics.
 
 use std::path::Path;
 
+use crate::config::scenario::CommonKeys;
 use crate::env::HighwayEnv;
 use crate::error::{Error, Result};
+use crate::lanes::Lane;
+use crate::objects::{OBJECT_LENGTH, OBJECT_WIDTH, ObjectKind};
 use crate::road::LineType;
-use crate::vehicle::{LENGTH, Vehicle, WIDTH};
+use crate::vehicle::{LENGTH, WIDTH};
+use crate::world::World;
 
 /// Colour of the ground and the road (`LaneGraphics`' GREY).
 pub const GREY: [u8; 3] = [100, 100, 100];
@@ -28,6 +34,14 @@ pub const STRIPE_SPACING: f64 = 4.33;
 pub const STRIPE_LENGTH: f64 = 3.0;
 /// Width of a marking \[m\] (`LaneGraphics.STRIPE_WIDTH`).
 pub const STRIPE_WIDTH: f64 = 0.3;
+/// Colour of an obstacle (`RoadObjectGraphics`: YELLOW; RED once crashed into).
+pub const OBSTACLE_COLOR: [u8; 3] = [200, 200, 0];
+/// Colour of a landmark (`RoadObjectGraphics`: BLUE; GREEN once hit).
+pub const LANDMARK_COLOR: [u8; 3] = [100, 200, 255];
+/// Colour of a landmark that was hit.
+pub const HIT_LANDMARK_COLOR: [u8; 3] = [50, 200, 0];
+/// The most marks drawn along one lane side: far more than any view shows.
+const MAX_MARKS_PER_LINE: usize = 4096;
 
 /// An RGB image, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,26 +175,32 @@ fn rectangle(c: [f64; 2], length: f64, width: f64, h: f64) -> [[f64; 2]; 4] {
     })
 }
 
-fn draw_vehicle(frame: &mut Frame, cam: &Camera, v: &Vehicle, colour: [u8; 3]) {
-    let outline = rectangle(v.position, LENGTH, WIDTH, v.heading).map(|p| cam.pix(p));
+fn draw_vehicle(
+    frame: &mut Frame,
+    cam: &Camera,
+    position: [f64; 2],
+    heading: f64,
+    colour: [u8; 3],
+) {
+    let outline = rectangle(position, LENGTH, WIDTH, heading).map(|p| cam.pix(p));
     frame.fill_convex(&outline, OUTLINE_COLOR);
     let border = 1.0 / cam.scaling;
     let body = rectangle(
-        v.position,
+        position,
         LENGTH - 2.0 * border,
         WIDTH - 2.0 * border,
-        v.heading,
+        heading,
     )
     .map(|p| cam.pix(p));
     frame.fill_convex(&body, colour);
     // A darker windshield band towards the front shows the heading.
-    let (cs, sn) = (v.heading.cos(), v.heading.sin());
+    let (cs, sn) = (heading.cos(), heading.sin());
     let front = [
-        v.position[0] + cs * LENGTH * 0.25,
-        v.position[1] + sn * LENGTH * 0.25,
+        position[0] + cs * LENGTH * 0.25,
+        position[1] + sn * LENGTH * 0.25,
     ];
     let shade = colour.map(|c| (c as f32 * 0.7) as u8);
-    let glass = rectangle(front, LENGTH * 0.15, WIDTH * 0.7, v.heading).map(|p| cam.pix(p));
+    let glass = rectangle(front, LENGTH * 0.15, WIDTH * 0.7, heading).map(|p| cam.pix(p));
     frame.fill_convex(&glass, shade);
 }
 
@@ -251,7 +271,123 @@ pub fn render(env: &HighwayEnv) -> Frame {
         } else {
             TRAFFIC_COLOR
         };
-        draw_vehicle(&mut frame, &cam, v, colour);
+        draw_vehicle(&mut frame, &cam, v.position, v.heading, colour);
+    }
+    frame
+}
+
+/// A band `width` wide from `a` to `b` (a marking between two points of a lane side).
+fn band(a: [f64; 2], b: [f64; 2], width: f64) -> [[f64; 2]; 4] {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let norm = (dx * dx + dy * dy).sqrt().max(1e-12);
+    let (nx, ny) = (-dy / norm * width / 2.0, dx / norm * width / 2.0);
+    [
+        [a[0] + nx, a[1] + ny],
+        [b[0] + nx, b[1] + ny],
+        [b[0] - nx, b[1] - ny],
+        [a[0] - nx, a[1] - ny],
+    ]
+}
+
+/// The markings of one lane within `reach` metres of `centre` (`LaneGraphics.display`):
+/// dashes of [`STRIPE_LENGTH`] every [`STRIPE_SPACING`] on a striped side, segments of
+/// [`STRIPE_SPACING`] end to end on a continuous one, each between two points of the side.
+fn draw_lane(frame: &mut Frame, cam: &Camera, lane: &Lane, centre: [f64; 2], reach: f64) {
+    let length = lane.length();
+    if !(length.is_finite() && length > 0.0) {
+        return;
+    }
+    if let Some(b) = lane.bounds() {
+        let margin = reach + lane.sides.width;
+        let outside = centre[0] < b[0] - margin
+            || centre[0] > b[2] + margin
+            || centre[1] < b[1] - margin
+            || centre[1] > b[3] + margin;
+        if outside {
+            return;
+        }
+    }
+    // The visible stretch: around the view's centre along the lane, the whole of a short
+    // lane (an arc's coordinate wraps).
+    let (s0, s1) = if length <= 2.0 * reach {
+        (0.0, length)
+    } else {
+        let s = lane.local_coordinates(centre).0;
+        ((s - reach).max(0.0), (s + reach).min(length))
+    };
+    if s0 >= s1 {
+        return;
+    }
+    let half = lane.sides.width / 2.0;
+    for (side, line) in lane.sides.line_types.iter().enumerate() {
+        let lateral = if side == 0 { -half } else { half };
+        let (step, dash) = match line {
+            LineType::None => continue,
+            LineType::Striped => (STRIPE_SPACING, STRIPE_LENGTH),
+            LineType::Continuous | LineType::ContinuousLine => (STRIPE_SPACING, STRIPE_SPACING),
+        };
+        let mut s = (s0 / step).floor() * step;
+        let mut marks = 0;
+        while s < s1 && marks < MAX_MARKS_PER_LINE {
+            let (a, b) = (s.max(0.0), (s + dash).min(length));
+            if a < b {
+                let mark = band(
+                    lane.position(a, lateral),
+                    lane.position(b, lateral),
+                    STRIPE_WIDTH,
+                );
+                frame.fill_convex(&mark.map(|p| cam.pix(p)), WHITE);
+            }
+            s += step;
+            marks += 1;
+        }
+    }
+}
+
+/// Render a scenario's `world` around vehicle `ego` with the screen, scaling and centring
+/// of `keys`: every lane's markings, the objects, then the vehicles.
+pub fn render_world(world: &World, ego: usize, keys: &CommonKeys) -> Frame {
+    let (w, h) = (keys.screen_width, keys.screen_height);
+    let mut frame = Frame::new(w, h, GREY);
+    let Some(me) = world.vehicles.get(ego) else {
+        return frame;
+    };
+    let cam = Camera {
+        origin: [
+            me.position[0] - keys.centering_position[0] * w as f64 / keys.scaling,
+            me.position[1] - keys.centering_position[1] * h as f64 / keys.scaling,
+        ],
+        scaling: keys.scaling,
+    };
+    let (vw, vh) = (w as f64 / keys.scaling, h as f64 / keys.scaling);
+    let centre = [cam.origin[0] + vw / 2.0, cam.origin[1] + vh / 2.0];
+    let reach = (vw * vw + vh * vh).sqrt() / 2.0 + LENGTH;
+    let seen = |p: [f64; 2]| (p[0] - centre[0]).abs() <= reach && (p[1] - centre[1]).abs() <= reach;
+    for (_, lane) in world.network.lanes_with_ids() {
+        draw_lane(&mut frame, &cam, lane, centre, reach);
+    }
+    for o in world.objects.iter().filter(|o| seen(o.position)) {
+        let colour = match o.kind {
+            ObjectKind::Obstacle if o.crashed => CRASHED_COLOR,
+            ObjectKind::Obstacle => OBSTACLE_COLOR,
+            ObjectKind::Landmark if o.hit => HIT_LANDMARK_COLOR,
+            ObjectKind::Landmark => LANDMARK_COLOR,
+        };
+        let body = rectangle(o.position, OBJECT_LENGTH, OBJECT_WIDTH, o.heading);
+        frame.fill_convex(&body.map(|p| cam.pix(p)), colour);
+    }
+    for (i, v) in world.vehicles.iter().enumerate() {
+        if !seen(v.position) || (i == ego && !keys.render_agent) {
+            continue;
+        }
+        let colour = if v.crashed {
+            CRASHED_COLOR
+        } else if i == ego {
+            EGO_COLOR
+        } else {
+            TRAFFIC_COLOR
+        };
+        draw_vehicle(&mut frame, &cam, v.position, v.heading, colour);
     }
     frame
 }
@@ -271,6 +407,11 @@ impl GifRecorder {
     /// Add the current picture of `env`.
     pub fn capture(&mut self, env: &HighwayEnv) {
         self.frames.push(render(env));
+    }
+
+    /// Add a picture drawn elsewhere (a scenario's [`render_world`]).
+    pub fn push(&mut self, frame: Frame) {
+        self.frames.push(frame);
     }
 
     /// Number of frames recorded.
@@ -347,5 +488,59 @@ mod tests {
         let bytes = gif.to_gif(2.0).unwrap();
         assert_eq!(&bytes[..6], b"GIF89a");
         assert!(GifRecorder::new().to_gif(2.0).is_err());
+    }
+
+    #[test]
+    fn a_scenario_s_curved_lanes_are_marked_along_their_sides_and_its_ego_centred() {
+        use crate::lanes::Shape;
+        use crate::scenarios::any::AnyScenarioEnv;
+        let env = AnyScenarioEnv::new("roundabout-v0", &serde_json::json!({}), 0).unwrap();
+        let frame = env.render();
+        assert_eq!((frame.width, frame.height), (600, 600));
+        // roundabout-v0 centres the ego at (0.5 w, 0.6 h).
+        let ego = &env.world().vehicles[env.ego_index()];
+        assert_eq!(frame.pixel(300, 360), EGO_COLOR, "{:?}", ego.position);
+        // The middle of a dash of a ring lane's striped side is white where the camera
+        // puts it.
+        let scaling = env.config_json()["scaling"].as_f64().unwrap();
+        let origin = [
+            ego.position[0] - 0.5 * 600.0 / scaling,
+            ego.position[1] - 0.6 * 600.0 / scaling,
+        ];
+        let mut checked = 0;
+        for (_, lane) in env.world().network.lanes_with_ids() {
+            let Shape::Circular(_) = lane.shape else {
+                continue;
+            };
+            for (side, line) in lane.sides.line_types.iter().enumerate() {
+                if *line != LineType::Striped {
+                    continue;
+                }
+                let lateral = if side == 0 { -2.0 } else { 2.0 };
+                let p = lane.position(STRIPE_SPACING + STRIPE_LENGTH / 2.0, lateral);
+                let px = ((p[0] - origin[0]) * scaling, (p[1] - origin[1]) * scaling);
+                if (0.0..600.0).contains(&px.0) && (0.0..600.0).contains(&px.1) {
+                    assert_eq!(frame.pixel(px.0 as u32, px.1 as u32), WHITE, "{p:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 4, "{checked} ring marks in view");
+        // merge's obstacle, at the end of the ramp, is drawn where it is when in view.
+        let config = serde_json::json!({"screen_width": 1200, "scaling": 2, "centering_position": [0.1, 0.5]});
+        let merge = AnyScenarioEnv::new("merge-v0", &config, 0).unwrap();
+        let (ego, obstacle) = (
+            &merge.world().vehicles[merge.ego_index()],
+            &merge.world().objects[0],
+        );
+        let px = [
+            120.0 + (obstacle.position[0] - ego.position[0]) * 2.0,
+            75.0 + (obstacle.position[1] - ego.position[1]) * 2.0,
+        ];
+        assert!(px[0] < 1200.0 && px[1] < 150.0, "{px:?}");
+        assert_eq!(
+            merge.render().pixel(px[0] as u32, px[1] as u32),
+            OBSTACLE_COLOR
+        );
     }
 }

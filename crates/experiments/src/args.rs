@@ -260,7 +260,7 @@ pub struct EvaluateArgs {
     /// Where to write the summary (printed to stdout as well).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Write an animated GIF of the first episode (highway envs).
+    /// Write an animated GIF of the first episode (highway and scenario envs).
     #[arg(long)]
     pub gif: Option<PathBuf>,
 }

@@ -82,6 +82,14 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py
 
 /// The observation space of a configuration as `(low, high, shape, dtype)` for a
 /// `gymnasium.spaces.Box`.
+/// A picture as numpy's `(height, width, 3)` `uint8` array.
+pub(crate) fn frame_array(py: Python<'_>, frame: render::Frame) -> PyResult<Bound<'_, PyAny>> {
+    let shape = [frame.height as usize, frame.width as usize, 3];
+    Ok(PyArray1::from_vec(py, frame.pixels)
+        .reshape(shape)?
+        .into_any())
+}
+
 pub(crate) fn space_parts<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyTuple>> {
     let space = env.observation_space();
     let shape = space.shape().to_vec();
@@ -272,10 +280,7 @@ impl HighwayCore {
     /// The current frame, `(screen_height, screen_width, 3)` `uint8`, drawn without a display.
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let frame = py.detach(|| render::render(&self.env));
-        let shape = [frame.height as usize, frame.width as usize, 3];
-        Ok(PyArray1::from_vec(py, frame.pixels)
-            .reshape(shape)?
-            .into_any())
+        frame_array(py, frame)
     }
 
     /// An exact copy: the same scene, generator and time.

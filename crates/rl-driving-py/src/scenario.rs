@@ -164,6 +164,12 @@ impl ScenarioCore {
         self.env.time()
     }
 
+    /// The current frame, `(screen_height, screen_width, 3)` `uint8`, drawn without a display.
+    fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let frame = py.detach(|| self.env.render());
+        crate::highway::frame_array(py, frame)
+    }
+
     /// The scene for the read-only views: vehicles, objects and lanes, as JSON.
     fn views_json(&self) -> String {
         env_highway::scenarios::views::views_json(self.env.world(), self.env.ego_index())

@@ -176,6 +176,18 @@ impl ScenarioVecCore {
         self.vec.envs()[0].action_count()
     }
 
+    /// The frame of env `index`, `(H, W, 3)` `uint8`.
+    fn render<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyAny>> {
+        let env = self.vec.envs().get(index).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "no env {index}: the vector env has {} envs",
+                self.vec.num_envs()
+            ))
+        })?;
+        let frame = py.detach(|| env.render());
+        crate::highway::frame_array(py, frame)
+    }
+
     /// The simulated time of env `index` \[s\].
     fn time(&self, index: usize) -> PyResult<f64> {
         self.vec

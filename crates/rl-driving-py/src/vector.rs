@@ -5,7 +5,7 @@
 //! released around each call, observation, reward, flag and info arrays out.
 
 use env_highway::{HighwayEnv, Info};
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -256,10 +256,7 @@ impl HighwayVecCore {
     fn render<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyAny>> {
         let env = self.env(index)?;
         let frame = py.detach(|| env_highway::render::render(env));
-        let shape = [frame.height as usize, frame.width as usize, 3];
-        Ok(PyArray1::from_vec(py, frame.pixels)
-            .reshape(shape)?
-            .into_any())
+        crate::highway::frame_array(py, frame)
     }
 
     /// The simulated time of env `index` \[s\].

@@ -180,7 +180,7 @@ pub struct EvaluateOptions {
     pub seed: u64,
     /// An environment config as a JSON object (a highway-env config dict for highway).
     pub config: Option<PathBuf>,
-    /// Write an animated GIF of the first episode (highway envs).
+    /// Write an animated GIF of the first episode (highway and scenario envs).
     pub gif: Option<PathBuf>,
 }
 
@@ -383,21 +383,28 @@ enum ScenarioDriver {
 
 type CappedScenario = rl_core::TimeLimit<env_highway::scenarios::any::AnyScenarioEnv>;
 
-impl EnvPolicy<CappedScenario> for ScenarioDriver {
-    fn episode_start_in(&mut self, env: &CappedScenario) {
-        match self {
-            ScenarioDriver::Fixed(p) => EnvPolicy::<CappedScenario>::episode_start_in(p, env),
-            ScenarioDriver::Planner(p) => p.episode_start_in(env),
-        }
-    }
+/// The driver plays in a capped env (the evaluation) and in a bare one (the GIF's episode).
+macro_rules! drives_in {
+    ($($env:ty),*) => {$(
+        impl EnvPolicy<$env> for ScenarioDriver {
+            fn episode_start_in(&mut self, env: &$env) {
+                match self {
+                    ScenarioDriver::Fixed(p) => EnvPolicy::<$env>::episode_start_in(p, env),
+                    ScenarioDriver::Planner(p) => p.episode_start_in(env),
+                }
+            }
 
-    fn act_in(&mut self, env: &CappedScenario, obs: &Vec<f32>, rng: &mut Rng) -> usize {
-        match self {
-            ScenarioDriver::Fixed(p) => p.act(obs, rng),
-            ScenarioDriver::Planner(p) => p.act_in(env, obs, rng),
+            fn act_in(&mut self, env: &$env, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+                match self {
+                    ScenarioDriver::Fixed(p) => p.act(obs, rng),
+                    ScenarioDriver::Planner(p) => p.act_in(env, obs, rng),
+                }
+            }
         }
-    }
+    )*};
 }
+
+drives_in!(CappedScenario, env_highway::scenarios::any::AnyScenarioEnv);
 
 impl Driver {
     /// The planner's mean env steps per decision, for the planner.
@@ -440,8 +447,8 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
     let config = read_config(args.config.as_deref())?;
     let mut rng = rng_from_seed(args.seed);
     let env_name = args.env.name();
-    if args.gif.is_some() && !args.env.is_highway() {
-        bail!("--gif draws highway-v0 and highway-fast-v0 scenes only, not {env_name}");
+    if args.gif.is_some() && !(args.env.is_highway() || matches!(args.env, EnvId::Scenario(_))) {
+        bail!("--gif draws the highway and scenario envs' scenes, not {env_name}'s");
     }
     if args.shield && !args.env.is_highway() {
         bail!(
@@ -505,6 +512,20 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
                 }
                 p => ScenarioDriver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?),
             };
+            if let Some(path) = &args.gif {
+                // A copy of the fresh driver and env, with a generator of its own, plays the
+                // GIF's episode, so that the evaluation is the same with and without it.
+                let mut gif_rng = rng_from_seed(args.seed);
+                crate::rollout::record_scenario_gif(
+                    &mut env.clone(),
+                    &mut driver.clone(),
+                    args.seed,
+                    &mut gif_rng,
+                    SCENARIO_EPISODE_CAP,
+                    path,
+                    narrator,
+                )?;
+            }
             // merge has no time limit, and a target speed of 0 can hold an episode forever:
             // an evaluation caps every episode.
             let mut env = rl_core::TimeLimit::new(env, SCENARIO_EPISODE_CAP);

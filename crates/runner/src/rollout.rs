@@ -69,6 +69,47 @@ pub fn record_gif<P: EnvPolicy<HighwayEnv> + ?Sized>(
     Ok(())
 }
 
+#[cfg(feature = "full")]
+/// Plays one episode of a scenario env from reset seed `seed`, at most `cap` steps, and
+/// writes every simulation frame into an animated GIF played at real time, telling
+/// `narrator` where.
+pub fn record_scenario_gif<P>(
+    env: &mut env_highway::scenarios::any::AnyScenarioEnv,
+    policy: &mut P,
+    seed: u64,
+    rng: &mut Rng,
+    cap: usize,
+    path: &Path,
+    narrator: &dyn Narrator,
+) -> Result<()>
+where
+    P: EnvPolicy<env_highway::scenarios::any::AnyScenarioEnv> + ?Sized,
+{
+    use env_highway::render::{GifRecorder, render_world};
+    let obs = env.reset(Some(seed));
+    let keys = env.common_keys().clone();
+    let mut gif = GifRecorder::new();
+    gif.push(env.render());
+    rl_core::play_episode_with(
+        env,
+        policy,
+        obs,
+        rng,
+        cap,
+        |env, action| {
+            env.step_with_frames(action, |world, ego| {
+                gif.push(render_world(world, ego, &keys))
+            })
+        },
+        (),
+    )?;
+    let fps = f64::from(keys.simulation_frequency);
+    gif.save_gif(path, fps)
+        .with_context(|| format!("writing {}", path.display()))?;
+    say!(narrator, "wrote {} frames to {}", gif.len(), path.display());
+    Ok(())
+}
+
 /// What the measures read of an episode's record: a crash and the summed speed, where the
 /// env has them.
 pub trait Measured {

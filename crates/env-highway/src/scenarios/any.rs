@@ -224,6 +224,19 @@ impl AnyScenarioEnv {
     pub fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
         each!(self, e => e.step(action))
     }
+    /// One policy step, calling `each_frame` after every simulation frame
+    /// ([`ScenarioEnv::step_with_frames`]).
+    pub fn step_with_frames(
+        &mut self,
+        action: usize,
+        each_frame: impl FnMut(&World, usize),
+    ) -> rl_core::Result<Step<Vec<f32>>> {
+        each!(self, e => e.step_with_frames(action, each_frame))
+    }
+    /// The common keys of its configuration (frequencies, screen, scaling).
+    pub fn common_keys(&self) -> &crate::config::scenario::CommonKeys {
+        each!(self, e => &e.config().common)
+    }
     /// The info of the last step or reset.
     pub fn info(&self) -> &ScenarioInfo {
         each!(self, e => e.info())
@@ -239,6 +252,12 @@ impl AnyScenarioEnv {
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {
         each!(self, e => e.ego_index())
+    }
+    /// The current picture, as highway-env's `render()` in `rgb_array` mode, with the
+    /// config's screen, scaling and centring.
+    #[cfg(feature = "render")]
+    pub fn render(&self) -> crate::render::Frame {
+        each!(self, e => crate::render::render_world(e.world(), e.ego_index(), &e.config().common))
     }
     /// Simulation frames per policy step.
     pub fn frames_per_action(&self) -> u32 {

@@ -353,7 +353,7 @@ impl<S: Scenario> ScenarioEnv<S> {
 
     /// One policy step of `simulation_frequency / policy_frequency` frames, the action
     /// applied on the first (`AbstractEnv._simulate`).
-    fn simulate(&mut self, action: MetaAction) {
+    fn simulate(&mut self, action: MetaAction, each_frame: &mut impl FnMut(&World, usize)) {
         let frames = u64::from(self.config.common.frames_per_action());
         let dt = 1.0 / f64::from(self.config.common.simulation_frequency);
         for _ in 0..frames {
@@ -364,7 +364,41 @@ impl<S: Scenario> ScenarioEnv<S> {
             self.world.act();
             self.world.step(dt);
             self.steps += 1;
+            each_frame(&self.world, self.ego);
         }
+    }
+
+    /// [`Env::step`], calling `each_frame` with the world and the ego's index after every
+    /// simulation frame (to draw each frame of a GIF).
+    pub fn step_with_frames(
+        &mut self,
+        action: usize,
+        mut each_frame: impl FnMut(&World, usize),
+    ) -> rl_core::Result<Step<Vec<f32>>> {
+        let meta = self
+            .meta_action(action)
+            .ok_or_else(|| rl_core::Error::InvalidAction {
+                action: action.to_string(),
+                space: self.action_space.to_string(),
+            })?;
+        self.time += 1.0 / f64::from(self.config.common.policy_frequency);
+        self.policy_steps += 1;
+        self.simulate(meta, &mut each_frame);
+        let obs = self.observe();
+        self.info = self.make_info(Some(action));
+        let reward = self.scenario.reward(&self.config, &self.info.rewards);
+        let terminated = self
+            .scenario
+            .terminated(&self.config, &self.world, self.ego);
+        let truncated =
+            self.scenario
+                .truncated(&self.config, &self.world, self.time, self.policy_steps);
+        Ok(Step {
+            obs,
+            reward,
+            terminated,
+            truncated,
+        })
     }
 }
 
@@ -394,29 +428,6 @@ impl<S: Scenario> Env for ScenarioEnv<S> {
     }
 
     fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
-        let meta = self
-            .meta_action(action)
-            .ok_or_else(|| rl_core::Error::InvalidAction {
-                action: action.to_string(),
-                space: self.action_space.to_string(),
-            })?;
-        self.time += 1.0 / f64::from(self.config.common.policy_frequency);
-        self.policy_steps += 1;
-        self.simulate(meta);
-        let obs = self.observe();
-        self.info = self.make_info(Some(action));
-        let reward = self.scenario.reward(&self.config, &self.info.rewards);
-        let terminated = self
-            .scenario
-            .terminated(&self.config, &self.world, self.ego);
-        let truncated =
-            self.scenario
-                .truncated(&self.config, &self.world, self.time, self.policy_steps);
-        Ok(Step {
-            obs,
-            reward,
-            terminated,
-            truncated,
-        })
+        self.step_with_frames(action, |_, _| {})
     }
 }

@@ -193,6 +193,29 @@ fn evaluate_draws_a_gif_of_a_highway_episode() {
 }
 
 #[test]
+fn evaluate_draws_every_frame_of_a_scenario_episode_into_a_gif() {
+    let dir = Scratch::new("gif-scenario").created();
+    let (gif, summary) = (dir.join("episode.gif"), dir.join("summary.json"));
+    let out = runner()
+        .args(["evaluate", "--env", "two-way-v0", "--policy", "idle"])
+        .args(["--episodes", "1", "--seed", "0", "--gif"])
+        .arg(&gif)
+        .arg("--out")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
+    // The GIF's episode is the evaluation's first: the reset frame and 15 per step.
+    let length = read_json(&summary)["mean_length"].as_f64().unwrap() as usize;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(&format!("wrote {} frames", 1 + 15 * length)),
+        "{stdout} ({length} steps)"
+    );
+}
+
+#[test]
 fn evaluate_plays_a_saved_agent_with_and_without_the_shield() {
     let out = Scratch::new("eval-agent").created();
     let agent = trained_highway().join("model_seed0");
