@@ -176,6 +176,27 @@ fn q_table() {
 }
 
 /// A few inputs of flags, seed and actions for the step targets.
+/// Inputs of `scenario_step`: every id with each pair of flags, a seed, then actions
+/// (some past the end, a reset now and then).
+fn scenario_step_inputs() {
+    let ids = env_highway::scenarios::any::IDS;
+    for (k, id) in ids.iter().enumerate() {
+        for flags in [0u8, 3] {
+            let mut input = vec![k as u8, flags];
+            input.extend_from_slice(&(k as u64 * 6_700_417 + u64::from(flags)).to_le_bytes());
+            input.push(0);
+            input.extend((0..40u32).map(|t| {
+                if t == 25 {
+                    u8::MAX
+                } else {
+                    ((t * 7 + k as u32) % 6) as u8
+                }
+            }));
+            write("scenario_step", &format!("{id}_flags{flags}.bin"), &input);
+        }
+    }
+}
+
 fn step_inputs() {
     for target in ["taxi_step", "cartpole_step", "highway_step"] {
         for flags in [0u8, 1, 6, 9, 0x2b] {
@@ -269,5 +290,6 @@ fn main() {
     step_inputs();
     vec_env_inputs();
     scenario_configs();
+    scenario_step_inputs();
     println!("wrote the seeds into {}", root.join("fuzz/seeds").display());
 }

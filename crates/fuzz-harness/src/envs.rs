@@ -20,6 +20,8 @@ const MAX_STEPS: usize = 400;
 /// The most highway steps one input plays: a step simulates every vehicle for a
 /// second of traffic, and 60 steps are one and a half highway-v0 episodes.
 const MAX_HIGHWAY_STEPS: usize = 60;
+/// The most steps a scenario input plays (each one of up to 15 frames of a few vehicles).
+const MAX_SCENARIO_STEPS: usize = 60;
 /// The most vehicles of the highway step target's scenes.
 const MAX_STEP_VEHICLES: usize = 40;
 
@@ -35,13 +37,20 @@ fn record<O>(step: &Step<O>, values: fn(&O) -> Vec<f64>) -> (Vec<f64>, u64, bool
     )
 }
 
+/// Whether `obs` lies in `env`'s observation space.
+fn in_space<E: Env>(env: &E, obs: &E::Obs) -> bool {
+    env.observation_space().contains(obs)
+}
+
 /// Resets `env` and checks that its first observation lies in its space.
 fn reset_in_space<E: Env>(env: &mut E, seed: Option<u64>) {
+    reset_inside(env, seed, in_space::<E>);
+}
+
+/// Resets `env` and checks that its first observation passes `inside`.
+fn reset_inside<E: Env>(env: &mut E, seed: Option<u64>, inside: fn(&E, &E::Obs) -> bool) {
     let obs = env.reset(seed);
-    assert!(
-        env.observation_space().contains(&obs),
-        "reset left the space"
-    );
+    assert!(inside(env, &obs), "reset left the space");
 }
 
 /// Steps `env` at most `max_steps` times with the actions the bytes give, checking
@@ -54,6 +63,7 @@ fn play<E>(
     max_steps: usize,
     b: &mut Bytes<'_>,
     values: fn(&E::Obs) -> Vec<f64>,
+    inside: fn(&E, &E::Obs) -> bool,
 ) -> Trace
 where
     E: Env<Action = usize, ActSpace = Discrete>,
@@ -65,7 +75,7 @@ where
     let seed = b.u64();
     let mut started = b.u8() & 1 == 0;
     if started {
-        reset_in_space(env, Some(seed));
+        reset_inside(env, Some(seed), inside);
     }
     for _ in 0..max_steps {
         if b.is_empty() {
@@ -73,7 +83,7 @@ where
         }
         let byte = b.u8();
         if byte == u8::MAX {
-            reset_in_space(env, None);
+            reset_inside(env, None, inside);
             (started, over) = (true, false);
             continue;
         }
@@ -87,13 +97,12 @@ where
                 );
                 // Stepped on past its end, an episode may leave the space, as in
                 // Gymnasium (CartPole's cart runs off its bounds).
-                let inside = env.observation_space().contains(&step.obs);
-                assert!(inside || over, "obs left the space");
+                assert!(inside(env, &step.obs) || over, "obs left the space");
                 assert!(step.reward.is_finite(), "reward {}", step.reward);
                 over |= step.done();
                 trace.push(record(&step, values));
                 if over && b.u8() & 1 == 0 {
-                    reset_in_space(env, None);
+                    reset_inside(env, None, inside);
                     over = false;
                 }
             }
@@ -115,8 +124,33 @@ fn play_twice<E>(
 ) where
     E: Env<Action = usize, ActSpace = Discrete>,
 {
-    let first = play(&mut make(), max_steps, &mut Bytes::new(data), values);
-    let second = play(&mut make(), max_steps, &mut Bytes::new(data), values);
+    play_twice_inside(make, max_steps, data, values, in_space::<E>);
+}
+
+/// [`play_twice`] with its own test of an observation.
+fn play_twice_inside<E>(
+    make: impl Fn() -> E,
+    max_steps: usize,
+    data: &[u8],
+    values: fn(&E::Obs) -> Vec<f64>,
+    inside: fn(&E, &E::Obs) -> bool,
+) where
+    E: Env<Action = usize, ActSpace = Discrete>,
+{
+    let first = play(
+        &mut make(),
+        max_steps,
+        &mut Bytes::new(data),
+        values,
+        inside,
+    );
+    let second = play(
+        &mut make(),
+        max_steps,
+        &mut Bytes::new(data),
+        values,
+        inside,
+    );
     assert_eq!(first, second, "the same input played twice gave two traces");
 }
 
@@ -334,6 +368,37 @@ fn within_or_nan(space: &rl_core::BoxSpace<Vec<f32>>, obs: &[f32]) -> bool {
             .iter()
             .zip(space.low().iter().zip(space.high()))
             .all(|(x, (lo, hi))| x.is_nan() || (lo <= x && x <= hi))
+}
+
+/// A scenario env (the first byte picks the id; flags of the second: 3 frames per step,
+/// a Kinematics observation that sees behind in absolute coordinates, shuffled) stepped
+/// with the actions the rest gives, twice: observations in the space (NaN where a road
+/// object lacks a feature, as highway-env's pandas), finite rewards, an action past the
+/// end refused, and the same trace both times.
+pub fn scenario_step(data: &[u8]) {
+    use env_highway::scenarios::any::{AnyScenarioEnv, IDS};
+    let mut b = Bytes::new(data);
+    let id = IDS[usize::from(b.u8()) % IDS.len()];
+    let flags = b.u8();
+    let mut config = serde_json::Map::new();
+    if flags & 1 != 0 {
+        config.insert("policy_frequency".into(), serde_json::json!(5));
+    }
+    if flags & 2 != 0 {
+        config.insert(
+            "observation".into(),
+            serde_json::json!({"type": "Kinematics", "absolute": true, "see_behind": true,
+                "order": "shuffled", "features": ["presence", "x", "y", "vx", "vy", "heading"]}),
+        );
+    }
+    let config = Value::Object(config);
+    play_twice_inside(
+        || AnyScenarioEnv::new(id, &config, 0).expect("a scenario's defaults, varied, build"),
+        MAX_SCENARIO_STEPS,
+        b.rest(),
+        |v| v.iter().map(|&x| f64::from(x.to_bits())).collect(),
+        |env, obs| within_or_nan(env.observation_space(), obs),
+    );
 }
 
 /// A scenario env (the first byte picks the id) from a JSON config (the rest), built,

@@ -42,6 +42,11 @@ pub const TARGETS: &[Target] = &[
         run: envs::scenario_config,
     },
     Target {
+        name: "scenario_step",
+        about: "a scenario env (any id, varied frames and observation) stepped with arbitrary seeds and actions, twice",
+        run: envs::scenario_step,
+    },
+    Target {
         name: "golden",
         about: "the golden-trace readers of the three envs",
         run: envs::golden,
