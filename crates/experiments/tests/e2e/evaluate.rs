@@ -204,7 +204,11 @@ fn evaluate_draws_every_frame_of_a_scenario_episode_into_a_gif() {
         .arg(&summary)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     // The GIF's episode is the evaluation's first: the reset frame and 15 per step.
     let length = read_json(&summary)["mean_length"].as_f64().unwrap() as usize;
