@@ -21,6 +21,12 @@ pub trait LaneGeometry {
     fn reachable_from(&self, position: [f64; 2]) -> bool;
     /// Whether a position is past the lane's end, less half a vehicle (`after_end`).
     fn is_after_end(&self, position: [f64; 2]) -> bool;
+    /// [`LaneGeometry::is_after_end`] of a position whose longitudinal coordinate on the
+    /// lane is known.
+    fn is_after_end_at(&self, position: [f64; 2], longitudinal: f64) -> bool {
+        let _ = longitudinal;
+        self.is_after_end(position)
+    }
     /// The lane's speed limit \[m/s\].
     fn limit(&self) -> f64;
 }
@@ -34,6 +40,10 @@ pub trait Lanes {
     /// A vehicle's planned route (`ControlledVehicle.route`); `()` where there is nothing
     /// to plan.
     type Route: Clone + PartialEq + Debug + Default;
+    /// Whether a vehicle keeps its coordinates on its lane from one step for the next
+    /// frame's questions: worth it where a lane's coordinates cost trigonometry (arcs),
+    /// not on the straight highway.
+    const REMEMBERS_COORDINATES: bool = false;
 
     /// The lane of an index the road gave.
     fn lane_at(&self, index: Self::Index) -> &Self::Lane;
@@ -49,6 +59,16 @@ pub trait Lanes {
     ) -> Self::Index {
         let _ = current;
         self.closest_lane(position, heading)
+    }
+    /// [`Lanes::closest_lane_from`] with the position's local coordinates on the lane
+    /// found, where the search measured them.
+    fn closest_lane_and_coordinates_from(
+        &self,
+        current: Self::Index,
+        position: [f64; 2],
+        heading: f64,
+    ) -> (Self::Index, Option<(f64, f64)>) {
+        (self.closest_lane_from(current, position, heading), None)
     }
     /// The lane to follow after `current` (`next_lane`), following and consuming `route`.
     fn lane_after(

@@ -454,12 +454,24 @@ impl Lane {
         heading: Option<f64>,
         heading_weight: f64,
     ) -> f64 {
-        let Some(heading) = heading else {
-            return self.distance(position);
-        };
         let (s, r) = self.local_coordinates(position);
+        self.distance_with_heading_of(s, r, heading, heading_weight)
+    }
+
+    /// [`Lane::distance_with_heading`] of a position whose local coordinates are `(s, r)`.
+    pub fn distance_with_heading_of(
+        &self,
+        s: f64,
+        r: f64,
+        heading: Option<f64>,
+        heading_weight: f64,
+    ) -> f64 {
+        let distance = r.abs() + py_max0(s - self.length()) + py_max0(0.0 - s);
+        let Some(heading) = heading else {
+            return distance;
+        };
         let angle = self.local_angle(heading, s).abs();
-        r.abs() + py_max0(s - self.length()) + py_max0(0.0 - s) + heading_weight * angle
+        distance + heading_weight * angle
     }
 
     /// Angle of `heading` to the lane at a longitudinal coordinate, in `[-pi, pi)`.
@@ -655,6 +667,9 @@ impl LaneGeometry for Lane {
     }
     fn is_after_end(&self, position: [f64; 2]) -> bool {
         self.after_end(position, None)
+    }
+    fn is_after_end_at(&self, position: [f64; 2], longitudinal: f64) -> bool {
+        self.after_end(position, Some(longitudinal))
     }
     fn limit(&self) -> f64 {
         self.sides.speed_limit

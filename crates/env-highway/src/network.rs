@@ -334,8 +334,10 @@ impl RoadNetwork {
         let reach = self
             .lane_at(nearest.0)
             .distance_with_heading(position, heading, 1.0);
-        self.closest_within(index, position, heading, reach)
-            .unwrap_or_else(|| self.closest_lane_scan(position, heading))
+        match self.closest_within(index, position, heading, reach, None) {
+            Some(best) => best.map(|(id, _)| id),
+            None => self.closest_lane_scan(position, heading),
+        }
     }
 
     /// [`RoadNetwork::closest_lane_index`] measuring `hint` first (the lane a vehicle was
@@ -347,17 +349,36 @@ impl RoadNetwork {
         position: [f64; 2],
         heading: Option<f64>,
     ) -> Option<LaneId> {
+        self.closest_lane_and_coordinates_from(hint, position, heading)
+            .map(|(id, _)| id)
+    }
+
+    /// [`RoadNetwork::closest_lane_index_from`] with the position's local coordinates on
+    /// the lane found, where the search measured them.
+    pub fn closest_lane_and_coordinates_from(
+        &self,
+        hint: LaneId,
+        position: [f64; 2],
+        heading: Option<f64>,
+    ) -> Option<(LaneId, Option<(f64, f64)>)> {
         let finite = position
             .iter()
             .all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE)
             && heading.is_none_or(f64::is_finite);
         let Some(lane) = self.lane(hint).ok().filter(|_| finite) else {
-            return self.closest_lane_index(position, heading);
+            return self
+                .closest_lane_index(position, heading)
+                .map(|id| (id, None));
         };
-        let reach = lane.distance_with_heading(position, heading, 1.0);
+        let (s, r) = lane.local_coordinates(position);
+        let reach = lane.distance_with_heading_of(s, r, heading, 1.0);
         let index = self.bounds_index();
-        self.closest_within(index, position, heading, reach)
-            .unwrap_or_else(|| self.closest_lane_index(position, heading))
+        match self.closest_within(index, position, heading, reach, Some((hint, (s, r)))) {
+            Some(best) => best.map(|(id, coordinates)| (id, Some(coordinates))),
+            None => self
+                .closest_lane_index(position, heading)
+                .map(|id| (id, None)),
+        }
     }
 
     fn bounds_index(&self) -> &[(LaneId, Option<[f64; 4]>)] {
@@ -369,17 +390,24 @@ impl RoadNetwork {
     }
 
     /// The first closest lane among those whose boxes are no farther than `reach`, some
-    /// lane's distance (with a margin for rounding); `None` when `reach` is not finite.
+    /// lane's distance (with a margin for rounding), with the position's coordinates on it;
+    /// `None` when `reach` is not finite. `known`: a lane whose coordinates are measured
+    /// already.
     fn closest_within(
         &self,
         index: &[(LaneId, Option<[f64; 4]>)],
         position: [f64; 2],
         heading: Option<f64>,
         reach: f64,
-    ) -> Option<Option<LaneId>> {
+        known: Option<(LaneId, (f64, f64))>,
+    ) -> Option<Option<(LaneId, (f64, f64))>> {
         let measure = |id: LaneId| {
-            self.lane_at(id)
-                .distance_with_heading(position, heading, 1.0)
+            let lane = self.lane_at(id);
+            let (s, r) = match known {
+                Some((k, coordinates)) if k == id => coordinates,
+                _ => lane.local_coordinates(position),
+            };
+            (lane.distance_with_heading_of(s, r, heading, 1.0), (s, r))
         };
         let margin = 1e-6 + 1e-9 * (reach.abs() + position[0].abs() + position[1].abs());
         let limit = reach + margin;
@@ -387,7 +415,7 @@ impl RoadNetwork {
             return None;
         }
         let limit = limit * limit;
-        let mut best: Option<(LaneId, f64)> = None;
+        let mut best: Option<(LaneId, f64, (f64, f64))> = None;
         for (id, b) in index {
             let lower = b
                 .as_ref()
@@ -395,16 +423,16 @@ impl RoadNetwork {
             if lower > limit {
                 continue;
             }
-            let d = measure(*id);
+            let (d, coordinates) = measure(*id);
             let better = match best {
                 None => true,
-                Some((_, b)) => d < b || (d.is_nan() && !b.is_nan()),
+                Some((_, b, _)) => d < b || (d.is_nan() && !b.is_nan()),
             };
             if better {
-                best = Some((*id, d));
+                best = Some((*id, d, coordinates));
             }
         }
-        Some(best.map(|(index, _)| index))
+        Some(best.map(|(index, _, coordinates)| (index, coordinates)))
     }
 
     /// [`RoadNetwork::closest_lane_index`] measuring every lane, as the reference does.
@@ -732,8 +760,18 @@ impl Lanes for RoadNetwork {
         self.closest_lane_index(position, Some(heading))
             .expect("a network vehicles drive on has lanes")
     }
+    const REMEMBERS_COORDINATES: bool = true;
     fn closest_lane_from(&self, current: LaneId, position: [f64; 2], heading: f64) -> LaneId {
         self.closest_lane_index_from(current, position, Some(heading))
+            .expect("a network vehicles drive on has lanes")
+    }
+    fn closest_lane_and_coordinates_from(
+        &self,
+        current: LaneId,
+        position: [f64; 2],
+        heading: f64,
+    ) -> (LaneId, Option<(f64, f64)>) {
+        self.closest_lane_and_coordinates_from(current, position, Some(heading))
             .expect("a network vehicles drive on has lanes")
     }
     /// A route step naming a road the network does not have is a route the network did
@@ -952,6 +990,13 @@ mod tests {
                             scan,
                             "{p:?} {heading:?} from {hint:?}"
                         );
+                        // The coordinates the search hands on are the lane's own.
+                        let (id, known) = net
+                            .closest_lane_and_coordinates_from(hint, p, heading)
+                            .unwrap();
+                        let (s, r) = net.lane_at(id).local_coordinates(p);
+                        let (ks, kr) = known.unwrap();
+                        assert_eq!((ks.to_bits(), kr.to_bits()), (s.to_bits(), r.to_bits()));
                     }
                     checked += 1;
                 }

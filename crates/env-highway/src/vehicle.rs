@@ -126,6 +126,21 @@ pub struct Vehicle<N: Lanes = RoadNetwork> {
     /// `(cos, sin)` of the heading it was computed for: saves the trigonometry in
     /// the hot paths, and is ignored whenever `heading` has changed since.
     dir_cache: DirectionCache,
+    /// Its coordinates on its lane where the last step left it (roads whose
+    /// [`Lanes::REMEMBERS_COORDINATES`]): a frame's decisions ask for them several times;
+    /// ignored for another lane or once the position has changed.
+    coordinates: CoordinatesCache<N::Index>,
+}
+
+/// A lane, a position and the position's coordinates on the lane. Never part of a
+/// vehicle's identity.
+#[derive(Debug, Clone, Copy, Default)]
+struct CoordinatesCache<I>(Option<(I, [u64; 2], (f64, f64))>);
+
+impl<I> PartialEq for CoordinatesCache<I> {
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
 }
 
 /// A heading and its unit vector. Never part of a vehicle's identity.
@@ -238,6 +253,7 @@ impl<N: Lanes> Vehicle<N> {
             delta: DELTA,
             enable_lane_change: true,
             speed_index: 0,
+            coordinates: CoordinatesCache(None),
             target_speeds: Vec::new(),
             dir_cache: DirectionCache::of(heading),
         }
@@ -292,7 +308,21 @@ impl<N: Lanes> Vehicle<N> {
     #[inline]
     pub fn lane_distance_to(&self, other: &(impl Body + ?Sized), network: &N) -> f64 {
         let lane = network.lane_at(self.lane_index);
-        lane.local_coordinates(other.centre()).0 - lane.local_coordinates(self.position).0
+        lane.local_coordinates(other.centre()).0 - self.coordinates_on(network, self.lane_index).0
+    }
+
+    /// The local coordinates of the vehicle's position on `lane` (`local_coordinates`),
+    /// from the step that put it there when it can be.
+    #[inline]
+    pub fn coordinates_on(&self, network: &N, lane: N::Index) -> (f64, f64) {
+        if N::REMEMBERS_COORDINATES
+            && let Some((at, position, coordinates)) = self.coordinates.0
+            && at == lane
+            && position == self.position.map(f64::to_bits)
+        {
+            return coordinates;
+        }
+        network.lane_at(lane).local_coordinates(self.position)
     }
 
     /// Index of the target speed closest to `speed`, assuming uniform target speeds
@@ -357,14 +387,28 @@ impl<N: Lanes> Vehicle<N> {
         let sin_beta = if beta == 0.0 { beta } else { beta.sin() };
         self.heading += self.speed * sin_beta / (LENGTH / 2.0) * dt;
         self.speed += self.action.acceleration * dt;
-        self.lane_index = network.closest_lane_from(self.lane_index, self.position, self.heading);
+        if N::REMEMBERS_COORDINATES {
+            let (lane, known) = network.closest_lane_and_coordinates_from(
+                self.lane_index,
+                self.position,
+                self.heading,
+            );
+            let coordinates =
+                known.unwrap_or_else(|| network.lane_at(lane).local_coordinates(self.position));
+            self.lane_index = lane;
+            let position = self.position.map(f64::to_bits);
+            self.coordinates = CoordinatesCache(Some((lane, position, coordinates)));
+        } else {
+            self.lane_index =
+                network.closest_lane_from(self.lane_index, self.position, self.heading);
+        }
         self.refresh_direction();
     }
 
     /// Steering command to follow the centre of `target_lane_index` (`steering_control`).
     pub fn steering_control(&self, network: &N, target_lane_index: N::Index) -> f64 {
         let target_lane = network.lane_at(target_lane_index);
-        let (s, r) = target_lane.local_coordinates(self.position);
+        let (s, r) = self.coordinates_on(network, target_lane_index);
         let lane_next_coords = s + self.speed * TAU_PURSUIT;
         let lane_future_heading = target_lane.heading_at(lane_next_coords);
         let lateral_speed_command = -KP_LATERAL * r;
@@ -410,10 +454,14 @@ impl<N: Lanes> Vehicle<N> {
 
     /// At the end of the target lane, switch to the next one (`follow_road`).
     pub fn follow_road(&mut self, network: &N) {
-        if network
-            .lane_at(self.target_lane_index)
-            .is_after_end(self.position)
-        {
+        let lane = network.lane_at(self.target_lane_index);
+        let after_end = if N::REMEMBERS_COORDINATES {
+            let s = self.coordinates_on(network, self.target_lane_index).0;
+            lane.is_after_end_at(self.position, s)
+        } else {
+            lane.is_after_end(self.position)
+        };
+        if after_end {
             self.target_lane_index =
                 network.lane_after(self.target_lane_index, &mut self.route, self.position);
         }

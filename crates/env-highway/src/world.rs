@@ -132,7 +132,7 @@ impl World {
     /// Of equals, the last ahead and the first behind, as the reference.
     pub fn neighbour_vehicles(&self, i: usize, lane: LaneId) -> (Option<Entity>, Option<Entity>) {
         let searched = self.search_lanes(lane);
-        let s = searched[0].0.local_coordinates(self.vehicles[i].position).0;
+        let s = self.vehicles[i].coordinates_on(&self.network, lane).0;
         let mut front: Option<(f64, Entity)> = None;
         let mut rear: Option<(f64, Entity)> = None;
         let others = (0..self.vehicles.len())
@@ -471,6 +471,57 @@ mod tests {
         let test = is_colliding(v, o, 0.1);
         assert_eq!(Some(impact), test.translation);
         assert_eq!(impact, [-0.0, -2.0]);
+    }
+
+    #[test]
+    fn a_vehicle_s_remembered_coordinates_are_its_lane_s_until_it_moves() {
+        let net = two_segments();
+        let mut world = World::new(
+            net,
+            vec![idm(&two_segments(), 20.0, 0.3, 20.0)],
+            vec![],
+            false,
+        );
+        for _ in 0..30 {
+            world.act();
+            world.step(1.0 / 15.0);
+            let v = &world.vehicles[0];
+            let own = world
+                .network
+                .lane_at(v.lane_index)
+                .local_coordinates(v.position);
+            let kept = v.coordinates_on(&world.network, v.lane_index);
+            assert_eq!(
+                (kept.0.to_bits(), kept.1.to_bits()),
+                (own.0.to_bits(), own.1.to_bits())
+            );
+        }
+        // Moved by hand, or asked about another lane, it measures anew.
+        let v = &mut world.vehicles[0];
+        v.position[0] += 1.0;
+        let lane = v.lane_index;
+        let moved = world
+            .network
+            .lane_at(lane)
+            .local_coordinates(world.vehicles[0].position);
+        assert_eq!(
+            world.vehicles[0].coordinates_on(&world.network, lane),
+            moved
+        );
+        let other = LaneId {
+            id: 1 - lane.id.min(1),
+            ..lane
+        };
+        if world.network.lane(other).is_ok() {
+            let there = world
+                .network
+                .lane_at(other)
+                .local_coordinates(world.vehicles[0].position);
+            assert_eq!(
+                world.vehicles[0].coordinates_on(&world.network, other),
+                there
+            );
+        }
     }
 
     #[test]
