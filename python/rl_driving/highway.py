@@ -43,44 +43,50 @@ def _box(parts: tuple[Any, Any, list[int], str]) -> spaces.Box:
     )
 
 
-class HighwayEnv(Copyable):
-    """highway-env's ``highway-v0``: a multi-lane highway, IDM and MOBIL traffic.
+class DrivingEnv(Copyable):
+    """What highway-v0 and the other scenarios share.
 
-    ``config`` is a highway-env config dict (the same keys, nested ``observation`` and
-    ``action`` dicts), applied over :meth:`default_config`. Unlike highway-env, an unknown key
-    or a bad value raises a ``ValueError`` naming the key and what is allowed.
-
-    ``self.config`` is live: :meth:`configure` and assignments such as
-    ``env.unwrapped.config["lanes_count"] = 3`` take effect at the next :meth:`reset`, which
-    raises a ``ValueError`` if the dict has become invalid.
-
-    Seeds draw scenes from ChaCha8, not numpy: the same distribution as highway-env, other
-    numbers. To start from a scene recorded with highway-env, pass it to
-    ``reset(options={"scene": load_scene(path)})``.
+    A highway-env config dict applied over the id's defaults and checked in Rust, the live
+    ``self.config``, resets from a seed, a recorded scene or a config, rendering, the action
+    type and the scene views. Subclasses name their id (``ENV_ID``) and how to build their
+    native core (:meth:`_new_core`) and read its defaults (:meth:`_default_json`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 15}  # noqa: RUF012
-    ENV_ID = "highway-v0"
+    ENV_ID = ""
 
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
-                f"render_mode {render_mode!r} is not supported; allowed: None, "
+                f"render_mode {render_mode!r} is not supported by {self.ENV_ID}; allowed: None, "
                 + ", ".join(repr(m) for m in self.metadata["render_modes"])
             )
         self.render_mode = render_mode
+        self._init_kwargs = {"config": copy.deepcopy(config), "render_mode": render_mode}
         self.config: dict[str, Any] = self.default_config()
         if config is not None:
             self._check_dict(config)
             self.config.update(config)
-        self._core = _native.HighwayCore(dumps(self.config))
+        self._core = self._new_core(dumps(self.config))
         self._adopt_config()
         self._seeded = False
 
     @classmethod
+    def _new_core(cls, config_json: str) -> Any:
+        """The native env of this id from a whole config dict in JSON.
+
+        A bad key or value is a ``ValueError`` naming it.
+        """
+        raise NotImplementedError
+
+    @classmethod
+    def _default_json(cls) -> str:
+        raise NotImplementedError
+
+    @classmethod
     def default_config(cls) -> dict[str, Any]:
         """The defaults of this env id as a highway-env config dict (a new dict each call)."""
-        return json.loads(_native.highway_default_config(cls.ENV_ID))
+        return json.loads(cls._default_json())
 
     @staticmethod
     def _check_dict(config: Any) -> None:
@@ -91,7 +97,7 @@ class HighwayEnv(Copyable):
         """Update ``self.config`` with ``config`` (checked now; applied at the next reset)."""
         self._check_dict(config)
         merged = {**self.config, **config}
-        _native.HighwayCore(dumps(merged))  # raises ValueError naming a bad key
+        self._new_core(dumps(merged))  # raises ValueError naming a bad key
         self.config.update(config)
 
     def _adopt_config(self) -> None:
@@ -157,6 +163,11 @@ class HighwayEnv(Copyable):
         """Simulated seconds since the reset."""
         return self._core.time()
 
+    @property
+    def action_labels(self) -> list[str]:
+        """Each action's label, in index order (``DiscreteMetaAction.actions``)."""
+        return self._core.action_labels()
+
     def _views(self) -> SceneViews:
         return SceneViews(self._core.views_json())
 
@@ -181,8 +192,35 @@ class HighwayEnv(Copyable):
 
     @property
     def road(self) -> RoadView:
-        """The road, a read-only snapshot: ``road.network`` and ``road.vehicles``."""
+        """The road, a read-only snapshot: ``network``, ``vehicles`` and ``objects``."""
         return self._views().road
+
+
+class HighwayEnv(DrivingEnv):
+    """highway-env's ``highway-v0``: a multi-lane highway, IDM and MOBIL traffic.
+
+    ``config`` is a highway-env config dict (the same keys, nested ``observation`` and
+    ``action`` dicts), applied over :meth:`default_config`. Unlike highway-env, an unknown key
+    or a bad value raises a ``ValueError`` naming the key and what is allowed.
+
+    ``self.config`` is live: :meth:`configure` and assignments such as
+    ``env.unwrapped.config["lanes_count"] = 3`` take effect at the next :meth:`reset`, which
+    raises a ``ValueError`` if the dict has become invalid.
+
+    Seeds draw scenes from ChaCha8, not numpy: the same distribution as highway-env, other
+    numbers. To start from a scene recorded with highway-env, pass it to
+    ``reset(options={"scene": load_scene(path)})``.
+    """
+
+    ENV_ID = "highway-v0"
+
+    @classmethod
+    def _new_core(cls, config_json: str) -> Any:
+        return _native.HighwayCore(config_json)
+
+    @classmethod
+    def _default_json(cls) -> str:
+        return _native.highway_default_config(cls.ENV_ID)
 
     def scene(self) -> dict[str, Any]:
         """The current scene in the golden files' ``vehicles`` shape."""

@@ -153,9 +153,8 @@ class HighwayVectorEnv(VectorEnv):
     ) -> Any:
         return _native.HighwayVecCore(self.num_envs, config_json, mode, num_threads, steps)
 
-    @staticmethod
-    def _check_config(config_json: str) -> None:
-        _native.HighwayCore(config_json)  # raises ValueError naming a bad key
+    def _check_config(self, config_json: str) -> None:
+        self.SINGLE._new_core(config_json)  # raises ValueError naming a bad key
 
     @staticmethod
     def _info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
@@ -301,9 +300,6 @@ class ScenarioVectorEnv(HighwayVectorEnv):
     ) -> Any:
         env_id = self.SINGLE.ENV_ID
         return _native.ScenarioVecCore(env_id, self.num_envs, config_json, mode, num_threads, steps)
-
-    def _check_config(self, config_json: str) -> None:
-        _native.ScenarioCore(self.SINGLE.ENV_ID, config_json)
 
     @staticmethod
     def _info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:

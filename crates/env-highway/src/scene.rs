@@ -3,6 +3,7 @@
 use serde_json::{Value, json};
 
 use crate::error::{Error, Result};
+use crate::geometry::Lanes;
 use crate::road::{FROM_NODE, LaneIndex, RoadNetwork, TO_NODE};
 use crate::traffic::Road;
 use crate::vehicle::{Vehicle, VehicleKind};
@@ -144,7 +145,13 @@ pub fn vehicle_to_json(v: &Vehicle) -> Value {
         "crashed": v.crashed,
         "check_collisions": v.check_collisions,
     });
-    let map = out.as_object_mut().expect("an object literal");
+    behaviour_fields(v, out.as_object_mut().expect("an object literal"));
+    out
+}
+
+/// What a vehicle's kind adds to its JSON: an IDM vehicle's `timer`, `delta` and
+/// `enable_lane_change`, the ego's `speed_index` and `target_speeds`.
+pub fn behaviour_fields<N: Lanes>(v: &Vehicle<N>, map: &mut serde_json::Map<String, Value>) {
     match v.kind {
         VehicleKind::Idm => {
             map.insert("timer".into(), json!(v.timer));
@@ -156,7 +163,6 @@ pub fn vehicle_to_json(v: &Vehicle) -> Value {
             map.insert("target_speeds".into(), json!(v.target_speeds));
         }
     }
-    out
 }
 
 /// The whole scene, in road order, as the golden files' `vehicles`.

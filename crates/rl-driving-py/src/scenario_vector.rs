@@ -7,12 +7,13 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
-use rl_core::Env;
 use vec_env::{Lane, VecEnv, VecOptions};
 
-use crate::highway::{obs_array, parse_json};
+use crate::highway::parse_json;
 use crate::value_error;
-use crate::vector::{autoreset_mode, bools, checked_actions, f64s, vec_error};
+use crate::vector::{
+    InfoArrays, ObsShape, autoreset_mode, bools, f64s, reset_parts, step_parts, vec_error,
+};
 
 /// N envs of one scenario id with one configuration. The Python
 /// `rl_driving.vector.ScenarioVectorEnv` wraps it.
@@ -24,36 +25,44 @@ pub struct ScenarioVecCore {
     actions: Vec<usize>,
 }
 
-impl ScenarioVecCore {
-    /// `(speed, crashed, action, has_action, rewards, success, has_success)` of the infos
-    /// chosen by `pick`; `rewards` a list of `(name, values)` in the env's order.
+/// `(speed, crashed, action, has_action, rewards, success, has_success)`; `rewards` a list
+/// of `(name, values)` in the env's order.
+impl InfoArrays for AnyScenarioEnv {
     fn info_arrays<'py>(
-        &self,
         py: Python<'py>,
-        pick: impl Fn(&Lane<ScenarioInfo>) -> &ScenarioInfo,
+        lanes: &[Lane<ScenarioInfo>],
+        final_infos: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let lanes = self.vec.lanes();
-        let speed = f64s(py, lanes, |l| pick(l).speed);
-        let crashed = bools(py, lanes, |l| pick(l).crashed);
+        fn chosen(l: &Lane<ScenarioInfo>, final_infos: bool) -> &ScenarioInfo {
+            if final_infos { &l.final_info } else { &l.info }
+        }
+        let speed = f64s(py, lanes, |l| chosen(l, final_infos).speed);
+        let crashed = bools(py, lanes, |l| chosen(l, final_infos).crashed);
         let action = PyArray1::from_iter(
             py,
-            lanes.iter().map(|l| pick(l).action.map_or(0, |a| a as i64)),
+            lanes
+                .iter()
+                .map(|l| chosen(l, final_infos).action.map_or(0, |a| a as i64)),
         );
-        let has_action = bools(py, lanes, |l| pick(l).action.is_some());
+        let has_action = bools(py, lanes, |l| chosen(l, final_infos).action.is_some());
         // Every env of the vector has the same terms, in the same order; a final info is
         // empty where no episode ended.
         let names: Vec<&'static str> = lanes
             .iter()
-            .map(&pick)
+            .map(|l| chosen(l, final_infos))
             .find(|info| !info.rewards.is_empty())
             .map_or_else(Vec::new, |info| info.rewards.iter().map(|r| r.0).collect());
         let rewards = PyList::empty(py);
         for (k, name) in names.iter().enumerate() {
-            let values = f64s(py, lanes, |l| pick(l).rewards.get(k).map_or(0.0, |r| r.1));
+            let values = f64s(py, lanes, |l| {
+                chosen(l, final_infos).rewards.get(k).map_or(0.0, |r| r.1)
+            });
             rewards.append((name, values))?;
         }
-        let success = bools(py, lanes, |l| pick(l).is_success == Some(true));
-        let has_success = bools(py, lanes, |l| pick(l).is_success.is_some());
+        let success = bools(py, lanes, |l| {
+            chosen(l, final_infos).is_success == Some(true)
+        });
+        let has_success = bools(py, lanes, |l| chosen(l, final_infos).is_success.is_some());
         (
             speed,
             crashed,
@@ -129,12 +138,11 @@ impl ScenarioVecCore {
         seeds: Vec<Option<u64>>,
         mask: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let vec = &mut self.vec;
-        py.detach(|| vec.reset(&seeds, mask.as_deref()))
-            .map_err(vec_error)?;
-        let lead = [self.vec.num_envs()];
-        let obs = obs_array(py, self.vec.obs(), &lead, &self.shape, false)?;
-        (obs, self.info_arrays(py, |l| &l.info)?).into_pyobject(py)
+        let obs = ObsShape {
+            shape: &self.shape,
+            image: false,
+        };
+        reset_parts(py, &mut self.vec, seeds, mask, obs)
     }
 
     /// Step every env as `HighwayVecCore.step`: `(obs, rewards, terminated, truncated,
@@ -144,26 +152,17 @@ impl ScenarioVecCore {
         py: Python<'py>,
         actions: PyReadonlyArray1<'py, i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let space = self.vec.envs()[0].action_space().to_string();
-        checked_actions(actions.as_slice()?, space, &mut self.actions)?;
-        let (vec, actions) = (&mut self.vec, &self.actions);
-        py.detach(|| vec.step(actions)).map_err(vec_error)?;
-        let lanes = self.vec.lanes();
-        let lead = [self.vec.num_envs()];
-        let obs = obs_array(py, self.vec.obs(), &lead, &self.shape, false)?;
-        let rewards = f64s(py, lanes, |l| l.reward);
-        let terminated = bools(py, lanes, |l| l.terminated);
-        let truncated = bools(py, lanes, |l| l.truncated);
-        let infos = self.info_arrays(py, |l| &l.info)?;
-        let final_part = if self.vec.any_ended() {
-            let ended = bools(py, lanes, |l| l.ended);
-            let final_obs = obs_array(py, self.vec.final_obs(), &lead, &self.shape, false)?;
-            let final_infos = self.info_arrays(py, |l| &l.final_info)?;
-            Some((ended, final_obs, final_infos))
-        } else {
-            None
+        let obs = ObsShape {
+            shape: &self.shape,
+            image: false,
         };
-        (obs, rewards, terminated, truncated, infos, final_part).into_pyobject(py)
+        step_parts(
+            py,
+            &mut self.vec,
+            actions.as_slice()?,
+            &mut self.actions,
+            obs,
+        )
     }
 
     /// The observation space of one env as `(low, high, shape, dtype)`.

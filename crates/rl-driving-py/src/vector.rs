@@ -66,6 +66,95 @@ pub(crate) fn checked_actions(given: &[i64], space: String, out: &mut Vec<usize>
     Ok(())
 }
 
+/// An env type whose vector env crosses into Python: the arrays of its infos, of the
+/// lanes' `info` or (`final_infos`) their `final_info`.
+pub(crate) trait InfoArrays:
+    vec_env::BatchEnv<Obs = Vec<f32>, Action = usize, ActSpace = rl_core::Discrete>
+{
+    fn info_arrays<'py>(
+        py: Python<'py>,
+        lanes: &[Lane<Self::Info>],
+        final_infos: bool,
+    ) -> PyResult<Bound<'py, PyTuple>>;
+}
+
+/// How a vector env's observations cross: the shape of one, and whether as `uint8` images.
+pub(crate) struct ObsShape<'a> {
+    pub shape: &'a [usize],
+    pub image: bool,
+}
+
+/// Resets `vec` with the GIL released: `(obs, infos)`.
+pub(crate) fn reset_parts<'py, E: InfoArrays>(
+    py: Python<'py>,
+    vec: &mut VecEnv<E>,
+    seeds: Vec<Option<u64>>,
+    mask: Option<Vec<bool>>,
+    obs: ObsShape<'_>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    py.detach(|| vec.reset(&seeds, mask.as_deref()))
+        .map_err(vec_error)?;
+    let lead = [vec.num_envs()];
+    let array = obs_array(py, vec.obs(), &lead, obs.shape, obs.image)?;
+    (array, E::info_arrays(py, vec.lanes(), false)?).into_pyobject(py)
+}
+
+/// Steps `vec` with the GIL released: `(obs, rewards, terminated, truncated, infos,
+/// final)`, `final` `None` or, when some episode ended in `same_step` mode, `(ended,
+/// final_obs, final_infos)`. `buffer` holds the actions as the envs take them.
+pub(crate) fn step_parts<'py, E: InfoArrays>(
+    py: Python<'py>,
+    vec: &mut VecEnv<E>,
+    actions: &[i64],
+    buffer: &mut Vec<usize>,
+    obs: ObsShape<'_>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let space = vec.envs()[0].action_space().to_string();
+    checked_actions(actions, space, buffer)?;
+    py.detach(|| vec.step(buffer)).map_err(vec_error)?;
+    let lanes = vec.lanes();
+    let lead = [vec.num_envs()];
+    let array = obs_array(py, vec.obs(), &lead, obs.shape, obs.image)?;
+    let rewards = f64s(py, lanes, |l| l.reward);
+    let terminated = bools(py, lanes, |l| l.terminated);
+    let truncated = bools(py, lanes, |l| l.truncated);
+    let infos = E::info_arrays(py, lanes, false)?;
+    let final_part = if vec.any_ended() {
+        let ended = bools(py, lanes, |l| l.ended);
+        let final_obs = obs_array(py, vec.final_obs(), &lead, obs.shape, obs.image)?;
+        Some((ended, final_obs, E::info_arrays(py, lanes, true)?))
+    } else {
+        None
+    };
+    (array, rewards, terminated, truncated, infos, final_part).into_pyobject(py)
+}
+
+impl InfoArrays for HighwayEnv {
+    /// `(speed, crashed, action, has_action, rewards)`, `rewards` the four arrays of the
+    /// reward terms in highway-env's order.
+    fn info_arrays<'py>(
+        py: Python<'py>,
+        lanes: &[Lane<Info>],
+        final_infos: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let pick = |l: &Lane<Info>| if final_infos { l.final_info } else { l.info };
+        let speed = f64s(py, lanes, |l| pick(l).speed);
+        let crashed = bools(py, lanes, |l| pick(l).crashed);
+        let action = PyArray1::from_iter(
+            py,
+            lanes.iter().map(|l| pick(l).action.map_or(0, |a| a as i64)),
+        );
+        let has_action = bools(py, lanes, |l| pick(l).action.is_some());
+        let terms = (
+            f64s(py, lanes, |l| pick(l).rewards.collision_reward),
+            f64s(py, lanes, |l| pick(l).rewards.right_lane_reward),
+            f64s(py, lanes, |l| pick(l).rewards.high_speed_reward),
+            f64s(py, lanes, |l| pick(l).rewards.on_road_reward),
+        );
+        (speed, crashed, action, has_action, terms).into_pyobject(py)
+    }
+}
+
 /// N highway envs with one configuration. The Python `rl_driving.HighwayVectorEnv` wraps it.
 #[pyclass(module = "rl_driving._native")]
 #[derive(Debug)]
@@ -83,48 +172,6 @@ impl HighwayVecCore {
         let env = &self.vec.envs()[0];
         self.shape = env.observation_space().shape().to_vec();
         self.image = obs_is_image(env.config());
-    }
-
-    fn f64s<'py>(
-        &self,
-        py: Python<'py>,
-        f: impl Fn(&Lane<Info>) -> f64,
-    ) -> Bound<'py, PyArray1<f64>> {
-        f64s(py, self.vec.lanes(), f)
-    }
-
-    fn bools<'py>(
-        &self,
-        py: Python<'py>,
-        f: impl Fn(&Lane<Info>) -> bool,
-    ) -> Bound<'py, PyArray1<bool>> {
-        bools(py, self.vec.lanes(), f)
-    }
-
-    /// `(speed, crashed, action, has_action, rewards)` of the infos chosen by `pick`,
-    /// `rewards` the four arrays of the reward terms in highway-env's order.
-    fn info_arrays<'py>(
-        &self,
-        py: Python<'py>,
-        pick: impl Fn(&Lane<Info>) -> &Info,
-    ) -> PyResult<Bound<'py, PyTuple>> {
-        let speed = self.f64s(py, |l| pick(l).speed);
-        let crashed = self.bools(py, |l| pick(l).crashed);
-        let action = PyArray1::from_iter(
-            py,
-            self.vec
-                .lanes()
-                .iter()
-                .map(|l| pick(l).action.map_or(0, |a| a as i64)),
-        );
-        let has_action = self.bools(py, |l| pick(l).action.is_some());
-        let terms = (
-            self.f64s(py, |l| pick(l).rewards.collision_reward),
-            self.f64s(py, |l| pick(l).rewards.right_lane_reward),
-            self.f64s(py, |l| pick(l).rewards.high_speed_reward),
-            self.f64s(py, |l| pick(l).rewards.on_road_reward),
-        );
-        (speed, crashed, action, has_action, terms).into_pyobject(py)
     }
 
     fn env(&self, index: usize) -> PyResult<&HighwayEnv> {
@@ -203,12 +250,11 @@ impl HighwayVecCore {
         seeds: Vec<Option<u64>>,
         mask: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let vec = &mut self.vec;
-        py.detach(|| vec.reset(&seeds, mask.as_deref()))
-            .map_err(vec_error)?;
-        let lead = [self.vec.num_envs()];
-        let obs = obs_array(py, self.vec.obs(), &lead, &self.shape, self.image)?;
-        (obs, self.info_arrays(py, |l| &l.info)?).into_pyobject(py)
+        let obs = ObsShape {
+            shape: &self.shape,
+            image: self.image,
+        };
+        reset_parts(py, &mut self.vec, seeds, mask, obs)
     }
 
     /// Step every env with its action (an `int64` array of one action per env).
@@ -221,25 +267,17 @@ impl HighwayVecCore {
         py: Python<'py>,
         actions: PyReadonlyArray1<'py, i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let space = self.vec.envs()[0].action_space().to_string();
-        checked_actions(actions.as_slice()?, space, &mut self.actions)?;
-        let (vec, actions) = (&mut self.vec, &self.actions);
-        py.detach(|| vec.step(actions)).map_err(vec_error)?;
-        let lead = [self.vec.num_envs()];
-        let obs = obs_array(py, self.vec.obs(), &lead, &self.shape, self.image)?;
-        let rewards = self.f64s(py, |l| l.reward);
-        let terminated = self.bools(py, |l| l.terminated);
-        let truncated = self.bools(py, |l| l.truncated);
-        let infos = self.info_arrays(py, |l| &l.info)?;
-        let final_part = if self.vec.any_ended() {
-            let ended = self.bools(py, |l| l.ended);
-            let final_obs = obs_array(py, self.vec.final_obs(), &lead, &self.shape, self.image)?;
-            let final_infos = self.info_arrays(py, |l| &l.final_info)?;
-            Some((ended, final_obs, final_infos))
-        } else {
-            None
+        let obs = ObsShape {
+            shape: &self.shape,
+            image: self.image,
         };
-        (obs, rewards, terminated, truncated, infos, final_part).into_pyobject(py)
+        step_parts(
+            py,
+            &mut self.vec,
+            actions.as_slice()?,
+            &mut self.actions,
+            obs,
+        )
     }
 
     /// The observation space of one env as `(low, high, shape, dtype)`.

@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 use crate::lanes::{Lane, LineType, Shape};
 use crate::network::{LaneId, RoadNetwork, RouteStep};
 use crate::objects::{OBJECT_LENGTH, OBJECT_WIDTH};
-use crate::vehicle::VehicleKind;
+use crate::scene::behaviour_fields;
 use crate::world::World;
 
 fn lane_index(net: &RoadNetwork, id: LaneId) -> Value {
@@ -93,18 +93,7 @@ pub fn views_json(world: &World, ego: usize) -> Value {
                 "check_collisions": v.check_collisions,
                 "route": route,
             });
-            let map = out.as_object_mut().expect("an object literal");
-            match v.kind {
-                VehicleKind::Idm => {
-                    map.insert("timer".into(), json!(v.timer));
-                    map.insert("delta".into(), json!(v.delta));
-                    map.insert("enable_lane_change".into(), json!(v.enable_lane_change));
-                }
-                VehicleKind::Mdp => {
-                    map.insert("speed_index".into(), json!(v.speed_index));
-                    map.insert("target_speeds".into(), json!(v.target_speeds));
-                }
-            }
+            behaviour_fields(v, out.as_object_mut().expect("an object literal"));
             out
         })
         .collect();
