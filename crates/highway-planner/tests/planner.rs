@@ -167,6 +167,35 @@ mod scenarios {
     }
 
     #[test]
+    fn a_copy_of_a_scenario_env_draws_what_the_env_draws() {
+        // roundabout's traffic draws its route at the end of each lane from the env's
+        // generator: a copy (what the planner searches on) sees the same future.
+        let mut env = env("roundabout-v0", 9);
+        for _ in 0..3 {
+            env.step(1).unwrap();
+        }
+        let mut copy = env.clone();
+        for t in 0..12 {
+            let action = [1, 3, 4, 1][t % 4];
+            let (a, b) = (env.step(action).unwrap(), copy.step(action).unwrap());
+            let bits = |o: &[f32]| o.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.obs), bits(&b.obs), "step {t}");
+            assert_eq!(a.reward.to_bits(), b.reward.to_bits());
+            if a.terminated || a.truncated {
+                break;
+            }
+        }
+        let routes = |e: &AnyScenarioEnv| {
+            e.world()
+                .vehicles
+                .iter()
+                .map(|v| v.route.clone())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(routes(&env), routes(&copy));
+    }
+
+    #[test]
     fn the_planner_merges_where_always_idle_crashes() {
         // merge-v0 from these seeds: IDLE runs into the merging traffic or the ramp's end.
         let planner = Planner::new(PlannerConfig::with_budget(60)).unwrap();
