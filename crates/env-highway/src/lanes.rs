@@ -97,6 +97,7 @@ impl Straight {
         ]
     }
 
+    #[inline]
     fn local_coordinates(&self, position: [f64; 2]) -> (f64, f64) {
         let delta = [position[0] - self.start[0], position[1] - self.start[1]];
         (
@@ -391,6 +392,7 @@ impl Lane {
     }
 
     /// [`Lane::on_lane`] from known local coordinates.
+    #[inline]
     pub fn on_lane_at(&self, longitudinal: f64, lateral: f64, margin: f64) -> bool {
         lateral.abs() <= self.width_at(longitudinal) / 2.0 + margin
             && -VEHICLE_LENGTH <= longitudinal
@@ -401,7 +403,15 @@ impl Lane {
     /// ([`Lane::on_lane`]), else `None`. The same answer and coordinates as
     /// `local_coordinates` then `on_lane_at`; an arc first tests the lateral distance, which
     /// needs no angle, and measures the angle only for positions beside it.
+    #[inline]
     pub fn on_lane_coordinates(&self, position: [f64; 2], margin: f64) -> Option<(f64, f64)> {
+        // A straight lane's coordinates are two dot products: measured here, in line.
+        if let Shape::Straight(l) = &self.shape {
+            let (longitudinal, lateral) = l.local_coordinates(position);
+            return self
+                .on_lane_at(longitudinal, lateral, margin)
+                .then_some((longitudinal, lateral));
+        }
         if let Shape::Circular(l) = &self.shape {
             let delta = [position[0] - l.center[0], position[1] - l.center[1]];
             let r = (delta[0] * delta[0] + delta[1] * delta[1]).sqrt();
