@@ -31,6 +31,69 @@ const NEIGHBOUR_LANE_MARGIN: f64 = 1.0;
 /// The lanes of a neighbour search with their longitudinal offsets: on the stack for
 /// the few that a lane and its connections make.
 type SearchLanes<'a> = SmallVec<[(&'a Lane, f64); 6]>;
+/// [`SearchLanes`] with each lane's index.
+type SearchLaneIds<'a> = SmallVec<[(LaneId, &'a Lane, f64); 6]>;
+
+/// From how many vehicles and objects the decisions of a frame look the neighbours up in
+/// per-lane lists rather than scanning every entity each time (measured on the
+/// scenarios: exit's 20-odd vehicles gain, merge's and roundabout's handful lose).
+const LANE_LISTS_FROM: usize = 12;
+
+/// The vehicles and objects on each lane that one frame's decisions search, with their
+/// longitudinal coordinates (`on_lane` within the neighbour margin), vehicles first, in
+/// their lists' order; landmarks, which no search sees, are on none. Nothing moves while
+/// the vehicles decide, so each lane's list is made once a frame. A scratch buffer, never
+/// part of a world's identity.
+#[derive(Debug, Default)]
+struct LaneMembers {
+    /// Whether the frame uses the lists ([`LANE_LISTS_FROM`]).
+    active: bool,
+    lanes: Vec<(LaneId, Vec<(usize, f64)>)>,
+    spare: Vec<Vec<(usize, f64)>>,
+}
+
+impl Clone for LaneMembers {
+    fn clone(&self) -> Self {
+        LaneMembers::default()
+    }
+}
+
+impl PartialEq for LaneMembers {
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
+}
+
+impl LaneMembers {
+    /// Forgets every lane's list (the entities are about to move).
+    fn clear(&mut self) {
+        self.spare
+            .extend(self.lanes.drain(..).map(|(_, list)| list));
+    }
+
+    /// Where the list of lane `index` (which is `on`) is in `lanes`, made on first use.
+    fn column(&mut self, world: &World, index: LaneId, on: &Lane) -> usize {
+        if let Some(k) = self.lanes.iter().position(|(id, _)| *id == index) {
+            return k;
+        }
+        let mut list = self.spare.pop().unwrap_or_default();
+        list.clear();
+        let vehicles = world.vehicles.iter().map(|v| Some(v.position));
+        let objects = world
+            .objects
+            .iter()
+            .map(|o| (o.kind != ObjectKind::Landmark).then_some(o.position));
+        for (e, position) in vehicles.chain(objects).enumerate() {
+            if let Some(p) = position
+                && let Some((s, _)) = on.on_lane_coordinates(p, NEIGHBOUR_LANE_MARGIN)
+            {
+                list.push((e, s));
+            }
+        }
+        self.lanes.push((index, list));
+        self.lanes.len() - 1
+    }
+}
 
 /// A vehicle or an object of the world, by its place in its list.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,6 +116,8 @@ pub struct World {
     /// Search the lanes that continue and precede a lane for neighbours too
     /// (`neighbour_vehicles_connected_lanes`, the `*-v1` ids).
     pub connected_lanes: bool,
+    /// The lanes' entities of the frame being decided.
+    lane_members: LaneMembers,
 }
 
 impl World {
@@ -68,6 +133,7 @@ impl World {
             vehicles,
             objects,
             connected_lanes,
+            lane_members: LaneMembers::default(),
         }
     }
 
@@ -127,6 +193,48 @@ impl World {
         out
     }
 
+    /// [`World::search_lanes`] with each lane's index.
+    fn search_lane_ids(&self, lane: LaneId) -> SearchLaneIds<'_> {
+        let net = &self.network;
+        let own = net.lane_at(lane);
+        let mut out = SearchLaneIds::new();
+        out.push((lane, own, 0.0));
+        if self.connected_lanes {
+            let pick = |lanes: &'_ [Lane]| -> Option<usize> {
+                if lane.id < lanes.len() {
+                    Some(lane.id)
+                } else if !lanes.is_empty() {
+                    Some(0)
+                } else {
+                    None
+                }
+            };
+            for next in net.next_nodes(lane.to) {
+                let lanes = net.lanes(lane.to, next);
+                if let Some(id) = pick(lanes) {
+                    let index = LaneId {
+                        from: lane.to,
+                        to: next,
+                        id,
+                    };
+                    out.push((index, &lanes[id], own.length()));
+                }
+            }
+            for &origin in net.incoming(lane.from) {
+                let lanes = net.lanes(origin, lane.from);
+                if let Some(id) = pick(lanes) {
+                    let index = LaneId {
+                        from: origin,
+                        to: lane.from,
+                        id,
+                    };
+                    out.push((index, &lanes[id], -lanes[id].length()));
+                }
+            }
+        }
+        out
+    }
+
     /// The vehicle or object just ahead of vehicle `i` on `lane`, and the one just behind
     /// (`Road.neighbour_vehicles`): `i` is projected on the lane; landmarks are not seen.
     /// Of equals, the last ahead and the first behind, as the reference.
@@ -162,6 +270,66 @@ impl World {
             }
         }
         (front.map(|f| f.1), rear.map(|r| r.1))
+    }
+
+    /// [`World::neighbour_vehicles`] during a frame's decisions: in a crowded world, from
+    /// the entities each searched lane holds this frame (`lanes`), found once a lane.
+    #[inline]
+    fn neighbours(
+        &self,
+        i: usize,
+        lane: LaneId,
+        lanes: &mut LaneMembers,
+    ) -> (Option<Entity>, Option<Entity>) {
+        if !lanes.active {
+            return self.neighbour_vehicles(i, lane);
+        }
+        self.listed_neighbours(i, lane, lanes)
+    }
+
+    /// [`World::neighbours`] from the lanes' lists.
+    fn listed_neighbours(
+        &self,
+        i: usize,
+        lane: LaneId,
+        lanes: &mut LaneMembers,
+    ) -> (Option<Entity>, Option<Entity>) {
+        let searched = self.search_lane_ids(lane);
+        let s = self.vehicles[i].coordinates_on(&self.network, lane).0;
+        // Each entity on the first searched lane that holds it, in its list's order, as
+        // the scan finds it.
+        let mut found: SmallVec<[(usize, f64); 16]> = SmallVec::new();
+        for (k, &(index, on, offset)) in searched.iter().enumerate() {
+            let column = lanes.column(self, index, on);
+            for &(e, s_v) in &lanes.lanes[column].1 {
+                let earlier = k > 0 && found.iter().any(|&(f, _)| f == e);
+                if e != i && !earlier {
+                    found.push((e, s_v + offset));
+                }
+            }
+        }
+        if searched.len() > 1 {
+            found.sort_unstable_by_key(|&(e, _)| e);
+        }
+        let mut front: Option<(f64, usize)> = None;
+        let mut rear: Option<(f64, usize)> = None;
+        for &(e, s_v) in &found {
+            if s <= s_v && front.is_none_or(|(f, _)| s_v <= f) {
+                front = Some((s_v, e));
+            }
+            if s_v < s && rear.is_none_or(|(r, _)| s_v > r) {
+                rear = Some((s_v, e));
+            }
+        }
+        let vehicles = self.vehicles.len();
+        let entity = |e: usize| {
+            if e < vehicles {
+                Entity::Vehicle(e)
+            } else {
+                Entity::Object(e - vehicles)
+            }
+        };
+        (front.map(|f| entity(f.1)), rear.map(|r| entity(r.1)))
     }
 
     /// The vehicles (and objects, unless `vehicles_only`) within `distance` of vehicle `i`
@@ -232,15 +400,20 @@ impl World {
 
     /// Every vehicle decides its command, in road order (`Road.act`).
     pub fn act(&mut self) {
+        let mut lanes = std::mem::take(&mut self.lane_members);
+        lanes.clear();
+        lanes.active = self.vehicles.len() + self.objects.len() >= LANE_LISTS_FROM;
         for i in 0..self.vehicles.len() {
             match self.vehicles[i].kind {
                 VehicleKind::Mdp => {
                     let network = &self.network;
                     self.vehicles[i].controlled_act(network);
                 }
-                VehicleKind::Idm => self.idm_act(i),
+                VehicleKind::Idm => self.idm_act(i, &mut lanes),
             }
         }
+        lanes.clear();
+        self.lane_members = lanes;
     }
 
     /// Every vehicle moves by `dt`; then each pair of vehicles in road order, and each
@@ -293,13 +466,13 @@ impl World {
 
     /// `IDMVehicle.act` for vehicle `i`: follow the road (and route), MOBIL lane change,
     /// lane keeping, IDM on the current lane (and the target lane during a lane change).
-    fn idm_act(&mut self, i: usize) {
+    fn idm_act(&mut self, i: usize, lanes: &mut LaneMembers) {
         if self.vehicles[i].crashed {
             return;
         }
         self.vehicles[i].follow_road(&self.network);
         if self.vehicles[i].enable_lane_change {
-            self.change_lane_policy(i);
+            self.change_lane_policy(i, lanes);
         }
         let net = &self.network;
         let v = &self.vehicles[i];
@@ -308,10 +481,10 @@ impl World {
             -MAX_STEERING_ANGLE,
             MAX_STEERING_ANGLE,
         );
-        let (front, _rear) = self.neighbour_vehicles(i, v.lane_index);
+        let (front, _rear) = self.neighbours(i, v.lane_index, lanes);
         let mut acc = acceleration(net, v.delta, Some(v), front.map(|e| self.body(e)));
         if v.lane_index != v.target_lane_index {
-            let (target_front, _rear) = self.neighbour_vehicles(i, v.target_lane_index);
+            let (target_front, _rear) = self.neighbours(i, v.target_lane_index, lanes);
             let target_acc =
                 acceleration(net, v.delta, Some(v), target_front.map(|e| self.body(e)));
             // Python's min(a, b) keeps a unless b < a.
@@ -328,7 +501,7 @@ impl World {
     /// `change_lane_policy`: during a lane change on the same road, abort it when another
     /// vehicle is changing into the same lane just ahead; otherwise, once per
     /// `LANE_CHANGE_DELAY`, ask MOBIL about each side lane (a later yes overrides).
-    fn change_lane_policy(&mut self, i: usize) {
+    fn change_lane_policy(&mut self, i: usize, lanes: &mut LaneMembers) {
         let me = &self.vehicles[i];
         let (lane, target) = (me.lane_index, me.target_lane_index);
         if lane != target {
@@ -363,7 +536,7 @@ impl World {
             if me.speed.abs() < 1.0 {
                 continue;
             }
-            if self.mobil(i, candidate) {
+            if self.mobil(i, candidate, lanes) {
                 self.vehicles[i].target_lane_index = candidate;
             }
         }
@@ -372,12 +545,12 @@ impl World {
     /// MOBIL (`IDMVehicle.mobil`): change to `lane` when it is safe for the new follower,
     /// and then either toward the lane the route names (if braking is safe for `i`) or, with
     /// no such route, for an acceleration gain of at least `LANE_CHANGE_MIN_ACC_GAIN`.
-    fn mobil(&self, i: usize, lane: LaneId) -> bool {
+    fn mobil(&self, i: usize, lane: LaneId, lanes: &mut LaneMembers) -> bool {
         let net = &self.network;
         let me = &self.vehicles[i];
         let delta = me.delta;
         let me_body: &dyn Body = me;
-        let (new_preceding, new_following) = self.neighbour_vehicles(i, lane);
+        let (new_preceding, new_following) = self.neighbours(i, lane, lanes);
         let [new_following_a, new_following_pred_a] = accelerations(
             net,
             delta,
@@ -387,7 +560,7 @@ impl World {
         if new_following_pred_a < -LANE_CHANGE_MAX_BRAKING_IMPOSED {
             return false;
         }
-        let (old_preceding, old_following) = self.neighbour_vehicles(i, me.lane_index);
+        let (old_preceding, old_following) = self.neighbours(i, me.lane_index, lanes);
         let [new_preceding_b, old_preceding_b] = self.bodies([new_preceding, old_preceding]);
         let self_pred_a = acceleration(net, delta, Some(me), new_preceding_b);
         let routed = me
@@ -522,6 +695,38 @@ mod tests {
                 there
             );
         }
+    }
+
+    #[test]
+    fn the_lanes_lists_find_the_neighbours_the_scan_finds() {
+        use crate::scenarios::any::AnyScenarioEnv;
+        let mut checked = 0;
+        for id in ["exit-v1", "exit-v0", "merge-v1", "roundabout-v1"] {
+            let mut env = AnyScenarioEnv::new(id, &serde_json::json!({}), 4).unwrap();
+            for t in 0..8 {
+                let world = env.world();
+                let mut lanes = LaneMembers {
+                    active: true,
+                    ..LaneMembers::default()
+                };
+                for (i, v) in world.vehicles.iter().enumerate() {
+                    let mut asked = vec![v.lane_index, v.target_lane_index];
+                    asked.extend(world.network.side_lanes(v.lane_index));
+                    for lane in asked {
+                        assert_eq!(
+                            world.listed_neighbours(i, lane, &mut lanes),
+                            world.neighbour_vehicles(i, lane),
+                            "{id} step {t} vehicle {i} lane {lane:?}"
+                        );
+                        checked += 1;
+                    }
+                }
+                if rl_core::Env::step(&mut env, [1, 3, 2, 0][t % 4]).unwrap().done() {
+                    break;
+                }
+            }
+        }
+        assert!(checked > 300, "{checked}");
     }
 
     #[test]
