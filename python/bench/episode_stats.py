@@ -7,7 +7,7 @@ z-score of each difference (Welch's for the means, the pooled two-proportion tes
 crash rates). Both envs draw their scenes from their own generators: the same
 distributions, other numbers.
 
-Run: ``python python/bench/statistics.py --ids merge-v0,roundabout-v0 [--episodes 1000]``
+Run: ``python python/bench/episode_stats.py --ids merge-v0,roundabout-v0 [--episodes 1000]``
 """
 
 from __future__ import annotations
