@@ -721,7 +721,10 @@ mod tests {
                         checked += 1;
                     }
                 }
-                if rl_core::Env::step(&mut env, [1, 3, 2, 0][t % 4]).unwrap().done() {
+                if rl_core::Env::step(&mut env, [1, 3, 2, 0][t % 4])
+                    .unwrap()
+                    .done()
+                {
                     break;
                 }
             }
