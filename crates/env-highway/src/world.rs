@@ -158,80 +158,62 @@ impl World {
         }
     }
 
-    /// The lanes searched for neighbours on `lane`, each with the offset that brings its
-    /// longitudinal coordinate into `lane`'s: the lane itself, then with connected lanes the
-    /// lane of the same id (or the first) on each road leaving its end and on each road
-    /// arriving at its start, in the reference's order.
-    fn search_lanes(&self, lane: LaneId) -> SearchLanes<'_> {
+    /// Visits the lanes searched for neighbours on `lane`, each with its index and the
+    /// offset that brings its longitudinal coordinate into `lane`'s: the lane itself, then
+    /// with connected lanes the lane of the same id (or the first) on each road leaving its
+    /// end and on each road arriving at its start, in the reference's order.
+    #[inline]
+    fn each_search_lane<'a>(&'a self, lane: LaneId, mut visit: impl FnMut(LaneId, &'a Lane, f64)) {
         let net = &self.network;
         let own = net.lane_at(lane);
-        let mut out = SearchLanes::new();
-        out.push((own, 0.0));
-        if self.connected_lanes {
-            let pick = |lanes: &'_ [Lane]| -> Option<usize> {
-                if lane.id < lanes.len() {
-                    Some(lane.id)
-                } else if !lanes.is_empty() {
-                    Some(0)
-                } else {
-                    None
-                }
-            };
-            for next in net.next_nodes(lane.to) {
-                let lanes = net.lanes(lane.to, next);
-                if let Some(k) = pick(lanes) {
-                    out.push((&lanes[k], own.length()));
-                }
+        visit(lane, own, 0.0);
+        if !self.connected_lanes {
+            return;
+        }
+        let pick = |lanes: &'_ [Lane]| -> Option<usize> {
+            if lane.id < lanes.len() {
+                Some(lane.id)
+            } else if !lanes.is_empty() {
+                Some(0)
+            } else {
+                None
             }
-            for &origin in net.incoming(lane.from) {
-                let lanes = net.lanes(origin, lane.from);
-                if let Some(k) = pick(lanes) {
-                    out.push((&lanes[k], -lanes[k].length()));
-                }
+        };
+        for next in net.next_nodes(lane.to) {
+            let lanes = net.lanes(lane.to, next);
+            if let Some(id) = pick(lanes) {
+                let index = LaneId {
+                    from: lane.to,
+                    to: next,
+                    id,
+                };
+                visit(index, &lanes[id], own.length());
             }
         }
+        for &origin in net.incoming(lane.from) {
+            let lanes = net.lanes(origin, lane.from);
+            if let Some(id) = pick(lanes) {
+                let index = LaneId {
+                    from: origin,
+                    to: lane.from,
+                    id,
+                };
+                visit(index, &lanes[id], -lanes[id].length());
+            }
+        }
+    }
+
+    /// The lanes searched for neighbours on `lane` ([`World::each_search_lane`]).
+    fn search_lanes(&self, lane: LaneId) -> SearchLanes<'_> {
+        let mut out = SearchLanes::new();
+        self.each_search_lane(lane, |_, on, offset| out.push((on, offset)));
         out
     }
 
     /// [`World::search_lanes`] with each lane's index.
     fn search_lane_ids(&self, lane: LaneId) -> SearchLaneIds<'_> {
-        let net = &self.network;
-        let own = net.lane_at(lane);
         let mut out = SearchLaneIds::new();
-        out.push((lane, own, 0.0));
-        if self.connected_lanes {
-            let pick = |lanes: &'_ [Lane]| -> Option<usize> {
-                if lane.id < lanes.len() {
-                    Some(lane.id)
-                } else if !lanes.is_empty() {
-                    Some(0)
-                } else {
-                    None
-                }
-            };
-            for next in net.next_nodes(lane.to) {
-                let lanes = net.lanes(lane.to, next);
-                if let Some(id) = pick(lanes) {
-                    let index = LaneId {
-                        from: lane.to,
-                        to: next,
-                        id,
-                    };
-                    out.push((index, &lanes[id], own.length()));
-                }
-            }
-            for &origin in net.incoming(lane.from) {
-                let lanes = net.lanes(origin, lane.from);
-                if let Some(id) = pick(lanes) {
-                    let index = LaneId {
-                        from: origin,
-                        to: lane.from,
-                        id,
-                    };
-                    out.push((index, &lanes[id], -lanes[id].length()));
-                }
-            }
-        }
+        self.each_search_lane(lane, |index, on, offset| out.push((index, on, offset)));
         out
     }
 
