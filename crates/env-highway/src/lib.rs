@@ -89,8 +89,10 @@
 //! thread pool when the batch is large enough ([`NANOS_PER_VEHICLE_FRAME`]).
 //!
 //! # Pictures
-//! With the default `render` feature, [`render::render`] draws a frame like the
-//! reference's `rgb_array` and [`render::GifRecorder`] writes an episode as a GIF.
+//! [`render::render`] draws the reference's `rgb_array` frame pixel for pixel (pygame's
+//! drawing as [`canvas`] performs it, checked on recorded frames by `tests/frames.rs`);
+//! with the default `render` feature, frames are written as PNG and
+//! [`render::GifRecorder`] writes an episode as a GIF.
 //!
 //! ```
 //! use env_highway::{HighwayConfig, HighwayEnv};
@@ -104,6 +106,7 @@
 
 mod batch;
 pub mod behavior;
+pub mod canvas;
 pub mod collision;
 pub mod config;
 pub mod env;
@@ -116,7 +119,6 @@ pub mod network;
 pub mod network_golden;
 pub mod objects;
 pub mod observation;
-#[cfg(feature = "render")]
 pub mod render;
 pub mod road;
 pub mod scenarios;

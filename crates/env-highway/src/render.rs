@@ -1,19 +1,22 @@
-//! Top-down pictures of the highway and of the scenarios' roads, like highway-env's
-//! `rgb_array` rendering (`road/graphics.py`, `vehicle/graphics.py`): lanes and their
-//! markings (straight, sine and circular lanes alike, marked along their own
-//! coordinates), vehicles and objects as rotated rectangles, the ego in its own colour, the
-//! view following the ego. Drawing only reads the simulation; nothing here affects the
-//! physics.
+//! Top-down pictures of the highway and of the scenarios' roads, drawn as highway-env's
+//! `EnvViewer` draws them (`road/graphics.py`, `vehicle/graphics.py`) with pygame's
+//! operations as [`crate::canvas`] performs them: a grey ground, each lane's stripes at
+//! the reference's spacing, objects and vehicles as outlined sprites turned by their
+//! heading, the window following the ego. The `rgb_array` frames and the
+//! `GrayscaleObservation` come from here. Drawing only reads the simulation.
 
+#[cfg(feature = "render")]
 use std::path::Path;
 
+use crate::canvas::{Canvas, Rgba};
 use crate::config::scenario::CommonKeys;
 use crate::env::HighwayEnv;
+#[cfg(feature = "render")]
 use crate::error::{Error, Result};
 use crate::lanes::Lane;
 use crate::objects::{OBJECT_LENGTH, OBJECT_WIDTH, ObjectKind};
-use crate::road::LineType;
-use crate::vehicle::{LENGTH, WIDTH};
+use crate::road::{LineType, StraightLane};
+use crate::vehicle::{LENGTH, VehicleKind, WIDTH};
 use crate::world::World;
 
 /// Colour of the ground and the road (`LaneGraphics`' GREY).
@@ -22,8 +25,8 @@ pub const GREY: [u8; 3] = [100, 100, 100];
 pub const WHITE: [u8; 3] = [255, 255, 255];
 /// Colour of the ego (`VehicleGraphics.EGO_COLOR`, GREEN).
 pub const EGO_COLOR: [u8; 3] = [50, 200, 0];
-/// Colour of the traffic (`VehicleGraphics.DEFAULT_COLOR`, YELLOW).
-pub const TRAFFIC_COLOR: [u8; 3] = [200, 200, 0];
+/// Colour of IDM traffic (`VehicleGraphics.get_color`: an `IDMVehicle` is BLUE).
+pub const TRAFFIC_COLOR: [u8; 3] = [100, 200, 255];
 /// Colour of a crashed vehicle (`VehicleGraphics.RED`).
 pub const CRASHED_COLOR: [u8; 3] = [255, 100, 100];
 /// Colour of the vehicles' outline (`VehicleGraphics.BLACK`).
@@ -40,8 +43,9 @@ pub const OBSTACLE_COLOR: [u8; 3] = [200, 200, 0];
 pub const LANDMARK_COLOR: [u8; 3] = [100, 200, 255];
 /// Colour of a landmark that was hit.
 pub const HIT_LANDMARK_COLOR: [u8; 3] = [50, 200, 0];
-/// The most marks drawn along one lane side: far more than any view shows.
-const MAX_MARKS_PER_LINE: usize = 4096;
+/// The most stripes drawn along one lane side: far more than any view within
+/// `config::limits` asks for.
+const MAX_MARKS_PER_LINE: i32 = 1 << 16;
 
 /// An RGB image, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,74 +59,14 @@ pub struct Frame {
 }
 
 impl Frame {
-    fn new(width: u32, height: u32, colour: [u8; 3]) -> Self {
-        let mut pixels = Vec::with_capacity((width * height * 3) as usize);
-        for _ in 0..width * height {
-            pixels.extend_from_slice(&colour);
-        }
-        Frame {
-            width,
-            height,
-            pixels,
-        }
-    }
-
     /// The colour of a pixel.
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
         let i = ((y * self.width + x) * 3) as usize;
         [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
     }
 
-    /// Fill a convex polygon given in pixel coordinates (pixel centres inside are painted).
-    fn fill_convex(&mut self, pts: &[[f64; 2]], colour: [u8; 3]) {
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for p in pts {
-            x0 = x0.min(p[0]);
-            x1 = x1.max(p[0]);
-            y0 = y0.min(p[1]);
-            y1 = y1.max(p[1]);
-        }
-        let clamp = |v: f64, hi: u32| v.max(0.0).min(hi as f64) as u32;
-        let (xs, xe) = (
-            clamp(x0.floor(), self.width),
-            clamp(x1.ceil() + 1.0, self.width),
-        );
-        let (ys, ye) = (
-            clamp(y0.floor(), self.height),
-            clamp(y1.ceil() + 1.0, self.height),
-        );
-        let n = pts.len();
-        for y in ys..ye {
-            for x in xs..xe {
-                let c = [x as f64 + 0.5, y as f64 + 0.5];
-                let mut sign = 0i8;
-                let inside = (0..n).all(|k| {
-                    let (a, b) = (pts[k], pts[(k + 1) % n]);
-                    let cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-                    let s = if cross > 0.0 {
-                        1
-                    } else if cross < 0.0 {
-                        -1
-                    } else {
-                        0
-                    };
-                    if s == 0 {
-                        return true;
-                    }
-                    if sign == 0 {
-                        sign = s;
-                    }
-                    s == sign
-                });
-                if inside {
-                    let i = ((y * self.width + x) * 3) as usize;
-                    self.pixels[i..i + 3].copy_from_slice(&colour);
-                }
-            }
-        }
-    }
-
     /// Encode as PNG.
+    #[cfg(feature = "render")]
     pub fn to_png(&self) -> Result<Vec<u8>> {
         let mut out = Vec::new();
         {
@@ -136,268 +80,489 @@ impl Frame {
     }
 
     /// Write a PNG file.
+    #[cfg(feature = "render")]
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<()> {
         let bytes = self.to_png()?;
         write_file(path.as_ref(), &bytes)
     }
 }
 
+#[cfg(feature = "render")]
 fn io_error(e: impl std::fmt::Display) -> Error {
     Error::Io(e.to_string())
 }
 
+#[cfg(feature = "render")]
 /// Writes a picture atomically, so an interrupted run never leaves half an image.
 fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
     rl_io::write_atomic(path, bytes).map_err(|e| Error::Io(e.to_string()))
 }
 
-/// The camera: world metres to pixels, centred on the ego as the reference's `WorldSurface`.
-struct Camera {
+/// The window a picture shows: its size, its scale and where the observed vehicle sits
+/// in it (the reference's `WorldSurface` under an `EnvViewer` of these config keys).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// Width \[px\] (`screen_width`).
+    pub width: u32,
+    /// Height \[px\] (`screen_height`).
+    pub height: u32,
+    /// Pixels per metre (`scaling`).
+    pub scaling: f64,
+    /// Where the observed vehicle sits, as fractions of the width and height
+    /// (`centering_position`).
+    pub centering_position: [f64; 2],
+}
+
+impl View {
+    /// The view of a scenario's config keys.
+    pub fn of_keys(keys: &CommonKeys) -> Self {
+        View {
+            width: keys.screen_width,
+            height: keys.screen_height,
+            scaling: keys.scaling,
+            centering_position: keys.centering_position,
+        }
+    }
+}
+
+/// What a body looks like: a vehicle (with headlights) or a road object, and its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Look {
+    /// A vehicle `LENGTH x WIDTH`, in this colour.
+    Vehicle([u8; 3]),
+    /// A road object `OBJECT_LENGTH x OBJECT_WIDTH`, in this colour.
+    Object([u8; 3]),
+}
+
+/// One vehicle or object to draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    /// Centre \[m\].
+    pub position: [f64; 2],
+    /// Heading \[rad\].
+    pub heading: f64,
+    /// Its kind and colour.
+    pub look: Look,
+}
+
+/// A vehicle's colour (`VehicleGraphics.get_color`): red once crashed, else green for the
+/// controlled `MDPVehicle` and blue for IDM traffic.
+pub fn vehicle_colour(kind: VehicleKind, crashed: bool) -> [u8; 3] {
+    match kind {
+        _ if crashed => CRASHED_COLOR,
+        VehicleKind::Mdp => EGO_COLOR,
+        VehicleKind::Idm => TRAFFIC_COLOR,
+    }
+}
+
+/// A road object's colour (`RoadObjectGraphics.get_color`).
+pub fn object_colour(kind: ObjectKind, crashed: bool, hit: bool) -> [u8; 3] {
+    match kind {
+        ObjectKind::Obstacle if crashed => CRASHED_COLOR,
+        ObjectKind::Obstacle => OBSTACLE_COLOR,
+        ObjectKind::Landmark if hit => HIT_LANDMARK_COLOR,
+        ObjectKind::Landmark => LANDMARK_COLOR,
+    }
+}
+
+/// What drawing needs of a lane: its length, coordinates and side lines.
+pub trait MarkedLane {
+    /// Length of the centre line \[m\].
+    fn marked_length(&self) -> f64;
+    /// Longitudinal coordinate of a world point \[m\].
+    fn longitudinal(&self, position: [f64; 2]) -> f64;
+    /// The world point at these lane coordinates \[m\].
+    fn point(&self, longitudinal: f64, lateral: f64) -> [f64; 2];
+    /// Width at a longitudinal coordinate \[m\].
+    fn marked_width(&self, longitudinal: f64) -> f64;
+    /// Lines on the (left, right) side.
+    fn lines(&self) -> [LineType; 2];
+}
+
+impl MarkedLane for StraightLane {
+    fn marked_length(&self) -> f64 {
+        self.length
+    }
+    fn longitudinal(&self, position: [f64; 2]) -> f64 {
+        self.local_coordinates(position).0
+    }
+    fn point(&self, longitudinal: f64, lateral: f64) -> [f64; 2] {
+        self.position(longitudinal, lateral)
+    }
+    fn marked_width(&self, _longitudinal: f64) -> f64 {
+        self.width
+    }
+    fn lines(&self) -> [LineType; 2] {
+        self.line_types
+    }
+}
+
+impl MarkedLane for Lane {
+    fn marked_length(&self) -> f64 {
+        self.length()
+    }
+    fn longitudinal(&self, position: [f64; 2]) -> f64 {
+        self.local_coordinates(position).0
+    }
+    fn point(&self, longitudinal: f64, lateral: f64) -> [f64; 2] {
+        self.position(longitudinal, lateral)
+    }
+    fn marked_width(&self, longitudinal: f64) -> f64 {
+        self.width_at(longitudinal)
+    }
+    fn lines(&self) -> [LineType; 2] {
+        self.sides.line_types
+    }
+}
+
+/// Python's `int()` of a float, as pygame receives it: toward zero, saturating.
+fn int(v: f64) -> i32 {
+    v as i32
+}
+
+/// Python's `a // b` of floats (`float_floor_div`): the floor of the quotient, computed
+/// from `fmod` as CPython does.
+fn floor_div(a: f64, b: f64) -> f64 {
+    let m = a % b;
+    let mut div = (a - m) / b;
+    if m != 0.0 && ((b < 0.0) != (m < 0.0)) {
+        div -= 1.0;
+    }
+    if div != 0.0 {
+        let mut f = div.floor();
+        if div - f > 0.5 {
+            f += 1.0;
+        }
+        f
+    } else {
+        0.0f64.copysign(a / b)
+    }
+}
+
+/// The drawing surface and its camera (`WorldSurface`).
+struct Surface {
+    canvas: Canvas<[u8; 3]>,
     origin: [f64; 2],
     scaling: f64,
 }
 
-impl Camera {
-    fn pix(&self, p: [f64; 2]) -> [f64; 2] {
+impl Surface {
+    /// A grey surface whose window puts `observer` at the view's centring position
+    /// (`move_display_window_to`).
+    fn new(view: &View, observer: [f64; 2]) -> Self {
+        let (w, h) = (view.width as f64, view.height as f64);
+        Surface {
+            canvas: Canvas::new(int(w), int(h), GREY),
+            origin: [
+                observer[0] - view.centering_position[0] * w / view.scaling,
+                observer[1] - view.centering_position[1] * h / view.scaling,
+            ],
+            scaling: view.scaling,
+        }
+    }
+
+    /// A length in whole pixels (`pix`).
+    fn pix(&self, length: f64) -> i32 {
+        int(length * self.scaling)
+    }
+
+    /// A world point in pixels (`vec2pix`).
+    fn vec2pix(&self, p: [f64; 2]) -> [i32; 2] {
         [
-            (p[0] - self.origin[0]) * self.scaling,
-            (p[1] - self.origin[1]) * self.scaling,
+            self.pix(p[0] - self.origin[0]),
+            self.pix(p[1] - self.origin[1]),
         ]
+    }
+
+    /// Whether a world point is within 50 pixels of the frame (`is_visible`).
+    fn is_visible(&self, p: [f64; 2]) -> bool {
+        let [x, y] = self.vec2pix(p);
+        let margin = 50;
+        -margin < x
+            && x < self.canvas.width + margin
+            && -margin < y
+            && y < self.canvas.height + margin
+    }
+
+    /// A lane's side lines around the window (`LaneGraphics.display`): as many stripes
+    /// as would cover twice the window's perimeter, from a multiple of the stripe spacing
+    /// before the window's origin, each clipped to the lane.
+    fn lane<L: MarkedLane + ?Sized>(&mut self, lane: &L) {
+        let (w, h) = (self.canvas.width, self.canvas.height);
+        let count = int((2 * (h + w)) as f64 / (STRIPE_SPACING * self.scaling));
+        if count <= 0 {
+            return;
+        }
+        let s_origin = lane.longitudinal(self.origin);
+        let s0 =
+            (floor_div(int(s_origin) as f64, STRIPE_SPACING) - (count / 2) as f64) * STRIPE_SPACING;
+        let count = count.min(MAX_MARKS_PER_LINE);
+        for (side, line) in lane.lines().into_iter().enumerate() {
+            let lateral = |s: f64| (side as f64 - 0.5) * lane.marked_width(s);
+            match line {
+                LineType::None => {}
+                LineType::Striped | LineType::Continuous => {
+                    let dash = if line == LineType::Striped {
+                        STRIPE_LENGTH
+                    } else {
+                        STRIPE_SPACING
+                    };
+                    for k in 0..count {
+                        let start = s0 + k as f64 * STRIPE_SPACING;
+                        self.stripe(lane, start, start + dash, lateral(start));
+                    }
+                }
+                LineType::ContinuousLine => {
+                    let end = s0 + count as f64 * STRIPE_SPACING + STRIPE_LENGTH;
+                    self.stripe(lane, s0, end, lateral(s0));
+                }
+            }
+        }
+    }
+
+    /// One stripe between two longitudinal coordinates clipped to the lane, drawn when
+    /// longer than half a stripe (`draw_stripes`).
+    fn stripe<L: MarkedLane + ?Sized>(&mut self, lane: &L, start: f64, end: f64, lateral: f64) {
+        let length = lane.marked_length();
+        let (a, b) = (start.max(0.0).min(length), end.max(0.0).min(length));
+        if (a - b).abs() > 0.5 * STRIPE_LENGTH {
+            let width = self.pix(STRIPE_WIDTH).max(1);
+            let (pa, pb) = (
+                self.vec2pix(lane.point(a, lateral)),
+                self.vec2pix(lane.point(b, lateral)),
+            );
+            self.canvas.line(pa, pb, WHITE, width);
+        }
+    }
+
+    /// A vehicle (`VehicleGraphics.display`, without the tyres the reference draws only
+    /// for plain `Vehicle`s): a body with two headlights and a dark outline on a square
+    /// sprite `LENGTH + 2` metres wide, turned by the heading.
+    fn vehicle(&mut self, body: &Body, colour: [u8; 3]) {
+        if !self.is_visible(body.position) {
+            return;
+        }
+        let (tire_length, headlight_length, headlight_width) = (1.0, 0.72, 0.6);
+        let length = LENGTH + 2.0 * tire_length;
+        let side = self.pix(length);
+        let mut sprite = Canvas::new(side, side, [0u8; 4]);
+        let opaque = |c: [u8; 3]| [c[0], c[1], c[2], 255];
+        let rect = [
+            self.pix(tire_length),
+            self.pix(length / 2.0 - WIDTH / 2.0),
+            self.pix(LENGTH),
+            self.pix(WIDTH),
+        ];
+        let front = self.pix(tire_length + LENGTH - headlight_length);
+        let light = [self.pix(headlight_length), self.pix(headlight_width)];
+        let left = [
+            front,
+            self.pix(length / 2.0 - (1.4 * WIDTH) / 3.0),
+            light[0],
+            light[1],
+        ];
+        let right = [
+            front,
+            self.pix(length / 2.0 + (0.6 * WIDTH) / 5.0),
+            light[0],
+            light[1],
+        ];
+        sprite.rect(rect, opaque(colour), 0);
+        sprite.rect(left, opaque(lighten(colour)), 0);
+        sprite.rect(right, opaque(lighten(colour)), 0);
+        sprite.rect(rect, opaque(OUTLINE_COLOR), 1);
+        self.blit_turned(&sprite, body);
+    }
+
+    /// A road object (`RoadObjectGraphics.display`): a square with a dark outline.
+    fn object(&mut self, body: &Body, colour: [u8; 3]) {
+        let side = self.pix(OBJECT_LENGTH);
+        let mut sprite = Canvas::new(side, side, [0u8; 4]);
+        let rect = [
+            0,
+            self.pix(OBJECT_LENGTH / 2.0 - OBJECT_WIDTH / 2.0),
+            self.pix(OBJECT_LENGTH),
+            self.pix(OBJECT_WIDTH),
+        ];
+        sprite.rect(rect, [colour[0], colour[1], colour[2], 255], 0);
+        let [r, g, b] = OUTLINE_COLOR;
+        sprite.rect(rect, [r, g, b, 255], 1);
+        self.blit_turned(&sprite, body);
+    }
+
+    /// Turn a sprite by the body's heading (none below 2 degrees) about its centre and
+    /// draw it centred on the body (`blit_rotate`).
+    fn blit_turned(&mut self, sprite: &Canvas<Rgba>, body: &Body) {
+        let h = if body.heading.abs() > 2.0 * std::f64::consts::PI / 180.0 {
+            body.heading
+        } else {
+            0.0
+        };
+        let angle = (-h).to_degrees();
+        let [px, py] = self.vec2pix(body.position);
+        let (w, hh) = (sprite.width as f64, sprite.height as f64);
+        let corners = [[0.0, 0.0], [w, 0.0], [w, -hh], [0.0, -hh]].map(|p| turn(p, angle));
+        let min_x = corners.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+        let max_y = corners
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let (ox, oy) = (w / 2.0, hh / 2.0);
+        let pivot = [ox, -oy];
+        let turned = turn(pivot, angle);
+        let moved = [turned[0] - pivot[0], turned[1] - pivot[1]];
+        let origin = [
+            px as f64 - ox + min_x - moved[0],
+            py as f64 - oy - max_y + moved[1],
+        ];
+        let image = sprite.rotated(angle as f32);
+        self.canvas.blit(&image, int(origin[0]), int(origin[1]));
     }
 }
 
-/// The corners of a `length x width` rectangle centred at `c` with heading `h`.
-fn rectangle(c: [f64; 2], length: f64, width: f64, h: f64) -> [[f64; 2]; 4] {
-    let (cs, sn) = (h.cos(), h.sin());
-    [[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]].map(|[a, b]| {
-        let (dx, dy) = (a * length / 2.0, b * width / 2.0);
-        [c[0] + cs * dx - sn * dy, c[1] + sn * dx + cs * dy]
-    })
+/// `pygame.math.Vector2.rotate`: a vector turned by `degrees`, quarter turns exact.
+fn turn(p: [f64; 2], degrees: f64) -> [f64; 2] {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    const EPSILON: f64 = 1e-6;
+    let mut angle = (degrees * (PI / 180.0)) % (2.0 * PI);
+    if angle < 0.0 {
+        angle += 2.0 * PI;
+    }
+    if (angle + EPSILON) % FRAC_PI_2 < 2.0 * EPSILON {
+        match ((angle + EPSILON) / FRAC_PI_2) as i32 {
+            1 => [-p[1], p[0]],
+            2 => [-p[0], -p[1]],
+            3 => [p[1], -p[0]],
+            _ => p,
+        }
+    } else {
+        let (s, c) = (angle.sin(), angle.cos());
+        [c * p[0] - s * p[1], s * p[0] + c * p[1]]
+    }
 }
 
-fn draw_vehicle(
-    frame: &mut Frame,
-    cam: &Camera,
-    position: [f64; 2],
-    heading: f64,
-    colour: [u8; 3],
-) {
-    let outline = rectangle(position, LENGTH, WIDTH, heading).map(|p| cam.pix(p));
-    frame.fill_convex(&outline, OUTLINE_COLOR);
-    let border = 1.0 / cam.scaling;
-    let body = rectangle(
-        position,
-        LENGTH - 2.0 * border,
-        WIDTH - 2.0 * border,
-        heading,
-    )
-    .map(|p| cam.pix(p));
-    frame.fill_convex(&body, colour);
-    // A darker windshield band towards the front shows the heading.
-    let (cs, sn) = (heading.cos(), heading.sin());
-    let front = [
-        position[0] + cs * LENGTH * 0.25,
-        position[1] + sn * LENGTH * 0.25,
-    ];
-    let shade = colour.map(|c| (c as f32 * 0.7) as u8);
-    let glass = rectangle(front, LENGTH * 0.15, WIDTH * 0.7, heading).map(|p| cam.pix(p));
-    frame.fill_convex(&glass, shade);
+/// A lighter shade (`VehicleGraphics.lighten`, ratio 0.68).
+fn lighten(c: [u8; 3]) -> [u8; 3] {
+    c.map(|v| ((v as f64 / 0.68) as u32).min(255) as u8)
+}
+
+/// Draw a scene as highway-env's `EnvViewer.display` does: a grey ground, every lane's
+/// side lines, the objects, then the vehicles in road order, the window placing
+/// `observer` at the view's centring position.
+pub fn draw<'a, L: MarkedLane + 'a>(
+    view: &View,
+    observer: [f64; 2],
+    lanes: impl IntoIterator<Item = &'a L>,
+    bodies: &[Body],
+) -> Frame {
+    let mut surface = Surface::new(view, observer);
+    for lane in lanes {
+        surface.lane(lane);
+    }
+    for b in bodies {
+        if let Look::Object(c) = b.look {
+            surface.object(b, c);
+        }
+    }
+    for b in bodies {
+        if let Look::Vehicle(c) = b.look {
+            surface.vehicle(b, c);
+        }
+    }
+    let c = surface.canvas;
+    Frame {
+        width: c.width as u32,
+        height: c.height as u32,
+        pixels: c.pixels.into_iter().flatten().collect(),
+    }
 }
 
 /// Render the current state of `env` with its config's `screen_width`, `screen_height`,
 /// `scaling` and `centering_position`.
 pub fn render(env: &HighwayEnv) -> Frame {
     let c = env.config();
-    let (w, h) = (c.screen_width, c.screen_height);
-    let mut frame = Frame::new(w, h, GREY);
-    let ego = env.ego();
-    let cam = Camera {
-        origin: [
-            ego.position[0] - c.centering_position[0] * w as f64 / c.scaling,
-            ego.position[1] - c.centering_position[1] * h as f64 / c.scaling,
-        ],
+    let view = View {
+        width: c.screen_width,
+        height: c.screen_height,
         scaling: c.scaling,
+        centering_position: c.centering_position,
     };
-    let view = [
-        cam.origin[0] - 10.0,
-        cam.origin[0] + w as f64 / c.scaling + 10.0,
-    ];
-    for lane in env.road().network.lanes() {
-        for (side, line) in lane.line_types.iter().enumerate() {
-            let lateral = if side == 0 {
-                -lane.width / 2.0
-            } else {
-                lane.width / 2.0
-            };
-            let y = lane.start[1] + lateral;
-            let (s0, s1) = (
-                view[0].max(lane.start[0]),
-                view[1].min(lane.start[0] + lane.length),
-            );
-            match line {
-                LineType::None => {}
-                LineType::Striped => {
-                    let mut s = (s0 / STRIPE_SPACING).floor() * STRIPE_SPACING;
-                    while s < s1 {
-                        let mark = rectangle(
-                            [s + STRIPE_LENGTH / 2.0, y],
-                            STRIPE_LENGTH,
-                            STRIPE_WIDTH,
-                            0.0,
-                        );
-                        frame.fill_convex(&mark.map(|p| cam.pix(p)), WHITE);
-                        s += STRIPE_SPACING;
-                    }
-                }
-                LineType::Continuous | LineType::ContinuousLine => {
-                    let mark = rectangle([(s0 + s1) / 2.0, y], s1 - s0, STRIPE_WIDTH, 0.0);
-                    frame.fill_convex(&mark.map(|p| cam.pix(p)), WHITE);
-                }
-            }
-        }
-    }
-    for (i, v) in env.road().vehicles.iter().enumerate() {
-        if v.position[0] < view[0] || v.position[0] > view[1] {
-            continue;
-        }
-        let is_ego = i == env.ego_index();
-        if is_ego && !c.render_agent {
-            continue;
-        }
-        let colour = if v.crashed {
-            CRASHED_COLOR
-        } else if is_ego {
-            EGO_COLOR
-        } else {
-            TRAFFIC_COLOR
-        };
-        draw_vehicle(&mut frame, &cam, v.position, v.heading, colour);
-    }
-    frame
+    render_highway_view(env, &view)
 }
 
-/// A band `width` wide from `a` to `b` (a marking between two points of a lane side).
-fn band(a: [f64; 2], b: [f64; 2], width: f64) -> [[f64; 2]; 4] {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let norm = (dx * dx + dy * dy).sqrt().max(1e-12);
-    let (nx, ny) = (-dy / norm * width / 2.0, dx / norm * width / 2.0);
-    [
-        [a[0] + nx, a[1] + ny],
-        [b[0] + nx, b[1] + ny],
-        [b[0] - nx, b[1] - ny],
-        [a[0] - nx, a[1] - ny],
-    ]
+/// The highway seen through `view`, centred on the ego.
+pub fn render_highway_view(env: &HighwayEnv, view: &View) -> Frame {
+    let bodies: Vec<Body> = env
+        .road()
+        .vehicles
+        .iter()
+        .map(|v| Body {
+            position: v.position,
+            heading: v.heading,
+            look: Look::Vehicle(vehicle_colour(v.kind, v.crashed)),
+        })
+        .collect();
+    draw(
+        view,
+        env.ego().position,
+        env.road().network.lanes(),
+        &bodies,
+    )
 }
 
-/// The markings of one lane within `reach` metres of `centre` (`LaneGraphics.display`):
-/// dashes of [`STRIPE_LENGTH`] every [`STRIPE_SPACING`] on a striped side, segments of
-/// [`STRIPE_SPACING`] end to end on a continuous one, each between two points of the side.
-fn draw_lane(frame: &mut Frame, cam: &Camera, lane: &Lane, centre: [f64; 2], reach: f64) {
-    let length = lane.length();
-    if !(length.is_finite() && length > 0.0) {
-        return;
-    }
-    if let Some(b) = lane.bounds() {
-        let margin = reach + lane.sides.width;
-        let outside = centre[0] < b[0] - margin
-            || centre[0] > b[2] + margin
-            || centre[1] < b[1] - margin
-            || centre[1] > b[3] + margin;
-        if outside {
-            return;
-        }
-    }
-    // The visible stretch: around the view's centre along the lane, the whole of a short
-    // lane (an arc's coordinate wraps).
-    let (s0, s1) = if length <= 2.0 * reach {
-        (0.0, length)
-    } else {
-        let s = lane.local_coordinates(centre).0;
-        ((s - reach).max(0.0), (s + reach).min(length))
-    };
-    if s0 >= s1 {
-        return;
-    }
-    let half = lane.sides.width / 2.0;
-    for (side, line) in lane.sides.line_types.iter().enumerate() {
-        let lateral = if side == 0 { -half } else { half };
-        let (step, dash) = match line {
-            LineType::None => continue,
-            LineType::Striped => (STRIPE_SPACING, STRIPE_LENGTH),
-            LineType::Continuous | LineType::ContinuousLine => (STRIPE_SPACING, STRIPE_SPACING),
-        };
-        let mut s = (s0 / step).floor() * step;
-        let mut marks = 0;
-        while s < s1 && marks < MAX_MARKS_PER_LINE {
-            let (a, b) = (s.max(0.0), (s + dash).min(length));
-            if a < b {
-                let mark = band(
-                    lane.position(a, lateral),
-                    lane.position(b, lateral),
-                    STRIPE_WIDTH,
-                );
-                frame.fill_convex(&mark.map(|p| cam.pix(p)), WHITE);
-            }
-            s += step;
-            marks += 1;
-        }
-    }
+/// The bodies of a scenario's world: its objects, then its vehicles in road order.
+pub fn world_bodies(world: &World) -> Vec<Body> {
+    let objects = world.objects.iter().map(|o| Body {
+        position: o.position,
+        heading: o.heading,
+        look: Look::Object(object_colour(o.kind, o.crashed, o.hit)),
+    });
+    let vehicles = world.vehicles.iter().map(|v| Body {
+        position: v.position,
+        heading: v.heading,
+        look: Look::Vehicle(vehicle_colour(v.kind, v.crashed)),
+    });
+    objects.chain(vehicles).collect()
 }
 
 /// Render a scenario's `world` around vehicle `ego` with the screen, scaling and centring
 /// of `keys`: every lane's markings, the objects, then the vehicles.
 pub fn render_world(world: &World, ego: usize, keys: &CommonKeys) -> Frame {
-    let (w, h) = (keys.screen_width, keys.screen_height);
-    let mut frame = Frame::new(w, h, GREY);
-    let Some(me) = world.vehicles.get(ego) else {
-        return frame;
-    };
-    let cam = Camera {
-        origin: [
-            me.position[0] - keys.centering_position[0] * w as f64 / keys.scaling,
-            me.position[1] - keys.centering_position[1] * h as f64 / keys.scaling,
-        ],
-        scaling: keys.scaling,
-    };
-    let (vw, vh) = (w as f64 / keys.scaling, h as f64 / keys.scaling);
-    let centre = [cam.origin[0] + vw / 2.0, cam.origin[1] + vh / 2.0];
-    let reach = (vw * vw + vh * vh).sqrt() / 2.0 + LENGTH;
-    let seen = |p: [f64; 2]| (p[0] - centre[0]).abs() <= reach && (p[1] - centre[1]).abs() <= reach;
-    for (_, lane) in world.network.lanes_with_ids() {
-        draw_lane(&mut frame, &cam, lane, centre, reach);
-    }
-    for o in world.objects.iter().filter(|o| seen(o.position)) {
-        let colour = match o.kind {
-            ObjectKind::Obstacle if o.crashed => CRASHED_COLOR,
-            ObjectKind::Obstacle => OBSTACLE_COLOR,
-            ObjectKind::Landmark if o.hit => HIT_LANDMARK_COLOR,
-            ObjectKind::Landmark => LANDMARK_COLOR,
-        };
-        let body = rectangle(o.position, OBJECT_LENGTH, OBJECT_WIDTH, o.heading);
-        frame.fill_convex(&body.map(|p| cam.pix(p)), colour);
-    }
-    for (i, v) in world.vehicles.iter().enumerate() {
-        if !seen(v.position) || (i == ego && !keys.render_agent) {
-            continue;
-        }
-        let colour = if v.crashed {
-            CRASHED_COLOR
-        } else if i == ego {
-            EGO_COLOR
-        } else {
-            TRAFFIC_COLOR
-        };
-        draw_vehicle(&mut frame, &cam, v.position, v.heading, colour);
-    }
-    frame
+    render_world_view(world, ego, &View::of_keys(keys))
 }
 
+/// A scenario's `world` seen through `view`, centred on vehicle `ego` (the origin if there
+/// is none).
+pub fn render_world_view(world: &World, ego: usize, view: &View) -> Frame {
+    let observer = world.vehicles.get(ego).map_or([0.0, 0.0], |v| v.position);
+    let lanes = world.network.lanes_with_ids().map(|(_, lane)| lane);
+    draw(view, observer, lanes, &world_bodies(world))
+}
+
+/// A frame in gray levels, `np.dot(rgb, weights)` clipped to 0..255 and truncated, laid
+/// out column after column (the reference's `W x H` observation).
+pub fn grayscale(frame: &Frame, weights: [f64; 3]) -> Vec<u8> {
+    let (w, h) = (frame.width as usize, frame.height as usize);
+    let mut out = vec![0u8; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) * 3;
+            let p = &frame.pixels[i..i + 3];
+            let v = p[0] as f64 * weights[0] + p[1] as f64 * weights[1] + p[2] as f64 * weights[2];
+            out[x * h + y] = v.clamp(0.0, 255.0) as u8;
+        }
+    }
+    out
+}
+
+#[cfg(feature = "render")]
 /// Collects frames of an episode and writes them as an animated GIF.
 #[derive(Debug, Clone, Default)]
 pub struct GifRecorder {
     frames: Vec<Frame>,
 }
 
+#[cfg(feature = "render")]
 impl GifRecorder {
     /// An empty recording.
     pub fn new() -> Self {
@@ -463,7 +628,7 @@ impl GifRecorder {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "render"))]
 mod tests {
     use super::*;
     use crate::HighwayConfig;
@@ -492,7 +657,6 @@ mod tests {
 
     #[test]
     fn a_scenario_s_curved_lanes_are_marked_along_their_sides_and_its_ego_centred() {
-        use crate::lanes::Shape;
         use crate::scenarios::any::AnyScenarioEnv;
         let env = AnyScenarioEnv::new("roundabout-v0", &serde_json::json!({}), 0).unwrap();
         let frame = env.render();
@@ -500,32 +664,9 @@ mod tests {
         // roundabout-v0 centres the ego at (0.5 w, 0.6 h).
         let ego = &env.world().vehicles[env.ego_index()];
         assert_eq!(frame.pixel(300, 360), EGO_COLOR, "{:?}", ego.position);
-        // The middle of a dash of a ring lane's striped side is white where the camera
-        // puts it.
-        let scaling = env.config_json()["scaling"].as_f64().unwrap();
-        let origin = [
-            ego.position[0] - 0.5 * 600.0 / scaling,
-            ego.position[1] - 0.6 * 600.0 / scaling,
-        ];
-        let mut checked = 0;
-        for (_, lane) in env.world().network.lanes_with_ids() {
-            let Shape::Circular(_) = lane.shape else {
-                continue;
-            };
-            for (side, line) in lane.sides.line_types.iter().enumerate() {
-                if *line != LineType::Striped {
-                    continue;
-                }
-                let lateral = if side == 0 { -2.0 } else { 2.0 };
-                let p = lane.position(STRIPE_SPACING + STRIPE_LENGTH / 2.0, lateral);
-                let px = ((p[0] - origin[0]) * scaling, (p[1] - origin[1]) * scaling);
-                if (0.0..600.0).contains(&px.0) && (0.0..600.0).contains(&px.1) {
-                    assert_eq!(frame.pixel(px.0 as u32, px.1 as u32), WHITE, "{p:?}");
-                    checked += 1;
-                }
-            }
-        }
-        assert!(checked >= 4, "{checked} ring marks in view");
+        // The pixels of every lane and body against the reference's are checked in
+        // tests/frames.rs; here, that the ring's stripes are drawn at all.
+        assert!(frame.pixels.chunks(3).filter(|p| *p == WHITE).count() > 500);
         // merge's obstacle, at the end of the ramp, is drawn where it is when in view.
         let config = serde_json::json!({"screen_width": 1200, "scaling": 2, "centering_position": [0.1, 0.5]});
         let merge = AnyScenarioEnv::new("merge-v0", &config, 0).unwrap();

@@ -1,0 +1,201 @@
+//! highway-env's own pictures, drawn again: every scene of `data/golden/frames/<id>/`
+//! (recorded by `tools/record_frames.py`) is drawn from its recorded vehicles and objects
+//! on the id's road, as the `rgb_array` frame and as the newest frame of the
+//! `GrayscaleObservation`, and compared with the reference's PNG pixel for pixel.
+#![cfg(feature = "render")]
+
+use std::path::{Path, PathBuf};
+
+use env_highway::render::{self, Body, Frame, Look, View};
+use env_highway::scenarios::any::AnyScenarioEnv;
+use env_highway::{HighwayConfig, HighwayEnv};
+use serde_json::{Value, json};
+
+fn frames_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/golden/frames")
+}
+
+/// A PNG as RGB pixels.
+fn read_png(path: &Path) -> Frame {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert_eq!(info.bit_depth, png::BitDepth::Eight, "{}", path.display());
+    let pixels = buf[..info.buffer_size()]
+        .chunks(channels)
+        .flat_map(|p| match channels {
+            1 | 2 => [p[0], p[0], p[0]],
+            _ => [p[0], p[1], p[2]],
+        })
+        .collect();
+    Frame {
+        width: info.width,
+        height: info.height,
+        pixels,
+    }
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+fn point(v: &Value) -> [f64; 2] {
+    [f(&v[0]), f(&v[1])]
+}
+
+/// The recorded bodies: objects, then vehicles, in road order.
+fn bodies(frame: &Value) -> Vec<Body> {
+    let mut out = Vec::new();
+    for o in frame["objects"].as_array().unwrap() {
+        let kind = match o["kind"].as_str().unwrap() {
+            "Obstacle" => env_highway::objects::ObjectKind::Obstacle,
+            "Landmark" => env_highway::objects::ObjectKind::Landmark,
+            other => panic!("no drawing for object class {other}"),
+        };
+        let colour = render::object_colour(
+            kind,
+            o["crashed"].as_bool().unwrap(),
+            o["hit"].as_bool().unwrap(),
+        );
+        out.push(Body {
+            position: point(&o["position"]),
+            heading: f(&o["heading"]),
+            look: Look::Object(colour),
+        });
+    }
+    for v in frame["vehicles"].as_array().unwrap() {
+        let kind = match v["kind"].as_str().unwrap() {
+            "MDPVehicle" => env_highway::vehicle::VehicleKind::Mdp,
+            "IDMVehicle" => env_highway::vehicle::VehicleKind::Idm,
+            other => panic!("no drawing for vehicle class {other}"),
+        };
+        out.push(Body {
+            position: point(&v["position"]),
+            heading: f(&v["heading"]),
+            look: Look::Vehicle(render::vehicle_colour(
+                kind,
+                v["crashed"].as_bool().unwrap(),
+            )),
+        });
+    }
+    out
+}
+
+/// The id's road and screen keys, drawing a scene's bodies through a view.
+enum Road {
+    Highway(HighwayEnv),
+    Scenario(AnyScenarioEnv),
+}
+
+impl Road {
+    fn of(env_id: &str) -> Road {
+        match env_id {
+            "highway-v0" | "highway-fast-v0" => {
+                let config = HighwayConfig::for_env_id(env_id).unwrap();
+                Road::Highway(HighwayEnv::new(config).unwrap())
+            }
+            id => Road::Scenario(AnyScenarioEnv::new(id, &json!({}), 0).unwrap()),
+        }
+    }
+
+    fn screen(&self) -> View {
+        let keys = match self {
+            Road::Highway(env) => {
+                let c = env.config();
+                return View {
+                    width: c.screen_width,
+                    height: c.screen_height,
+                    scaling: c.scaling,
+                    centering_position: c.centering_position,
+                };
+            }
+            Road::Scenario(env) => env.config_json(),
+        };
+        View {
+            width: keys["screen_width"].as_u64().unwrap() as u32,
+            height: keys["screen_height"].as_u64().unwrap() as u32,
+            scaling: f(&keys["scaling"]),
+            centering_position: point(&keys["centering_position"]),
+        }
+    }
+
+    fn draw(&self, view: &View, observer: [f64; 2], bodies: &[Body]) -> Frame {
+        match self {
+            Road::Highway(env) => render::draw(view, observer, env.road().network.lanes(), bodies),
+            Road::Scenario(env) => {
+                let lanes = env.world().network.lanes_with_ids().map(|(_, l)| l);
+                render::draw(view, observer, lanes, bodies)
+            }
+        }
+    }
+}
+
+/// The pixels where two pictures differ.
+fn differences(ours: &Frame, theirs: &Frame) -> usize {
+    assert_eq!((ours.width, ours.height), (theirs.width, theirs.height));
+    ours.pixels
+        .chunks(3)
+        .zip(theirs.pixels.chunks(3))
+        .filter(|(a, b)| a != b)
+        .count()
+}
+
+#[test]
+fn every_recorded_picture_is_drawn_pixel_for_pixel() {
+    let mut ids: Vec<PathBuf> = std::fs::read_dir(frames_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("frames.json").exists())
+        .collect();
+    ids.sort();
+    assert!(ids.len() >= 6, "{} recorded ids", ids.len());
+    let mut checked = 0;
+    let mut failures = Vec::new();
+    for dir in ids {
+        let meta: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("frames.json")).unwrap())
+                .unwrap();
+        let env_id = meta["env_id"].as_str().unwrap();
+        let road = Road::of(env_id);
+        let screen = road.screen();
+        let obs = &meta["observation"];
+        let gray_view = View {
+            width: obs["observation_shape"][0].as_u64().unwrap() as u32,
+            height: obs["observation_shape"][1].as_u64().unwrap() as u32,
+            scaling: obs.get("scaling").map_or(screen.scaling, f),
+            centering_position: obs
+                .get("centering_position")
+                .map_or(screen.centering_position, point),
+        };
+        let weights = [0, 1, 2].map(|i| f(&obs["weights"][i]));
+        for frame in meta["frames"].as_array().unwrap() {
+            let name = frame["name"].as_str().unwrap();
+            let bodies = bodies(frame);
+            let ego = frame["ego"].as_u64().unwrap() as usize;
+            let observer = point(&frame["vehicles"][ego]["position"]);
+            let rgb = road.draw(&screen, observer, &bodies);
+            let theirs = read_png(&dir.join(format!("{name}_rgb.png")));
+            let n = differences(&rgb, &theirs);
+            if n > 0 {
+                failures.push(format!("{env_id} {name} rgb: {n} pixels differ"));
+            }
+            let gray = render::grayscale(&road.draw(&gray_view, observer, &bodies), weights);
+            let theirs = read_png(&dir.join(format!("{name}_gray.png")));
+            // The PNG is H x W; the observation W x H.
+            let (w, h) = (gray_view.width as usize, gray_view.height as usize);
+            let n = (0..w * h)
+                .filter(|&i| gray[i] != theirs.pixels[((i % h) * w + i / h) * 3])
+                .count();
+            if n > 0 {
+                failures.push(format!("{env_id} {name} gray: {n} pixels differ"));
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 24, "{checked} frames checked");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
