@@ -16,6 +16,16 @@ REFERENCE_SPACES = [
         {"type": "Kinematics", "vehicles_count": 7, "features": ["presence", "x", "y", "cos_h"]},
         spaces.Box(-np.inf, np.inf, (7, 4), np.float32),
     ),
+    (
+        {
+            "type": "GrayscaleObservation",
+            "observation_shape": (128, 64),
+            "stack_size": 4,
+            "weights": [0.2989, 0.5870, 0.1140],
+            "scaling": 1.75,
+        },
+        spaces.Box(0, 255, (4, 128, 64), np.uint8),
+    ),
 ]
 
 

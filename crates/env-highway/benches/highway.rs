@@ -1,4 +1,5 @@
-//! Speed of highway-v0 and highway-fast-v0: one policy step, and scene creation;
+//! Speed of highway-v0 and highway-fast-v0: one policy step (also with the
+//! GrayscaleObservation), and scene creation;
 //! and how both grow with the number of vehicles (`scale`).
 
 use std::hint::black_box;
@@ -29,6 +30,18 @@ fn steps(c: &mut Criterion, name: &str, config: HighwayConfig) {
 fn bench(c: &mut Criterion) {
     steps(c, "highway-v0", HighwayConfig::highway_v0());
     steps(c, "highway-fast-v0", HighwayConfig::highway_fast_v0());
+    // highway-env's CNN observation: four stacked 128 x 64 pictures.
+    let grayscale = serde_json::json!({"observation": {
+        "type": "GrayscaleObservation",
+        "observation_shape": [128, 64],
+        "stack_size": 4,
+        "weights": [0.2989, 0.587, 0.114],
+        "scaling": 1.75,
+    }});
+    let config = HighwayConfig::highway_fast_v0()
+        .updated(&grayscale)
+        .unwrap();
+    steps(c, "highway-fast-v0 grayscale", config);
     let mut env = HighwayEnv::new(HighwayConfig::highway_v0()).unwrap();
     let mut seed = 0;
     c.bench_function("highway-v0 reset", |b| {

@@ -7,7 +7,8 @@ use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use crate::behavior::DELTA_RANGE;
 use crate::config::{ActionConfig, HighwayConfig, ObservationConfig};
 use crate::error::{Error, Result};
-use crate::observation;
+use crate::observation::{self, FrameStack};
+use crate::render::{self, Frame, Pictured, View};
 use crate::road::{LaneIndex, RoadNetwork};
 use crate::traffic::Road;
 use crate::vehicle::{MetaAction, Vehicle, VehicleKind};
@@ -68,6 +69,8 @@ pub struct HighwayEnv {
     action_space: Discrete,
     actions: Vec<MetaAction>,
     info: Info,
+    /// The GrayscaleObservation's pictures (empty for other observation types).
+    frames: FrameStack,
 }
 
 impl HighwayEnv {
@@ -133,7 +136,9 @@ impl HighwayEnv {
             action_space,
             actions,
             info: Info::default(),
+            frames: FrameStack::default(),
         };
+        env.frames.clear(&env.config.observation);
         env.info = env.make_info(None);
         env
     }
@@ -146,6 +151,7 @@ impl HighwayEnv {
         self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
+        self.frames.clear(&self.config.observation);
         Ok(())
     }
 
@@ -228,6 +234,24 @@ impl HighwayEnv {
                 t,
                 self.config.policy_frequency,
             ),
+            ObservationConfig::GrayscaleObservation(g) => {
+                let c = &self.config;
+                let view = observation::grayscale_view(g, c.scaling, c.centering_position);
+                let picture = render::render_road(&self.road, self.ego, &view);
+                self.frames
+                    .push(|out| render::grayscale_into(&picture, g.weights, out))
+            }
+        }
+    }
+
+    /// The window of this env's `rgb_array` frames.
+    pub fn view(&self) -> View {
+        let c = &self.config;
+        View {
+            width: c.screen_width,
+            height: c.screen_height,
+            scaling: c.scaling,
+            centering_position: c.centering_position,
         }
     }
 
@@ -501,11 +525,18 @@ impl Env for HighwayEnv {
         self.road = create_road(&self.config, &mut self.rng);
         self.ego = 0;
         self.info = self.make_info(None);
+        self.frames.clear(&self.config.observation);
         self.observe()
     }
 
     fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
         self.step_with_frames(action, |_| {})
+    }
+}
+
+impl Pictured for HighwayEnv {
+    fn picture(&self) -> Frame {
+        render::render_road(&self.road, self.ego, &self.view())
     }
 }
 

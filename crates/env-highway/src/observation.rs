@@ -1,15 +1,17 @@
-//! Observations: Kinematics of the nearest vehicles, the bird's-eye OccupancyGrid and the
-//! TimeToCollision grid (`envs/common/observation.py`, `envs/common/finite_mdp.py`).
+//! Observations: Kinematics of the nearest vehicles, the bird's-eye OccupancyGrid, the
+//! TimeToCollision grid and the stacked pictures of the GrayscaleObservation
+//! (`envs/common/observation.py`, `envs/common/finite_mdp.py`).
 
 use rl_core::rand::RngExt;
 use rl_core::{BoxSpace, Rng};
 
 use crate::config::{
-    Feature, HighwayConfig, KinematicsConfig, ObservationConfig, OccupancyGridConfig,
-    TimeToCollisionConfig, VehicleOrder,
+    Feature, GrayscaleConfig, HighwayConfig, KinematicsConfig, ObservationConfig,
+    OccupancyGridConfig, TimeToCollisionConfig, VehicleOrder,
 };
 use crate::geometry::Lanes;
 use crate::network::LaneId;
+use crate::render::View;
 use crate::road::{LANE_WIDTH, wrap_to_pi};
 use crate::traffic::Road;
 use crate::vehicle::{LENGTH, MAX_SPEED, Vehicle, not_zero};
@@ -491,6 +493,67 @@ pub fn space(config: &HighwayConfig) -> BoxSpace<Vec<f32>> {
             let cells = t.time_cells(config.policy_frequency);
             BoxSpace::uniform(0.0, 1.0, vec![rows, TTC_LANES, cells])
         }
+        ObservationConfig::GrayscaleObservation(g) => grayscale_space(g),
+    }
+}
+
+/// A GrayscaleObservation's space: `Box(0, 255, [stack_size, width, height])`, whose
+/// values cross to Python as `uint8`.
+pub fn grayscale_space(g: &GrayscaleConfig) -> BoxSpace<Vec<f32>> {
+    BoxSpace::uniform(0.0, 255.0, g.shape().to_vec())
+}
+
+/// The window of a GrayscaleObservation: its own size, its scale and centring, else the
+/// env's (`GrayscaleObservation.__init__`'s viewer config).
+pub fn grayscale_view(g: &GrayscaleConfig, scaling: f64, centering_position: [f64; 2]) -> View {
+    View {
+        width: g.observation_shape[0],
+        height: g.observation_shape[1],
+        scaling: g.scaling_or(scaling),
+        centering_position: g.centering_position.unwrap_or(centering_position),
+    }
+}
+
+/// The pictures of a GrayscaleObservation (`GrayscaleObservation.obs`): all zero after a
+/// reset, each observation rolling them one picture towards the front and putting the new
+/// one last. Kept as a ring of gray levels, so a picture is written once.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FrameStack {
+    levels: Vec<u8>,
+    /// Levels in one picture.
+    picture: usize,
+    /// The slot the next picture goes into (the oldest).
+    next: usize,
+}
+
+impl FrameStack {
+    /// Zero pictures for `observation` (none for another observation type than
+    /// GrayscaleObservation).
+    pub fn clear(&mut self, observation: &ObservationConfig) {
+        self.levels.clear();
+        self.picture = 0;
+        self.next = 0;
+        if let ObservationConfig::GrayscaleObservation(g) = observation {
+            self.picture = g.picture_values();
+            self.levels.resize(g.stack_size * self.picture, 0);
+        }
+    }
+
+    /// Draw the newest picture into the ring with `draw` (given the slot to fill), and
+    /// return the whole stack, oldest first.
+    pub fn push(&mut self, draw: impl FnOnce(&mut [u8])) -> Vec<f32> {
+        let n = self.picture;
+        let slots = self.levels.len().checked_div(n).unwrap_or(0);
+        if slots == 0 {
+            return Vec::new();
+        }
+        let slot = self.next;
+        draw(&mut self.levels[slot * n..(slot + 1) * n]);
+        self.next = (slot + 1) % slots;
+        let mut out = Vec::with_capacity(self.levels.len());
+        let (newer, older) = self.levels.split_at(self.next * n);
+        out.extend(older.iter().chain(newer).map(|&v| f32::from(v)));
+        out
     }
 }
 

@@ -10,12 +10,12 @@ use std::path::Path;
 
 use crate::canvas::{Canvas, Rgba};
 use crate::config::scenario::CommonKeys;
-use crate::env::HighwayEnv;
 #[cfg(feature = "render")]
 use crate::error::{Error, Result};
 use crate::lanes::Lane;
 use crate::objects::{OBJECT_LENGTH, OBJECT_WIDTH, ObjectKind};
 use crate::road::{LineType, StraightLane};
+use crate::traffic::Road;
 use crate::vehicle::{LENGTH, VehicleKind, WIDTH};
 use crate::world::World;
 
@@ -473,41 +473,37 @@ pub fn draw<'a, L: MarkedLane + 'a>(
     Frame {
         width: c.width as u32,
         height: c.height as u32,
-        pixels: c.pixels.into_iter().flatten().collect(),
+        pixels: c.pixels.into_flattened(),
     }
 }
 
-/// Render the current state of `env` with its config's `screen_width`, `screen_height`,
-/// `scaling` and `centering_position`.
-pub fn render(env: &HighwayEnv) -> Frame {
-    let c = env.config();
-    let view = View {
-        width: c.screen_width,
-        height: c.screen_height,
-        scaling: c.scaling,
-        centering_position: c.centering_position,
-    };
-    render_highway_view(env, &view)
+/// An env that can picture its current state as its `rgb_array` frame.
+pub trait Pictured {
+    /// The current picture, with the config's screen, scaling and centring.
+    fn picture(&self) -> Frame;
 }
 
-/// The highway seen through `view`, centred on the ego.
-pub fn render_highway_view(env: &HighwayEnv, view: &View) -> Frame {
-    let bodies: Vec<Body> = env
-        .road()
-        .vehicles
+/// Render the current state of `env` (its `rgb_array` frame).
+pub fn render(env: &impl Pictured) -> Frame {
+    env.picture()
+}
+
+/// The highway's vehicles, in road order.
+pub fn road_bodies(road: &Road) -> Vec<Body> {
+    road.vehicles
         .iter()
         .map(|v| Body {
             position: v.position,
             heading: v.heading,
             look: Look::Vehicle(vehicle_colour(v.kind, v.crashed)),
         })
-        .collect();
-    draw(
-        view,
-        env.ego().position,
-        env.road().network.lanes(),
-        &bodies,
-    )
+        .collect()
+}
+
+/// The highway `road` seen through `view`, centred on vehicle `ego`.
+pub fn render_road(road: &Road, ego: usize, view: &View) -> Frame {
+    let observer = road.vehicles.get(ego).map_or([0.0, 0.0], |v| v.position);
+    draw(view, observer, road.network.lanes(), &road_bodies(road))
 }
 
 /// The bodies of a scenario's world: its objects, then its vehicles in road order.
@@ -542,17 +538,31 @@ pub fn render_world_view(world: &World, ego: usize, view: &View) -> Frame {
 /// A frame in gray levels, `np.dot(rgb, weights)` clipped to 0..255 and truncated, laid
 /// out column after column (the reference's `W x H` observation).
 pub fn grayscale(frame: &Frame, weights: [f64; 3]) -> Vec<u8> {
+    let mut out = vec![0u8; frame.width as usize * frame.height as usize];
+    grayscale_into(frame, weights, &mut out);
+    out
+}
+
+/// [`grayscale`] into `out` (`width * height` levels).
+pub fn grayscale_into(frame: &Frame, weights: [f64; 3], out: &mut [u8]) {
     let (w, h) = (frame.width as usize, frame.height as usize);
-    let mut out = vec![0u8; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) * 3;
-            let p = &frame.pixels[i..i + 3];
-            let v = p[0] as f64 * weights[0] + p[1] as f64 * weights[1] + p[2] as f64 * weights[2];
-            out[x * h + y] = v.clamp(0.0, 255.0) as u8;
+    assert_eq!(out.len(), w * h, "a gray picture has width x height levels");
+    // A picture has a handful of colours, mostly in runs along a row: the level of the
+    // last colour seen is kept.
+    let level = |p: &[u8]| {
+        let v = p[0] as f64 * weights[0] + p[1] as f64 * weights[1] + p[2] as f64 * weights[2];
+        v.clamp(0.0, 255.0) as u8
+    };
+    let mut last = ([0u8; 3], level(&[0, 0, 0]));
+    for (y, row) in frame.pixels.chunks_exact(3 * w.max(1)).enumerate().take(h) {
+        for (x, p) in row.chunks_exact(3).enumerate() {
+            let colour = [p[0], p[1], p[2]];
+            if colour != last.0 {
+                last = (colour, level(p));
+            }
+            out[x * h + y] = last.1;
         }
     }
-    out
 }
 
 #[cfg(feature = "render")]
@@ -570,7 +580,7 @@ impl GifRecorder {
     }
 
     /// Add the current picture of `env`.
-    pub fn capture(&mut self, env: &HighwayEnv) {
+    pub fn capture(&mut self, env: &impl Pictured) {
         self.frames.push(render(env));
     }
 
@@ -631,7 +641,7 @@ impl GifRecorder {
 #[cfg(all(test, feature = "render"))]
 mod tests {
     use super::*;
-    use crate::HighwayConfig;
+    use crate::{HighwayConfig, HighwayEnv};
     use rl_core::Env;
 
     #[test]

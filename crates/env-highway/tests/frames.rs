@@ -193,9 +193,107 @@ fn every_recorded_picture_is_drawn_pixel_for_pixel() {
             if n > 0 {
                 failures.push(format!("{env_id} {name} gray: {n} pixels differ"));
             }
+            // The reference's older pictures: zeros after the reset, then one more drawn
+            // (and so nowhere zero) picture per step until the stack is full.
+            let step: u64 = name.rsplit('_').next().unwrap().parse().unwrap();
+            let stack = obs["stack_size"].as_u64().unwrap();
+            assert_eq!(
+                frame["stack_nonzero"].as_u64().unwrap(),
+                step.min(stack - 1) * (w * h) as u64,
+                "{env_id} {name}: the reference's stack"
+            );
             checked += 1;
         }
     }
     assert!(checked >= 24, "{checked} frames checked");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// highway-env's CNN observation, as its docs configure it.
+fn grayscale_config() -> Value {
+    json!({"observation": {
+        "type": "GrayscaleObservation",
+        "observation_shape": [128, 64],
+        "stack_size": 4,
+        "weights": [0.2989, 0.587, 0.114],
+        "scaling": 1.75,
+    }})
+}
+
+/// The stack after a reset and two steps: zeros, then each picture rolled one place
+/// towards the front with the newest last, each the gray levels of the picture drawn
+/// through the observation's window.
+fn check_stacking(mut observe: impl FnMut(Option<usize>) -> (Vec<f32>, Frame), name: &str) {
+    let picture = 128 * 64;
+    let gray = |frame: &Frame| -> Vec<f32> {
+        render::grayscale(frame, [0.2989, 0.587, 0.114])
+            .into_iter()
+            .map(f32::from)
+            .collect()
+    };
+    let (first, drawn) = observe(None);
+    assert_eq!(first.len(), 4 * picture, "{name}");
+    assert!(first[..3 * picture].iter().all(|&v| v == 0.0), "{name}");
+    assert_eq!(first[3 * picture..], gray(&drawn)[..], "{name}");
+    let (second, drawn) = observe(Some(1));
+    assert_eq!(
+        second[2 * picture..3 * picture],
+        first[3 * picture..],
+        "{name}"
+    );
+    assert_eq!(second[3 * picture..], gray(&drawn)[..], "{name}");
+    assert!(second[..2 * picture].iter().all(|&v| v == 0.0), "{name}");
+    let (third, _) = observe(Some(3));
+    assert_eq!(third[picture..3 * picture], second[2 * picture..], "{name}");
+    assert!(
+        third
+            .iter()
+            .all(|&v| (0.0..=255.0).contains(&v) && v.fract() == 0.0)
+    );
+}
+
+#[test]
+fn the_grayscale_observation_stacks_the_pictures_of_the_window_it_is_given() {
+    use rl_core::Env;
+    let view = View {
+        width: 128,
+        height: 64,
+        scaling: 1.75,
+        centering_position: [0.3, 0.5],
+    };
+    let config = HighwayConfig::for_env_id("highway-fast-v0")
+        .unwrap()
+        .updated(&grayscale_config())
+        .unwrap();
+    let mut env = HighwayEnv::new(config).unwrap();
+    assert_eq!(env.observation_space().shape(), [4, 128, 64]);
+    check_stacking(
+        |action| {
+            let obs = match action {
+                None => env.reset(Some(5)),
+                Some(a) => env.step(a).unwrap().obs,
+            };
+            (obs, render::render_road(env.road(), env.ego_index(), &view))
+        },
+        "highway-fast-v0",
+    );
+    for id in ["roundabout-v0", "u-turn-v0"] {
+        let mut env = AnyScenarioEnv::new(id, &grayscale_config(), 0).unwrap();
+        let keys = env.config_json();
+        let view = View {
+            centering_position: point(&keys["centering_position"]),
+            ..view
+        };
+        check_stacking(
+            |action| {
+                let obs = match action {
+                    None => env.reset(Some(5)),
+                    Some(a) => env.step(a).unwrap().obs,
+                };
+                let frame = render::render_world_view(env.world(), env.ego_index(), &view);
+                (obs, frame)
+            },
+            id,
+        );
+    }
 }

@@ -176,13 +176,17 @@ fn q_table() {
 }
 
 /// A few inputs of flags, seed and actions for the step targets.
-/// Inputs of `scenario_step`: every id with each pair of flags, a seed, then actions
+/// Inputs of `scenario_step`: every id with a few sets of flags, a seed, then actions
 /// (some past the end, a reset now and then).
 fn scenario_step_inputs() {
     let ids = env_highway::scenarios::any::IDS;
     for (k, id) in ids.iter().enumerate() {
-        for flags in [0u8, 3] {
+        for flags in [0u8, 3, 5] {
             let mut input = vec![k as u8, flags];
+            if flags & 4 != 0 {
+                // The GrayscaleObservation's scale and centring.
+                input.push(0x47 + k as u8);
+            }
             input.extend_from_slice(&(k as u64 * 6_700_417 + u64::from(flags)).to_le_bytes());
             input.push(0);
             input.extend((0..40u32).map(|t| {
@@ -199,7 +203,12 @@ fn scenario_step_inputs() {
 
 fn step_inputs() {
     for target in ["taxi_step", "cartpole_step", "highway_step"] {
-        for flags in [0u8, 1, 6, 9, 0x2b] {
+        let grayscale = if target == "highway_step" {
+            &[0x81u8][..]
+        } else {
+            &[]
+        };
+        for &flags in [0u8, 1, 6, 9, 0x2b].iter().chain(grayscale) {
             let mut input = vec![flags, 3, 40];
             input.extend_from_slice(&(u64::from(flags) * 7919).to_le_bytes());
             input.push(0);

@@ -262,6 +262,9 @@ pub fn highway_step(data: &[u8]) {
             serde_json::json!({"type": "OccupancyGrid"}),
         );
     }
+    if flags & 128 != 0 {
+        changes.insert("observation".into(), small_grayscale(b.u8()));
+    }
     if flags & 4 != 0 {
         let (lateral, longitudinal) = [(true, false), (false, true)][(flags as usize >> 3) & 1];
         changes.insert(
@@ -370,8 +373,22 @@ fn within_or_nan(space: &rl_core::BoxSpace<Vec<f32>>, obs: &[f32]) -> bool {
             .all(|(x, (lo, hi))| x.is_nan() || (lo <= x && x <= hi))
 }
 
+/// A small GrayscaleObservation whose scale and centring a byte varies (some views see
+/// nothing of the road, some see the ego at the picture's edge).
+fn small_grayscale(byte: u8) -> Value {
+    serde_json::json!({
+        "type": "GrayscaleObservation",
+        "observation_shape": [32, 16],
+        "stack_size": 2,
+        "weights": [0.2989, 0.587, 0.114],
+        "scaling": f64::from(byte % 16) * 0.75,
+        "centering_position": [f64::from(byte / 16) / 8.0 - 0.5, 0.5],
+    })
+}
+
 /// A scenario env (the first byte picks the id; flags of the second: 3 frames per step,
-/// a Kinematics observation that sees behind in absolute coordinates, shuffled) stepped
+/// a Kinematics observation that sees behind in absolute coordinates, shuffled, or a
+/// small GrayscaleObservation) stepped
 /// with the actions the rest gives, twice: observations in the space (NaN where a road
 /// object lacks a feature, as highway-env's pandas), finite rewards, an action past the
 /// end refused, and the same trace both times.
@@ -390,6 +407,9 @@ pub fn scenario_step(data: &[u8]) {
             serde_json::json!({"type": "Kinematics", "absolute": true, "see_behind": true,
                 "order": "shuffled", "features": ["presence", "x", "y", "vx", "vy", "heading"]}),
         );
+    }
+    if flags & 4 != 0 {
+        config.insert("observation".into(), small_grayscale(b.u8()));
     }
     let config = Value::Object(config);
     play_twice_inside(

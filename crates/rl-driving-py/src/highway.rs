@@ -29,10 +29,14 @@ pub(crate) fn config_from_json(text: &str) -> PyResult<HighwayConfig> {
     HighwayConfig::from_json(&parse_json(text)?).map_err(value_error)
 }
 
-/// How observations cross to numpy: float32, or uint8 for an OccupancyGrid `as_image`
-/// (the reference returns those as `uint8`).
-pub(crate) fn obs_is_image(config: &HighwayConfig) -> bool {
-    matches!(&config.observation, ObservationConfig::OccupancyGrid(g) if g.as_image)
+/// How observations cross to numpy: float32, or uint8 for pictures (a
+/// GrayscaleObservation, an OccupancyGrid `as_image`), as the reference returns them.
+pub(crate) fn obs_is_image(observation: &ObservationConfig) -> bool {
+    match observation {
+        ObservationConfig::OccupancyGrid(g) => g.as_image,
+        ObservationConfig::GrayscaleObservation(_) => true,
+        _ => false,
+    }
 }
 
 /// Observations (`rows` of `shape` each, flat) as one numpy array of shape `lead + shape`.
@@ -93,7 +97,7 @@ pub(crate) fn frame_array(py: Python<'_>, frame: render::Frame) -> PyResult<Boun
 pub(crate) fn space_parts<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyTuple>> {
     let space = env.observation_space();
     let shape = space.shape().to_vec();
-    let image = obs_is_image(env.config());
+    let image = obs_is_image(&env.config().observation);
     let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
     let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
     let dtype = if image { "uint8" } else { "float32" };
@@ -130,7 +134,7 @@ pub struct HighwayCore {
 impl HighwayCore {
     fn with_env(env: HighwayEnv) -> Self {
         let shape = env.observation_space().shape().to_vec();
-        let image = obs_is_image(env.config());
+        let image = obs_is_image(&env.config().observation);
         HighwayCore { env, shape, image }
     }
 

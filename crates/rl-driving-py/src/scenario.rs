@@ -8,7 +8,7 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::highway::{obs_array, parse_json};
+use crate::highway::{obs_array, obs_is_image, parse_json};
 use crate::{core_error, discrete_action, value_error};
 
 /// The scenario env ids.
@@ -54,7 +54,12 @@ pub(crate) fn space_parts<'py>(
     let shape = space.shape().to_vec();
     let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
     let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
-    (low, high, shape, "float32").into_pyobject(py)
+    let dtype = if obs_is_image(env.observation_config()) {
+        "uint8"
+    } else {
+        "float32"
+    };
+    (low, high, shape, dtype).into_pyobject(py)
 }
 
 /// One scenario env. The Python `rl_driving.scenarios.ScenarioEnv` wraps it.
@@ -67,7 +72,8 @@ pub struct ScenarioCore {
 impl ScenarioCore {
     fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
         let shape = self.env.observation_space().shape().to_vec();
-        obs_array(py, values, &[], &shape, false)
+        let image = obs_is_image(self.env.observation_config());
+        obs_array(py, values, &[], &shape, image)
     }
 }
 

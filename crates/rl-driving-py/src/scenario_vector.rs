@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 use vec_env::{Lane, VecEnv, VecOptions};
 
-use crate::highway::parse_json;
+use crate::highway::{obs_is_image, parse_json};
 use crate::value_error;
 use crate::vector::{
     InfoArrays, ObsShape, autoreset_mode, bools, f64s, reset_parts, step_parts, vec_error,
@@ -22,6 +22,8 @@ use crate::vector::{
 pub struct ScenarioVecCore {
     vec: VecEnv<AnyScenarioEnv>,
     shape: Vec<usize>,
+    /// Whether observations cross as `uint8` pictures.
+    image: bool,
     actions: Vec<usize>,
 }
 
@@ -98,10 +100,12 @@ impl ScenarioVecCore {
         let config = parse_json(config_json)?;
         let env = AnyScenarioEnv::new(env_id, &config, 0).map_err(value_error)?;
         let shape = env.observation_space().shape().to_vec();
+        let image = obs_is_image(env.observation_config());
         let vec = VecEnv::new(env, num_envs, options).map_err(vec_error)?;
         Ok(ScenarioVecCore {
             vec,
             shape,
+            image,
             actions: Vec::new(),
         })
     }
@@ -122,6 +126,7 @@ impl ScenarioVecCore {
                 other => vec_error(other),
             })?;
         self.shape = self.vec.envs()[0].observation_space().shape().to_vec();
+        self.image = obs_is_image(self.vec.envs()[0].observation_config());
         Ok(())
     }
 
@@ -140,7 +145,7 @@ impl ScenarioVecCore {
     ) -> PyResult<Bound<'py, PyTuple>> {
         let obs = ObsShape {
             shape: &self.shape,
-            image: false,
+            image: self.image,
         };
         reset_parts(py, &mut self.vec, seeds, mask, obs)
     }
@@ -154,7 +159,7 @@ impl ScenarioVecCore {
     ) -> PyResult<Bound<'py, PyTuple>> {
         let obs = ObsShape {
             shape: &self.shape,
-            image: false,
+            image: self.image,
         };
         step_parts(
             py,

@@ -171,7 +171,7 @@ impl HighwayVecCore {
     fn new_shape(&mut self) {
         let env = &self.vec.envs()[0];
         self.shape = env.observation_space().shape().to_vec();
-        self.image = obs_is_image(env.config());
+        self.image = obs_is_image(&env.config().observation);
     }
 
     fn env(&self, index: usize) -> PyResult<&HighwayEnv> {

@@ -19,8 +19,8 @@ use serde_json::Value;
 
 pub use action::ActionConfig;
 pub use observation::{
-    Feature, FeatureRanges, KinematicsConfig, LANE_PERCEPTION_DISTANCE, ObservationConfig,
-    OccupancyGridConfig, TimeToCollisionConfig, VehicleOrder,
+    Feature, FeatureRanges, GrayscaleConfig, KinematicsConfig, LANE_PERCEPTION_DISTANCE,
+    ObservationConfig, OccupancyGridConfig, TimeToCollisionConfig, VehicleOrder,
 };
 pub use scenario::{CommonKeys, ScenarioConfig, ScenarioKeys};
 

@@ -233,9 +233,57 @@ impl TimeToCollisionConfig {
     }
 }
 
+/// `observation = {"type": "GrayscaleObservation", ...}` (`GrayscaleObservation`): the
+/// last `stack_size` pictures of the scene, drawn as `rgb_array` frames are but at this
+/// size and scale, in gray levels.
+///
+/// `observation_shape`, `stack_size` and `weights` have no defaults, as in the reference
+/// (which takes `observation_shape` as a tuple only; a list is accepted here too).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrayscaleConfig {
+    /// `[width, height]` of a picture \[px\].
+    pub observation_shape: [u32; 2],
+    /// Pictures in the stack, the newest last.
+    #[serde(deserialize_with = "read::whole")]
+    pub stack_size: usize,
+    /// Weights of red, green and blue in a gray level.
+    pub weights: [f64; 3],
+    /// Pixels per metre; `null` or 0 take the env's `scaling`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scaling: Option<f64>,
+    /// Where the ego sits in the picture; `null` takes the env's `centering_position`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centering_position: Option<[f64; 2]>,
+}
+
+impl GrayscaleConfig {
+    /// The observation's shape: `[stack_size, width, height]`.
+    pub fn shape(&self) -> [usize; 3] {
+        [
+            self.stack_size,
+            self.observation_shape[0] as usize,
+            self.observation_shape[1] as usize,
+        ]
+    }
+
+    /// Values in one picture.
+    pub fn picture_values(&self) -> usize {
+        self.observation_shape[0] as usize * self.observation_shape[1] as usize
+    }
+
+    /// The scale of the pictures: its own, else the env's (`scaling or config["scaling"]`).
+    pub fn scaling_or(&self, env_scaling: f64) -> f64 {
+        match self.scaling {
+            Some(s) if s != 0.0 => s,
+            _ => env_scaling,
+        }
+    }
+}
+
 /// The observation type and its settings: the `observation` dict, tagged by its `type`
-/// (`"Kinematics"`, `"OccupancyGrid"` or `"TimeToCollision"`), its missing keys taking
-/// that type's defaults.
+/// (`"Kinematics"`, `"OccupancyGrid"`, `"TimeToCollision"`, `"ExitObservation"` or
+/// `"GrayscaleObservation"`), its missing keys taking that type's defaults.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "type")]
 pub enum ObservationConfig {
@@ -248,6 +296,8 @@ pub enum ObservationConfig {
     /// exit-v0's Kinematics, whose ego row has the distance along the exit lane for `x`
     /// (`ExitObservation`); the scenarios' only, the same keys as Kinematics.
     ExitObservation(KinematicsConfig),
+    /// Stacked gray-level pictures of the scene.
+    GrayscaleObservation(GrayscaleConfig),
 }
 
 impl Default for ObservationConfig {
@@ -264,6 +314,7 @@ impl ObservationConfig {
             "OccupancyGrid",
             "TimeToCollision",
             "ExitObservation",
+            "GrayscaleObservation",
         ];
         let (kind, mut keys) = read::split_tag("observation", value, &kinds)?;
         if kind == "Kinematics" {
@@ -271,6 +322,10 @@ impl ObservationConfig {
         }
         if kind == "ExitObservation" {
             return read::parse("observation", &Value::Object(keys)).map(Self::ExitObservation);
+        }
+        if kind == "GrayscaleObservation" {
+            return read::parse("observation", &Value::Object(keys))
+                .map(Self::GrayscaleObservation);
         }
         if kind == "TimeToCollision" {
             return read::parse("observation", &Value::Object(keys)).map(Self::TimeToCollision);

@@ -663,3 +663,71 @@ fn a_time_to_collision_observation_takes_its_shape_from_the_horizon_and_the_targ
         ttc(serde_json::json!({"observation": {"type": "TimeToCollision", "horizon": 1e12}}));
     assert!(huge.unwrap_err().to_string().contains("time cells"));
 }
+
+#[test]
+fn a_grayscale_observation_is_read_checked_and_shaped_stack_width_height() {
+    let gray = |keys: Value| nested("observation", "GrayscaleObservation", keys);
+    let base =
+        json!({"observation_shape": [128, 64], "stack_size": 4, "weights": [0.2989, 0.587, 0.114]});
+    let c = accepted(gray(base.clone()));
+    let shape = crate::observation::space(&c).shape().to_vec();
+    assert_eq!(shape, [4, 128, 64]);
+    let ObservationConfig::GrayscaleObservation(g) = &c.observation else {
+        panic!("{:?}", c.observation);
+    };
+    // `scaling or config["scaling"]`: absent or 0, the env's.
+    assert_eq!(g.scaling_or(5.5), 5.5);
+    let with = |key: &str, v: Value| {
+        let mut keys = base.clone();
+        keys[key] = v;
+        gray(keys)
+    };
+    let zero = accepted(with("scaling", json!(0)));
+    let ObservationConfig::GrayscaleObservation(g) = &zero.observation else {
+        panic!()
+    };
+    assert_eq!(g.scaling_or(5.5), 5.5);
+    accepted(with("centering_position", json!([0.5, 0.5])));
+    // The reference has no defaults for these three keys.
+    for key in ["observation_shape", "stack_size", "weights"] {
+        let mut keys = base.clone();
+        keys.as_object_mut().unwrap().remove(key);
+        let (_, message) = refusal(&gray(keys));
+        assert!(message.contains(key), "{key}: {message}");
+    }
+    refused(
+        with("observation_shape", json!([0, 64])),
+        "observation.observation_shape",
+        &["positive"],
+    );
+    refused(
+        with("stack_size", json!(0)),
+        "observation.stack_size",
+        &["at least 1"],
+    );
+    refused(
+        with("scaling", json!(-1.0)),
+        "observation.scaling",
+        &["positive"],
+    );
+    refused(
+        with("weights", json!([1.0, 0.0])),
+        "observation.weights",
+        &["length 3"],
+    );
+    refused(
+        with("observation_shape", json!([4000, 4000])),
+        "observation.observation_shape",
+        &["3840 x 2160"],
+    );
+    refused(
+        with("stack_size", json!(1000)),
+        "observation.stack_size",
+        &["values"],
+    );
+    let (key, message) = refusal(&with("frame_skip", json!(2)));
+    assert!(
+        format!("{key} {message}").contains("frame_skip"),
+        "{key}: {message}"
+    );
+}

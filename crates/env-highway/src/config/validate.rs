@@ -307,6 +307,31 @@ pub(crate) fn validate_observation_size(
             )
         }
         ObservationConfig::OccupancyGrid(_) => Ok(()),
+        ObservationConfig::GrayscaleObservation(g) => {
+            let [w, h] = g.observation_shape.map(f64::from);
+            let pixels = w * h;
+            ensure(
+                pixels <= limits::MAX_SCREEN_PIXELS as f64,
+                "observation.observation_shape",
+                format!(
+                    "{w} x {h} pixels = {} pixels per picture; the limit is {} pixels (3840 x 2160)",
+                    count(pixels),
+                    count(limits::MAX_SCREEN_PIXELS as f64)
+                ),
+            )?;
+            let values = g.stack_size as f64 * pixels;
+            ensure(
+                values <= limits::MAX_OBSERVATION_VALUES as f64,
+                "observation.stack_size",
+                format!(
+                    "the observation would have {} pictures of {w} x {h} = {} values ({} of f32); {}",
+                    count(g.stack_size as f64),
+                    count(values),
+                    bytes(4.0 * values),
+                    observation_limit()
+                ),
+            )
+        }
         ObservationConfig::TimeToCollision(t) => {
             let cells = t.time_cells(policy_frequency) as f64;
             let values = 9.0 * cells;
@@ -422,6 +447,34 @@ pub(crate) fn validate_observation(
                 ));
             }
             check_ranges(&k.features_range)
+        }
+        ObservationConfig::GrayscaleObservation(g) => {
+            ensure(
+                g.observation_shape.iter().all(|&n| n > 0),
+                "observation.observation_shape",
+                "must be [width, height] with both positive",
+            )?;
+            ensure(
+                g.stack_size > 0,
+                "observation.stack_size",
+                "must be at least 1",
+            )?;
+            ensure(
+                g.weights.iter().all(|w| w.is_finite()),
+                "observation.weights",
+                "must be three finite numbers (red, green, blue)",
+            )?;
+            ensure(
+                g.scaling.is_none_or(|s| s.is_finite() && s >= 0.0),
+                "observation.scaling",
+                "must be null, 0 (the env's scaling) or a positive number of pixels per metre",
+            )?;
+            ensure(
+                g.centering_position
+                    .is_none_or(|c| c.iter().all(|v| v.is_finite())),
+                "observation.centering_position",
+                "must be null or two finite fractions of the picture's width and height",
+            )
         }
         ObservationConfig::TimeToCollision(t) => ensure(
             t.horizon.is_finite() && t.time_cells(policy_frequency) >= 1,

@@ -249,15 +249,18 @@ impl AnyScenarioEnv {
     pub fn world(&self) -> &World {
         each!(self, e => e.world())
     }
+    /// The observation type and its settings.
+    pub fn observation_config(&self) -> &crate::config::ObservationConfig {
+        each!(self, e => &e.config().observation)
+    }
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {
         each!(self, e => e.ego_index())
     }
     /// The current picture, as highway-env's `render()` in `rgb_array` mode, with the
     /// config's screen, scaling and centring.
-    #[cfg(feature = "render")]
     pub fn render(&self) -> crate::render::Frame {
-        each!(self, e => crate::render::render_world(e.world(), e.ego_index(), &e.config().common))
+        each!(self, e => e.render())
     }
     /// Simulation frames per policy step.
     pub fn frames_per_action(&self) -> u32 {

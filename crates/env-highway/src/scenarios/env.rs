@@ -13,7 +13,8 @@ use crate::config::{Feature, ObservationConfig, ScenarioConfig, ScenarioKeys};
 use crate::env::action_table;
 use crate::error::Result;
 use crate::geometry::Lanes;
-use crate::observation;
+use crate::observation::{self, FrameStack};
+use crate::render::{self, Frame};
 use crate::vehicle::MetaAction;
 use crate::world::{NetVehicle, World};
 
@@ -118,6 +119,8 @@ pub struct ScenarioEnv<S: Scenario> {
     action_space: Discrete,
     observation_space: BoxSpace<Vec<f32>>,
     info: ScenarioInfo,
+    /// The GrayscaleObservation's pictures (empty for other observation types).
+    frames: FrameStack,
 }
 
 impl<S: Scenario> ScenarioEnv<S> {
@@ -154,6 +157,7 @@ impl<S: Scenario> ScenarioEnv<S> {
         self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
+        self.frames.clear(&self.config.observation);
         Ok(())
     }
 
@@ -171,6 +175,7 @@ impl<S: Scenario> ScenarioEnv<S> {
                 let cells = t.time_cells(config.common.policy_frequency);
                 BoxSpace::uniform(0.0, 1.0, vec![rows, observation::TTC_LANES, cells])
             }
+            ObservationConfig::GrayscaleObservation(g) => observation::grayscale_space(g),
             ObservationConfig::OccupancyGrid(_) => {
                 unreachable!("a scenario config is checked not to observe OccupancyGrid")
             }
@@ -207,6 +212,7 @@ impl<S: Scenario> ScenarioEnv<S> {
                 rewards: Vec::new(),
                 is_success: None,
             },
+            frames: FrameStack::default(),
         }
     }
 
@@ -226,6 +232,7 @@ impl<S: Scenario> ScenarioEnv<S> {
             }
             _ => Vec::new(),
         };
+        self.frames.clear(&self.config.observation);
         self.info = self.make_info(None);
     }
 
@@ -331,10 +338,23 @@ impl<S: Scenario> ScenarioEnv<S> {
                 t,
                 self.config.common.policy_frequency,
             ),
+            ObservationConfig::GrayscaleObservation(g) => {
+                let c = &self.config.common;
+                let view = observation::grayscale_view(g, c.scaling, c.centering_position);
+                let picture = render::render_world_view(&self.world, self.ego, &view);
+                self.frames
+                    .push(|out| render::grayscale_into(&picture, g.weights, out))
+            }
             ObservationConfig::OccupancyGrid(_) => {
                 unreachable!("a scenario config is checked not to observe OccupancyGrid")
             }
         }
+    }
+
+    /// The current picture, as highway-env's `render()` in `rgb_array` mode, with the
+    /// config's screen, scaling and centring.
+    pub fn render(&self) -> Frame {
+        render::render_world(&self.world, self.ego, &self.config.common)
     }
 
     fn make_info(&self, action: Option<usize>) -> ScenarioInfo {
