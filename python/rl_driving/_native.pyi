@@ -8,7 +8,10 @@ import numpy.typing as npt
 
 __version__: str
 
-_Space = tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], list[int], str]
+# A Box as (low, high, shape, dtype), or a TupleObservation's ("tuple", [parts]).
+_Space = (
+    tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], list[int], str] | tuple[str, list[Any]]
+)
 _F64 = npt.NDArray[np.float64]
 # (speed, crashed, action, has_action, the four reward terms) of a vector env's infos.
 _InfoArrays = tuple[

@@ -35,7 +35,14 @@ def load_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict[str, Any
     return scene
 
 
-def _box(parts: tuple[Any, Any, list[int], str]) -> spaces.Box:
+def _space(parts: tuple[Any, ...]) -> spaces.Space:
+    """The observation space the native core describes.
+
+    A ``Box`` from ``(low, high, shape, dtype)``, or for a TupleObservation's
+    ``("tuple", [parts])`` a ``Tuple`` of the parts' spaces.
+    """
+    if isinstance(parts[0], str):
+        return spaces.Tuple([_space(p) for p in parts[1]])
     low, high, shape, dtype = parts
     dtype = np.dtype(dtype)
     return spaces.Box(
@@ -104,7 +111,7 @@ class DrivingEnv(Copyable):
         """Take the core's whole configuration as the live dict, and its spaces."""
         self.config = json.loads(self._core.config_json())
         self._applied = copy.deepcopy(self.config)
-        self.observation_space = _box(self._core.observation_space())
+        self.observation_space = _space(self._core.observation_space())
         self.action_space = spaces.Discrete(self._core.action_count())
 
     def _sync_config(self) -> None:

@@ -23,7 +23,7 @@ from gymnasium.vector.utils import batch_space
 
 from rl_driving import _native, scenarios
 from rl_driving._json import dumps
-from rl_driving.highway import HighwayEnv, HighwayFastEnv, _box
+from rl_driving.highway import HighwayEnv, HighwayFastEnv, _space
 
 # The reward terms of highway-env's `info["rewards"]`, in the order the native module gives.
 _TERMS = ("collision_reward", "right_lane_reward", "high_speed_reward", "on_road_reward")
@@ -99,11 +99,18 @@ def _highway_info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
     return info
 
 
-def _final_obs(ended: np.ndarray, final_obs: np.ndarray) -> np.ndarray:
+def _row(obs: Any, i: int) -> Any:
+    """Env ``i``'s observation of a batch (a tuple of batches for a TupleObservation)."""
+    if isinstance(obs, tuple):
+        return tuple(_row(part, i) for part in obs)
+    return obs[i]
+
+
+def _final_obs(ended: np.ndarray, final_obs: Any) -> np.ndarray:
     """``info["final_obs"]``: an object array, the final observation of each ended env."""
     out = np.full(len(ended), None, dtype=object)
     for i in np.flatnonzero(ended):
-        out[i] = final_obs[i]
+        out[i] = _row(final_obs, i)
     return out
 
 
@@ -163,7 +170,7 @@ class HighwayVectorEnv(VectorEnv):
     def _adopt_config(self) -> None:
         self.config = json.loads(self._core.config_json())
         self._applied = copy.deepcopy(self.config)
-        self.single_observation_space = _box(self._core.single_observation_space())
+        self.single_observation_space = _space(self._core.single_observation_space())
         self.single_action_space = spaces.Discrete(self._core.action_count())
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

@@ -69,8 +69,8 @@ pub struct HighwayEnv {
     action_space: Discrete,
     actions: Vec<MetaAction>,
     info: Info,
-    /// The GrayscaleObservation's pictures (empty for other observation types).
-    frames: FrameStack,
+    /// Each observation part's GrayscaleObservation pictures (empty for other types).
+    frames: Vec<FrameStack>,
 }
 
 impl HighwayEnv {
@@ -136,9 +136,9 @@ impl HighwayEnv {
             action_space,
             actions,
             info: Info::default(),
-            frames: FrameStack::default(),
+            frames: Vec::new(),
         };
-        env.frames.clear(&env.config.observation);
+        env.frames = FrameStack::for_parts(&env.config.observation);
         env.info = env.make_info(None);
         env
     }
@@ -151,7 +151,7 @@ impl HighwayEnv {
         self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
-        self.frames.clear(&self.config.observation);
+        self.frames = FrameStack::for_parts(&self.config.observation);
         Ok(())
     }
 
@@ -219,29 +219,32 @@ impl HighwayEnv {
         out
     }
 
-    /// The observation of the current state.
+    /// The observation of the current state (a tuple's parts' one after the other).
     pub fn observe(&mut self) -> Vec<f32> {
-        match &self.config.observation {
-            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
-                observation::kinematics(&self.road, self.ego, k, &mut self.rng)
-            }
-            ObservationConfig::OccupancyGrid(g) => {
-                observation::occupancy_grid(&self.road, self.ego, g)
-            }
-            ObservationConfig::TimeToCollision(t) => observation::time_to_collision(
-                &self.road,
-                self.ego,
-                t,
-                self.config.policy_frequency,
-            ),
-            ObservationConfig::GrayscaleObservation(g) => {
-                let c = &self.config;
-                let view = observation::grayscale_view(g, c.scaling, c.centering_position);
-                let picture = render::render_road(&self.road, self.ego, &view);
-                self.frames
-                    .push(|out| render::grayscale_into(&picture, g.weights, out))
-            }
+        let HighwayEnv {
+            config,
+            road,
+            ego,
+            rng,
+            frames,
+            ..
+        } = self;
+        let leaves = config.observation.leaves();
+        if let [leaf] = leaves[..] {
+            return observe_leaf(leaf, config, road, *ego, rng, &mut frames[0]);
         }
+        let mut out = Vec::new();
+        for (leaf, stack) in leaves.into_iter().zip(frames.iter_mut()) {
+            out.extend(observe_leaf(leaf, config, road, *ego, rng, stack));
+        }
+        out
+    }
+
+    /// How an observation splits into its parts' arrays.
+    pub fn observation_layout(&self) -> observation::Layout {
+        observation::Layout::of(&self.config.observation, &|part| {
+            observation::space_of(&self.config, part)
+        })
     }
 
     /// The window of this env's `rgb_array` frames.
@@ -525,12 +528,40 @@ impl Env for HighwayEnv {
         self.road = create_road(&self.config, &mut self.rng);
         self.ego = 0;
         self.info = self.make_info(None);
-        self.frames.clear(&self.config.observation);
+        self.frames = FrameStack::for_parts(&self.config.observation);
         self.observe()
     }
 
     fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
         self.step_with_frames(action, |_| {})
+    }
+}
+
+/// One observation that is not a tuple, of vehicle `ego` on `road`.
+fn observe_leaf(
+    leaf: &ObservationConfig,
+    config: &HighwayConfig,
+    road: &Road,
+    ego: usize,
+    rng: &mut Rng,
+    frames: &mut FrameStack,
+) -> Vec<f32> {
+    match leaf {
+        ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+            observation::kinematics(road, ego, k, rng)
+        }
+        ObservationConfig::OccupancyGrid(g) => observation::occupancy_grid(road, ego, g),
+        ObservationConfig::TimeToCollision(t) => {
+            observation::time_to_collision(road, ego, t, config.policy_frequency)
+        }
+        ObservationConfig::GrayscaleObservation(g) => {
+            let view = observation::grayscale_view(g, config.scaling, config.centering_position);
+            let picture = render::render_road(road, ego, &view);
+            frames.push(|out| render::grayscale_into(&picture, g.weights, out))
+        }
+        ObservationConfig::TupleObservation(_) => {
+            unreachable!("`leaves` gives a tuple's parts, never a tuple")
+        }
     }
 }
 

@@ -469,9 +469,23 @@ pub fn occupancy_grid(road: &Road, ego: usize, cfg: &OccupancyGridConfig) -> Vec
 ///
 /// Kinematics: `Box(-inf, inf, [vehicles_count, features])`, even where the
 /// values are normalised and clipped. OccupancyGrid: `Box(-inf, inf, [layers, nx, ny])`,
-/// or `[0, 255]` as an image (whose values the reference returns as `uint8`).
+/// or `[0, 255]` as an image (whose values the reference returns as `uint8`). A tuple's
+/// parts' spaces, one after the other ([`joined`]).
 pub fn space(config: &HighwayConfig) -> BoxSpace<Vec<f32>> {
-    match &config.observation {
+    space_of(config, &config.observation)
+}
+
+/// The space of `observation` (the config's or a part of it) on the highway of `config`.
+pub(crate) fn space_of(
+    config: &HighwayConfig,
+    observation: &ObservationConfig,
+) -> BoxSpace<Vec<f32>> {
+    match observation {
+        ObservationConfig::TupleObservation(t) => joined(
+            t.observation_configs
+                .iter()
+                .map(|part| space_of(config, part)),
+        ),
         ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             BoxSpace::uniform(
                 f32::NEG_INFINITY,
@@ -495,6 +509,69 @@ pub fn space(config: &HighwayConfig) -> BoxSpace<Vec<f32>> {
         }
         ObservationConfig::GrayscaleObservation(g) => grayscale_space(g),
     }
+}
+
+/// How an observation's flat values split into its parts: Python's `Tuple` of arrays for
+/// a TupleObservation, one array otherwise.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Layout {
+    /// One array of this shape; `image` when its values are whole levels 0..=255, which
+    /// cross to Python as `uint8` (a GrayscaleObservation, an OccupancyGrid `as_image`).
+    Part {
+        /// The array's shape.
+        shape: Vec<usize>,
+        /// Whether it crosses as `uint8`.
+        image: bool,
+    },
+    /// A tuple of these, in order.
+    Tuple(Vec<Layout>),
+}
+
+impl Layout {
+    /// The layout of `observation`, each part shaped by its space (`space_of_part`).
+    pub fn of(
+        observation: &ObservationConfig,
+        space_of_part: &dyn Fn(&ObservationConfig) -> BoxSpace<Vec<f32>>,
+    ) -> Layout {
+        match observation {
+            ObservationConfig::TupleObservation(t) => Layout::Tuple(
+                t.observation_configs
+                    .iter()
+                    .map(|part| Layout::of(part, space_of_part))
+                    .collect(),
+            ),
+            leaf => Layout::Part {
+                shape: space_of_part(leaf).shape().to_vec(),
+                image: matches!(leaf, ObservationConfig::GrayscaleObservation(_))
+                    || matches!(leaf, ObservationConfig::OccupancyGrid(g) if g.as_image),
+            },
+        }
+    }
+
+    /// Values in the whole observation.
+    pub fn len(&self) -> usize {
+        match self {
+            Layout::Part { shape, .. } => shape.iter().product(),
+            Layout::Tuple(parts) => parts.iter().map(Layout::len).sum(),
+        }
+    }
+
+    /// Whether the observation has no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The space of a TupleObservation in Rust: its parts' values one after the other, flat,
+/// each within its part's bounds (Python splits them back into a `Tuple` of the parts).
+pub fn joined(parts: impl IntoIterator<Item = BoxSpace<Vec<f32>>>) -> BoxSpace<Vec<f32>> {
+    let (mut low, mut high) = (Vec::new(), Vec::new());
+    for part in parts {
+        low.extend_from_slice(part.low());
+        high.extend_from_slice(part.high());
+    }
+    let n = low.len();
+    BoxSpace::new(low, high, vec![n])
 }
 
 /// A GrayscaleObservation's space: `Box(0, 255, [stack_size, width, height])`, whose
@@ -527,16 +604,26 @@ pub struct FrameStack {
 }
 
 impl FrameStack {
-    /// Zero pictures for `observation` (none for another observation type than
+    /// Zero pictures for an observation that is not a tuple (none for another type than
     /// GrayscaleObservation).
-    pub fn clear(&mut self, observation: &ObservationConfig) {
-        self.levels.clear();
-        self.picture = 0;
-        self.next = 0;
-        if let ObservationConfig::GrayscaleObservation(g) = observation {
-            self.picture = g.picture_values();
-            self.levels.resize(g.stack_size * self.picture, 0);
+    pub fn new(leaf: &ObservationConfig) -> Self {
+        match leaf {
+            ObservationConfig::GrayscaleObservation(g) => FrameStack {
+                levels: vec![0; g.stack_size * g.picture_values()],
+                picture: g.picture_values(),
+                next: 0,
+            },
+            _ => FrameStack::default(),
         }
+    }
+
+    /// One stack per part of `observation` ([`ObservationConfig::leaves`]), all zero.
+    pub fn for_parts(observation: &ObservationConfig) -> Vec<FrameStack> {
+        observation
+            .leaves()
+            .into_iter()
+            .map(FrameStack::new)
+            .collect()
     }
 
     /// Draw the newest picture into the ring with `draw` (given the slot to fill), and

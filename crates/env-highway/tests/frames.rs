@@ -297,3 +297,93 @@ fn the_grayscale_observation_stacks_the_pictures_of_the_window_it_is_given() {
         );
     }
 }
+
+#[test]
+fn a_tuple_observation_is_its_parts_one_after_the_other() {
+    use rl_core::{Env, Space};
+    let parts = [
+        json!({"type": "Kinematics"}),
+        grayscale_config()["observation"].clone(),
+        json!({"type": "TimeToCollision", "horizon": 5}),
+    ];
+    let tuple = json!({"observation": {"type": "TupleObservation", "observation_configs": parts}});
+    let alone = |part: &Value| json!({ "observation": part });
+    // highway-v0: each part's observation from an env observing it alone.
+    let highway = |config: &Value| {
+        let config = HighwayConfig::for_env_id("highway-v0")
+            .unwrap()
+            .updated(config)
+            .unwrap();
+        HighwayEnv::new(config).unwrap()
+    };
+    let mut whole = highway(&tuple);
+    let mut singles: Vec<HighwayEnv> = parts.iter().map(|p| highway(&alone(p))).collect();
+    let sizes: Vec<usize> = singles
+        .iter()
+        .map(|e| e.observation_space().shape().iter().product())
+        .collect();
+    assert_eq!(
+        whole.observation_space().shape(),
+        [sizes.iter().sum::<usize>()]
+    );
+    for t in 0..4 {
+        let (obs, expected): (Vec<f32>, Vec<f32>) = if t == 0 {
+            let expected = singles.iter_mut().flat_map(|e| e.reset(Some(8))).collect();
+            (whole.reset(Some(8)), expected)
+        } else {
+            let expected = singles
+                .iter_mut()
+                .flat_map(|e| e.step(t % 5).unwrap().obs)
+                .collect();
+            (whole.step(t % 5).unwrap().obs, expected)
+        };
+        assert_eq!(obs.len(), expected.len());
+        assert!(
+            obs.iter()
+                .zip(&expected)
+                .all(|(a, b)| a == b || (a.is_nan() && b.is_nan())),
+            "step {t}"
+        );
+        assert!(whole.observation_space().contains(&obs) || obs.iter().any(|v| v.is_nan()));
+    }
+    // A scenario, with a tuple inside the tuple.
+    let nested = json!({"observation": {"type": "TupleObservation", "observation_configs": [
+        {"type": "TupleObservation", "observation_configs": [parts[0].clone()]},
+        parts[1].clone(),
+    ]}});
+    let mut whole = AnyScenarioEnv::new("roundabout-v0", &nested, 0).unwrap();
+    let mut singles: Vec<AnyScenarioEnv> = parts[..2]
+        .iter()
+        .map(|p| AnyScenarioEnv::new("roundabout-v0", &alone(p), 0).unwrap())
+        .collect();
+    for t in 0..3 {
+        let (obs, expected): (Vec<f32>, Vec<f32>) = if t == 0 {
+            let expected = singles.iter_mut().flat_map(|e| e.reset(Some(2))).collect();
+            (whole.reset(Some(2)), expected)
+        } else {
+            let expected = singles
+                .iter_mut()
+                .flat_map(|e| e.step(1).unwrap().obs)
+                .collect();
+            (whole.step(1).unwrap().obs, expected)
+        };
+        assert_eq!(obs, expected, "roundabout step {t}");
+    }
+    // Each part is checked as it would be alone, and the list must not be empty.
+    let bad = json!({"observation": {"type": "TupleObservation", "observation_configs": [
+        {"type": "Kinematics", "vehicles_count": 0}]}});
+    let err = AnyScenarioEnv::new("merge-v0", &bad, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("vehicles_count"), "{err}");
+    let empty = json!({"observation": {"type": "TupleObservation", "observation_configs": []}});
+    let err = HighwayConfig::highway_v0()
+        .updated(&empty)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("observation_configs"), "{err}");
+    let grid = json!({"observation": {"type": "TupleObservation", "observation_configs": [
+        {"type": "OccupancyGrid"}]}});
+    assert!(AnyScenarioEnv::new("merge-v0", &grid, 0).is_err());
+    assert!(HighwayConfig::highway_v0().updated(&grid).is_ok());
+}

@@ -99,6 +99,14 @@ fn golden_and_configs(root: &Path) {
             "big.json",
             json!({"lanes_count": 8, "vehicles_count": 1000, "duration": 400}),
         ),
+        (
+            "tuple_grayscale.json",
+            json!({"observation": {"type": "TupleObservation", "observation_configs": [
+                {"type": "OccupancyGrid"},
+                {"type": "GrayscaleObservation", "observation_shape": [40, 20],
+                 "stack_size": 3, "weights": [0.3, 0.6, 0.1]},
+            ]}}),
+        ),
     ] {
         write("highway_config", name, config.to_string().as_bytes());
     }
@@ -261,6 +269,16 @@ fn scenario_configs() {
         json!({"observation": {"type": "Kinematics", "vehicles_count": 8,
             "features": ["presence", "x", "heading", "cos_d", "long_off"],
             "observe_intentions": true, "see_behind": true}}),
+    );
+    seed(
+        "u_turn_tuple.json",
+        "u-turn-v0",
+        json!({"observation": {"type": "TupleObservation", "observation_configs": [
+            {"type": "TimeToCollision"},
+            {"type": "TupleObservation", "observation_configs": [{"type": "Kinematics"}]},
+            {"type": "GrayscaleObservation", "observation_shape": [24, 24], "stack_size": 2,
+             "weights": [0.2989, 0.587, 0.114], "scaling": 2.5, "centering_position": [0.5, 0.5]},
+        ]}}),
     );
     seed(
         "roundabout_ttc.json",

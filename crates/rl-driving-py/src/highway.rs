@@ -1,11 +1,12 @@
 //! `HighwayCore`: one highway-v0 / highway-fast-v0 env, configured by a highway-env config dict in JSON.
 
-use env_highway::config::ObservationConfig;
+use env_highway::observation::Layout;
 use env_highway::{HighwayConfig, HighwayEnv, Info, RoadNetwork, golden, render, scene};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use rl_core::BoxSpace;
 use rl_core::Env;
 use serde_json::Value;
 
@@ -29,18 +30,60 @@ pub(crate) fn config_from_json(text: &str) -> PyResult<HighwayConfig> {
     HighwayConfig::from_json(&parse_json(text)?).map_err(value_error)
 }
 
-/// How observations cross to numpy: float32, or uint8 for pictures (a
-/// GrayscaleObservation, an OccupancyGrid `as_image`), as the reference returns them.
-pub(crate) fn obs_is_image(observation: &ObservationConfig) -> bool {
-    match observation {
-        ObservationConfig::OccupancyGrid(g) => g.as_image,
-        ObservationConfig::GrayscaleObservation(_) => true,
-        _ => false,
+/// Observations (`lead` of them, flat, one after the other) as numpy: one array of shape
+/// `lead + shape` per part of `layout`, a (nested) tuple of them for a TupleObservation.
+/// Pictures (`image` parts) cross as `uint8`, the rest as `float32`.
+pub(crate) fn obs_value<'py>(
+    py: Python<'py>,
+    values: &[f32],
+    lead: &[usize],
+    layout: &Layout,
+) -> PyResult<Bound<'py, PyAny>> {
+    match layout {
+        Layout::Part { shape, image } => obs_array(py, values, lead, shape, *image),
+        Layout::Tuple(_) => {
+            let rows: usize = lead.iter().product();
+            let row = layout.len();
+            let mut offset = 0;
+            part_value(py, values, lead, rows, row, &mut offset, layout)
+        }
     }
 }
 
-/// Observations (`rows` of `shape` each, flat) as one numpy array of shape `lead + shape`.
-pub(crate) fn obs_array<'py>(
+/// One part of a tuple observation: its values gathered from each of the `rows` rows.
+fn part_value<'py>(
+    py: Python<'py>,
+    values: &[f32],
+    lead: &[usize],
+    rows: usize,
+    row: usize,
+    offset: &mut usize,
+    layout: &Layout,
+) -> PyResult<Bound<'py, PyAny>> {
+    match layout {
+        Layout::Part { shape, image } => {
+            let n = layout.len();
+            let mut gathered = Vec::with_capacity(rows * n);
+            for r in 0..rows {
+                let start = r * row + *offset;
+                gathered.extend_from_slice(&values[start..start + n]);
+            }
+            *offset += n;
+            obs_array(py, &gathered, lead, shape, *image)
+        }
+        Layout::Tuple(parts) => {
+            let items = parts
+                .iter()
+                .map(|part| part_value(py, values, lead, rows, row, offset, part))
+                .collect::<PyResult<Vec<_>>>()?;
+            Ok(PyTuple::new(py, items)?.into_any())
+        }
+    }
+}
+
+/// Observations of one part (`rows` of `shape` each, flat) as one numpy array of shape
+/// `lead + shape`.
+fn obs_array<'py>(
     py: Python<'py>,
     values: &[f32],
     lead: &[usize],
@@ -54,6 +97,38 @@ pub(crate) fn obs_array<'py>(
         Ok(PyArray1::from_vec(py, bytes).reshape(full)?.into_any())
     } else {
         Ok(PyArray1::from_slice(py, values).reshape(full)?.into_any())
+    }
+}
+
+/// An observation space as Python builds it: `(low, high, shape, dtype)` for a
+/// `gymnasium.spaces.Box`, or `("tuple", [parts])` for a `Tuple`; `low` and `high` are
+/// the flat space's, from `offset` on.
+pub(crate) fn layout_space<'py>(
+    py: Python<'py>,
+    space: &BoxSpace,
+    layout: &Layout,
+    offset: &mut usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    match layout {
+        Layout::Part { shape, image } => {
+            let n = layout.len();
+            let range = *offset..*offset + n;
+            *offset += n;
+            let low =
+                PyArray1::from_slice(py, &space.low()[range.clone()]).reshape(shape.clone())?;
+            let high = PyArray1::from_slice(py, &space.high()[range]).reshape(shape.clone())?;
+            let dtype = if *image { "uint8" } else { "float32" };
+            Ok((low, high, shape.clone(), dtype)
+                .into_pyobject(py)?
+                .into_any())
+        }
+        Layout::Tuple(parts) => {
+            let items = parts
+                .iter()
+                .map(|part| layout_space(py, space, part, offset))
+                .collect::<PyResult<Vec<_>>>()?;
+            Ok(("tuple", items).into_pyobject(py)?.into_any())
+        }
     }
 }
 
@@ -84,8 +159,6 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py
     Ok(d)
 }
 
-/// The observation space of a configuration as `(low, high, shape, dtype)` for a
-/// `gymnasium.spaces.Box`.
 /// A picture as numpy's `(height, width, 3)` `uint8` array.
 pub(crate) fn frame_array(py: Python<'_>, frame: render::Frame) -> PyResult<Bound<'_, PyAny>> {
     let shape = [frame.height as usize, frame.width as usize, 3];
@@ -94,14 +167,13 @@ pub(crate) fn frame_array(py: Python<'_>, frame: render::Frame) -> PyResult<Boun
         .into_any())
 }
 
-pub(crate) fn space_parts<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyTuple>> {
-    let space = env.observation_space();
-    let shape = space.shape().to_vec();
-    let image = obs_is_image(&env.config().observation);
-    let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
-    let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
-    let dtype = if image { "uint8" } else { "float32" };
-    (low, high, shape, dtype).into_pyobject(py)
+pub(crate) fn space_parts<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyAny>> {
+    layout_space(
+        py,
+        env.observation_space(),
+        &env.observation_layout(),
+        &mut 0,
+    )
 }
 
 /// The env built from a scene document: a golden file (its `config`,
@@ -126,20 +198,18 @@ pub(crate) fn env_from_scene(doc: &Value, config: &HighwayConfig) -> PyResult<Hi
 #[derive(Debug, Clone)]
 pub struct HighwayCore {
     env: HighwayEnv,
-    /// `shape` of one observation and whether it crosses as `uint8`.
-    shape: Vec<usize>,
-    image: bool,
+    /// How an observation crosses: its parts' shapes and dtypes.
+    layout: Layout,
 }
 
 impl HighwayCore {
     fn with_env(env: HighwayEnv) -> Self {
-        let shape = env.observation_space().shape().to_vec();
-        let image = obs_is_image(&env.config().observation);
-        HighwayCore { env, shape, image }
+        let layout = env.observation_layout();
+        HighwayCore { env, layout }
     }
 
     fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
-        obs_array(py, values, &[], &self.shape, self.image)
+        obs_value(py, values, &[], &self.layout)
     }
 }
 
@@ -207,8 +277,8 @@ impl HighwayCore {
         info_dict(py, self.env.info())
     }
 
-    /// The observation space as `(low, high, shape, dtype)`.
-    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+    /// The observation space as `(low, high, shape, dtype)`, or `("tuple", [parts])`.
+    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         space_parts(py, &self.env)
     }
 

@@ -3,12 +3,11 @@
 
 use env_highway::scenarios::any::{self, AnyScenarioEnv};
 use env_highway::scenarios::env::ScenarioInfo;
-use numpy::{PyArray1, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::highway::{obs_array, obs_is_image, parse_json};
+use crate::highway::{layout_space, obs_value, parse_json};
 use crate::{core_error, discrete_action, value_error};
 
 /// The scenario env ids.
@@ -45,21 +44,18 @@ fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, P
     Ok(d)
 }
 
-/// The observation space of a scenario env as `(low, high, shape, dtype)`.
+/// The observation space of a scenario env as `(low, high, shape, dtype)`, or
+/// `("tuple", [parts])`.
 pub(crate) fn space_parts<'py>(
     py: Python<'py>,
     env: &AnyScenarioEnv,
-) -> PyResult<Bound<'py, PyTuple>> {
-    let space = env.observation_space();
-    let shape = space.shape().to_vec();
-    let low = PyArray1::from_slice(py, space.low()).reshape(shape.clone())?;
-    let high = PyArray1::from_slice(py, space.high()).reshape(shape.clone())?;
-    let dtype = if obs_is_image(env.observation_config()) {
-        "uint8"
-    } else {
-        "float32"
-    };
-    (low, high, shape, dtype).into_pyobject(py)
+) -> PyResult<Bound<'py, PyAny>> {
+    layout_space(
+        py,
+        env.observation_space(),
+        &env.observation_layout(),
+        &mut 0,
+    )
 }
 
 /// One scenario env. The Python `rl_driving.scenarios.ScenarioEnv` wraps it.
@@ -71,9 +67,7 @@ pub struct ScenarioCore {
 
 impl ScenarioCore {
     fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
-        let shape = self.env.observation_space().shape().to_vec();
-        let image = obs_is_image(self.env.observation_config());
-        obs_array(py, values, &[], &shape, image)
+        obs_value(py, values, &[], &self.env.observation_layout())
     }
 }
 
@@ -141,7 +135,7 @@ impl ScenarioCore {
     }
 
     /// The observation space as `(low, high, shape, dtype)`.
-    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+    fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         space_parts(py, &self.env)
     }
 

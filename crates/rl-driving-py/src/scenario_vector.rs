@@ -1,6 +1,7 @@
 //! `ScenarioVecCore`: a `vec_env::VecEnv` of one scenario id's envs, its buffers handed to
 //! numpy, as `HighwayVecCore` does for highway-v0.
 
+use env_highway::observation::Layout;
 use env_highway::scenarios::any::AnyScenarioEnv;
 use env_highway::scenarios::env::ScenarioInfo;
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -9,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 use vec_env::{Lane, VecEnv, VecOptions};
 
-use crate::highway::{obs_is_image, parse_json};
+use crate::highway::parse_json;
 use crate::value_error;
 use crate::vector::{
     InfoArrays, ObsShape, autoreset_mode, bools, f64s, reset_parts, step_parts, vec_error,
@@ -21,9 +22,8 @@ use crate::vector::{
 #[derive(Debug)]
 pub struct ScenarioVecCore {
     vec: VecEnv<AnyScenarioEnv>,
-    shape: Vec<usize>,
-    /// Whether observations cross as `uint8` pictures.
-    image: bool,
+    /// How one observation crosses: its parts' shapes and dtypes.
+    layout: Layout,
     actions: Vec<usize>,
 }
 
@@ -99,13 +99,11 @@ impl ScenarioVecCore {
         };
         let config = parse_json(config_json)?;
         let env = AnyScenarioEnv::new(env_id, &config, 0).map_err(value_error)?;
-        let shape = env.observation_space().shape().to_vec();
-        let image = obs_is_image(env.observation_config());
+        let layout = env.observation_layout();
         let vec = VecEnv::new(env, num_envs, options).map_err(vec_error)?;
         Ok(ScenarioVecCore {
             vec,
-            shape,
-            image,
+            layout,
             actions: Vec::new(),
         })
     }
@@ -125,8 +123,7 @@ impl ScenarioVecCore {
                 vec_env::Error::Configure(inner) => value_error(inner),
                 other => vec_error(other),
             })?;
-        self.shape = self.vec.envs()[0].observation_space().shape().to_vec();
-        self.image = obs_is_image(self.vec.envs()[0].observation_config());
+        self.layout = self.vec.envs()[0].observation_layout();
         Ok(())
     }
 
@@ -144,8 +141,7 @@ impl ScenarioVecCore {
         mask: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let obs = ObsShape {
-            shape: &self.shape,
-            image: self.image,
+            layout: &self.layout,
         };
         reset_parts(py, &mut self.vec, seeds, mask, obs)
     }
@@ -158,8 +154,7 @@ impl ScenarioVecCore {
         actions: PyReadonlyArray1<'py, i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let obs = ObsShape {
-            shape: &self.shape,
-            image: self.image,
+            layout: &self.layout,
         };
         step_parts(
             py,
@@ -171,7 +166,7 @@ impl ScenarioVecCore {
     }
 
     /// The observation space of one env as `(low, high, shape, dtype)`.
-    fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+    fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::scenario::space_parts(py, &self.vec.envs()[0])
     }
 

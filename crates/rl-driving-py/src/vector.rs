@@ -4,6 +4,7 @@
 //! `vec_env::VecEnv`; this file converts at the boundary: numpy actions in, the GIL
 //! released around each call, observation, reward, flag and info arrays out.
 
+use env_highway::observation::Layout;
 use env_highway::{HighwayEnv, Info};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -12,7 +13,7 @@ use pyo3::types::PyTuple;
 use rl_core::Env;
 use vec_env::{AutoresetMode, Lane, VecEnv, VecOptions};
 
-use crate::highway::{config_from_json, obs_array, obs_is_image, parse_json};
+use crate::highway::{config_from_json, obs_value, parse_json};
 use crate::value_error;
 
 /// A vector env's error as a Python exception: `RuntimeError` for a call out of order
@@ -78,10 +79,9 @@ pub(crate) trait InfoArrays:
     ) -> PyResult<Bound<'py, PyTuple>>;
 }
 
-/// How a vector env's observations cross: the shape of one, and whether as `uint8` images.
+/// How a vector env's observations cross: the layout of one.
 pub(crate) struct ObsShape<'a> {
-    pub shape: &'a [usize],
-    pub image: bool,
+    pub layout: &'a Layout,
 }
 
 /// Resets `vec` with the GIL released: `(obs, infos)`.
@@ -95,7 +95,7 @@ pub(crate) fn reset_parts<'py, E: InfoArrays>(
     py.detach(|| vec.reset(&seeds, mask.as_deref()))
         .map_err(vec_error)?;
     let lead = [vec.num_envs()];
-    let array = obs_array(py, vec.obs(), &lead, obs.shape, obs.image)?;
+    let array = obs_value(py, vec.obs(), &lead, obs.layout)?;
     (array, E::info_arrays(py, vec.lanes(), false)?).into_pyobject(py)
 }
 
@@ -114,14 +114,14 @@ pub(crate) fn step_parts<'py, E: InfoArrays>(
     py.detach(|| vec.step(buffer)).map_err(vec_error)?;
     let lanes = vec.lanes();
     let lead = [vec.num_envs()];
-    let array = obs_array(py, vec.obs(), &lead, obs.shape, obs.image)?;
+    let array = obs_value(py, vec.obs(), &lead, obs.layout)?;
     let rewards = f64s(py, lanes, |l| l.reward);
     let terminated = bools(py, lanes, |l| l.terminated);
     let truncated = bools(py, lanes, |l| l.truncated);
     let infos = E::info_arrays(py, lanes, false)?;
     let final_part = if vec.any_ended() {
         let ended = bools(py, lanes, |l| l.ended);
-        let final_obs = obs_array(py, vec.final_obs(), &lead, obs.shape, obs.image)?;
+        let final_obs = obs_value(py, vec.final_obs(), &lead, obs.layout)?;
         Some((ended, final_obs, E::info_arrays(py, lanes, true)?))
     } else {
         None
@@ -160,9 +160,8 @@ impl InfoArrays for HighwayEnv {
 #[derive(Debug)]
 pub struct HighwayVecCore {
     vec: VecEnv<HighwayEnv>,
-    /// The shape of one observation, and whether it crosses as `uint8` (an image).
-    shape: Vec<usize>,
-    image: bool,
+    /// How one observation crosses: its parts' shapes and dtypes.
+    layout: Layout,
     /// The actions of the last step as the envs take them, reused from step to step.
     actions: Vec<usize>,
 }
@@ -170,8 +169,7 @@ pub struct HighwayVecCore {
 impl HighwayVecCore {
     fn new_shape(&mut self) {
         let env = &self.vec.envs()[0];
-        self.shape = env.observation_space().shape().to_vec();
-        self.image = obs_is_image(&env.config().observation);
+        self.layout = env.observation_layout();
     }
 
     fn env(&self, index: usize) -> PyResult<&HighwayEnv> {
@@ -208,8 +206,7 @@ impl HighwayVecCore {
         let vec = VecEnv::new(env, num_envs, options).map_err(vec_error)?;
         let mut core = HighwayVecCore {
             vec,
-            shape: Vec::new(),
-            image: false,
+            layout: Layout::Tuple(Vec::new()),
             actions: Vec::new(),
         };
         core.new_shape();
@@ -251,8 +248,7 @@ impl HighwayVecCore {
         mask: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let obs = ObsShape {
-            shape: &self.shape,
-            image: self.image,
+            layout: &self.layout,
         };
         reset_parts(py, &mut self.vec, seeds, mask, obs)
     }
@@ -268,8 +264,7 @@ impl HighwayVecCore {
         actions: PyReadonlyArray1<'py, i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let obs = ObsShape {
-            shape: &self.shape,
-            image: self.image,
+            layout: &self.layout,
         };
         step_parts(
             py,
@@ -280,8 +275,8 @@ impl HighwayVecCore {
         )
     }
 
-    /// The observation space of one env as `(low, high, shape, dtype)`.
-    fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+    /// The observation space of one env as `(low, high, shape, dtype)`, or `("tuple", [parts])`.
+    fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::highway::space_parts(py, &self.vec.envs()[0])
     }
 

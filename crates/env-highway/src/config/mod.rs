@@ -20,7 +20,7 @@ use serde_json::Value;
 pub use action::ActionConfig;
 pub use observation::{
     Feature, FeatureRanges, GrayscaleConfig, KinematicsConfig, LANE_PERCEPTION_DISTANCE,
-    ObservationConfig, OccupancyGridConfig, TimeToCollisionConfig, VehicleOrder,
+    ObservationConfig, OccupancyGridConfig, TimeToCollisionConfig, TupleConfig, VehicleOrder,
 };
 pub use scenario::{CommonKeys, ScenarioConfig, ScenarioKeys};
 

@@ -281,9 +281,19 @@ impl GrayscaleConfig {
     }
 }
 
+/// `observation = {"type": "TupleObservation", "observation_configs": [...]}`
+/// (`TupleObservation`): several observations of the same state, in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TupleConfig {
+    /// The parts, each an `observation` dict of its own (a tuple among them too).
+    pub observation_configs: Vec<ObservationConfig>,
+}
+
 /// The observation type and its settings: the `observation` dict, tagged by its `type`
-/// (`"Kinematics"`, `"OccupancyGrid"`, `"TimeToCollision"`, `"ExitObservation"` or
-/// `"GrayscaleObservation"`), its missing keys taking that type's defaults.
+/// (`"Kinematics"`, `"OccupancyGrid"`, `"TimeToCollision"`, `"ExitObservation"`,
+/// `"GrayscaleObservation"` or `"TupleObservation"`), its missing keys taking that type's
+/// defaults.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "type")]
 pub enum ObservationConfig {
@@ -298,6 +308,8 @@ pub enum ObservationConfig {
     ExitObservation(KinematicsConfig),
     /// Stacked gray-level pictures of the scene.
     GrayscaleObservation(GrayscaleConfig),
+    /// Several observations of the same state.
+    TupleObservation(TupleConfig),
 }
 
 impl Default for ObservationConfig {
@@ -307,6 +319,31 @@ impl Default for ObservationConfig {
 }
 
 impl ObservationConfig {
+    /// The observations this one is made of, depth first: a tuple's parts' (their parts'
+    /// for a tuple among them), else itself. Observing is observing each in turn, and
+    /// the values are theirs one after the other.
+    pub fn leaves(&self) -> Vec<&ObservationConfig> {
+        let mut out = Vec::new();
+        self.push_leaves(&mut out);
+        out
+    }
+
+    fn push_leaves<'a>(&'a self, out: &mut Vec<&'a ObservationConfig>) {
+        match self {
+            ObservationConfig::TupleObservation(t) => {
+                for part in &t.observation_configs {
+                    part.push_leaves(out);
+                }
+            }
+            leaf => out.push(leaf),
+        }
+    }
+
+    /// Whether this observation or any part of it satisfies `f`.
+    pub fn any_leaf(&self, f: impl Fn(&ObservationConfig) -> bool) -> bool {
+        self.leaves().into_iter().any(f)
+    }
+
     /// Reads an `observation` dict: its `type`, then that type's keys.
     pub(crate) fn from_value(value: &Value) -> Result<Self> {
         let kinds = [
@@ -315,6 +352,7 @@ impl ObservationConfig {
             "TimeToCollision",
             "ExitObservation",
             "GrayscaleObservation",
+            "TupleObservation",
         ];
         let (kind, mut keys) = read::split_tag("observation", value, &kinds)?;
         if kind == "Kinematics" {
@@ -322,6 +360,9 @@ impl ObservationConfig {
         }
         if kind == "ExitObservation" {
             return read::parse("observation", &Value::Object(keys)).map(Self::ExitObservation);
+        }
+        if kind == "TupleObservation" {
+            return read::parse("observation", &Value::Object(keys)).map(Self::TupleObservation);
         }
         if kind == "GrayscaleObservation" {
             return read::parse("observation", &Value::Object(keys))

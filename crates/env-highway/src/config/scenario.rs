@@ -187,9 +187,12 @@ impl<K: ScenarioKeys> ScenarioConfig<K> {
     pub fn validate(&self) -> Result<()> {
         self.common.validate()?;
         ensure(
-            !matches!(self.observation, ObservationConfig::OccupancyGrid(_)),
+            !self
+                .observation
+                .any_leaf(|o| matches!(o, ObservationConfig::OccupancyGrid(_))),
             "observation.type",
-            "the scenarios observe `Kinematics` or `TimeToCollision` so far",
+            "the scenarios observe `Kinematics`, `TimeToCollision`, `ExitObservation`, \
+             `GrayscaleObservation` or a `TupleObservation` of those so far",
         )?;
         validate::validate_observation(&self.observation, self.common.policy_frequency)?;
         validate::validate_observation_size(&self.observation, self.common.policy_frequency)?;

@@ -96,7 +96,9 @@ impl HighwayConfig {
             manual_control: self.manual_control,
         })?;
         ensure(
-            !matches!(self.observation, ObservationConfig::ExitObservation(_)),
+            !self
+                .observation
+                .any_leaf(|o| matches!(o, ObservationConfig::ExitObservation(_))),
             "observation.type",
             "`ExitObservation` is exit-v0's (it measures along the exit lane); highway-v0 \
              observes Kinematics, OccupancyGrid or TimeToCollision",
@@ -175,10 +177,13 @@ impl HighwayConfig {
                 count(limits::MAX_SCREEN_PIXELS as f64)
             ),
         )?;
-        match &self.observation {
-            ObservationConfig::OccupancyGrid(g) => self.validate_grid_budget(g),
-            other => validate_observation_size(other, self.policy_frequency),
+        validate_observation_size(&self.observation, self.policy_frequency)?;
+        for leaf in self.observation.leaves() {
+            if let ObservationConfig::OccupancyGrid(g) = leaf {
+                self.validate_grid_budget(g)?;
+            }
         }
+        Ok(())
     }
 
     /// The collision broad phase's work, estimated from the smallest spawn gap:
@@ -291,6 +296,23 @@ pub(crate) fn validate_observation_size(
     policy_frequency: u32,
 ) -> Result<()> {
     match observation {
+        ObservationConfig::TupleObservation(t) => {
+            for part in &t.observation_configs {
+                validate_observation_size(part, policy_frequency)?;
+            }
+            // Each part within the limit, and all of them together too.
+            let values = observation_values(observation, policy_frequency);
+            ensure(
+                values <= limits::MAX_OBSERVATION_VALUES as f64,
+                "observation.observation_configs",
+                format!(
+                    "the parts would have {} values together ({} of f32); {}",
+                    count(values),
+                    bytes(4.0 * values),
+                    observation_limit()
+                ),
+            )
+        }
         ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             let values = k.vehicles_count as f64 * k.features.len() as f64;
             ensure(
@@ -347,6 +369,29 @@ pub(crate) fn validate_observation_size(
                 ),
             )
         }
+    }
+}
+
+/// The most values an observation can have (a TimeToCollision grid counted with three
+/// speed rows; a tuple, its parts').
+fn observation_values(observation: &ObservationConfig, policy_frequency: u32) -> f64 {
+    match observation {
+        ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+            k.vehicles_count as f64 * k.features.len() as f64
+        }
+        ObservationConfig::OccupancyGrid(g) => {
+            let [nx, ny] = g.grid_shape();
+            g.features.len() as f64 * nx as f64 * ny as f64
+        }
+        ObservationConfig::TimeToCollision(t) => 9.0 * t.time_cells(policy_frequency) as f64,
+        ObservationConfig::GrayscaleObservation(g) => {
+            g.stack_size as f64 * g.picture_values() as f64
+        }
+        ObservationConfig::TupleObservation(t) => t
+            .observation_configs
+            .iter()
+            .map(|part| observation_values(part, policy_frequency))
+            .sum(),
     }
 }
 
@@ -418,6 +463,16 @@ pub(crate) fn validate_observation(
         })
     };
     match observation {
+        ObservationConfig::TupleObservation(t) => {
+            ensure(
+                !t.observation_configs.is_empty(),
+                "observation.observation_configs",
+                "must list at least one observation dict",
+            )?;
+            t.observation_configs
+                .iter()
+                .try_for_each(|part| validate_observation(part, policy_frequency))
+        }
         ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             let rows = "must be at least 1";
             ensure(k.vehicles_count > 0, "observation.vehicles_count", rows)?;

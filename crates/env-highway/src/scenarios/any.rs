@@ -249,6 +249,10 @@ impl AnyScenarioEnv {
     pub fn world(&self) -> &World {
         each!(self, e => e.world())
     }
+    /// How an observation splits into its parts' arrays.
+    pub fn observation_layout(&self) -> crate::observation::Layout {
+        each!(self, e => e.observation_layout())
+    }
     /// The observation type and its settings.
     pub fn observation_config(&self) -> &crate::config::ObservationConfig {
         each!(self, e => &e.config().observation)

@@ -9,7 +9,7 @@
 use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use serde_json::Value;
 
-use crate::config::{Feature, ObservationConfig, ScenarioConfig, ScenarioKeys};
+use crate::config::{CommonKeys, Feature, ObservationConfig, ScenarioConfig, ScenarioKeys};
 use crate::env::action_table;
 use crate::error::Result;
 use crate::geometry::Lanes;
@@ -114,13 +114,14 @@ pub struct ScenarioEnv<S: Scenario> {
     time: f64,
     steps: u64,
     policy_steps: u64,
-    ranges: Vec<(Feature, [f64; 2])>,
+    /// Each observation part's Kinematics ranges (empty for other types).
+    ranges: Vec<Vec<(Feature, [f64; 2])>>,
     actions: Vec<MetaAction>,
     action_space: Discrete,
     observation_space: BoxSpace<Vec<f32>>,
     info: ScenarioInfo,
-    /// The GrayscaleObservation's pictures (empty for other observation types).
-    frames: FrameStack,
+    /// Each observation part's GrayscaleObservation pictures (empty for other types).
+    frames: Vec<FrameStack>,
 }
 
 impl<S: Scenario> ScenarioEnv<S> {
@@ -157,12 +158,31 @@ impl<S: Scenario> ScenarioEnv<S> {
         self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
-        self.frames.clear(&self.config.observation);
+        self.frames = FrameStack::for_parts(&self.config.observation);
         Ok(())
     }
 
     fn space_of(config: &ScenarioConfig<S::Keys>) -> BoxSpace<Vec<f32>> {
-        match &config.observation {
+        Self::part_space(config, &config.observation)
+    }
+
+    /// How an observation splits into its parts' arrays.
+    pub fn observation_layout(&self) -> observation::Layout {
+        observation::Layout::of(&self.config.observation, &|part| {
+            Self::part_space(&self.config, part)
+        })
+    }
+
+    fn part_space(
+        config: &ScenarioConfig<S::Keys>,
+        observation: &ObservationConfig,
+    ) -> BoxSpace<Vec<f32>> {
+        match observation {
+            ObservationConfig::TupleObservation(t) => observation::joined(
+                t.observation_configs
+                    .iter()
+                    .map(|part| Self::part_space(config, part)),
+            ),
             ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
                 BoxSpace::uniform(
                     f32::NEG_INFINITY,
@@ -212,7 +232,7 @@ impl<S: Scenario> ScenarioEnv<S> {
                 rewards: Vec::new(),
                 is_success: None,
             },
-            frames: FrameStack::default(),
+            frames: Vec::new(),
         }
     }
 
@@ -223,16 +243,19 @@ impl<S: Scenario> ScenarioEnv<S> {
         self.steps = 0;
         self.policy_steps = 0;
         self.world.connected_lanes = self.config.common.neighbour_vehicles_connected_lanes;
-        self.ranges = match &self.config.observation {
-            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
-                match &k.features_range {
-                    Some(r) => r.clone(),
-                    None => observation::world_kinematics_ranges(&self.world, self.ego),
+        let (world, ego) = (&self.world, self.ego);
+        self.ranges = (self.config.observation.leaves().into_iter())
+            .map(|leaf| match leaf {
+                ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+                    match &k.features_range {
+                        Some(r) => r.clone(),
+                        None => observation::world_kinematics_ranges(world, ego),
+                    }
                 }
-            }
-            _ => Vec::new(),
-        };
-        self.frames.clear(&self.config.observation);
+                _ => Vec::new(),
+            })
+            .collect();
+        self.frames = FrameStack::for_parts(&self.config.observation);
         self.info = self.make_info(None);
     }
 
@@ -319,36 +342,23 @@ impl<S: Scenario> ScenarioEnv<S> {
         out
     }
 
-    /// The observation of the current state.
+    /// The observation of the current state (a tuple's parts' one after the other).
     pub fn observe(&mut self) -> Vec<f32> {
-        match &self.config.observation {
-            ObservationConfig::Kinematics(k) => {
-                observation::world_kinematics(&self.world, self.ego, k, &self.ranges, &mut self.rng)
-            }
-            ObservationConfig::ExitObservation(k) => observation::world_exit_kinematics(
-                &self.world,
-                self.ego,
-                k,
-                &self.ranges,
-                &mut self.rng,
-            ),
-            ObservationConfig::TimeToCollision(t) => observation::world_time_to_collision(
-                &self.world,
-                self.ego,
-                t,
-                self.config.common.policy_frequency,
-            ),
-            ObservationConfig::GrayscaleObservation(g) => {
-                let c = &self.config.common;
-                let view = observation::grayscale_view(g, c.scaling, c.centering_position);
-                let picture = render::render_world_view(&self.world, self.ego, &view);
-                self.frames
-                    .push(|out| render::grayscale_into(&picture, g.weights, out))
-            }
-            ObservationConfig::OccupancyGrid(_) => {
-                unreachable!("a scenario config is checked not to observe OccupancyGrid")
-            }
+        let leaves = self.config.observation.leaves();
+        let at = |k: usize| Part {
+            world: &self.world,
+            ego: self.ego,
+            common: &self.config.common,
+            ranges: &self.ranges[k],
+        };
+        if let [leaf] = leaves[..] {
+            return at(0).observe(leaf, &mut self.rng, &mut self.frames[0]);
         }
+        let mut out = Vec::new();
+        for (k, (leaf, stack)) in leaves.into_iter().zip(self.frames.iter_mut()).enumerate() {
+            out.extend(at(k).observe(leaf, &mut self.rng, stack));
+        }
+        out
     }
 
     /// The current picture, as highway-env's `render()` in `rgb_array` mode, with the
@@ -449,5 +459,48 @@ impl<S: Scenario> Env for ScenarioEnv<S> {
 
     fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
         self.step_with_frames(action, |_, _| {})
+    }
+}
+
+/// What one observation part reads of a scenario env.
+struct Part<'a> {
+    world: &'a World,
+    ego: usize,
+    common: &'a CommonKeys,
+    ranges: &'a [(Feature, [f64; 2])],
+}
+
+impl Part<'_> {
+    /// One observation that is not a tuple.
+    fn observe(
+        &self,
+        leaf: &ObservationConfig,
+        rng: &mut Rng,
+        frames: &mut FrameStack,
+    ) -> Vec<f32> {
+        let (world, ego) = (self.world, self.ego);
+        match leaf {
+            ObservationConfig::Kinematics(k) => {
+                observation::world_kinematics(world, ego, k, self.ranges, rng)
+            }
+            ObservationConfig::ExitObservation(k) => {
+                observation::world_exit_kinematics(world, ego, k, self.ranges, rng)
+            }
+            ObservationConfig::TimeToCollision(t) => {
+                observation::world_time_to_collision(world, ego, t, self.common.policy_frequency)
+            }
+            ObservationConfig::GrayscaleObservation(g) => {
+                let c = self.common;
+                let view = observation::grayscale_view(g, c.scaling, c.centering_position);
+                let picture = render::render_world_view(world, ego, &view);
+                frames.push(|out| render::grayscale_into(&picture, g.weights, out))
+            }
+            ObservationConfig::OccupancyGrid(_) => {
+                unreachable!("a scenario config is checked not to observe OccupancyGrid")
+            }
+            ObservationConfig::TupleObservation(_) => {
+                unreachable!("`leaves` gives a tuple's parts, never a tuple")
+            }
+        }
     }
 }
