@@ -5,6 +5,9 @@ reset with ``seed=0`` and stepped with uniform random actions from
 ``numpy.random.default_rng(0)``, reset at ``terminated or truncated`` (resets counted in the
 time). highway-env gets its own, longer, window (``--slow-seconds``).
 
+With ``--grayscale``, both observe highway-env's documented CNN setup (a GrayscaleObservation
+of four 128 x 64 pictures at 1.75 px/m); ``--ids`` takes highway-v0 and highway-fast-v0 too.
+
 Run: ``python python/bench/scenarios.py [--seconds 2] [--slow-seconds 10] [--repeats 3]``
 """
 
@@ -20,8 +23,19 @@ from single_env import stepper
 import rl_driving
 
 
-def bench(env_id: str, seconds: float, repeats: int):
-    env = gym.make(env_id)
+GRAYSCALE = {
+    "observation": {
+        "type": "GrayscaleObservation",
+        "observation_shape": (128, 64),
+        "stack_size": 4,
+        "weights": [0.2989, 0.5870, 0.1140],
+        "scaling": 1.75,
+    }
+}
+
+
+def bench(env_id: str, seconds: float, repeats: int, config: dict | None = None):
+    env = gym.make(env_id, config=config) if config else gym.make(env_id)
     env.reset(seed=0)
     rate = measure(stepper(env.step, env.reset, int(env.action_space.n)), seconds, repeats)
     env.close()
@@ -34,12 +48,14 @@ def main() -> None:
     parser.add_argument("--slow-seconds", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--ids", default=",".join(rl_driving._native.scenario_ids()))
+    parser.add_argument("--grayscale", action="store_true", help="observe pictures")
     args = parser.parse_args()
+    config = GRAYSCALE if args.grayscale else None
     print(f"load before: {load()}")
     rows = []
     for env_id in args.ids.split(","):
-        ours = bench(f"rl_driving/{env_id}", args.seconds, args.repeats)
-        theirs = bench(env_id, args.slow_seconds, 1)
+        ours = bench(f"rl_driving/{env_id}", args.seconds, args.repeats, config)
+        theirs = bench(env_id, args.slow_seconds, 1, config)
         rows.append(
             [
                 env_id,

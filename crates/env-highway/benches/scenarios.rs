@@ -1,5 +1,6 @@
 //! Speed of the scenario envs: one policy step of each (the same cycle of
-//! actions as highway-v0's bench, reset at each episode's end), and a reset.
+//! actions as highway-v0's bench, reset at each episode's end), and a reset; and a
+//! step of merge and roundabout with the GrayscaleObservation.
 
 use std::hint::black_box;
 
@@ -13,8 +14,17 @@ use env_highway::scenarios::u_turn::UTurn;
 use rl_core::Env;
 
 fn steps<S: Scenario>(c: &mut Criterion, scenario: S) {
-    let name = scenario.id();
-    let mut env = ScenarioEnv::new(scenario, &serde_json::json!({}), 0).unwrap();
+    steps_with(c, scenario, "", &serde_json::json!({}));
+}
+
+fn steps_with<S: Scenario>(
+    c: &mut Criterion,
+    scenario: S,
+    label: &str,
+    config: &serde_json::Value,
+) {
+    let name = format!("{}{label}", scenario.id());
+    let mut env = ScenarioEnv::new(scenario, config, 0).unwrap();
     let mut episode = 0;
     let actions = [1, 3, 1, 0, 1, 2, 4, 1];
     let mut t = 0;
@@ -50,6 +60,16 @@ fn bench(c: &mut Criterion) {
     steps(c, TwoWay);
     steps(c, UTurn::V0);
     steps(c, UTurn::V1);
+    // highway-env's CNN observation: four stacked 128 x 64 pictures.
+    let grayscale = serde_json::json!({"observation": {
+        "type": "GrayscaleObservation",
+        "observation_shape": [128, 64],
+        "stack_size": 4,
+        "weights": [0.2989, 0.587, 0.114],
+        "scaling": 1.75,
+    }});
+    steps_with(c, Merge::V0, " grayscale", &grayscale);
+    steps_with(c, Roundabout::V0, " grayscale", &grayscale);
 }
 
 criterion_group! {

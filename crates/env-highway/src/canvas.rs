@@ -283,11 +283,36 @@ impl Canvas<[u8; 3]> {
     /// Draw `sprite` with its top-left corner at `(x, y)`: its opaque pixels replace the
     /// canvas's, its transparent ones leave them (the sprites here have no other alpha).
     pub fn blit(&mut self, sprite: &Canvas<Rgba>, x: i32, y: i32) {
+        self.blit_with(sprite, x, y, |c| c);
+    }
+}
+
+impl<P: Copy> Canvas<P> {
+    /// [`Canvas::blit`] onto a canvas of other pixels, each opaque colour becoming
+    /// `paint(colour)`.
+    pub fn blit_with(
+        &mut self,
+        sprite: &Canvas<Rgba>,
+        x: i32,
+        y: i32,
+        paint: impl Fn([u8; 3]) -> P,
+    ) {
+        // A sprite has a few colours, in runs: the last one painted is kept.
+        let mut last: Option<([u8; 3], P)> = None;
         for sy in 0..sprite.height {
             for sx in 0..sprite.width {
                 let p = sprite.pixels[(sy * sprite.width + sx) as usize];
                 if p[3] == 255 {
-                    self.set(x + sx, y + sy, [p[0], p[1], p[2]]);
+                    let colour = [p[0], p[1], p[2]];
+                    let value = match last {
+                        Some((c, v)) if c == colour => v,
+                        _ => {
+                            let v = paint(colour);
+                            last = Some((colour, v));
+                            v
+                        }
+                    };
+                    self.set(x + sx, y + sy, value);
                 }
             }
         }

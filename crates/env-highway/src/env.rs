@@ -556,8 +556,8 @@ fn observe_leaf(
         }
         ObservationConfig::GrayscaleObservation(g) => {
             let view = observation::grayscale_view(g, config.scaling, config.centering_position);
-            let picture = render::render_road(road, ego, &view);
-            frames.push(|out| render::grayscale_into(&picture, g.weights, out))
+            let picture = render::render_road_gray(road, ego, &view, g.weights);
+            frames.push(|out| render::transpose_into(&picture, out))
         }
         ObservationConfig::TupleObservation(_) => {
             unreachable!("`leaves` gives a tuple's parts, never a tuple")

@@ -639,7 +639,8 @@ impl FrameStack {
         self.next = (slot + 1) % slots;
         let mut out = Vec::with_capacity(self.levels.len());
         let (newer, older) = self.levels.split_at(self.next * n);
-        out.extend(older.iter().chain(newer).map(|&v| f32::from(v)));
+        out.extend(older.iter().map(|&v| f32::from(v)));
+        out.extend(newer.iter().map(|&v| f32::from(v)));
         out
     }
 }

@@ -177,6 +177,10 @@ pub trait MarkedLane {
     fn marked_width(&self, longitudinal: f64) -> f64;
     /// Lines on the (left, right) side.
     fn lines(&self) -> [LineType; 2];
+    /// A box holding the centre line's band (see [`Lane::bounds`]), if known.
+    fn marked_bounds(&self) -> Option<[f64; 4]> {
+        None
+    }
 }
 
 impl MarkedLane for StraightLane {
@@ -213,6 +217,9 @@ impl MarkedLane for Lane {
     fn lines(&self) -> [LineType; 2] {
         self.sides.line_types
     }
+    fn marked_bounds(&self) -> Option<[f64; 4]> {
+        self.bounds()
+    }
 }
 
 /// Python's `int()` of a float, as pygame receives it: toward zero, saturating.
@@ -239,26 +246,47 @@ fn floor_div(a: f64, b: f64) -> f64 {
     }
 }
 
-/// The drawing surface and its camera (`WorldSurface`).
-struct Surface {
-    canvas: Canvas<[u8; 3]>,
+/// The drawing surface and its camera (`WorldSurface`), its pixels of type `P`: each
+/// colour drawn becomes `paint(colour)` (RGB itself, or a gray level: every operation
+/// paints whole colours, so painting gray levels gives the gray picture of the RGB one).
+struct Surface<P, F> {
+    canvas: Canvas<P>,
     origin: [f64; 2],
     scaling: f64,
+    paint: F,
 }
 
-impl Surface {
+impl<P: Copy, F: Fn([u8; 3]) -> P> Surface<P, F> {
     /// A grey surface whose window puts `observer` at the view's centring position
     /// (`move_display_window_to`).
-    fn new(view: &View, observer: [f64; 2]) -> Self {
+    fn new(view: &View, observer: [f64; 2], paint: F) -> Self {
         let (w, h) = (view.width as f64, view.height as f64);
         Surface {
-            canvas: Canvas::new(int(w), int(h), GREY),
+            canvas: Canvas::new(int(w), int(h), paint(GREY)),
             origin: [
                 observer[0] - view.centering_position[0] * w / view.scaling,
                 observer[1] - view.centering_position[1] * h / view.scaling,
             ],
             scaling: view.scaling,
+            paint,
         }
+    }
+
+    /// Whether no mark of a lane whose centre band lies in `bounds` can reach the canvas:
+    /// its side lines are within half its width of the band, a line is a few pixels
+    /// thick, and a generous margin covers the rounding of positions to pixels.
+    fn misses(&self, bounds: [f64; 4], width: f64) -> bool {
+        let line = f64::from(self.pix(STRIPE_WIDTH).max(1));
+        let margin = width / 2.0 + (line + 2.0) / self.scaling + 1.0;
+        let (w, h) = (
+            f64::from(self.canvas.width) / self.scaling,
+            f64::from(self.canvas.height) / self.scaling,
+        );
+        let (x0, y0) = (self.origin[0], self.origin[1]);
+        bounds[2] + margin < x0
+            || bounds[0] - margin > x0 + w
+            || bounds[3] + margin < y0
+            || bounds[1] - margin > y0 + h
     }
 
     /// A length in whole pixels (`pix`).
@@ -288,6 +316,11 @@ impl Surface {
     /// as would cover twice the window's perimeter, from a multiple of the stripe spacing
     /// before the window's origin, each clipped to the lane.
     fn lane<L: MarkedLane + ?Sized>(&mut self, lane: &L) {
+        if let Some(b) = lane.marked_bounds()
+            && self.misses(b, lane.marked_width(0.0))
+        {
+            return;
+        }
         let (w, h) = (self.canvas.width, self.canvas.height);
         let count = int((2 * (h + w)) as f64 / (STRIPE_SPACING * self.scaling));
         if count <= 0 {
@@ -331,7 +364,7 @@ impl Surface {
                 self.vec2pix(lane.point(a, lateral)),
                 self.vec2pix(lane.point(b, lateral)),
             );
-            self.canvas.line(pa, pb, WHITE, width);
+            self.canvas.line(pa, pb, (self.paint)(WHITE), width);
         }
     }
 
@@ -416,7 +449,8 @@ impl Surface {
             py as f64 - oy - max_y + moved[1],
         ];
         let image = sprite.rotated(angle as f32);
-        self.canvas.blit(&image, int(origin[0]), int(origin[1]));
+        self.canvas
+            .blit_with(&image, int(origin[0]), int(origin[1]), &self.paint);
     }
 }
 
@@ -448,14 +482,15 @@ fn lighten(c: [u8; 3]) -> [u8; 3] {
 
 /// Draw a scene as highway-env's `EnvViewer.display` does: a grey ground, every lane's
 /// side lines, the objects, then the vehicles in road order, the window placing
-/// `observer` at the view's centring position.
-pub fn draw<'a, L: MarkedLane + 'a>(
+/// `observer` at the view's centring position; each colour becomes `paint(colour)`.
+fn draw_with<'a, L: MarkedLane + 'a, P: Copy>(
     view: &View,
     observer: [f64; 2],
     lanes: impl IntoIterator<Item = &'a L>,
     bodies: &[Body],
-) -> Frame {
-    let mut surface = Surface::new(view, observer);
+    paint: impl Fn([u8; 3]) -> P,
+) -> Canvas<P> {
+    let mut surface = Surface::new(view, observer, paint);
     for lane in lanes {
         surface.lane(lane);
     }
@@ -469,11 +504,54 @@ pub fn draw<'a, L: MarkedLane + 'a>(
             surface.vehicle(b, c);
         }
     }
-    let c = surface.canvas;
+    surface.canvas
+}
+
+/// Draw a scene (see [`draw_with`]) as an RGB frame.
+pub fn draw<'a, L: MarkedLane + 'a>(
+    view: &View,
+    observer: [f64; 2],
+    lanes: impl IntoIterator<Item = &'a L>,
+    bodies: &[Body],
+) -> Frame {
+    let c = draw_with(view, observer, lanes, bodies, |c| c);
     Frame {
         width: c.width as u32,
         height: c.height as u32,
         pixels: c.pixels.into_flattened(),
+    }
+}
+
+/// The gray level of a colour: `np.dot(rgb, weights)` clipped to 0..255 and truncated.
+pub fn gray_level(c: [u8; 3], weights: [f64; 3]) -> u8 {
+    let v = c[0] as f64 * weights[0] + c[1] as f64 * weights[1] + c[2] as f64 * weights[2];
+    v.clamp(0.0, 255.0) as u8
+}
+
+/// Draw a scene (see [`draw_with`]) straight in gray levels, row after row: the same
+/// levels as [`grayscale`] of the RGB frame, without the frame.
+pub fn draw_gray<'a, L: MarkedLane + 'a>(
+    view: &View,
+    observer: [f64; 2],
+    lanes: impl IntoIterator<Item = &'a L>,
+    bodies: &[Body],
+    weights: [f64; 3],
+) -> Canvas<u8> {
+    draw_with(view, observer, lanes, bodies, |c| gray_level(c, weights))
+}
+
+/// A gray picture, row after row, laid out column after column (the reference's `W x H`)
+/// into `out`.
+pub fn transpose_into(picture: &Canvas<u8>, out: &mut [u8]) {
+    let (w, h) = (picture.width as usize, picture.height as usize);
+    assert_eq!(out.len(), w * h, "a gray picture has width x height levels");
+    if w == 0 || h == 0 {
+        return;
+    }
+    for (x, column) in out.chunks_exact_mut(h).enumerate() {
+        for (slot, &v) in column.iter_mut().zip(picture.pixels[x..].iter().step_by(w)) {
+            *slot = v;
+        }
     }
 }
 
@@ -506,6 +584,18 @@ pub fn render_road(road: &Road, ego: usize, view: &View) -> Frame {
     draw(view, observer, road.network.lanes(), &road_bodies(road))
 }
 
+/// The highway `road` seen through `view` in gray levels (see [`draw_gray`]).
+pub fn render_road_gray(road: &Road, ego: usize, view: &View, weights: [f64; 3]) -> Canvas<u8> {
+    let observer = road.vehicles.get(ego).map_or([0.0, 0.0], |v| v.position);
+    draw_gray(
+        view,
+        observer,
+        road.network.lanes(),
+        &road_bodies(road),
+        weights,
+    )
+}
+
 /// The bodies of a scenario's world: its objects, then its vehicles in road order.
 pub fn world_bodies(world: &World) -> Vec<Body> {
     let objects = world.objects.iter().map(|o| Body {
@@ -533,6 +623,13 @@ pub fn render_world_view(world: &World, ego: usize, view: &View) -> Frame {
     let observer = world.vehicles.get(ego).map_or([0.0, 0.0], |v| v.position);
     let lanes = world.network.lanes_with_ids().map(|(_, lane)| lane);
     draw(view, observer, lanes, &world_bodies(world))
+}
+
+/// A scenario's `world` seen through `view` in gray levels (see [`draw_gray`]).
+pub fn render_world_gray(world: &World, ego: usize, view: &View, weights: [f64; 3]) -> Canvas<u8> {
+    let observer = world.vehicles.get(ego).map_or([0.0, 0.0], |v| v.position);
+    let lanes = world.network.lanes_with_ids().map(|(_, lane)| lane);
+    draw_gray(view, observer, lanes, &world_bodies(world), weights)
 }
 
 /// A frame in gray levels, `np.dot(rgb, weights)` clipped to 0..255 and truncated, laid

@@ -492,8 +492,8 @@ impl Part<'_> {
             ObservationConfig::GrayscaleObservation(g) => {
                 let c = self.common;
                 let view = observation::grayscale_view(g, c.scaling, c.centering_position);
-                let picture = render::render_world_view(world, ego, &view);
-                frames.push(|out| render::grayscale_into(&picture, g.weights, out))
+                let picture = render::render_world_gray(world, ego, &view, g.weights);
+                frames.push(|out| render::transpose_into(&picture, out))
             }
             ObservationConfig::OccupancyGrid(_) => {
                 unreachable!("a scenario config is checked not to observe OccupancyGrid")
