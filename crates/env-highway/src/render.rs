@@ -545,12 +545,18 @@ pub fn draw_gray<'a, L: MarkedLane + 'a>(
 pub fn transpose_into(picture: &Canvas<u8>, out: &mut [u8]) {
     let (w, h) = (picture.width as usize, picture.height as usize);
     assert_eq!(out.len(), w * h, "a gray picture has width x height levels");
-    if w == 0 || h == 0 {
-        return;
-    }
-    for (x, column) in out.chunks_exact_mut(h).enumerate() {
-        for (slot, &v) in column.iter_mut().zip(picture.pixels[x..].iter().step_by(w)) {
-            *slot = v;
+    // In tiles of 16 x 16, so that reads and writes both run along a few lines.
+    const TILE: usize = 16;
+    for y0 in (0..h).step_by(TILE) {
+        let y1 = (y0 + TILE).min(h);
+        for x0 in (0..w).step_by(TILE) {
+            let x1 = (x0 + TILE).min(w);
+            for x in x0..x1 {
+                let column = &mut out[x * h + y0..x * h + y1];
+                for (k, slot) in column.iter_mut().enumerate() {
+                    *slot = picture.pixels[(y0 + k) * w + x];
+                }
+            }
         }
     }
 }

@@ -92,8 +92,12 @@ fn obs_array<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let full: Vec<usize> = lead.iter().chain(shape).copied().collect();
     if image {
-        // The values are already whole numbers in [0, 255].
-        let bytes: Vec<u8> = values.iter().map(|&v| v as u8).collect();
+        // The values are whole numbers in [0, 255]: adding 2^23 puts such a number in the
+        // low bits of the f32's mantissa, read without a per-value saturating conversion.
+        let bytes: Vec<u8> = values
+            .iter()
+            .map(|&v| (v + 8_388_608.0).to_bits() as u8)
+            .collect();
         Ok(PyArray1::from_vec(py, bytes).reshape(full)?.into_any())
     } else {
         Ok(PyArray1::from_slice(py, values).reshape(full)?.into_any())

@@ -9,6 +9,7 @@ use pyo3::types::{PyDict, PyTuple};
 
 use crate::highway::{layout_space, obs_value, parse_json};
 use crate::{core_error, discrete_action, value_error};
+use env_highway::observation::Layout;
 
 /// The scenario env ids.
 #[pyfunction]
@@ -63,11 +64,19 @@ pub(crate) fn space_parts<'py>(
 #[derive(Debug, Clone)]
 pub struct ScenarioCore {
     env: AnyScenarioEnv,
+    /// How an observation crosses: its parts' shapes and dtypes (kept, as the spaces of
+    /// pictures are large to build).
+    layout: Layout,
 }
 
 impl ScenarioCore {
+    fn with_env(env: AnyScenarioEnv) -> Self {
+        let layout = env.observation_layout();
+        ScenarioCore { env, layout }
+    }
+
     fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
-        obs_value(py, values, &[], &self.env.observation_layout())
+        obs_value(py, values, &[], &self.layout)
     }
 }
 
@@ -78,14 +87,16 @@ impl ScenarioCore {
     fn new(env_id: &str, config_json: &str) -> PyResult<Self> {
         let config = parse_json(config_json)?;
         let env = AnyScenarioEnv::new(env_id, &config, 0).map_err(value_error)?;
-        Ok(ScenarioCore { env })
+        Ok(ScenarioCore::with_env(env))
     }
 
     /// Update the configuration with a (partial) config dict in JSON; the scene changes at
     /// the next reset, the spaces at once.
     fn configure(&mut self, config_json: &str) -> PyResult<()> {
         let value = parse_json(config_json)?;
-        self.env.configure(&value).map_err(value_error)
+        self.env.configure(&value).map_err(value_error)?;
+        self.layout = self.env.observation_layout();
+        Ok(())
     }
 
     /// The whole configuration as a highway-env config dict in JSON.
@@ -109,7 +120,8 @@ impl ScenarioCore {
         doc_json: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let doc = parse_json(doc_json)?;
-        self.env = AnyScenarioEnv::from_scene(self.env.id(), &doc).map_err(value_error)?;
+        let env = AnyScenarioEnv::from_scene(self.env.id(), &doc).map_err(value_error)?;
+        *self = ScenarioCore::with_env(env);
         let obs = self.env.observe();
         self.obs(py, &obs)
     }
