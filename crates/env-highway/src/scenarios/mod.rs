@@ -9,6 +9,7 @@ pub mod any;
 pub mod env;
 pub mod exit;
 pub mod golden;
+pub mod intersection;
 pub mod merge;
 pub mod roundabout;
 pub mod two_way;

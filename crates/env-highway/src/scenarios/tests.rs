@@ -59,6 +59,7 @@ fn ours(env: &str, config: &Value) -> Option<RoadNetwork> {
         .unwrap(),
         "two-way-v0" => two_way::road(two_way::LENGTH).unwrap(),
         "u-turn-v0" => u_turn::road(u_turn::LENGTH).unwrap(),
+        "intersection-v0" => intersection::road().unwrap(),
         _ => return None,
     })
 }
@@ -98,6 +99,7 @@ fn every_scenario_s_road_is_the_reference_s_lane_for_lane() {
             "exit-v0",
             "two-way-v0",
             "u-turn-v0",
+            "intersection-v0",
             "merge-generic-v0",
             "roundabout-generic-v0",
             "exit-v0"
