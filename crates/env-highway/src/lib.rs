@@ -119,6 +119,7 @@ pub mod network;
 pub mod network_golden;
 pub mod objects;
 pub mod observation;
+pub mod regulation;
 pub mod render;
 pub mod road;
 pub mod scenarios;

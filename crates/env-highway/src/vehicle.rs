@@ -123,6 +123,9 @@ pub struct Vehicle<N: Lanes = RoadNetwork> {
     pub speed_index: usize,
     /// Ego: the discrete target speeds \[m/s\].
     pub target_speeds: Vec<f64>,
+    /// On a regulated road, told to yield, with the regulation steps since
+    /// (`is_yielding`, `yield_timer`); `None` when free.
+    pub yielding: Option<u32>,
     /// `(cos, sin)` of the heading it was computed for: saves the trigonometry in
     /// the hot paths, and is ignored whenever `heading` has changed since.
     dir_cache: DirectionCache,
@@ -253,6 +256,7 @@ impl<N: Lanes> Vehicle<N> {
             delta: DELTA,
             enable_lane_change: true,
             speed_index: 0,
+            yielding: None,
             coordinates: CoordinatesCache(None),
             target_speeds: Vec::new(),
             dir_cache: DirectionCache::of(heading),

@@ -18,6 +18,7 @@ const KINDS: &[&str] = &[
     "highway scene",
     "road network",
     "scenario scene",
+    "regulation",
 ];
 
 /// The replay of one file.
@@ -57,6 +58,7 @@ pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<Strin
     replay_with!(env_highway::golden, "highway scene");
     replay_with!(env_highway::network_golden, "road network");
     replay_with!(env_highway::scenarios::golden, "scenario scene");
+    replay_with!(env_highway::regulation, "regulation");
     bail!(
         "not a golden file of a known kind (known: {})",
         KINDS.join(", ")

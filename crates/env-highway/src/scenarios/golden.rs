@@ -132,7 +132,11 @@ fn pair(v: &Value, key: &str, location: &str) -> Result<[f64; 2]> {
 }
 
 /// A recorded vehicle (`vehicle_json` of the recorder) on `network`.
-fn vehicle_from_json(network: &RoadNetwork, v: &Value, location: &str) -> Result<NetVehicle> {
+pub(crate) fn vehicle_from_json(
+    network: &RoadNetwork,
+    v: &Value,
+    location: &str,
+) -> Result<NetVehicle> {
     let kind = match get(v, "kind", location)?.as_str() {
         Some("MDPVehicle") => VehicleKind::Mdp,
         Some("IDMVehicle") => VehicleKind::Idm,
