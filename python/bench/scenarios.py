@@ -22,7 +22,6 @@ from single_env import stepper
 
 import rl_driving
 
-
 GRAYSCALE = {
     "observation": {
         "type": "GrayscaleObservation",

@@ -1,5 +1,7 @@
 """The GrayscaleObservation: highway-env's stacked pictures for CNN agents, on every id."""
 
+import copy
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -77,3 +79,16 @@ def test_the_native_vector_env_returns_uint8_stacks():
     obs, *_ = envs.step(np.array([1, 1]))
     assert obs.dtype == np.uint8 and obs[:, 3].min() > 0
     envs.close()
+
+
+def test_reset_options_switch_to_pictures_and_copies_keep_the_stack():
+    env = gym.make("rl_driving/highway-fast-v0")
+    obs, _ = env.reset(seed=1, options={"config": {"observation": GRAYSCALE}})
+    assert obs.shape == (4, 128, 64) and obs.dtype == np.uint8
+    assert env.observation_space == spaces.Box(0, 255, (4, 128, 64), np.uint8)
+    env.step(1)
+    twin = copy.deepcopy(env.unwrapped)
+    a, *_ = env.unwrapped.step(3)
+    b, *_ = twin.step(3)
+    np.testing.assert_array_equal(a, b)
+    assert a[:2].any() and not a[0].any()
