@@ -355,6 +355,7 @@ fn golden_scenes() -> Vec<(String, HighwayEnv, Vec<usize>)> {
     let mut paths: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
     paths.sort();
     for path in paths {
