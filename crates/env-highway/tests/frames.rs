@@ -1,7 +1,8 @@
 //! highway-env's own pictures, drawn again: every scene of `data/golden/frames/<id>/`
 //! (recorded by `tools/record_frames.py`) is drawn from its recorded vehicles and objects
 //! on the id's road, as the `rgb_array` frame and as the newest frame of the
-//! `GrayscaleObservation`, and compared with the reference's PNG pixel for pixel.
+//! `GrayscaleObservation`, and compared with the reference's PNG pixel for pixel; the
+//! stacking of the pictures, the TupleObservation, and the frames' files (PNG, GIF).
 #![cfg(feature = "render")]
 
 use std::path::{Path, PathBuf};
@@ -386,4 +387,68 @@ fn a_tuple_observation_is_its_parts_one_after_the_other() {
         {"type": "OccupancyGrid"}]}});
     assert!(AnyScenarioEnv::new("merge-v0", &grid, 0).is_err());
     assert!(HighwayConfig::highway_v0().updated(&grid).is_ok());
+}
+
+#[test]
+fn the_ego_is_drawn_in_its_colour_where_the_camera_puts_it() {
+    use rl_core::Env;
+    let mut env = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
+    env.reset(Some(1));
+    let frame = render::render(&env);
+    assert_eq!((frame.width, frame.height), (600, 150));
+    // The ego's centre sits at (0.3 w, 0.5 h).
+    assert_eq!(frame.pixel(180, 75), render::EGO_COLOR);
+    assert!(frame.pixels.chunks(3).any(|p| p == render::TRAFFIC_COLOR));
+    assert!(frame.pixels.chunks(3).any(|p| p == render::WHITE));
+    let png = frame.to_png().unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let mut gif = render::GifRecorder::new();
+    gif.capture(&env);
+    env.step(1).unwrap();
+    gif.capture(&env);
+    let bytes = gif.to_gif(2.0).unwrap();
+    assert_eq!(&bytes[..6], b"GIF89a");
+    assert!(render::GifRecorder::new().to_gif(2.0).is_err());
+}
+
+#[test]
+fn a_scenario_s_curved_lanes_are_marked_along_their_sides_and_its_ego_centred() {
+    let env = AnyScenarioEnv::new("roundabout-v0", &serde_json::json!({}), 0).unwrap();
+    let frame = env.render();
+    assert_eq!((frame.width, frame.height), (600, 600));
+    // roundabout-v0 centres the ego at (0.5 w, 0.6 h).
+    let ego = &env.world().vehicles[env.ego_index()];
+    assert_eq!(
+        frame.pixel(300, 360),
+        render::EGO_COLOR,
+        "{:?}",
+        ego.position
+    );
+    // The pixels of every lane and body against the reference's are checked in
+    // tests/frames.rs; here, that the ring's stripes are drawn at all.
+    assert!(
+        frame
+            .pixels
+            .chunks(3)
+            .filter(|p| *p == render::WHITE)
+            .count()
+            > 500
+    );
+    // merge's obstacle, at the end of the ramp, is drawn where it is when in view.
+    let config =
+        serde_json::json!({"screen_width": 1200, "scaling": 2, "centering_position": [0.1, 0.5]});
+    let merge = AnyScenarioEnv::new("merge-v0", &config, 0).unwrap();
+    let (ego, obstacle) = (
+        &merge.world().vehicles[merge.ego_index()],
+        &merge.world().objects[0],
+    );
+    let px = [
+        120.0 + (obstacle.position[0] - ego.position[0]) * 2.0,
+        75.0 + (obstacle.position[1] - ego.position[1]) * 2.0,
+    ];
+    assert!(px[0] < 1200.0 && px[1] < 150.0, "{px:?}");
+    assert_eq!(
+        merge.render().pixel(px[0] as u32, px[1] as u32),
+        render::OBSTACLE_COLOR
+    );
 }
