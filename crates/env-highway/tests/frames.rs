@@ -162,7 +162,11 @@ fn every_recorded_picture_is_drawn_pixel_for_pixel() {
                 .unwrap();
         let env_id = meta["env_id"].as_str().unwrap();
         let road = Road::of(env_id);
-        let screen = road.screen();
+        let mut screen = road.screen();
+        // A recording made at another scale (wide lines) says so.
+        if let Some(scaling) = meta.pointer("/config/scaling").and_then(Value::as_f64) {
+            screen.scaling = scaling;
+        }
         let obs = &meta["observation"];
         let gray_view = View {
             width: obs["observation_shape"][0].as_u64().unwrap() as u32,

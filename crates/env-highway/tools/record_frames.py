@@ -9,7 +9,7 @@ Run in a virtual environment outside the repository with the reference installed
 After the reset and after each step (uniform random actions from numpy's generator with the
 seed) it writes the ``rgb_array`` frame of ``env.render()`` and the newest frame of a
 ``GrayscaleObservation`` as PNG files, and in ``frames.json`` the config, the observation's
-settings and, per frame, every vehicle (class, position, heading, crashed) and road object
+settings (and the ``config`` it changed, with ``--scaling``) and, per frame, every vehicle (class, position, heading, crashed) and road object
 (class, position, heading, crashed, hit) in road order with the ego's place among the
 vehicles: what a renderer needs to draw the same picture.
 """
@@ -79,10 +79,18 @@ def main() -> None:
     parser.add_argument("--env", required=True)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, default=6)
+    parser.add_argument(
+        "--scaling",
+        type=float,
+        help="the rgb_array frame's scaling (wide lines above 6.7)",
+    )
     args = parser.parse_args()
     config = {"offscreen_rendering": True, "observation": GRAYSCALE}
+    if args.scaling:
+        config["scaling"] = args.scaling
     env = gym.make(args.env, render_mode="rgb_array", config=config)
-    folder = os.path.join(args.out, args.env)
+    name = args.env if not args.scaling else f"{args.env}_scaling{args.scaling:g}"
+    folder = os.path.join(args.out, name)
     os.makedirs(folder, exist_ok=True)
     obs, _ = env.reset(seed=args.seed)
     rng = np.random.default_rng(args.seed)
@@ -106,6 +114,8 @@ def main() -> None:
     if os.path.exists(meta_path):
         with open(meta_path, encoding="utf-8") as f:
             meta = json.load(f)
+    if args.scaling:
+        meta["config"] = {"scaling": args.scaling}
     meta["frames"] = [
         f for f in meta["frames"] if not f["name"].startswith(f"s{args.seed}_")
     ]
