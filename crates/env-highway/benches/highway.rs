@@ -5,6 +5,7 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use env_highway::config::{GrayscaleConfig, ObservationConfig};
 use env_highway::{HighwayConfig, HighwayEnv};
 use rl_core::Env;
 
@@ -31,13 +32,9 @@ fn bench(c: &mut Criterion) {
     steps(c, "highway-v0", HighwayConfig::highway_v0());
     steps(c, "highway-fast-v0", HighwayConfig::highway_fast_v0());
     // highway-env's CNN observation: four stacked 128 x 64 pictures.
-    let grayscale = serde_json::json!({"observation": {
-        "type": "GrayscaleObservation",
-        "observation_shape": [128, 64],
-        "stack_size": 4,
-        "weights": [0.2989, 0.587, 0.114],
-        "scaling": 1.75,
-    }});
+    let grayscale = serde_json::json!({"observation": ObservationConfig::GrayscaleObservation(
+        GrayscaleConfig::highway_env_docs(),
+    )});
     let config = HighwayConfig::highway_fast_v0()
         .updated(&grayscale)
         .unwrap();

@@ -5,6 +5,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use env_highway::config::{GrayscaleConfig, ObservationConfig};
 use env_highway::scenarios::env::{Scenario, ScenarioEnv};
 use env_highway::scenarios::exit::Exit;
 use env_highway::scenarios::merge::{Merge, MergeGeneric};
@@ -61,13 +62,9 @@ fn bench(c: &mut Criterion) {
     steps(c, UTurn::V0);
     steps(c, UTurn::V1);
     // highway-env's CNN observation: four stacked 128 x 64 pictures.
-    let grayscale = serde_json::json!({"observation": {
-        "type": "GrayscaleObservation",
-        "observation_shape": [128, 64],
-        "stack_size": 4,
-        "weights": [0.2989, 0.587, 0.114],
-        "scaling": 1.75,
-    }});
+    let grayscale = serde_json::json!({"observation": ObservationConfig::GrayscaleObservation(
+        GrayscaleConfig::highway_env_docs(),
+    )});
     steps_with(c, Merge::V0, " grayscale", &grayscale);
     steps_with(c, Roundabout::V0, " grayscale", &grayscale);
 }

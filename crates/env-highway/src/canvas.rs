@@ -120,7 +120,7 @@ impl<P: Copy> Canvas<P> {
     }
 
     /// A one-pixel line: Bresenham's steps from `a` to `b`, both ends painted.
-    fn thin_line(&mut self, [mut x1, mut y1]: [i32; 2], [x2, y2]: [i32; 2], colour: P) {
+    fn thin_line(&mut self, [x1, y1]: [i32; 2], [x2, y2]: [i32; 2], colour: P) {
         if y1 == y2 {
             self.span(x1, x2, y1, colour);
             return;
@@ -129,20 +129,10 @@ impl<P: Copy> Canvas<P> {
             self.column(x1, y1, y2, colour);
             return;
         }
-        let (dx, sx) = ((x2 - x1).abs(), if x1 < x2 { 1 } else { -1 });
-        let (dy, sy) = ((y2 - y1).abs(), if y1 < y2 { 1 } else { -1 });
-        let mut err = if dx > dy { dx } else { -dy } / 2;
-        while x1 != x2 || y1 != y2 {
-            self.set(x1, y1, colour);
-            let e2 = err;
-            if e2 > -dx {
-                err -= dy;
-                x1 += sx;
-            }
-            if e2 < dy {
-                err += dx;
-                y1 += sy;
-            }
+        let mut walk = Walk::new([x1, y1], [x2, y2]);
+        while walk.x != x2 || walk.y != y2 {
+            self.set(walk.x, walk.y, colour);
+            walk.step();
         }
         self.set(x2, y2, colour);
     }
@@ -151,7 +141,7 @@ impl<P: Copy> Canvas<P> {
     /// run across the line's main direction (horizontal runs for a steep line, vertical
     /// ones otherwise), `width / 2` pixels on one side and `width / 2` less one for an even
     /// width on the other.
-    fn wide_line(&mut self, [mut x1, mut y1]: [i32; 2], [x2, y2]: [i32; 2], colour: P, width: i32) {
+    fn wide_line(&mut self, [x1, y1]: [i32; 2], [x2, y2]: [i32; 2], colour: P, width: i32) {
         let extra = 1 - (width % 2);
         let half = width / 2;
         let steep = (x1 - x2).abs() <= (y1 - y2).abs();
@@ -168,33 +158,62 @@ impl<P: Copy> Canvas<P> {
             self.span(x1 - half + extra, x1 + half, y1, colour);
             return;
         }
-        let (dx, dy) = ((x2 - x1).abs(), (y2 - y1).abs());
-        let sx = if x2 > x1 { 1 } else { -1 };
-        let sy = if y2 > y1 { 1 } else { -1 };
-        let mut err = if dx > dy { dx } else { -dy } / 2;
+        let mut walk = Walk::new([x1, y1], [x2, y2]);
         // Every step moves along the main direction, so the walk ends after dx + dy + 1
         // steps at most; the bound only guards the loop.
-        for _ in 0..=(dx as i64 + dy as i64 + 1) {
+        for _ in 0..=(walk.dx as i64 + walk.dy as i64 + 1) {
+            let (x, y) = (walk.x, walk.y);
             if steep {
-                if y1 == y2 + sy {
+                if y == y2 + walk.sy {
                     break;
                 }
-                self.span(x1 - half + extra, x1 + half, y1, colour);
+                self.span(x - half + extra, x + half, y, colour);
             } else {
-                if x1 == x2 + sx {
+                if x == x2 + walk.sx {
                     break;
                 }
-                self.column(x1, y1 - half + extra, y1 + half, colour);
+                self.column(x, y - half + extra, y + half, colour);
             }
-            let e2 = err;
-            if e2 > -dx {
-                err -= dy;
-                x1 += sx;
-            }
-            if e2 < dy {
-                err += dx;
-                y1 += sy;
-            }
+            walk.step();
+        }
+    }
+}
+
+/// Bresenham's walk from one pixel towards another (pygame's `draw_line` steps): the
+/// error term decides, at each step, whether x, y or both advance.
+struct Walk {
+    x: i32,
+    y: i32,
+    dx: i32,
+    dy: i32,
+    sx: i32,
+    sy: i32,
+    err: i32,
+}
+
+impl Walk {
+    fn new([x1, y1]: [i32; 2], [x2, y2]: [i32; 2]) -> Self {
+        let (dx, dy) = ((x2 - x1).abs(), (y2 - y1).abs());
+        Walk {
+            x: x1,
+            y: y1,
+            dx,
+            dy,
+            sx: if x1 < x2 { 1 } else { -1 },
+            sy: if y1 < y2 { 1 } else { -1 },
+            err: if dx > dy { dx } else { -dy } / 2,
+        }
+    }
+
+    fn step(&mut self) {
+        let e2 = self.err;
+        if e2 > -self.dx {
+            self.err -= self.dy;
+            self.x += self.sx;
+        }
+        if e2 < self.dy {
+            self.err += self.dx;
+            self.y += self.sy;
         }
     }
 }

@@ -258,6 +258,18 @@ pub struct GrayscaleConfig {
 }
 
 impl GrayscaleConfig {
+    /// highway-env's documented CNN setup (docs, "Observations", GrayscaleObservation):
+    /// four stacked 128 x 64 pictures at 1.75 px/m, weights 0.2989, 0.5870, 0.1140.
+    pub fn highway_env_docs() -> Self {
+        GrayscaleConfig {
+            observation_shape: [128, 64],
+            stack_size: 4,
+            weights: [0.2989, 0.5870, 0.1140],
+            scaling: Some(1.75),
+            centering_position: None,
+        }
+    }
+
     /// The observation's shape: `[stack_size, width, height]`.
     pub fn shape(&self) -> [usize; 3] {
         [
