@@ -2,18 +2,22 @@
 //! functions of a vehicle and its neighbours, and the IDM vehicle (`vehicle/behavior.py`);
 //! `traffic` applies them on the road with the neighbours it finds.
 
-use crate::geometry::{LaneGeometry, Lanes};
+use crate::geometry::{IdmParams, LaneGeometry, Lanes};
 use crate::road::py_mod;
 use crate::vehicle::{Body, LENGTH, Vehicle, VehicleKind, clip, not_zero};
 
 /// Maximum acceleration \[m/s^2\] (`IDMVehicle.ACC_MAX`).
 pub const ACC_MAX: f64 = 6.0;
-/// Desired maximum acceleration \[m/s^2\] (`COMFORT_ACC_MAX`).
-pub const COMFORT_ACC_MAX: f64 = 3.0;
-/// Desired maximum deceleration \[m/s^2\] (`COMFORT_ACC_MIN`).
-pub const COMFORT_ACC_MIN: f64 = -5.0;
-/// Desired jam distance to the front vehicle \[m\] (`DISTANCE_WANTED = 5 + LENGTH`).
-pub const DISTANCE_WANTED: f64 = 5.0 + LENGTH;
+/// Desired maximum acceleration \[m/s^2\] (`COMFORT_ACC_MAX`), unless the road's
+/// [`IdmParams`] say otherwise.
+pub const COMFORT_ACC_MAX: f64 = IdmParams::HIGHWAY_ENV.comfort_acc_max;
+/// Desired maximum deceleration \[m/s^2\] (`COMFORT_ACC_MIN`), unless the road's say
+/// otherwise.
+pub const COMFORT_ACC_MIN: f64 = IdmParams::HIGHWAY_ENV.comfort_acc_min;
+/// Desired jam distance to the front vehicle \[m\] (`DISTANCE_WANTED = 5 + LENGTH`), unless
+/// the road's say otherwise.
+pub const DISTANCE_WANTED: f64 = IdmParams::HIGHWAY_ENV.distance_wanted;
+const _: () = assert!(DISTANCE_WANTED == 5.0 + LENGTH);
 /// Desired time gap to the front vehicle \[s\] (`TIME_WANTED`).
 pub const TIME_WANTED: f64 = 1.5;
 /// Default exponent of the velocity term [] (`DELTA`), every vehicle's until randomised.
@@ -78,7 +82,7 @@ fn free_road_acceleration<N: Lanes>(network: &N, delta: f64, ego: &Vehicle<N>) -
     let speed_limit = network.lane_at(ego.lane_index).limit();
     let ego_target_speed = clip(ego.target_speed, 0.0, speed_limit);
     let speed = if 0.0 > ego.speed { 0.0 } else { ego.speed };
-    COMFORT_ACC_MAX * (1.0 - (speed / not_zero(ego_target_speed).abs()).powf(delta))
+    network.idm().comfort_acc_max * (1.0 - (speed / not_zero(ego_target_speed).abs()).powf(delta))
 }
 
 /// The IDM acceleration from its free-road term, minus the interaction with `front`.
@@ -92,8 +96,8 @@ fn with_front<N: Lanes, F: Body + ?Sized>(
     let mut acc = free;
     if let Some(front) = front {
         let d = ego.lane_distance_to(front, network);
-        let ratio = desired_gap(ego, front) / not_zero(d);
-        acc -= COMFORT_ACC_MAX * (ratio * ratio);
+        let ratio = desired_gap(network, ego, front) / not_zero(d);
+        acc -= network.idm().comfort_acc_max * (ratio * ratio);
     }
     acc
 }
@@ -116,21 +120,23 @@ pub(crate) fn accelerations<N: Lanes, F: Body + ?Sized, const K: usize>(
 }
 
 /// Desired gap between `ego` and the vehicle ahead, with projected velocities (`desired_gap`).
-pub fn desired_gap<N: Lanes>(ego: &Vehicle<N>, front: &(impl Body + ?Sized)) -> f64 {
-    let ab = -COMFORT_ACC_MAX * COMFORT_ACC_MIN;
+#[inline]
+pub fn desired_gap<N: Lanes>(network: &N, ego: &Vehicle<N>, front: &(impl Body + ?Sized)) -> f64 {
+    let idm = network.idm();
+    let ab = -idm.comfort_acc_max * idm.comfort_acc_min;
     let ev = ego.velocity();
     let fv = front.moving();
     let dir = ego.direction();
     let dv = (ev[0] - fv[0]) * dir[0] + (ev[1] - fv[1]) * dir[1];
-    DISTANCE_WANTED + ego.speed * TIME_WANTED + ego.speed * dv / (2.0 * ab.sqrt())
+    idm.distance_wanted + ego.speed * TIME_WANTED + ego.speed * dv / (2.0 * ab.sqrt())
 }
 
 /// An upper bound of [`desired_gap`] for an ego at `speed` behind any vehicle of speed
 /// magnitude at most `max_abs_speed`, with room for rounding; `None` when not finite.
-pub(crate) fn max_desired_gap(speed: f64, max_abs_speed: f64) -> Option<f64> {
-    let ab = -COMFORT_ACC_MAX * COMFORT_ACC_MIN;
+pub(crate) fn max_desired_gap(idm: IdmParams, speed: f64, max_abs_speed: f64) -> Option<f64> {
+    let ab = -idm.comfort_acc_max * idm.comfort_acc_min;
     let s = speed.abs();
-    let gap = DISTANCE_WANTED + s * TIME_WANTED + s * (s + max_abs_speed) / (2.0 * ab.sqrt());
+    let gap = idm.distance_wanted + s * TIME_WANTED + s * (s + max_abs_speed) / (2.0 * ab.sqrt());
     let bound = gap * 1.01 + 1.0;
     bound.is_finite().then_some(bound)
 }

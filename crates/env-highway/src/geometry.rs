@@ -31,6 +31,34 @@ pub trait LaneGeometry {
     fn limit(&self) -> f64;
 }
 
+/// The IDM's class-level parameters that an env may change for its traffic (the
+/// reference writes them onto `IDMVehicle`; intersection-v0 does, for a lower jam
+/// distance and other accelerations). Here they belong to the road the traffic drives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdmParams {
+    /// Desired maximum acceleration \[m/s^2\] (`COMFORT_ACC_MAX`).
+    pub comfort_acc_max: f64,
+    /// Desired maximum deceleration \[m/s^2\] (`COMFORT_ACC_MIN`).
+    pub comfort_acc_min: f64,
+    /// Desired jam distance to the front vehicle \[m\] (`DISTANCE_WANTED`).
+    pub distance_wanted: f64,
+}
+
+impl IdmParams {
+    /// `IDMVehicle`'s own values: 3, -5 and `5 + LENGTH`.
+    pub const HIGHWAY_ENV: IdmParams = IdmParams {
+        comfort_acc_max: 3.0,
+        comfort_acc_min: -5.0,
+        distance_wanted: 5.0 + 5.0,
+    };
+}
+
+impl Default for IdmParams {
+    fn default() -> Self {
+        IdmParams::HIGHWAY_ENV
+    }
+}
+
 /// The lanes of a road, as vehicles drive them (`RoadNetwork`).
 pub trait Lanes {
     /// A lane's index: the reference's `(from, to, id)`.
@@ -47,6 +75,11 @@ pub trait Lanes {
 
     /// The lane of an index the road gave.
     fn lane_at(&self, index: Self::Index) -> &Self::Lane;
+    /// The IDM parameters of the road's traffic (the reference's by default).
+    #[inline]
+    fn idm(&self) -> IdmParams {
+        IdmParams::HIGHWAY_ENV
+    }
     /// The lane closest to a position and heading (`get_closest_lane_index`).
     fn closest_lane(&self, position: [f64; 2], heading: f64) -> Self::Index;
     /// [`Lanes::closest_lane`] for a vehicle that was on `current`: the same lane, found

@@ -11,7 +11,7 @@
 use serde_json::Value;
 
 use crate::error::{Error, Result};
-use crate::geometry::Lanes;
+use crate::geometry::{IdmParams, Lanes};
 use crate::lanes::{Lane, MAX_COORDINATE};
 
 /// A node of the network, by its place in [`RoadNetwork::node_names`].
@@ -81,6 +81,8 @@ pub struct RoadNetwork {
     /// Per node, the nodes with a road arriving at it, in the order of `origins`.
     incoming: Vec<Vec<NodeId>>,
     lane_count: usize,
+    /// The IDM parameters of the traffic on it.
+    idm: IdmParams,
     /// Every lane's bounds in the reference's order, for the closest-lane search; built on
     /// the first search after a lane is added.
     bounds: BoundsCache,
@@ -109,6 +111,17 @@ impl RoadNetwork {
     /// An empty network.
     pub fn new() -> Self {
         RoadNetwork::default()
+    }
+
+    /// The IDM parameters of the traffic on this road.
+    pub fn idm_params(&self) -> IdmParams {
+        self.idm
+    }
+
+    /// Set the IDM parameters of the traffic on this road (what an env such as the
+    /// intersection writes onto the reference's `IDMVehicle` class, kept per road here).
+    pub fn set_idm_params(&mut self, idm: IdmParams) {
+        self.idm = idm;
     }
 
     /// The node named `name`, if the network has it.
@@ -755,6 +768,10 @@ impl Lanes for RoadNetwork {
 
     fn lane_at(&self, index: LaneId) -> &Lane {
         &self.lanes(index.from, index.to)[index.id]
+    }
+    #[inline]
+    fn idm(&self) -> IdmParams {
+        self.idm
     }
     fn closest_lane(&self, position: [f64; 2], heading: f64) -> LaneId {
         self.closest_lane_index(position, Some(heading))

@@ -543,10 +543,14 @@ impl Road {
         let cuts_in = |j: usize| self.cuts_in(i, j);
         // Only vehicles ahead within the largest desired gap can cut in: look them up
         // in the index (every lane starts at x = 0, so the lane distance is the gap in x).
-        let nearby = max_desired_gap(me.speed, self.max_abs_speed())
-            .map(|gap| (me.position[0], me.position[0] + gap))
-            .filter(|(x0, x1)| x0.is_finite() && x1.is_finite())
-            .and_then(|(x0, x1)| self.vehicles_between(x0, x1));
+        let nearby = max_desired_gap(
+            crate::geometry::IdmParams::HIGHWAY_ENV,
+            me.speed,
+            self.max_abs_speed(),
+        )
+        .map(|gap| (me.position[0], me.position[0] + gap))
+        .filter(|(x0, x1)| x0.is_finite() && x1.is_finite())
+        .and_then(|(x0, x1)| self.vehicles_between(x0, x1));
         match nearby {
             Some(mut nearby) => nearby.any(cuts_in),
             None => (0..self.vehicles.len()).any(cuts_in),
@@ -560,7 +564,7 @@ impl Road {
         let target = me.target_lane_index;
         j != i && v.lane_index != target && v.target_lane_index == target && {
             let d = me.lane_distance_to(v, &self.network);
-            let d_star = desired_gap(me, v);
+            let d_star = desired_gap(&self.network, me, v);
             0.0 < d && d < d_star
         }
     }

@@ -492,7 +492,7 @@ impl World {
                     let v = &self.vehicles[j];
                     j != i && v.lane_index != target && v.target_lane_index == target && {
                         let d = me.lane_distance_to(v, &self.network);
-                        let d_star = desired_gap(me, v);
+                        let d_star = desired_gap(&self.network, me, v);
                         0.0 < d && d < d_star
                     }
                 });

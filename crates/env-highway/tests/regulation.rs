@@ -1,6 +1,8 @@
 //! The intersection's right of way against highway-env's: every regulation step recorded
 //! by `tools/record_regulation.py` (`data/golden/regulation_*.json`) replays to the
-//! reference's target speeds and yields, and a changed decision is seen.
+//! reference's target speeds and yields, and a changed decision is seen; and the
+//! intersection's IDM parameters (`tools/record_idm.py`) give the reference's
+//! accelerations.
 
 use std::path::PathBuf;
 
@@ -70,5 +72,28 @@ fn a_changed_decision_is_a_divergence() {
         d.location.contains(&format!("call {k}, vehicle {i}")),
         "{}",
         d.location
+    );
+}
+
+#[test]
+fn the_intersection_s_traffic_drives_by_its_own_idm_parameters() {
+    use env_highway::scenarios::intersection::{recognises_idm, replay_idm};
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/golden/idm_intersection.json");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert!(recognises_idm(&doc));
+    let r = replay_idm(&doc).unwrap();
+    assert!(r.divergence.is_none(), "{}", r.divergence.unwrap());
+    assert!(r.checked > 500, "{} values", r.checked);
+    // With highway-env's own parameters the accelerations differ: the file tests them.
+    let mut other = doc.clone();
+    other["params"]["distance_wanted"] = serde_json::json!(10.0);
+    let d = replay_idm(&other)
+        .unwrap()
+        .divergence
+        .expect("a divergence");
+    assert_eq!(
+        (d.location.as_str(), d.field.as_str()),
+        ("params", "distance_wanted")
     );
 }

@@ -19,6 +19,7 @@ const KINDS: &[&str] = &[
     "road network",
     "scenario scene",
     "regulation",
+    "idm",
 ];
 
 /// The replay of one file.
@@ -59,6 +60,15 @@ pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<Strin
     replay_with!(env_highway::network_golden, "road network");
     replay_with!(env_highway::scenarios::golden, "scenario scene");
     replay_with!(env_highway::regulation, "regulation");
+    if env_highway::scenarios::intersection::recognises_idm(doc) {
+        let r = env_highway::scenarios::intersection::replay_idm(doc)?;
+        return Ok((
+            "idm",
+            r.checked,
+            r.divergence.map(|d| d.to_string()),
+            r.emitted,
+        ));
+    }
     bail!(
         "not a golden file of a known kind (known: {})",
         KINDS.join(", ")
