@@ -14,7 +14,7 @@ use crate::config::scenario::CommonKeys;
 use crate::error::{Error, Result};
 use crate::lanes::Lane;
 use crate::objects::{OBJECT_LENGTH, OBJECT_WIDTH, ObjectKind};
-use crate::road::{LineType, StraightLane};
+use crate::road::{LineType, StraightLane, py_floor_div};
 use crate::traffic::Road;
 use crate::vehicle::{LENGTH, VehicleKind, WIDTH};
 use crate::world::World;
@@ -227,25 +227,6 @@ fn int(v: f64) -> i32 {
     v as i32
 }
 
-/// Python's `a // b` of floats (`float_floor_div`): the floor of the quotient, computed
-/// from `fmod` as CPython does.
-fn floor_div(a: f64, b: f64) -> f64 {
-    let m = a % b;
-    let mut div = (a - m) / b;
-    if m != 0.0 && ((b < 0.0) != (m < 0.0)) {
-        div -= 1.0;
-    }
-    if div != 0.0 {
-        let mut f = div.floor();
-        if div - f > 0.5 {
-            f += 1.0;
-        }
-        f
-    } else {
-        0.0f64.copysign(a / b)
-    }
-}
-
 /// The drawing surface and its camera (`WorldSurface`), its pixels of type `P`: each
 /// colour drawn becomes `paint(colour)` (RGB itself, or a gray level: every operation
 /// paints whole colours, so painting gray levels gives the gray picture of the RGB one).
@@ -327,8 +308,8 @@ impl<P: Copy, F: Fn([u8; 3]) -> P> Surface<P, F> {
             return;
         }
         let s_origin = lane.longitudinal(self.origin);
-        let s0 =
-            (floor_div(int(s_origin) as f64, STRIPE_SPACING) - (count / 2) as f64) * STRIPE_SPACING;
+        let s0 = (py_floor_div(int(s_origin) as f64, STRIPE_SPACING) - (count / 2) as f64)
+            * STRIPE_SPACING;
         let count = count.min(MAX_MARKS_PER_LINE);
         for (side, line) in lane.lines().into_iter().enumerate() {
             let lateral = |s: f64| (side as f64 - 0.5) * lane.marked_width(s);
@@ -379,7 +360,6 @@ impl<P: Copy, F: Fn([u8; 3]) -> P> Surface<P, F> {
         let length = LENGTH + 2.0 * tire_length;
         let side = self.pix(length);
         let mut sprite = Canvas::new(side, side, [0u8; 4]);
-        let opaque = |c: [u8; 3]| [c[0], c[1], c[2], 255];
         let rect = [
             self.pix(tire_length),
             self.pix(length / 2.0 - WIDTH / 2.0),
@@ -417,9 +397,8 @@ impl<P: Copy, F: Fn([u8; 3]) -> P> Surface<P, F> {
             self.pix(OBJECT_LENGTH),
             self.pix(OBJECT_WIDTH),
         ];
-        sprite.rect(rect, [colour[0], colour[1], colour[2], 255], 0);
-        let [r, g, b] = OUTLINE_COLOR;
-        sprite.rect(rect, [r, g, b, 255], 1);
+        sprite.rect(rect, opaque(colour), 0);
+        sprite.rect(rect, opaque(OUTLINE_COLOR), 1);
         self.blit_turned(&sprite, body);
     }
 
@@ -473,6 +452,11 @@ fn turn(p: [f64; 2], degrees: f64) -> [f64; 2] {
         let (s, c) = (angle.sin(), angle.cos());
         [c * p[0] - s * p[1], s * p[0] + c * p[1]]
     }
+}
+
+/// A colour as an opaque sprite pixel.
+fn opaque([r, g, b]: [u8; 3]) -> Rgba {
+    [r, g, b, 255]
 }
 
 /// A lighter shade (`VehicleGraphics.lighten`, ratio 0.68).
@@ -641,31 +625,18 @@ pub fn render_world_gray(world: &World, ego: usize, view: &View, weights: [f64; 
 /// A frame in gray levels, `np.dot(rgb, weights)` clipped to 0..255 and truncated, laid
 /// out column after column (the reference's `W x H` observation).
 pub fn grayscale(frame: &Frame, weights: [f64; 3]) -> Vec<u8> {
-    let mut out = vec![0u8; frame.width as usize * frame.height as usize];
-    grayscale_into(frame, weights, &mut out);
-    out
-}
-
-/// [`grayscale`] into `out` (`width * height` levels).
-pub fn grayscale_into(frame: &Frame, weights: [f64; 3], out: &mut [u8]) {
-    let (w, h) = (frame.width as usize, frame.height as usize);
-    assert_eq!(out.len(), w * h, "a gray picture has width x height levels");
-    // A picture has a handful of colours, mostly in runs along a row: the level of the
-    // last colour seen is kept.
-    let level = |p: &[u8]| {
-        let v = p[0] as f64 * weights[0] + p[1] as f64 * weights[1] + p[2] as f64 * weights[2];
-        v.clamp(0.0, 255.0) as u8
+    let picture = Canvas {
+        width: frame.width as i32,
+        height: frame.height as i32,
+        pixels: frame
+            .pixels
+            .chunks_exact(3)
+            .map(|p| gray_level([p[0], p[1], p[2]], weights))
+            .collect(),
     };
-    let mut last = ([0u8; 3], level(&[0, 0, 0]));
-    for (y, row) in frame.pixels.chunks_exact(3 * w.max(1)).enumerate().take(h) {
-        for (x, p) in row.chunks_exact(3).enumerate() {
-            let colour = [p[0], p[1], p[2]];
-            if colour != last.0 {
-                last = (colour, level(p));
-            }
-            out[x * h + y] = last.1;
-        }
-    }
+    let mut out = vec![0u8; frame.width as usize * frame.height as usize];
+    transpose_into(&picture, &mut out);
+    out
 }
 
 #[cfg(feature = "render")]

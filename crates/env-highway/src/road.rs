@@ -157,6 +157,26 @@ pub fn py_mod(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Python's float floor division `a // b` (CPython's `float_floor_div`): the quotient
+/// from the same `fmod` as [`py_mod`], floored, rounded up when the floor is more than half
+/// below it, and a zero carrying the sign of `a / b`.
+pub fn py_floor_div(a: f64, b: f64) -> f64 {
+    let m = a % b;
+    let mut div = (a - m) / b;
+    if m != 0.0 && ((b < 0.0) != (m < 0.0)) {
+        div -= 1.0;
+    }
+    if div != 0.0 {
+        let mut f = div.floor();
+        if div - f > 0.5 {
+            f += 1.0;
+        }
+        f
+    } else {
+        0.0f64.copysign(a / b)
+    }
+}
+
 /// The straight-road network of `lanes_count` parallel lanes (`RoadNetwork.straight_road_network`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoadNetwork {
