@@ -229,15 +229,9 @@ impl HighwayEnv {
             frames,
             ..
         } = self;
-        let leaves = config.observation.leaves();
-        if let [leaf] = leaves[..] {
-            return observe_leaf(leaf, config, road, *ego, rng, &mut frames[0]);
-        }
-        let mut out = Vec::new();
-        for (leaf, stack) in leaves.into_iter().zip(frames.iter_mut()) {
-            out.extend(observe_leaf(leaf, config, road, *ego, rng, stack));
-        }
-        out
+        observation::observe_parts(&config.observation, frames, |_, leaf, stack| {
+            observe_leaf(leaf, config, road, *ego, rng, stack)
+        })
     }
 
     /// How an observation splits into its parts' arrays.

@@ -511,6 +511,24 @@ pub(crate) fn space_of(
     }
 }
 
+/// Observe with each part of `observation` in turn (itself when it is not a tuple):
+/// `part(k, leaf, stack)` observes the `k`-th leaf with its stack of pictures, and the
+/// values are the parts' one after the other.
+pub fn observe_parts(
+    observation: &ObservationConfig,
+    frames: &mut [FrameStack],
+    mut part: impl FnMut(usize, &ObservationConfig, &mut FrameStack) -> Vec<f32>,
+) -> Vec<f32> {
+    if !matches!(observation, ObservationConfig::TupleObservation(_)) {
+        return part(0, observation, &mut frames[0]);
+    }
+    let mut out = Vec::new();
+    for (k, (leaf, stack)) in observation.leaves().into_iter().zip(frames).enumerate() {
+        out.extend(part(k, leaf, stack));
+    }
+    out
+}
+
 /// How an observation's flat values split into its parts: Python's `Tuple` of arrays for
 /// a TupleObservation, one array otherwise.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -344,21 +344,20 @@ impl<S: Scenario> ScenarioEnv<S> {
 
     /// The observation of the current state (a tuple's parts' one after the other).
     pub fn observe(&mut self) -> Vec<f32> {
-        let leaves = self.config.observation.leaves();
-        let at = |k: usize| Part {
-            world: &self.world,
-            ego: self.ego,
-            common: &self.config.common,
-            ranges: &self.ranges[k],
-        };
-        if let [leaf] = leaves[..] {
-            return at(0).observe(leaf, &mut self.rng, &mut self.frames[0]);
-        }
-        let mut out = Vec::new();
-        for (k, (leaf, stack)) in leaves.into_iter().zip(self.frames.iter_mut()).enumerate() {
-            out.extend(at(k).observe(leaf, &mut self.rng, stack));
-        }
-        out
+        let rng = &mut self.rng;
+        observation::observe_parts(
+            &self.config.observation,
+            &mut self.frames,
+            |k, leaf, stack| {
+                let part = Part {
+                    world: &self.world,
+                    ego: self.ego,
+                    common: &self.config.common,
+                    ranges: &self.ranges[k],
+                };
+                part.observe(leaf, rng, stack)
+            },
+        )
     }
 
     /// The current picture, as highway-env's `render()` in `rgb_array` mode, with the
