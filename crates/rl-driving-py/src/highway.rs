@@ -107,7 +107,7 @@ fn obs_array<'py>(
 /// An observation space as Python builds it: `(low, high, shape, dtype)` for a
 /// `gymnasium.spaces.Box`, or `("tuple", [parts])` for a `Tuple`; `low` and `high` are
 /// the flat space's, from `offset` on.
-pub(crate) fn layout_space<'py>(
+fn layout_space<'py>(
     py: Python<'py>,
     space: &BoxSpace,
     layout: &Layout,
@@ -171,13 +171,14 @@ pub(crate) fn frame_array(py: Python<'_>, frame: render::Frame) -> PyResult<Boun
         .into_any())
 }
 
-pub(crate) fn space_parts<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyAny>> {
-    layout_space(
-        py,
-        env.observation_space(),
-        &env.observation_layout(),
-        &mut 0,
-    )
+/// An observation space and the layout its env keeps, as Python builds the space: see
+/// [`layout_space`].
+pub(crate) fn space_parts<'py>(
+    py: Python<'py>,
+    space: &BoxSpace,
+    layout: &Layout,
+) -> PyResult<Bound<'py, PyAny>> {
+    layout_space(py, space, layout, &mut 0)
 }
 
 /// The env built from a scene document: a golden file (its `config`,
@@ -283,7 +284,7 @@ impl HighwayCore {
 
     /// The observation space as `(low, high, shape, dtype)`, or `("tuple", [parts])`.
     fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        space_parts(py, &self.env)
+        space_parts(py, self.env.observation_space(), &self.layout)
     }
 
     /// The number of discrete actions.

@@ -7,7 +7,7 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::highway::{layout_space, obs_value, parse_json};
+use crate::highway::{obs_value, parse_json, space_parts};
 use crate::{core_error, discrete_action, value_error};
 use env_highway::observation::Layout;
 
@@ -43,20 +43,6 @@ fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, P
         d.set_item(intern!(py, "is_success"), success)?;
     }
     Ok(d)
-}
-
-/// The observation space of a scenario env as `(low, high, shape, dtype)`, or
-/// `("tuple", [parts])`.
-pub(crate) fn space_parts<'py>(
-    py: Python<'py>,
-    env: &AnyScenarioEnv,
-) -> PyResult<Bound<'py, PyAny>> {
-    layout_space(
-        py,
-        env.observation_space(),
-        &env.observation_layout(),
-        &mut 0,
-    )
 }
 
 /// One scenario env. The Python `rl_driving.scenarios.ScenarioEnv` wraps it.
@@ -148,7 +134,7 @@ impl ScenarioCore {
 
     /// The observation space as `(low, high, shape, dtype)`.
     fn observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        space_parts(py, &self.env)
+        space_parts(py, self.env.observation_space(), &self.layout)
     }
 
     /// The number of actions.

@@ -167,7 +167,7 @@ impl ScenarioVecCore {
 
     /// The observation space of one env as `(low, high, shape, dtype)`.
     fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::scenario::space_parts(py, &self.vec.envs()[0])
+        crate::highway::space_parts(py, self.vec.envs()[0].observation_space(), &self.layout)
     }
 
     /// The number of discrete actions of one env.

@@ -277,7 +277,7 @@ impl HighwayVecCore {
 
     /// The observation space of one env as `(low, high, shape, dtype)`, or `("tuple", [parts])`.
     fn single_observation_space<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::highway::space_parts(py, &self.vec.envs()[0])
+        crate::highway::space_parts(py, self.vec.envs()[0].observation_space(), &self.layout)
     }
 
     /// The number of discrete actions of one env.
