@@ -4,7 +4,8 @@ For each id and policy (``random``: uniform actions from ``numpy.random.default_
 ``idle``: always IDLE), ``--episodes`` fresh episodes of each env from seeds 0, 1, ...:
 mean and standard deviation of the return and of the length, and the crash rate, with the
 z-score of each difference (Welch's for the means, the pooled two-proportion test for the
-crash rates). Both envs draw their scenes from their own generators: the same
+crash rates and, on the intersection, the arrival rates: an episode arrives when a step's
+``arrived_reward`` term is set). Both envs draw their scenes from their own generators: the same
 distributions, other numbers.
 
 Run: ``python python/bench/episode_stats.py --ids merge-v0,roundabout-v0 [--episodes 1000]``
@@ -26,19 +27,22 @@ import rl_driving  # noqa: F401  (registers ours)
 def episodes(env_id: str, policy: str, n: int) -> dict[str, list[float]]:
     env = gym.make(env_id)
     rng = np.random.default_rng(12345)
-    out: dict[str, list[float]] = {"return": [], "length": [], "crashed": []}
+    out: dict[str, list[float]] = {"return": [], "length": [], "crashed": [], "arrived": []}
+    actions = int(env.action_space.n)
     for seed in range(n):
         env.reset(seed=seed)
-        total, length, crashed, done = 0.0, 0, False, False
+        total, length, crashed, arrived, done = 0.0, 0, False, False, False
         while not done:
-            action = int(rng.integers(5)) if policy == "random" else 1
+            action = int(rng.integers(actions)) if policy == "random" else 1
             _, reward, terminated, truncated, info = env.step(action)
             total, length = total + float(reward), length + 1
             crashed = crashed or bool(info["crashed"])
+            arrived = arrived or bool(info["rewards"].get("arrived_reward", 0))
             done = terminated or truncated or length >= 1000
         out["return"].append(total)
         out["length"].append(float(length))
         out["crashed"].append(float(crashed))
+        out["arrived"].append(float(arrived))
     env.close()
     return out
 
@@ -76,11 +80,15 @@ def main() -> None:
                     round(float(np.std(theirs[key], ddof=1)), 4),
                     round(welch(ours[key], theirs[key]), 2),
                 ]
-            row["crash_rate"] = [
-                round(float(np.mean(ours["crashed"])), 4),
-                round(float(np.mean(theirs["crashed"])), 4),
-                round(proportions(ours["crashed"], theirs["crashed"]), 2),
-            ]
+            rates = [("crash_rate", "crashed")]
+            if env_id.startswith("intersection"):
+                rates.append(("arrival_rate", "arrived"))
+            for name, key in rates:
+                row[name] = [
+                    round(float(np.mean(ours[key])), 4),
+                    round(float(np.mean(theirs[key])), 4),
+                    round(proportions(ours[key], theirs[key]), 2),
+                ]
             print(json.dumps(row), flush=True)
 
 

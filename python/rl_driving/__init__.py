@@ -10,7 +10,7 @@ Importing the package registers, in its own namespace:
 - highway-env's other scenarios: ``rl_driving/exit-v0``, ``exit-v1``, ``merge-v0``,
   ``merge-v1``, ``merge-generic-v0``, ``merge-generic-v1``, ``roundabout-v0``,
   ``roundabout-v1``, ``roundabout-generic-v0``, ``roundabout-generic-v1``, ``two-way-v0``
-  (15 steps), ``u-turn-v0`` and ``u-turn-v1``.
+  (15 steps), ``u-turn-v0``, ``u-turn-v1``, ``intersection-v0`` and ``intersection-v2``.
 
 ``gymnasium.make("rl_driving:rl_driving/highway-v0")`` imports the package itself, which is what
 lets the child processes of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` find the envs.

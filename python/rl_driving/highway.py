@@ -23,15 +23,21 @@ def load_scene(source: str | os.PathLike[str] | dict[str, Any]) -> dict[str, Any
     ``source`` is a path to a JSON file or an already loaded dict. A golden file of
     ``data/golden/`` (``vehicles`` plus the ``config``, ``observation_config`` and
     ``action_config`` it was recorded with, over the defaults of its ``env_id``) also sets
-    the configuration; a bare ``{"vehicles": [...]}`` keeps the env's.
+    the configuration; a bare ``{"vehicles": [...]}`` keeps the env's. An intersection
+    episode (``data/golden/intersection_*.json``) is a scene made by its recorded draws.
     """
     if isinstance(source, dict):
         scene = source
     else:
         with open(source, encoding="utf-8") as f:
             scene = json.load(f)
+    if isinstance(scene, dict) and scene.get("kind") == "intersection":
+        return scene
     if not isinstance(scene, dict) or not isinstance(scene.get("vehicles"), list):
-        raise ValueError("a scene is a JSON object with `vehicles`, the list of its vehicles")
+        raise ValueError(
+            "a scene is a JSON object with `vehicles`, the list of its vehicles, or a "
+            'recorded intersection episode (`kind` "intersection")'
+        )
     return scene
 
 
@@ -185,7 +191,7 @@ class DrivingEnv(Copyable):
 
     @property
     def controlled_vehicles(self) -> list[VehicleView]:
-        """The vehicles the agent controls: the ego alone."""
+        """The vehicles the agent controls: the ego, first, and any others the config adds."""
         return self._views().controlled_vehicles
 
     @property

@@ -1,4 +1,6 @@
-"""highway-env's other scenarios as Gymnasium envs: exit, merge, roundabout, two-way, u-turn.
+"""highway-env's other scenarios as Gymnasium envs: exit, merge, roundabout, u-turn, ...
+
+The ids are exit, merge, roundabout, two-way, u-turn and the intersection's.
 
 Each is configured as highway-env configures it (the same keys and defaults, nested
 ``observation`` and ``action`` dicts), simulated in Rust. An unknown key or a bad value is a
@@ -113,6 +115,27 @@ class ConnectedLaneUTurnEnv(ScenarioEnv):
     ENV_ID = "u-turn-v1"
 
 
+class IntersectionEnv(ScenarioEnv):
+    """highway-env's ``intersection-v0``: cross a four-way intersection with spawned traffic.
+
+    Speed-only actions (SLOWER, IDLE, FASTER); the road gives the horizontal road the right
+    of way and makes traffic yield. ``info`` has ``agents_rewards`` and
+    ``agents_terminated``, one entry per controlled vehicle. To replay an episode recorded
+    with highway-env (``data/golden/intersection_*.json``), pass it to
+    ``reset(options={"scene": episode})``: its draws, not the seed's, make the scene and
+    the vehicles that enter, and a step that asks for a draw the recording does not have
+    is a ``ValueError``.
+    """
+
+    ENV_ID = "intersection-v0"
+
+
+class ConnectedLaneIntersectionEnv(ScenarioEnv):
+    """``intersection-v2``: intersection-v0 searching connected lanes for neighbours."""
+
+    ENV_ID = "intersection-v2"
+
+
 # (id, class name, max_episode_steps) as highway-env registers them.
 SCENARIOS = [
     ("exit-v0", "ExitEnv", None),
@@ -128,4 +151,6 @@ SCENARIOS = [
     ("two-way-v0", "TwoWayEnv", 15),
     ("u-turn-v0", "UTurnEnv", None),
     ("u-turn-v1", "ConnectedLaneUTurnEnv", None),
+    ("intersection-v0", "IntersectionEnv", None),
+    ("intersection-v2", "ConnectedLaneIntersectionEnv", None),
 ]

@@ -424,7 +424,7 @@ class SceneViews:
         objects = [ObjectView(o) for o in data.get("objects", [])]
         self.road = RoadView(NetworkView(data["lanes"]), vehicles, objects)
         self.vehicle = vehicles[data["ego"]]
-        self.controlled_vehicles = [self.vehicle]
+        self.controlled_vehicles = [vehicles[k] for k in data.get("controlled", [data["ego"]])]
 
 
 class ActionTypeView(_ReadOnly):

@@ -63,6 +63,7 @@ def _has_duration(env_id):
         ("roundabout-v0", "roundabout-v1"),
         ("roundabout-generic-v0", "roundabout-generic-v1"),
         ("u-turn-v0", "u-turn-v1"),
+        ("intersection-v0", "intersection-v2"),
     ],
 )
 def test_the_v1_ids_search_connected_lanes_and_the_v0_ids_do_not(old, new):
@@ -75,7 +76,7 @@ def test_the_v1_ids_search_connected_lanes_and_the_v0_ids_do_not(old, new):
         assert new_env.config["duration"] == 1
 
 
-@pytest.mark.parametrize("env_id", ["merge-v0", "roundabout-v0", "two-way-v0"])
+@pytest.mark.parametrize("env_id", ["merge-v0", "roundabout-v0", "two-way-v0", "intersection-v0"])
 def test_a_sync_vector_env_s_speed_info_is_a_float_array(env_id):
     def thunk(**config):
         if not _has_duration(env_id):

@@ -48,7 +48,14 @@ SHAPES = {
 
 
 def test_the_native_module_and_the_package_know_the_same_ids():
-    assert rl_driving._native.scenario_ids() == SCENARIO_IDS
+    # The intersection's ids are tested in test_intersection.py.
+    assert rl_driving._native.scenario_ids() == [
+        *SCENARIO_IDS,
+        "intersection-v0",
+        "intersection-v2",
+    ]
+    registered = [name for name, _, _ in rl_driving.scenarios.SCENARIOS]
+    assert registered == rl_driving._native.scenario_ids()
 
 
 @pytest.mark.parametrize("name", SCENARIO_IDS)

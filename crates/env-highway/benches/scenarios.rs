@@ -1,6 +1,8 @@
 //! Speed of the scenario envs: one policy step of each (the same cycle of
 //! actions as highway-v0's bench, reset at each episode's end), and a reset; and a
-//! step of merge and roundabout with the GrayscaleObservation.
+//! step of merge and roundabout with the GrayscaleObservation; and intersection-v0's
+//! step (on the regulated road, with the vehicle that may enter after it) and reset (its
+//! three seconds of warm-up).
 
 use std::hint::black_box;
 
@@ -8,6 +10,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use env_highway::config::{GrayscaleConfig, ObservationConfig};
 use env_highway::scenarios::env::{Scenario, ScenarioEnv};
 use env_highway::scenarios::exit::Exit;
+use env_highway::scenarios::intersection::Intersection;
+use env_highway::scenarios::intersection_env::IntersectionEnv;
 use env_highway::scenarios::merge::{Merge, MergeGeneric};
 use env_highway::scenarios::roundabout::{Roundabout, RoundaboutGeneric};
 use env_highway::scenarios::two_way::TwoWay;
@@ -49,7 +53,34 @@ fn steps_with<S: Scenario>(
     });
 }
 
+fn intersection(c: &mut Criterion, scenario: Intersection) {
+    let mut env = IntersectionEnv::new(scenario, &serde_json::json!({}), 0).unwrap();
+    let (mut episode, mut t) = (0, 0);
+    // SLOWER, IDLE, FASTER: IDLE-heavy as the others' cycle.
+    let actions = [1, 2, 1, 0, 1, 2, 0, 1];
+    c.bench_function(&format!("{} step (IDLE-heavy cycle)", scenario.id()), |b| {
+        b.iter(|| {
+            let s = env.step(black_box(actions[t % actions.len()])).unwrap();
+            t += 1;
+            if s.done() {
+                episode += 1;
+                env.reset(Some(episode));
+            }
+            black_box(s.reward)
+        })
+    });
+    let mut seed = 0;
+    c.bench_function(&format!("{} reset", scenario.id()), |b| {
+        b.iter(|| {
+            seed += 1;
+            black_box(env.reset(Some(seed)))
+        })
+    });
+}
+
 fn bench(c: &mut Criterion) {
+    intersection(c, Intersection::V0);
+    intersection(c, Intersection::V2);
     steps(c, Exit::V0);
     steps(c, Exit::V1);
     steps(c, Merge::V0);

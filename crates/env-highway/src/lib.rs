@@ -109,6 +109,7 @@ pub mod behavior;
 pub mod canvas;
 pub mod collision;
 pub mod config;
+pub mod draws;
 pub mod env;
 mod error;
 pub mod geometry;

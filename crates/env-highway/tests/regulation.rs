@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use env_highway::regulation::{recognises, replay};
+use env_highway::scenarios::regulation_golden::{recognises, replay};
 use serde_json::Value;
 
 fn files() -> Vec<Value> {

@@ -307,6 +307,17 @@ fn scenario_configs() {
         "merge-v0",
         json!({"observation": {"type": "ExitObservation"}}),
     );
+    seed(
+        "intersection_crowded_two_controlled.json",
+        "intersection-v0",
+        json!({"initial_vehicle_count": 120, "controlled_vehicles": 2, "destination": null,
+            "spawn_probability": 1.0, "normalize_reward": true}),
+    );
+    seed(
+        "intersection_too_long.json",
+        "intersection-v2",
+        json!({"duration": 400, "policy_frequency": 2}),
+    );
 }
 
 fn main() {

@@ -336,7 +336,8 @@ fn clamp(config: &mut HighwayConfig) {
 }
 
 /// Each env's golden-trace reader on a JSON document: it may refuse the document,
-/// never panic. A highway trace is replayed only within the target's caps.
+/// never panic. A highway trace or an intersection episode is replayed only within the
+/// target's caps.
 pub fn golden(data: &[u8]) {
     let Ok(doc) = serde_json::from_slice::<Value>(data) else {
         return;
@@ -349,6 +350,13 @@ pub fn golden(data: &[u8]) {
     }
     if env_highway::scenarios::golden::recognises(&doc) {
         let _ = env_highway::scenarios::golden::replay(&doc);
+    }
+    if env_highway::scenarios::intersection_golden::recognises(&doc) {
+        // Within the target's caps on frames per step, as a highway trace.
+        let hz = |key: &str| doc["config"][key].as_u64().unwrap_or(1).max(1);
+        if hz("simulation_frequency") / hz("policy_frequency") <= u64::from(MAX_FRAMES_PER_ACTION) {
+            let _ = env_highway::scenarios::intersection_golden::replay(&doc);
+        }
     }
     if env_cartpole::golden::recognises(&doc) {
         let _ = env_cartpole::golden::replay(&doc);
@@ -445,7 +453,7 @@ pub fn scenario_config(data: &[u8]) {
         config,
         "the config changed on its way through JSON"
     );
-    // The target's caps on work: frames per step and exit's traffic.
+    // The target's caps on work: frames per step, exit's and the intersection's traffic.
     let policy = config["policy_frequency"].as_u64().unwrap_or(1);
     let frames = config["simulation_frequency"].as_u64().unwrap_or(1) / policy.max(1);
     if frames > u64::from(MAX_FRAMES_PER_ACTION) {
@@ -453,9 +461,11 @@ pub fn scenario_config(data: &[u8]) {
         env.configure(&serde_json::json!({ "simulation_frequency": hz }))
             .expect("fewer frames per step is a valid config");
     }
-    if config["vehicles_count"].as_u64().is_some_and(|n| n > 50) {
-        env.configure(&serde_json::json!({ "vehicles_count": 50 }))
-            .expect("fewer vehicles is a valid config");
+    for key in ["vehicles_count", "initial_vehicle_count"] {
+        if config[key].as_u64().is_some_and(|n| n > 50) {
+            env.configure(&serde_json::json!({ key: 50 }))
+                .expect("fewer vehicles is a valid config");
+        }
     }
     let obs = env.reset(Some(text.len() as u64));
     assert!(

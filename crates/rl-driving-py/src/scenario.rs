@@ -3,6 +3,7 @@
 
 use env_highway::scenarios::any::{self, AnyScenarioEnv};
 use env_highway::scenarios::env::ScenarioInfo;
+use pyo3::exceptions::PyValueError;
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -41,6 +42,12 @@ fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, P
     d.set_item(intern!(py, "rewards"), r)?;
     if let Some(success) = info.is_success {
         d.set_item(intern!(py, "is_success"), success)?;
+    }
+    if !info.agents_rewards.is_empty() {
+        let rewards = PyTuple::new(py, &info.agents_rewards)?;
+        d.set_item(intern!(py, "agents_rewards"), rewards)?;
+        let done = PyTuple::new(py, &info.agents_terminated)?;
+        d.set_item(intern!(py, "agents_terminated"), done)?;
     }
     Ok(d)
 }
@@ -99,7 +106,8 @@ impl ScenarioCore {
     }
 
     /// Start from a recorded scene (a `data/golden/scenario_*.json` file's JSON: `ego`,
-    /// `vehicles`, `objects` and the config it was recorded with).
+    /// `vehicles`, `objects` and the config it was recorded with); for the intersection,
+    /// a recorded episode (`data/golden/intersection_*.json`), whose draws it replays.
     fn reset_to_scene<'py>(
         &mut self,
         py: Python<'py>,
@@ -116,6 +124,11 @@ impl ScenarioCore {
     fn step<'py>(&mut self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
         let action = discrete_action(action, self.env.action_count())?;
         let step = py.detach(|| self.env.step(action)).map_err(core_error)?;
+        if let Some(problem) = self.env.draw_problem() {
+            return Err(PyValueError::new_err(format!(
+                "the episode left its recording: {problem}"
+            )));
+        }
         let info = info_dict(py, self.env.info())?;
         (
             self.obs(py, &step.obs)?,
@@ -170,7 +183,7 @@ impl ScenarioCore {
 
     /// The scene for the read-only views: vehicles, objects and lanes, as JSON.
     fn views_json(&self) -> String {
-        env_highway::scenarios::views::views_json(self.env.world(), self.env.ego_index())
+        env_highway::scenarios::views::views_json(self.env.world(), &self.env.controlled())
             .to_string()
     }
 

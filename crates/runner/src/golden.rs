@@ -20,6 +20,7 @@ const KINDS: &[&str] = &[
     "scenario scene",
     "regulation",
     "idm",
+    "intersection episode",
 ];
 
 /// The replay of one file.
@@ -59,7 +60,11 @@ pub fn replay_document(doc: &Value) -> Result<(&'static str, usize, Option<Strin
     replay_with!(env_highway::golden, "highway scene");
     replay_with!(env_highway::network_golden, "road network");
     replay_with!(env_highway::scenarios::golden, "scenario scene");
-    replay_with!(env_highway::regulation, "regulation");
+    replay_with!(env_highway::scenarios::regulation_golden, "regulation");
+    replay_with!(
+        env_highway::scenarios::intersection_golden,
+        "intersection episode"
+    );
     if env_highway::scenarios::intersection::recognises_idm(doc) {
         let r = env_highway::scenarios::intersection::replay_idm(doc)?;
         return Ok((

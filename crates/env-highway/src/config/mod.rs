@@ -23,6 +23,7 @@ pub use observation::{
     ObservationConfig, OccupancyGridConfig, TimeToCollisionConfig, TupleConfig, VehicleOrder,
 };
 pub use scenario::{CommonKeys, ScenarioConfig, ScenarioKeys};
+pub(crate) use validate::ensure;
 
 use crate::error::{Error, Result};
 

@@ -132,6 +132,11 @@ pub struct KinematicsConfig {
     pub observe_intentions: bool,
     /// Include road objects (there are none on the highway; default true).
     pub include_obstacles: bool,
+    /// Accepted and kept, with no effect: the intersection's config sets it, and
+    /// highway-env 1.12.1's `KinematicObservation` takes it among its unused keyword
+    /// arguments (absent unless given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flatten: Option<bool>,
 }
 
 impl Default for KinematicsConfig {
@@ -153,6 +158,7 @@ impl Default for KinematicsConfig {
             see_behind: false,
             observe_intentions: false,
             include_obstacles: true,
+            flatten: None,
         }
     }
 }

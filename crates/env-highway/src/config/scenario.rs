@@ -93,8 +93,13 @@ pub trait ScenarioKeys:
 {
     /// Checks the values, once read.
     fn validate(&self) -> Result<()>;
-    /// The most vehicles a scene of these keys holds, for the work budget of a step.
-    fn max_vehicles(&self) -> usize {
+    /// Checks the values against the common keys (frequencies), once both are read.
+    fn validate_with(&self, _common: &CommonKeys) -> Result<()> {
+        Ok(())
+    }
+    /// The most vehicles a scene of these keys holds at once, for the work budget of a
+    /// step (`common` gives the frequencies, for scenarios whose traffic grows each step).
+    fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         DEFAULT_MAX_VEHICLES
     }
 }
@@ -198,8 +203,9 @@ impl<K: ScenarioKeys> ScenarioConfig<K> {
         validate::validate_observation_size(&self.observation, self.common.policy_frequency)?;
         validate::validate_action(&self.action)?;
         self.keys.validate()?;
+        self.keys.validate_with(&self.common)?;
         let frames = f64::from(self.common.frames_per_action());
-        let vehicles = self.keys.max_vehicles() as f64;
+        let vehicles = self.keys.max_vehicles(&self.common) as f64;
         let visits = frames * vehicles * vehicles;
         ensure(
             visits <= MAX_PAIR_VISITS_PER_STEP,

@@ -7,6 +7,8 @@ use serde_json::Value;
 use super::env::{Scenario, ScenarioEnv, ScenarioInfo};
 use super::exit::Exit;
 use super::golden;
+use super::intersection_env::IntersectionEnv;
+use super::intersection_golden;
 use super::merge::{Merge, MergeGeneric};
 use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
@@ -31,6 +33,8 @@ pub const IDS: &[&str] = &[
     "two-way-v0",
     "u-turn-v0",
     "u-turn-v1",
+    "intersection-v0",
+    "intersection-v2",
 ];
 
 /// A scenario env of any id.
@@ -50,6 +54,8 @@ pub enum AnyScenarioEnv {
     TwoWay(ScenarioEnv<TwoWay>),
     /// u-turn-v0, u-turn-v1.
     UTurn(ScenarioEnv<UTurn>),
+    /// intersection-v0, intersection-v2 (boxed: it keeps a second generator).
+    Intersection(Box<IntersectionEnv>),
 }
 
 /// `$body` with `$env` bound to the inner env, whatever the scenario.
@@ -63,6 +69,7 @@ macro_rules! each {
             AnyScenarioEnv::RoundaboutGeneric($env) => $body,
             AnyScenarioEnv::TwoWay($env) => $body,
             AnyScenarioEnv::UTurn($env) => $body,
+            AnyScenarioEnv::Intersection($env) => $body,
         }
     };
 }
@@ -151,19 +158,40 @@ pub fn default_config(id: &str) -> Result<Value> {
         "two-way-v0" => TwoWay.default_config().to_json(),
         "u-turn-v0" => UTurn::V0.default_config().to_json(),
         "u-turn-v1" => UTurn::V1.default_config().to_json(),
-        other => return Err(unknown(other)),
+        other => match intersection_golden::scenario_of(other) {
+            Some(i) => i.default_config().to_json(),
+            None => return Err(unknown(other)),
+        },
     })
 }
 
 impl AnyScenarioEnv {
     /// The env of `id` with its defaults updated by a config dict, reset with `seed`.
     pub fn new(id: &str, config: &Value, seed: u64) -> Result<Self> {
+        if let Some(i) = intersection_golden::scenario_of(id) {
+            return Ok(AnyScenarioEnv::Intersection(Box::new(
+                IntersectionEnv::new(i, config, seed)?,
+            )));
+        }
         Ok(by_id!(id, s => ScenarioEnv::new(s, config, seed)?))
     }
 
     /// The env of a recorded scene of `id` (the shape `tools/record_scenario.py` writes:
-    /// `ego`, `vehicles`, `objects`, and the `config` it was recorded with, if any).
+    /// `ego`, `vehicles`, `objects`, and the `config` it was recorded with, if any); for
+    /// the intersection, of a recorded episode (`tools/record_intersection.py`), whose
+    /// draws it replays.
     pub fn from_scene(id: &str, doc: &Value) -> Result<Self> {
+        if intersection_golden::scenario_of(id).is_some() {
+            if doc.get("env_id").and_then(Value::as_str) != Some(id) {
+                return Err(Error::Golden(format!(
+                    "the recording is of {:?}, not of {id}",
+                    doc.get("env_id")
+                )));
+            }
+            return Ok(AnyScenarioEnv::Intersection(Box::new(
+                intersection_golden::recorded_env(doc)?,
+            )));
+        }
         Ok(by_id!(id, s => golden::scene_env(s, doc)?))
     }
 
@@ -233,6 +261,14 @@ impl AnyScenarioEnv {
     ) -> rl_core::Result<Step<Vec<f32>>> {
         each!(self, e => e.step_with_frames(action, each_frame))
     }
+    /// Where a replayed intersection episode's draws left their recording, if they did
+    /// (never for the other scenarios, whose scenes are recorded whole).
+    pub fn draw_problem(&self) -> Option<&str> {
+        match self {
+            AnyScenarioEnv::Intersection(e) => e.draw_problem(),
+            _ => None,
+        }
+    }
     /// The common keys of its configuration (frequencies, screen, scaling).
     pub fn common_keys(&self) -> &crate::config::scenario::CommonKeys {
         each!(self, e => &e.config().common)
@@ -257,6 +293,13 @@ impl AnyScenarioEnv {
     pub fn observation_config(&self) -> &crate::config::ObservationConfig {
         each!(self, e => &e.config().observation)
     }
+    /// The controlled vehicles' places among the vehicles, the ego first.
+    pub fn controlled(&self) -> Vec<usize> {
+        match self {
+            AnyScenarioEnv::Intersection(e) => e.controlled().to_vec(),
+            other => vec![other.ego_index()],
+        }
+    }
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {
         each!(self, e => e.ego_index())
@@ -272,7 +315,7 @@ impl AnyScenarioEnv {
     }
     /// The most vehicles a scene of its configuration holds.
     pub fn max_vehicles(&self) -> usize {
-        each!(self, e => e.config().keys.max_vehicles())
+        each!(self, e => e.config().keys.max_vehicles(&e.config().common))
     }
 }
 
@@ -352,11 +395,11 @@ mod tests {
             );
             env.step(1).unwrap();
         }
-        let e = AnyScenarioEnv::new("intersection-v0", &serde_json::json!({}), 0)
+        let e = AnyScenarioEnv::new("parking-v0", &serde_json::json!({}), 0)
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("intersection-v0") && e.contains("u-turn-v1"),
+            e.contains("parking-v0") && e.contains("intersection-v2"),
             "{e}"
         );
         let mut env = AnyScenarioEnv::new("merge-v0", &serde_json::json!({}), 0).unwrap();

@@ -35,6 +35,12 @@ pub struct ScenarioInfo {
     /// Whether the task is done (`info["is_success"]` of the scenarios that say, after a
     /// step).
     pub is_success: Option<bool>,
+    /// Each controlled vehicle's reward (`info["agents_rewards"]` of the intersection;
+    /// empty for the scenarios without).
+    pub agents_rewards: Vec<f64>,
+    /// Whether each controlled vehicle is done (`info["agents_terminated"]`; empty for the
+    /// scenarios without).
+    pub agents_terminated: Vec<bool>,
 }
 
 /// One of highway-env's scenarios: what its env does that the base env does not.
@@ -163,43 +169,14 @@ impl<S: Scenario> ScenarioEnv<S> {
     }
 
     fn space_of(config: &ScenarioConfig<S::Keys>) -> BoxSpace<Vec<f32>> {
-        Self::part_space(config, &config.observation)
+        part_space(config, &config.observation)
     }
 
     /// How an observation splits into its parts' arrays.
     pub fn observation_layout(&self) -> observation::Layout {
         observation::Layout::of(&self.config.observation, &|part| {
-            Self::part_space(&self.config, part)
+            part_space(&self.config, part)
         })
-    }
-
-    fn part_space(
-        config: &ScenarioConfig<S::Keys>,
-        observation: &ObservationConfig,
-    ) -> BoxSpace<Vec<f32>> {
-        match observation {
-            ObservationConfig::TupleObservation(t) => observation::joined(
-                t.observation_configs
-                    .iter()
-                    .map(|part| Self::part_space(config, part)),
-            ),
-            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
-                BoxSpace::uniform(
-                    f32::NEG_INFINITY,
-                    f32::INFINITY,
-                    vec![k.vehicles_count, k.features.len()],
-                )
-            }
-            ObservationConfig::TimeToCollision(t) => {
-                let rows = observation::ttc_speed_rows(config.action.target_speeds.len());
-                let cells = t.time_cells(config.common.policy_frequency);
-                BoxSpace::uniform(0.0, 1.0, vec![rows, observation::TTC_LANES, cells])
-            }
-            ObservationConfig::GrayscaleObservation(g) => observation::grayscale_space(g),
-            ObservationConfig::OccupancyGrid(_) => {
-                unreachable!("a scenario config is checked not to observe OccupancyGrid")
-            }
-        }
     }
 
     fn assemble(
@@ -225,13 +202,7 @@ impl<S: Scenario> ScenarioEnv<S> {
             actions,
             action_space,
             observation_space,
-            info: ScenarioInfo {
-                speed: 0.0,
-                crashed: false,
-                action: None,
-                rewards: Vec::new(),
-                is_success: None,
-            },
+            info: ScenarioInfo::default(),
             frames: Vec::new(),
         }
     }
@@ -243,18 +214,7 @@ impl<S: Scenario> ScenarioEnv<S> {
         self.steps = 0;
         self.policy_steps = 0;
         self.world.connected_lanes = self.config.common.neighbour_vehicles_connected_lanes;
-        let (world, ego) = (&self.world, self.ego);
-        self.ranges = (self.config.observation.leaves().into_iter())
-            .map(|leaf| match leaf {
-                ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
-                    match &k.features_range {
-                        Some(r) => r.clone(),
-                        None => observation::world_kinematics_ranges(world, ego),
-                    }
-                }
-                _ => Vec::new(),
-            })
-            .collect();
+        self.ranges = kinematics_ranges(&self.config.observation, &self.world, self.ego);
         self.frames = FrameStack::for_parts(&self.config.observation);
         self.info = self.make_info(None);
     }
@@ -316,30 +276,10 @@ impl<S: Scenario> ScenarioEnv<S> {
         None
     }
 
-    /// The actions that change something now (`DiscreteMetaAction.get_available_actions`):
-    /// IDLE, a lane change to a reachable side lane of the ego's road, FASTER below the top
-    /// speed index, SLOWER above the lowest; in the reference's order.
+    /// The actions that change something now (`DiscreteMetaAction.get_available_actions`),
+    /// in the reference's order.
     pub fn get_available_actions(&self) -> Vec<usize> {
-        let v = self.ego();
-        let net = &self.world.network;
-        let index = |a: MetaAction| self.actions.iter().position(|&m| m == a);
-        let mut out: Vec<usize> = index(MetaAction::Idle).into_iter().collect();
-        for lane in net.side_lanes(v.lane_index) {
-            let reachable = net.lane_at(lane).is_reachable_from(v.position);
-            if lane.id < v.lane_index.id && reachable {
-                out.extend(index(MetaAction::LaneLeft));
-            }
-            if lane.id > v.lane_index.id && reachable {
-                out.extend(index(MetaAction::LaneRight));
-            }
-        }
-        if v.speed_index + 1 < v.target_speeds.len() {
-            out.extend(index(MetaAction::Faster));
-        }
-        if v.speed_index > 0 {
-            out.extend(index(MetaAction::Slower));
-        }
-        out
+        available_actions(&self.actions, &self.world, self.ego)
     }
 
     /// The observation of the current state (a tuple's parts' one after the other).
@@ -377,6 +317,7 @@ impl<S: Scenario> ScenarioEnv<S> {
                 .rewards(&self.config, &self.world, self.ego, action),
             is_success: action
                 .and_then(|_| self.scenario.success(&self.config, &self.world, self.ego)),
+            ..ScenarioInfo::default()
         }
     }
 
@@ -461,17 +402,94 @@ impl<S: Scenario> Env for ScenarioEnv<S> {
     }
 }
 
+/// The space of one observation part (of the whole observation for a tuple) of a scenario.
+pub(super) fn part_space<K: ScenarioKeys>(
+    config: &ScenarioConfig<K>,
+    observation: &ObservationConfig,
+) -> BoxSpace<Vec<f32>> {
+    match observation {
+        ObservationConfig::TupleObservation(t) => observation::joined(
+            t.observation_configs
+                .iter()
+                .map(|part| part_space(config, part)),
+        ),
+        ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+            BoxSpace::uniform(
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                vec![k.vehicles_count, k.features.len()],
+            )
+        }
+        ObservationConfig::TimeToCollision(t) => {
+            let rows = observation::ttc_speed_rows(config.action.target_speeds.len());
+            let cells = t.time_cells(config.common.policy_frequency);
+            BoxSpace::uniform(0.0, 1.0, vec![rows, observation::TTC_LANES, cells])
+        }
+        ObservationConfig::GrayscaleObservation(g) => observation::grayscale_space(g),
+        ObservationConfig::OccupancyGrid(_) => {
+            unreachable!("a scenario config is checked not to observe OccupancyGrid")
+        }
+    }
+}
+
+/// Each observation part's Kinematics ranges, fixed at the start of an episode: the
+/// config's `features_range`, else the ranges of the observer's road (empty for parts of
+/// other types).
+pub(super) fn kinematics_ranges(
+    observation: &ObservationConfig,
+    world: &World,
+    observer: usize,
+) -> Vec<Vec<(Feature, [f64; 2])>> {
+    (observation.leaves().into_iter())
+        .map(|leaf| match leaf {
+            ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
+                match &k.features_range {
+                    Some(r) => r.clone(),
+                    None => observation::world_kinematics_ranges(world, observer),
+                }
+            }
+            _ => Vec::new(),
+        })
+        .collect()
+}
+
+/// The actions that change something now (`DiscreteMetaAction.get_available_actions`):
+/// IDLE, a lane change to a reachable side lane of the vehicle's road, FASTER below the
+/// top speed index, SLOWER above the lowest; in the reference's order.
+pub(super) fn available_actions(actions: &[MetaAction], world: &World, ego: usize) -> Vec<usize> {
+    let v = &world.vehicles[ego];
+    let net = &world.network;
+    let index = |a: MetaAction| actions.iter().position(|&m| m == a);
+    let mut out: Vec<usize> = index(MetaAction::Idle).into_iter().collect();
+    for lane in net.side_lanes(v.lane_index) {
+        let reachable = net.lane_at(lane).is_reachable_from(v.position);
+        if lane.id < v.lane_index.id && reachable {
+            out.extend(index(MetaAction::LaneLeft));
+        }
+        if lane.id > v.lane_index.id && reachable {
+            out.extend(index(MetaAction::LaneRight));
+        }
+    }
+    if v.speed_index + 1 < v.target_speeds.len() {
+        out.extend(index(MetaAction::Faster));
+    }
+    if v.speed_index > 0 {
+        out.extend(index(MetaAction::Slower));
+    }
+    out
+}
+
 /// What one observation part reads of a scenario env.
-struct Part<'a> {
-    world: &'a World,
-    ego: usize,
-    common: &'a CommonKeys,
-    ranges: &'a [(Feature, [f64; 2])],
+pub(super) struct Part<'a> {
+    pub(super) world: &'a World,
+    pub(super) ego: usize,
+    pub(super) common: &'a CommonKeys,
+    pub(super) ranges: &'a [(Feature, [f64; 2])],
 }
 
 impl Part<'_> {
     /// One observation that is not a tuple.
-    fn observe(
+    pub(super) fn observe(
         &self,
         leaf: &ObservationConfig,
         rng: &mut Rng,

@@ -147,7 +147,7 @@ pub const MAX_LANES: usize = 64;
 pub const MAX_VEHICLES: usize = 1000;
 
 impl ScenarioKeys for ExitKeys {
-    fn max_vehicles(&self) -> usize {
+    fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         self.vehicles_count + 1
     }
 

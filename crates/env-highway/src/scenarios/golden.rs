@@ -7,6 +7,7 @@ use rl_core::Env;
 use rl_core::golden::Comparer;
 use serde_json::{Map, Value, json};
 
+use crate::config::{ScenarioConfig, ScenarioKeys};
 use crate::error::{Error, Result};
 use crate::golden::{Replay, exact, flatten, float, get};
 use crate::network::{LaneId, NodeId, RoadNetwork, RouteStep};
@@ -21,8 +22,23 @@ use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
 
-/// The scenario ids this replay knows: every scenario's.
-pub use super::any::IDS;
+/// The scenario ids this replay knows: every scenario's but the intersection's, whose
+/// recordings replay in [`super::intersection_golden`].
+pub const IDS: &[&str] = &[
+    "exit-v0",
+    "exit-v1",
+    "merge-v0",
+    "merge-v1",
+    "merge-generic-v0",
+    "merge-generic-v1",
+    "roundabout-v0",
+    "roundabout-v1",
+    "roundabout-generic-v0",
+    "roundabout-generic-v1",
+    "two-way-v0",
+    "u-turn-v0",
+    "u-turn-v1",
+];
 
 /// Whether a document is a scenario trace: a known `env_id`, its scene with `objects`, and
 /// steps.
@@ -108,7 +124,7 @@ fn step_of(network: &RoadNetwork, v: &Value, location: &str) -> Result<RouteStep
     })
 }
 
-fn number(v: &Value, key: &str, location: &str) -> Result<f64> {
+pub(crate) fn number(v: &Value, key: &str, location: &str) -> Result<f64> {
     get(v, key, location)?
         .as_f64()
         .ok_or_else(|| Error::Golden(format!("{location}: `{key}` must be a number")))
@@ -120,7 +136,7 @@ fn flag(v: &Value, key: &str, location: &str) -> Result<bool> {
         .ok_or_else(|| Error::Golden(format!("{location}: `{key}` must be true or false")))
 }
 
-fn pair(v: &Value, key: &str, location: &str) -> Result<[f64; 2]> {
+pub(crate) fn pair(v: &Value, key: &str, location: &str) -> Result<[f64; 2]> {
     let a = get(v, key, location)?;
     match (
         a.get(0).and_then(Value::as_f64),
@@ -224,12 +240,17 @@ fn object_from_json(network: &RoadNetwork, o: &Value, location: &str) -> Result<
 }
 
 /// `[from, to, id]` of a lane, by node name.
-fn lane_json(network: &RoadNetwork, lane: LaneId) -> Value {
+pub(crate) fn lane_json(network: &RoadNetwork, lane: LaneId) -> Value {
     json!([network.name(lane.from), network.name(lane.to), lane.id])
 }
 
 /// Compares a recorded observation with `got`, value by value; a recorded `null` is NaN.
-fn compare_obs(cmp: &mut Comparer, location: &str, expected: &Value, got: &[f32]) -> Result<()> {
+pub(crate) fn compare_obs(
+    cmp: &mut Comparer,
+    location: &str,
+    expected: &Value,
+    got: &[f32],
+) -> Result<()> {
     let flat = flatten(expected);
     if flat.len() != got.len() {
         return Err(Error::Golden(format!(
@@ -254,10 +275,12 @@ fn compare_obs(cmp: &mut Comparer, location: &str, expected: &Value, got: &[f32]
     Ok(())
 }
 
-/// The env of a recorded scene: the scenario's road with the scene's vehicles and objects,
-/// configured by the document's `config`, `observation_config` and `action_config` over
-/// the scenario's defaults (those it has).
-pub fn scene_env<S: Scenario>(scenario: S, doc: &Value) -> Result<ScenarioEnv<S>> {
+/// The configuration a scenario file was recorded with: `defaults` updated by the
+/// document's `config`, `observation_config` and `action_config` (those it has).
+pub(crate) fn recorded_config<K: ScenarioKeys>(
+    defaults: ScenarioConfig<K>,
+    doc: &Value,
+) -> Result<ScenarioConfig<K>> {
     let mut map: Map<String, Value> = match doc.get("config") {
         None => Map::new(),
         Some(c) => c
@@ -273,7 +296,14 @@ pub fn scene_env<S: Scenario>(scenario: S, doc: &Value) -> Result<ScenarioEnv<S>
             map.insert(to.into(), v.clone());
         }
     }
-    let config = scenario.default_config().updated(&Value::Object(map))?;
+    defaults.updated(&Value::Object(map))
+}
+
+/// The env of a recorded scene: the scenario's road with the scene's vehicles and objects,
+/// configured by the document's `config`, `observation_config` and `action_config` over
+/// the scenario's defaults (those it has).
+pub fn scene_env<S: Scenario>(scenario: S, doc: &Value) -> Result<ScenarioEnv<S>> {
+    let config = recorded_config(scenario.default_config(), doc)?;
     let mut world = scenario.empty_world(&config);
     let network = world.network.clone();
     let records = |key: &str| -> Result<&Vec<Value>> {

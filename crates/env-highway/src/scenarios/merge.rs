@@ -8,7 +8,7 @@ use rl_core::rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::config::scenario::finite;
-use crate::config::{ScenarioConfig, ScenarioKeys};
+use crate::config::{CommonKeys, ScenarioConfig, ScenarioKeys};
 use crate::geometry::Lanes;
 use crate::lanes::{DEFAULT_WIDTH, Lane, LaneSides};
 use crate::network::{LaneId, RoadNetwork};
@@ -473,7 +473,7 @@ impl MergeGenericKeys {
 }
 
 impl ScenarioKeys for MergeGenericKeys {
-    fn max_vehicles(&self) -> usize {
+    fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         self.vehicles_count + 2
     }
 

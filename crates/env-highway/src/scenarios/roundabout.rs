@@ -751,7 +751,7 @@ impl Default for RoundaboutGenericKeys {
 pub const MAX_GENERIC_VEHICLES: usize = 1000;
 
 impl ScenarioKeys for RoundaboutGenericKeys {
-    fn max_vehicles(&self) -> usize {
+    fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         self.vehicles_count + 1
     }
 

@@ -68,9 +68,10 @@ fn lane_json(net: &RoadNetwork, id: LaneId, lane: &Lane) -> Value {
     out
 }
 
-/// The scene of `world` with vehicle `ego` as the ego: `{"ego", "vehicles", "objects",
-/// "lanes"}`.
-pub fn views_json(world: &World, ego: usize) -> Value {
+/// The scene of `world` with the `controlled` vehicles, the first the ego: `{"ego",
+/// "controlled", "vehicles", "objects", "lanes"}`.
+pub fn views_json(world: &World, controlled: &[usize]) -> Value {
+    let ego = controlled[0];
     let net = &world.network;
     let vehicles: Vec<Value> = world
         .vehicles
@@ -118,7 +119,13 @@ pub fn views_json(world: &World, ego: usize) -> Value {
         .lanes_with_ids()
         .map(|(id, lane)| lane_json(net, id, lane))
         .collect();
-    json!({"ego": ego, "vehicles": vehicles, "objects": objects, "lanes": lanes})
+    json!({
+        "ego": ego,
+        "controlled": controlled,
+        "vehicles": vehicles,
+        "objects": objects,
+        "lanes": lanes,
+    })
 }
 
 #[cfg(test)]
@@ -129,7 +136,7 @@ mod tests {
     #[test]
     fn the_views_name_lanes_by_node_and_give_every_lane_kind_its_geometry() {
         let env = AnyScenarioEnv::new("roundabout-v0", &json!({}), 3).unwrap();
-        let doc = views_json(env.world(), env.ego_index());
+        let doc = views_json(env.world(), &[env.ego_index()]);
         let lanes = doc["lanes"].as_array().unwrap();
         assert_eq!(lanes.len(), env.world().network.lane_count());
         let kinds: Vec<&str> = lanes.iter().map(|l| l["kind"].as_str().unwrap()).collect();
@@ -152,7 +159,7 @@ mod tests {
         assert!(idm.unwrap()["delta"].is_f64());
 
         let merge = AnyScenarioEnv::new("merge-v0", &json!({}), 0).unwrap();
-        let doc = views_json(merge.world(), merge.ego_index());
+        let doc = views_json(merge.world(), &[merge.ego_index()]);
         assert_eq!(doc["objects"][0]["kind"], "Obstacle");
         // At the end of the ramp's last lane, "b" to "c" (`lbc` in the reference).
         assert_eq!(doc["objects"][0]["lane_index"], json!(["b", "c", 2]));
