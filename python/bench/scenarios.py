@@ -5,6 +5,9 @@ reset with ``seed=0`` and stepped with uniform random actions from
 ``numpy.random.default_rng(0)``, reset at ``terminated or truncated`` (resets counted in the
 time). highway-env gets its own, longer, window (``--slow-seconds``).
 
+On the multi-agent ids a random number is every agent's action, and a
+``MultiAgentWrapper`` episode ends when every agent's has ended.
+
 With ``--grayscale``, both observe highway-env's documented CNN setup (a GrayscaleObservation
 of four 128 x 64 pictures at 1.75 px/m); ``--ids`` takes highway-v0 and highway-fast-v0 too.
 
@@ -36,7 +39,22 @@ GRAYSCALE = {
 def bench(env_id: str, seconds: float, repeats: int, config: dict | None = None):
     env = gym.make(env_id, config=config) if config else gym.make(env_id)
     env.reset(seed=0)
-    rate = measure(stepper(env.step, env.reset, int(env.action_space.n)), seconds, repeats)
+    step, n = env.step, getattr(env.action_space, "n", None)
+    if isinstance(env.action_space, gym.spaces.Tuple):
+        # The multi-agent ids: one random number is every agent's action (its digits in
+        # base n), and an episode that MultiAgentWrapper reports per agent ends when
+        # every agent's has.
+        n, agents = int(env.action_space[0].n), len(env.action_space)
+
+        def step(a: int):
+            obs, reward, terminated, truncated, info = env.step(
+                tuple(a // n**k % n for k in range(agents))
+            )
+            done = all(terminated) if isinstance(terminated, tuple) else terminated
+            return obs, reward, done, truncated, info
+
+        n = n**agents
+    rate = measure(stepper(step, env.reset, int(n)), seconds, repeats)
     env.close()
     return rate
 

@@ -10,7 +10,9 @@ Importing the package registers, in its own namespace:
 - highway-env's other scenarios: ``rl_driving/exit-v0``, ``exit-v1``, ``merge-v0``,
   ``merge-v1``, ``merge-generic-v0``, ``merge-generic-v1``, ``roundabout-v0``,
   ``roundabout-v1``, ``roundabout-generic-v0``, ``roundabout-generic-v1``, ``two-way-v0``
-  (15 steps), ``u-turn-v0``, ``u-turn-v1``, ``intersection-v0`` and ``intersection-v2``.
+  (15 steps), ``u-turn-v0``, ``u-turn-v1``, ``intersection-v0``, ``intersection-v2``
+  and ``intersection-multi-agent-v0``, ``-v1`` and ``-v2`` (the last two in
+  ``MultiAgentWrapper``, as highway-env registers them).
 
 ``gymnasium.make("rl_driving:rl_driving/highway-v0")`` imports the package itself, which is what
 lets the child processes of ``AsyncVectorEnv`` and SB3's ``SubprocVecEnv`` find the envs.
@@ -27,7 +29,7 @@ from rl_driving._native import __version__
 from rl_driving.agents import Agent, load_agent
 from rl_driving.classic import CartPoleEnv, TaxiEnv
 from rl_driving.highway import HighwayEnv, HighwayFastEnv, load_scene
-from rl_driving.scenarios import SCENARIOS, ScenarioEnv
+from rl_driving.scenarios import SCENARIOS, WRAPPED, MultiAgentWrapper, ScenarioEnv
 from rl_driving.training import train
 from rl_driving.vector import (
     CartPoleVectorEnv,
@@ -44,6 +46,7 @@ __all__ = [
     "HighwayFastEnv",
     "HighwayFastVectorEnv",
     "HighwayVectorEnv",
+    "MultiAgentWrapper",
     "ScenarioEnv",
     "ScenarioVectorEnv",
     "TaxiEnv",
@@ -102,4 +105,6 @@ for _name, _entry, _vector, _steps, _threshold in _ENVS:
             vector_entry_point=_vector,
             max_episode_steps=_steps,
             reward_threshold=_threshold,
+            # As highway-env registers its multi-agent -v1 and -v2.
+            additional_wrappers=(MultiAgentWrapper.wrapper_spec(),) if _name in WRAPPED else (),
         )

@@ -11,6 +11,10 @@ from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
+from gymnasium import spaces
+from gymnasium.utils import RecordConstructorArgs
+
 from rl_driving import _native
 from rl_driving.highway import DrivingEnv
 
@@ -35,6 +39,21 @@ class ScenarioEnv(DrivingEnv):
     @classmethod
     def _default_json(cls) -> str:
         return _native.scenario_default_config(cls.ENV_ID)
+
+    def _adopt_config(self) -> None:
+        super()._adopt_config()
+        if self.config.get("action", {}).get("type") == "MultiAgentAction":
+            # highway-env's MultiAgentAction: one action per controlled vehicle.
+            n = self._core.action_count()
+            self.action_space = spaces.Tuple(
+                [spaces.Discrete(n) for _ in range(self._core.agent_count())]
+            )
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """One decision: the ego's action, or a tuple of each vehicle's (``MultiAgentAction``)."""
+        if isinstance(self.action_space, spaces.Tuple):
+            return self._core.step_agents([int(a) for a in action])
+        return self._core.step(action)
 
 
 class ExitEnv(ScenarioEnv):
@@ -136,6 +155,48 @@ class ConnectedLaneIntersectionEnv(ScenarioEnv):
     ENV_ID = "intersection-v2"
 
 
+class MultiAgentIntersectionEnv(ScenarioEnv):
+    """highway-env's ``intersection-multi-agent-v0``: two controlled vehicles at the crossing.
+
+    Each has its action (a tuple of actions is a step) and its observation (a tuple of
+    them); the reward is their mean, the episode ends on any crash or when both arrived.
+    """
+
+    ENV_ID = "intersection-multi-agent-v0"
+
+
+class MultiAgentWrappedIntersectionEnv(ScenarioEnv):
+    """``intersection-multi-agent-v1``: multi-agent-v0 in :class:`MultiAgentWrapper`.
+
+    ``gymnasium.make`` adds the wrapper, as highway-env registers the id.
+    """
+
+    ENV_ID = "intersection-multi-agent-v1"
+
+
+class ConnectedLaneMultiAgentIntersectionEnv(ScenarioEnv):
+    """``intersection-multi-agent-v2``: multi-agent-v1 searching connected lanes."""
+
+    ENV_ID = "intersection-multi-agent-v2"
+
+
+class MultiAgentWrapper(gym.Wrapper, RecordConstructorArgs):
+    """highway-env's ``MultiAgentWrapper``: each controlled vehicle's reward and end.
+
+    ``step`` returns ``info["agents_rewards"]`` as the reward and
+    ``info["agents_terminated"]`` as ``terminated``; ``truncated`` stays one flag.
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        gym.Wrapper.__init__(self, env)
+        RecordConstructorArgs.__init__(self)
+
+    def step(self, action: Any) -> tuple[Any, Any, Any, bool, dict[str, Any]]:
+        """The wrapped env's step, with the tuples as reward and ``terminated``."""
+        obs, _, _, truncated, info = super().step(action)
+        return obs, info["agents_rewards"], info["agents_terminated"], truncated, info
+
+
 # (id, class name, max_episode_steps) as highway-env registers them.
 SCENARIOS = [
     ("exit-v0", "ExitEnv", None),
@@ -153,4 +214,10 @@ SCENARIOS = [
     ("u-turn-v1", "ConnectedLaneUTurnEnv", None),
     ("intersection-v0", "IntersectionEnv", None),
     ("intersection-v2", "ConnectedLaneIntersectionEnv", None),
+    ("intersection-multi-agent-v0", "MultiAgentIntersectionEnv", None),
+    ("intersection-multi-agent-v1", "MultiAgentWrappedIntersectionEnv", None),
+    ("intersection-multi-agent-v2", "ConnectedLaneMultiAgentIntersectionEnv", None),
 ]
+
+# The ids highway-env registers with its MultiAgentWrapper around the env.
+WRAPPED = {"intersection-multi-agent-v1", "intersection-multi-agent-v2"}

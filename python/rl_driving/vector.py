@@ -277,7 +277,7 @@ class HighwayFastVectorEnv(HighwayVectorEnv):
 
 
 def _scenario_info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
-    speed, crashed, action, has_action, rewards, success, has_success = parts
+    speed, crashed, action, has_action, rewards, success, has_success, agents = parts
     info = _masked({"speed": speed, "crashed": crashed}, mask)
     has_action = has_action & mask
     if has_action.any():
@@ -290,6 +290,16 @@ def _scenario_info(parts: tuple[Any, ...], mask: np.ndarray) -> dict[str, Any]:
     if has_success.any():
         info["is_success"] = success
         info["_is_success"] = has_success
+    # The intersection's tuples, one per controlled vehicle: object arrays, as Gymnasium's
+    # vector envs gather values that are not numbers.
+    present = np.array([a is not None for a in agents]) & mask
+    if present.any():
+        for k, key in enumerate(("agents_rewards", "agents_terminated")):
+            values = np.full(len(agents), None, dtype=object)
+            for i in np.flatnonzero(present):
+                values[i] = agents[i][k]
+            info[key] = values
+            info[f"_{key}"] = present.copy()
     return info
 
 

@@ -28,7 +28,12 @@ def test_the_api_checker_passes_with_no_warning_but_the_allowed(env_id):
         env = gym.make(f"rl_driving/{env_id}")
         check_env(env, skip_render_check=True)
         env.close()
-    unexpected = [str(w.message) for w in caught if not any(a in str(w.message) for a in ALLOWED)]
+    allowed = ALLOWED
+    if env_id in rl_driving.scenarios.WRAPPED:
+        # MultiAgentWrapper returns each vehicle's reward and end, tuples that the checker
+        # notes as highway-env's own envs make it note them.
+        allowed += ("must be a float", "to be a boolean")
+    unexpected = [str(w.message) for w in caught if not any(a in str(w.message) for a in allowed)]
     assert not unexpected, unexpected
 
 

@@ -97,6 +97,23 @@ def test_several_controlled_vehicles_have_an_entry_each_in_info():
     assert len(env.unwrapped.controlled_vehicles) == 2
 
 
+def test_the_native_vector_env_refuses_several_controlled_vehicles():
+    with pytest.raises(ValueError, match=r"vector env.*controlled_vehicles"):
+        gym.make_vec(
+            "rl_driving/intersection-v0",
+            num_envs=2,
+            vectorization_mode="vector_entry_point",
+            config={"controlled_vehicles": 2},
+        )
+    envs = gym.make_vec(
+        "rl_driving/intersection-v0", num_envs=2, vectorization_mode="vector_entry_point"
+    )
+    obs, info = envs.reset(seed=0)
+    assert obs.shape == (2, 15, 7) and info["speed"].shape == (2,)
+    envs.step(np.ones(2, dtype=np.int64))
+    envs.close()
+
+
 def test_bad_keys_and_values_are_refused_naming_them():
     with pytest.raises(ValueError, match=r"destination.*o9.*allowed"):
         gym.make("rl_driving/intersection-v0", config={"destination": "o9"})
@@ -115,21 +132,34 @@ def test_bad_keys_and_values_are_refused_naming_them():
 @pytest.mark.parametrize("path", _episodes(), ids=lambda p: p.stem)
 def test_recorded_highway_env_episodes_replay_on_their_draws_to_its_numbers(path):
     doc = json.loads(path.read_text())
-    env = gym.make(f"rl_driving/{doc['env_id']}").unwrapped
+    # Through gymnasium.make's wrappers, MultiAgentWrapper where highway-env has it.
+    env = gym.make(f"rl_driving/{doc['env_id']}")
     obs, info = env.reset(options={"scene": doc})
 
     def same(expected, got):
+        got = np.concatenate([np.ravel(x) for x in got]) if isinstance(got, tuple) else got
         np.testing.assert_allclose(
-            np.asarray(got, dtype=np.float64), np.asarray(expected), atol=1e-6, rtol=1e-9
+            np.ravel(np.asarray(got, dtype=np.float64)),
+            np.ravel(np.asarray(expected, dtype=np.float64)),
+            atol=1e-6,
+            rtol=1e-9,
         )
 
     same(doc["reset"]["obs"], obs)
     assert info["agents_terminated"] == tuple(doc["reset"]["info"]["agents_terminated"])
     for step in doc["steps"]:
-        obs, reward, terminated, truncated, info = env.step(step["action"])
+        action = step["action"]
+        obs, reward, terminated, truncated, info = env.step(
+            tuple(action) if isinstance(action, list) else action
+        )
         same(step["obs"], obs)
-        assert reward == pytest.approx(step["reward"], abs=1e-6, rel=1e-9)
-        assert (terminated, truncated) == (step["terminated"], step["truncated"])
+        if isinstance(step["reward"], list):
+            same(step["reward"], reward)
+            assert terminated == tuple(step["terminated"])
+        else:
+            assert reward == pytest.approx(step["reward"], abs=1e-6, rel=1e-9)
+            assert terminated == step["terminated"]
+        assert truncated == step["truncated"]
         want = step["info"]
         assert info["crashed"] == want["crashed"]
         assert info["speed"] == pytest.approx(want["speed"], abs=1e-6, rel=1e-9)
@@ -137,15 +167,55 @@ def test_recorded_highway_env_episodes_replay_on_their_draws_to_its_numbers(path
         assert info["agents_terminated"] == tuple(want["agents_terminated"])
         for name, value in want["rewards"].items():
             assert info["rewards"][name] == pytest.approx(value, abs=1e-6, rel=1e-9), name
-        assert len(env.road.vehicles) == len(step["vehicles"])
+        assert len(env.unwrapped.road.vehicles) == len(step["vehicles"])
     # Past the recording, a step is refused rather than made up.
     with pytest.raises(ValueError, match="left its recording"):
-        env.step(1)
+        env.step(env.action_space.sample())
 
 
-def test_the_replays_cover_both_ids_and_a_replay_of_another_id_is_refused():
+MULTI = [
+    "intersection-multi-agent-v0",
+    "intersection-multi-agent-v1",
+    "intersection-multi-agent-v2",
+]
+
+
+@pytest.mark.parametrize("name", MULTI)
+def test_the_multi_agent_ids_have_tuple_spaces_and_each_vehicle_s_observation(name):
+    env = gym.make(f"rl_driving/{name}")
+    box = gym.spaces.Box(-np.inf, np.inf, (15, 7), np.float32)
+    assert env.action_space == gym.spaces.Tuple([gym.spaces.Discrete(3)] * 2)
+    assert env.observation_space == gym.spaces.Tuple([box, box])
+    config = env.unwrapped.config
+    assert config["action"]["type"] == "MultiAgentAction"
+    assert config["action"]["action_config"]["type"] == "DiscreteMetaAction"
+    assert config["observation"]["type"] == "MultiAgentObservation"
+    assert config["controlled_vehicles"] == 2
+    obs, info = env.reset(seed=3)
+    assert isinstance(obs, tuple) and len(obs) == 2 and env.observation_space.contains(obs)
+    obs, reward, terminated, truncated, info = env.step((2, 1))
+    assert info["action"] == (2, 1)
+    if name == "intersection-multi-agent-v0":
+        assert isinstance(reward, float) and isinstance(terminated, bool)
+        assert reward == pytest.approx(sum(info["agents_rewards"]) / 2)
+    else:
+        # MultiAgentWrapper: each vehicle's reward and end.
+        assert reward == info["agents_rewards"] and terminated == info["agents_terminated"]
+    assert isinstance(truncated, bool)
+    # Each vehicle sees itself in its first row.
+    for part, vehicle in zip(obs, env.unwrapped.controlled_vehicles, strict=True):
+        assert part[0][0] == 1.0
+        assert part[0][1] == pytest.approx(np.clip(vehicle.position[0] / 100, -1, 1), abs=1e-6)
+    with pytest.raises(ValueError, match=r"Tuple\(Discrete\(3\), Discrete\(3\)\)"):
+        env.unwrapped.step((1, 1, 1))
+    # One vehicle per env there: ours refuses two; Gymnasium refuses the wrapper of -v1, -v2.
+    with pytest.raises((ValueError, gym.error.Error), match="vector"):
+        gym.make_vec(f"rl_driving/{name}", num_envs=2, vectorization_mode="vector_entry_point")
+
+
+def test_the_replays_cover_every_id_and_a_replay_of_another_id_is_refused():
     docs = [json.loads(p.read_text()) for p in _episodes()]
-    assert {d["env_id"] for d in docs} == set(IDS)
+    assert {d["env_id"] for d in docs} == set(IDS + MULTI)
     env = gym.make("rl_driving/intersection-v2").unwrapped
     v0 = next(d for d in docs if d["env_id"] == "intersection-v0")
     with pytest.raises(ValueError, match="intersection-v2"):

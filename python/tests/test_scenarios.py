@@ -53,6 +53,9 @@ def test_the_native_module_and_the_package_know_the_same_ids():
         *SCENARIO_IDS,
         "intersection-v0",
         "intersection-v2",
+        "intersection-multi-agent-v0",
+        "intersection-multi-agent-v1",
+        "intersection-multi-agent-v2",
     ]
     registered = [name for name, _, _ in rl_driving.scenarios.SCENARIOS]
     assert registered == rl_driving._native.scenario_ids()

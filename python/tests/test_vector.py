@@ -170,7 +170,12 @@ def test_an_own_thread_pool_gives_the_same_numbers(rng):
         assert_same(shared.step(actions), own.step(actions))
 
 
-SCENARIO_IDS = [f"rl_driving/{name}" for name, _, _ in rl_driving.scenarios.SCENARIOS]
+# The ids of one controlled vehicle: the multi-agent ones have no native vector env.
+SCENARIO_IDS = [
+    f"rl_driving/{name}"
+    for name, _, _ in rl_driving.scenarios.SCENARIOS
+    if "multi-agent" not in name
+]
 
 
 @pytest.mark.parametrize("env_id", SCENARIO_IDS)

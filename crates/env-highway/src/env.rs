@@ -556,6 +556,9 @@ fn observe_leaf(
         ObservationConfig::TupleObservation(_) => {
             unreachable!("`leaves` gives a tuple's parts, never a tuple")
         }
+        ObservationConfig::MultiAgentObservation(_) => {
+            unreachable!("`leaves` gives a vehicle's parts; highway-v0's config refuses it")
+        }
     }
 }
 

@@ -486,6 +486,9 @@ pub(crate) fn space_of(
                 .iter()
                 .map(|part| space_of(config, part)),
         ),
+        ObservationConfig::MultiAgentObservation(_) => {
+            unreachable!("highway-v0's config refuses a MultiAgentObservation")
+        }
         ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             BoxSpace::uniform(
                 f32::NEG_INFINITY,

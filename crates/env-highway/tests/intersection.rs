@@ -30,11 +30,20 @@ fn files() -> Vec<(String, Value)> {
     out
 }
 
+fn file(name: &str) -> Value {
+    let (_, doc) = (files().into_iter())
+        .find(|(path, _)| path.ends_with(name))
+        .unwrap_or_else(|| panic!("no golden file {name}"));
+    doc
+}
+
 #[test]
 fn every_recorded_episode_replays_on_the_reference_s_draws() {
     let files = files();
     let per_id = |id: &str| files.iter().filter(|(_, d)| d["env_id"] == id).count();
-    assert!(per_id("intersection-v0") >= 6 && per_id("intersection-v2") >= 6);
+    for id in env_highway::scenarios::intersection_golden::IDS {
+        assert!(per_id(id) >= 6, "{id}: {} recordings", per_id(id));
+    }
     let (mut yields, mut spawns, mut removals) = (0, 0, 0);
     for (path, doc) in &files {
         let r = replay(doc).unwrap();
@@ -66,7 +75,7 @@ fn every_recorded_episode_replays_on_the_reference_s_draws() {
 
 #[test]
 fn a_changed_draw_or_state_is_a_divergence() {
-    let (_, doc) = files().remove(0);
+    let doc = file("intersection_v0_seed0.json");
     let mut draw = doc.clone();
     let normal = draw["steps"][0]["draws"]
         .as_array_mut()
@@ -100,7 +109,7 @@ fn a_changed_draw_or_state_is_a_divergence() {
 
 #[test]
 fn a_replaying_env_says_when_it_runs_out_of_draws_and_the_next_episode_is_drawn() {
-    let (_, doc) = files().remove(0);
+    let doc = file("intersection_v0_seed0.json");
     let mut env = recorded_env(&doc).unwrap();
     let steps = doc["steps"].as_array().unwrap();
     for s in steps {
@@ -197,4 +206,68 @@ fn bad_configs_are_refused_by_name() {
     assert_eq!(two.info().agents_terminated.len(), 2);
     // An action outside the three is an error.
     assert!(two.step(3).is_err());
+    // What plays one vehicle refuses two, naming itself and the key.
+    let e = AnyScenarioEnv::new("intersection-v0", &json!({"controlled_vehicles": 2}), 0)
+        .unwrap()
+        .require_one_controlled("the planner")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the planner") && e.contains("controlled_vehicles"),
+        "{e}"
+    );
+    assert!(env.require_one_controlled("the planner").is_ok());
+}
+
+#[test]
+fn the_multi_agent_ids_take_an_action_and_observe_from_each_controlled_vehicle() {
+    for id in [
+        "intersection-multi-agent-v0",
+        "intersection-multi-agent-v1",
+        "intersection-multi-agent-v2",
+    ] {
+        let mut env = AnyScenarioEnv::new(id, &json!({}), 4).unwrap();
+        assert_eq!(env.agent_count(), 2);
+        assert_eq!(env.observation_layout().len(), 2 * 15 * 7);
+        let config = env.config_json();
+        assert_eq!(config["action"]["type"], "MultiAgentAction");
+        assert_eq!(
+            config["action"]["action_config"]["type"],
+            "DiscreteMetaAction"
+        );
+        assert_eq!(config["observation"]["type"], "MultiAgentObservation");
+        assert_eq!(config["controlled_vehicles"], 2);
+        // The config reads back through its own JSON.
+        let again = AnyScenarioEnv::new(id, &config, 4).unwrap();
+        assert_eq!(again.config_json(), config);
+        // One action is not a step of two agents; three actions are not either.
+        let e = env.step(1).unwrap_err().to_string();
+        assert!(e.contains("Tuple(Discrete(3), Discrete(3))"), "{e}");
+        assert!(env.step_agents(&[1, 1, 1]).is_err());
+        assert!(env.step_agents(&[1, 3]).is_err());
+        let step = env.step_agents(&[2, 0]).unwrap();
+        // Each part's first row is its own vehicle: present, at its own place.
+        let controlled = env.controlled();
+        for (k, part) in step.obs.chunks(15 * 7).enumerate() {
+            let v = &env.world().vehicles[controlled[k]];
+            assert_eq!(part[0], 1.0);
+            let x = (v.position[0] / 100.0).clamp(-1.0, 1.0) as f32;
+            assert!((part[1] - x).abs() < 1e-6, "{id}: agent {k}");
+        }
+        assert_eq!(env.info().agents_actions, vec![2, 0]);
+        assert_eq!(env.info().agents_rewards.len(), 2);
+    }
+    // highway-v0 and the other scenarios observe and act for one vehicle.
+    let multi = json!({"observation": {"type": "MultiAgentObservation",
+        "observation_config": {"type": "Kinematics"}}});
+    let e = AnyScenarioEnv::new("merge-v0", &multi, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("intersection"), "{e}");
+    let e = env_highway::HighwayConfig::highway_v0()
+        .updated(&multi)
+        .and_then(env_highway::HighwayEnv::new)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("intersection"), "{e}");
 }

@@ -15,8 +15,18 @@ replay hands them back in that order instead of drawing, so it builds the same s
 spawns the same vehicles. Then, as ``record_scenario.py``: after the reset and after each
 step, every vehicle in road order (with its yielding state), the controlled vehicles'
 places in that list, the observation, the reward and its terms, the flags and ``info``.
+The replays compare to 1e-6: numpy's vectorised ``arctan2``, ``arcsin``, ``tan`` and
+``arctan`` (its SIMD loops on an AVX-512 machine) differ from the C library's in the last
+bit for a few percent of arguments. A controlled vehicle braking to a stop can amplify
+those bits by about 1e7 a step through its lateral controller, which divides by its
+speed: ``intersection_multi_agent_v1_seed43_first11.json`` is that episode's first 11
+steps, before its first vehicle stops on the exit (``--max-steps 11``).
+
 Actions are ``random:SEED`` (uniform, from numpy's generator with that seed) or a
-comma-separated list, repeated to the episode's end.
+comma-separated list, repeated to the episode's end. On the multi-agent ids a step's
+action is one per controlled vehicle (random ones drawn in their order; a listed one
+given to each), and where highway-env's ``MultiAgentWrapper`` makes the reward and
+``terminated`` tuples, they are written as lists.
 """
 
 from __future__ import annotations
@@ -135,16 +145,24 @@ def main() -> None:
     base = env.unwrapped
     draws = next(r for r in recordings if base.np_random is r)
     assert base.road.np_random is draws
+    space = env.action_space
+    agents = len(space) if isinstance(space, gym.spaces.Tuple) else 0
     if args.actions.startswith("random:"):
         rng = np.random.default_rng(int(args.actions.split(":", 1)[1]))
 
-        def action(_t: int) -> int:
-            return int(rng.integers(base.action_space.n))
+        def one(_t: int, n: int) -> int:
+            return int(rng.integers(n))
     else:
         fixed = [int(a) for a in args.actions.split(",")]
 
-        def action(t: int) -> int:
+        def one(t: int, _n: int) -> int:
             return fixed[min(t, len(fixed) - 1)]
+
+    def action(t: int):
+        if agents:
+            return tuple(one(t, int(s.n)) for s in space)
+        return one(t, int(space.n))
+
 
     config = {
         k: v for k, v in base.config.items() if k not in ("observation", "action")
@@ -164,7 +182,7 @@ def main() -> None:
         "reset": {
             "draws": draws.take(),
             **scene_json(base),
-            "obs": nested(obs),
+            "obs": nested(list(obs)) if isinstance(obs, tuple) else nested(obs),
             "info": info_json(info),
         },
         "steps": [],
@@ -175,17 +193,23 @@ def main() -> None:
         obs, reward, terminated, truncated, info = env.step(a)
         doc["steps"].append(
             {
-                "action": a,
+                "action": list(a) if agents else a,
                 "draws": draws.take(),
-                "obs": nested(obs),
-                "reward": float(reward),
-                "terminated": bool(terminated),
+                "obs": nested(list(obs)) if isinstance(obs, tuple) else nested(obs),
+                "reward": [float(r) for r in reward]
+                if isinstance(reward, tuple)
+                else float(reward),
+                "terminated": [bool(x) for x in terminated]
+                if isinstance(terminated, tuple)
+                else bool(terminated),
                 "truncated": bool(truncated),
                 "info": info_json(info),
                 **scene_json(base),
             }
         )
-        t, done = t + 1, terminated or truncated
+        # Under MultiAgentWrapper, the env's own end: a crash, or all arrived.
+        ended = base._is_terminated() if isinstance(terminated, tuple) else terminated
+        t, done = t + 1, ended or truncated
     with open(args.out, "w", encoding="utf-8") as out:
         json.dump(doc, out)
         out.write("\n")

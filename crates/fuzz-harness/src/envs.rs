@@ -397,7 +397,8 @@ fn small_grayscale(byte: u8) -> Value {
 /// A scenario env (the first byte picks the id; flags of the second: 3 frames per step,
 /// a Kinematics observation that sees behind in absolute coordinates, shuffled, or a
 /// small GrayscaleObservation) stepped
-/// with the actions the rest gives, twice: observations in the space (NaN where a road
+/// with the actions the rest gives (on the multi-agent ids each number every agent's,
+/// through `EachAgent`), twice: observations in the space (NaN where a road
 /// object lacks a feature, as highway-env's pandas), finite rewards, an action past the
 /// end refused, and the same trace both times.
 pub fn scenario_step(data: &[u8]) {
@@ -421,12 +422,63 @@ pub fn scenario_step(data: &[u8]) {
     }
     let config = Value::Object(config);
     play_twice_inside(
-        || AnyScenarioEnv::new(id, &config, 0).expect("a scenario's defaults, varied, build"),
+        || {
+            EachAgent::new(
+                AnyScenarioEnv::new(id, &config, 0).expect("a scenario's defaults, varied, build"),
+            )
+        },
         MAX_SCENARIO_STEPS,
         b.rest(),
         |v| v.iter().map(|&x| f64::from(x.to_bits())).collect(),
-        |env, obs| within_or_nan(env.observation_space(), obs),
+        |env, obs| within_or_nan(env.env.observation_space(), obs),
     );
+}
+
+/// A scenario env whose one action is every agent's: a number whose digits in base `n`
+/// (the env's actions) are the agents' actions, the first agent's the lowest; so that the
+/// step target plays the multi-agent ids too.
+#[derive(Debug, Clone)]
+struct EachAgent {
+    env: env_highway::scenarios::any::AnyScenarioEnv,
+    space: rl_core::Discrete,
+}
+
+impl EachAgent {
+    fn new(env: env_highway::scenarios::any::AnyScenarioEnv) -> Self {
+        let n = env.action_count();
+        let space = rl_core::Discrete::new(n.pow(env.agent_count() as u32));
+        EachAgent { env, space }
+    }
+}
+
+impl Env for EachAgent {
+    type Obs = Vec<f32>;
+    type Action = usize;
+    type ObsSpace = rl_core::BoxSpace<Vec<f32>>;
+    type ActSpace = rl_core::Discrete;
+
+    fn observation_space(&self) -> &Self::ObsSpace {
+        self.env.observation_space()
+    }
+    fn action_space(&self) -> &Self::ActSpace {
+        &self.space
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f32> {
+        self.env.reset(seed)
+    }
+    fn step(&mut self, action: usize) -> rl_core::Result<rl_core::Step<Vec<f32>>> {
+        if action >= self.space.n {
+            return Err(rl_core::Error::InvalidAction {
+                action: action.to_string(),
+                space: self.space.to_string(),
+            });
+        }
+        let n = self.env.action_count();
+        let actions: Vec<usize> = (0..self.env.agent_count() as u32)
+            .map(|k| action / n.pow(k) % n)
+            .collect();
+        self.env.step_agents(&actions)
+    }
 }
 
 /// A scenario env (the first byte picks the id) from a JSON config (the rest), built,
@@ -474,7 +526,7 @@ pub fn scenario_config(data: &[u8]) {
     );
     let n = env.action_count();
     for k in 0..4 {
-        let step = env.step(k % n).expect("a legal action");
+        let step = (env.step_agents(&vec![k % n; env.agent_count()])).expect("a legal action");
         assert!(
             within_or_nan(env.observation_space(), &step.obs),
             "obs left the space"

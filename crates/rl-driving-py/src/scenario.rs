@@ -32,7 +32,10 @@ fn info_dict<'py>(py: Python<'py>, info: &ScenarioInfo) -> PyResult<Bound<'py, P
     let d = PyDict::new(py);
     d.set_item(intern!(py, "speed"), info.speed)?;
     d.set_item(intern!(py, "crashed"), info.crashed)?;
-    if let Some(a) = info.action {
+    if !info.agents_actions.is_empty() {
+        let actions = PyTuple::new(py, &info.agents_actions)?;
+        d.set_item(intern!(py, "action"), actions)?;
+    } else if let Some(a) = info.action {
         d.set_item(intern!(py, "action"), a)?;
     }
     let r = PyDict::new(py);
@@ -138,6 +141,41 @@ impl ScenarioCore {
             info,
         )
             .into_pyobject(py)
+    }
+
+    /// One policy step with an action per controlled vehicle (a `MultiAgentAction`).
+    fn step_agents<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: Vec<i64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.env.action_count();
+        let actions = (actions.into_iter())
+            .map(|a| discrete_action(a, n))
+            .collect::<PyResult<Vec<usize>>>()?;
+        let step = py
+            .detach(|| self.env.step_agents(&actions))
+            .map_err(core_error)?;
+        if let Some(problem) = self.env.draw_problem() {
+            return Err(PyValueError::new_err(format!(
+                "the episode left its recording: {problem}"
+            )));
+        }
+        let info = info_dict(py, self.env.info())?;
+        (
+            self.obs(py, &step.obs)?,
+            step.reward,
+            step.terminated,
+            step.truncated,
+            info,
+        )
+            .into_pyobject(py)
+    }
+
+    /// How many actions a step takes: one per controlled vehicle with a
+    /// `MultiAgentAction`, else one.
+    fn agent_count(&self) -> usize {
+        self.env.agent_count()
     }
 
     /// The `info` of the last reset or step.

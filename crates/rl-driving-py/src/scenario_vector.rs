@@ -27,8 +27,9 @@ pub struct ScenarioVecCore {
     actions: Vec<usize>,
 }
 
-/// `(speed, crashed, action, has_action, rewards, success, has_success)`; `rewards` a list
-/// of `(name, values)` in the env's order.
+/// `(speed, crashed, action, has_action, rewards, success, has_success, agents)`;
+/// `rewards` a list of `(name, values)` in the env's order; `agents` a list with, for each
+/// env, `None` or its `(agents_rewards, agents_terminated)` tuples (the intersection's).
 impl InfoArrays for AnyScenarioEnv {
     fn info_arrays<'py>(
         py: Python<'py>,
@@ -65,6 +66,17 @@ impl InfoArrays for AnyScenarioEnv {
             chosen(l, final_infos).is_success == Some(true)
         });
         let has_success = bools(py, lanes, |l| chosen(l, final_infos).is_success.is_some());
+        let agents = PyList::empty(py);
+        for l in lanes {
+            let info = chosen(l, final_infos);
+            if info.agents_rewards.is_empty() {
+                agents.append(py.None())?;
+            } else {
+                let rewards = PyTuple::new(py, &info.agents_rewards)?;
+                let done = PyTuple::new(py, &info.agents_terminated)?;
+                agents.append((rewards, done))?;
+            }
+        }
         (
             speed,
             crashed,
@@ -73,6 +85,7 @@ impl InfoArrays for AnyScenarioEnv {
             rewards,
             success,
             has_success,
+            agents,
         )
             .into_pyobject(py)
     }
@@ -99,6 +112,8 @@ impl ScenarioVecCore {
         };
         let config = parse_json(config_json)?;
         let env = AnyScenarioEnv::new(env_id, &config, 0).map_err(value_error)?;
+        env.require_one_controlled("the native vector env")
+            .map_err(value_error)?;
         let layout = env.observation_layout();
         let vec = VecEnv::new(env, num_envs, options).map_err(vec_error)?;
         Ok(ScenarioVecCore {

@@ -505,6 +505,7 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
             let n = env.action_count();
             let mut driver = match policy {
                 FixedPolicy::Planner(budget) => {
+                    env.require_one_controlled("the planner")?;
                     let budget = budget.unwrap_or(DEFAULT_PLANNER_BUDGET);
                     ScenarioDriver::Planner(Box::new(Planner::new(PlannerConfig::with_budget(
                         budget,

@@ -1,8 +1,8 @@
 //! `reproduce scenarios`: uniform random actions, always IDLE and the planner of
 //! `highway-planner` on each of highway-env's scenarios beyond highway-v0 (merge,
-//! roundabout, exit, two-way, u-turn and the generic ones), over the same fresh episodes:
-//! return, crash rate, success where the env defines one, speed, length and the cost of a
-//! decision. A table highway-env itself has never published.
+//! roundabout, exit, two-way, u-turn, the generic ones and the intersection), over the
+//! same fresh episodes: return, crash rate, success where the env defines one, arrival on
+//! the intersection, speed, length and the cost of a decision. A table highway-env itself has never published.
 //!
 //! [`run`] reads top to bottom: checks, seeds, then per id the three policies (the
 //! planner's episodes split over the cores), the table and the checks.
@@ -76,6 +76,9 @@ pub struct PolicyMetrics {
     /// Share of episodes whose last step's `info["is_success"]` holds, where the env
     /// reports one (exit).
     pub success_rate: Option<f64>,
+    /// Share of episodes in which the ego arrived (a step's `arrived_reward` term set),
+    /// where the env has that term (the intersection).
+    pub arrival_rate: Option<f64>,
     /// Episodes cut at the evaluation's cap of [`SCENARIO_EPISODE_CAP`] steps.
     pub capped: usize,
     /// Milliseconds per decision on one core, the env's own step included.
@@ -128,6 +131,7 @@ pub struct Outcome {
     crashed: bool,
     speed_sum: f64,
     success: Option<bool>,
+    arrived: Option<bool>,
 }
 
 impl Measured for Outcome {
@@ -156,6 +160,9 @@ impl StepObserver<Capped> for Observe {
         record.crashed |= info.crashed;
         record.speed_sum += info.speed;
         record.success = info.is_success;
+        if let Some(&(_, term)) = info.rewards.iter().find(|r| r.0 == "arrived_reward") {
+            record.arrived = Some(record.arrived.unwrap_or(false) || term > 0.0);
+        }
     }
 }
 
@@ -163,11 +170,14 @@ impl StepObserver<Capped> for Observe {
 fn metrics(outcomes: &[Episode<Outcome>], seconds: f64) -> PolicyMetrics {
     let n = outcomes.len().max(1) as f64;
     let successes: Vec<bool> = outcomes.iter().filter_map(|o| o.record.success).collect();
+    let arrivals: Vec<bool> = outcomes.iter().filter_map(|o| o.record.arrived).collect();
     let decisions: usize = outcomes.iter().map(|o| o.length).sum();
     PolicyMetrics {
         eval: Measures::of(outcomes),
         success_rate: (!successes.is_empty())
             .then(|| successes.iter().filter(|&&s| s).count() as f64 / n),
+        arrival_rate: (!arrivals.is_empty())
+            .then(|| arrivals.iter().filter(|&&a| a).count() as f64 / n),
         capped: outcomes
             .iter()
             .filter(|o| o.end == EpisodeEnd::Truncated && o.length >= SCENARIO_EPISODE_CAP)
@@ -274,9 +284,10 @@ pub fn table(m: &ScenariosMetrics) -> String {
         "Each id with its default config, {} fresh episodes per row from seed {} (the same \
          for every policy), capped at {} steps; the planner at a budget of {} env steps per \
          decision. Milliseconds per decision on one core, the env's step included; success \
-         where the env reports it (`info[\"is_success\"]`, exit).\n\n\
-         | id | policy | mean return | crash rate | success rate | mean speed [m/s] | mean length | ms/decision |\n\
-         | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+         where the env reports it (`info[\"is_success\"]`, exit); arrival where it has an \
+         `arrived_reward` term (the intersection).\n\n\
+         | id | policy | mean return | crash rate | success rate | arrival rate | mean speed [m/s] | mean length | ms/decision |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
         m.episodes, m.first_seed, SCENARIO_EPISODE_CAP, m.budget
     );
     for s in &m.scenarios {
@@ -285,10 +296,11 @@ pub fn table(m: &ScenariosMetrics) -> String {
             ("IDLE", &s.idle),
             ("planner", &s.planner),
         ] {
-            let success = p.success_rate.map_or("-".into(), |r| format!("{r:.3}"));
+            let rate = |r: Option<f64>| r.map_or("-".into(), |r| format!("{r:.3}"));
+            let (success, arrival) = (rate(p.success_rate), rate(p.arrival_rate));
             let _ = writeln!(
                 t,
-                "| {} | {name} | {:.2} | {:.3} | {success} | {:.2} | {:.1} | {:.3} |",
+                "| {} | {name} | {:.2} | {:.3} | {success} | {arrival} | {:.2} | {:.1} | {:.3} |",
                 s.id,
                 p.eval.mean_return,
                 p.eval.crash_rate,
@@ -396,12 +408,16 @@ mod tests {
         let args = ScenariosOptions {
             episodes: 2,
             budget: 20,
-            ids: vec!["merge-v0".into(), "exit-v0".into()],
+            ids: vec![
+                "merge-v0".into(),
+                "exit-v0".into(),
+                "intersection-v0".into(),
+            ],
             ..ScenariosOptions::new(dir.clone())
         };
         let summary = run(&args, &Silent).unwrap();
         let m = &summary.metrics;
-        assert_eq!(m.scenarios.len(), 2);
+        assert_eq!(m.scenarios.len(), 3);
         for s in &m.scenarios {
             for p in [&s.random, &s.idle, &s.planner] {
                 assert_eq!(p.eval.episodes, 2, "{}", s.id);
@@ -409,12 +425,17 @@ mod tests {
             }
             assert_eq!(s.planner.decisions_over_budget, Some(0));
             assert!(s.planner.env_steps_per_decision.unwrap() <= 20.0);
-            // Success is exit's alone.
+            // Success is exit's alone, arrival the intersection's.
             assert_eq!(s.random.success_rate.is_some(), s.id == "exit-v0");
+            assert_eq!(
+                s.random.arrival_rate.is_some(),
+                s.id.starts_with("intersection")
+            );
         }
         let table = std::fs::read_to_string(dir.join("table.md")).unwrap();
         assert!(table.contains("| merge-v0 | planner |"), "{table}");
         assert!(table.contains("| exit-v0 | IDLE |"), "{table}");
+        assert!(table.contains("| intersection-v0 | random |"), "{table}");
         // Two episodes are too few for the checks' 300.
         assert!(!summary.passed);
         let _ = std::fs::remove_dir_all(&dir);

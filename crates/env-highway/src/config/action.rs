@@ -1,4 +1,5 @@
-//! The `action` dict: the settings of `DiscreteMetaAction`, the one action type.
+//! The `action` dict: the settings of `DiscreteMetaAction`, the one action type, alone or
+//! as every controlled vehicle's (`MultiAgentAction`).
 
 use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
@@ -21,6 +22,11 @@ pub struct ActionConfig {
     /// `null` in a dict means the default, as in the reference).
     #[serde(deserialize_with = "speeds_or_default")]
     pub target_speeds: Vec<f64>,
+    /// Each controlled vehicle takes an action of its own of these settings
+    /// (`{"type": "MultiAgentAction", "action_config": {...}}`); default false, one action
+    /// for the first controlled vehicle.
+    #[serde(skip)]
+    pub multi_agent: bool,
 }
 
 impl Default for ActionConfig {
@@ -29,6 +35,7 @@ impl Default for ActionConfig {
             longitudinal: true,
             lateral: true,
             target_speeds: crate::vehicle::DEFAULT_TARGET_SPEEDS.to_vec(),
+            multi_agent: false,
         }
     }
 }
@@ -36,7 +43,27 @@ impl Default for ActionConfig {
 impl ActionConfig {
     /// Reads an `action` dict: its `type`, then that type's keys.
     pub(crate) fn from_value(value: &Value) -> Result<Self> {
-        let (_, keys) = read::split_tag("action", value, &["DiscreteMetaAction"])?;
+        let kinds = ["DiscreteMetaAction", "MultiAgentAction"];
+        let (kind, mut keys) = read::split_tag("action", value, &kinds)?;
+        if kind == "MultiAgentAction" {
+            let inner = keys.remove("action_config").ok_or_else(|| {
+                crate::Error::config(
+                    "action.action_config",
+                    "is missing: each agent's action dict",
+                )
+            })?;
+            if let Some(key) = keys.keys().next() {
+                return Err(crate::Error::config(
+                    format!("action.{key}"),
+                    "unknown key; allowed: action_config",
+                ));
+            }
+            let (_, keys) = read::split_tag("action.action_config", &inner, &kinds[..1])?;
+            let mut config: ActionConfig =
+                read::parse("action.action_config", &Value::Object(keys))?;
+            config.multi_agent = true;
+            return Ok(config);
+        }
         read::parse("action", &Value::Object(keys))
     }
 }
@@ -58,13 +85,22 @@ pub(super) mod tagged {
     #[serde(tag = "type")]
     enum Tagged<'a> {
         DiscreteMetaAction(&'a ActionConfig),
+        MultiAgentAction { action_config: Box<Tagged<'a>> },
     }
 
     pub(in crate::config) fn serialize<S: Serializer>(
         action: &ActionConfig,
         s: S,
     ) -> Result<S::Ok, S::Error> {
-        Tagged::DiscreteMetaAction(action).serialize(s)
+        let one = Tagged::DiscreteMetaAction(action);
+        if action.multi_agent {
+            Tagged::MultiAgentAction {
+                action_config: Box::new(one),
+            }
+            .serialize(s)
+        } else {
+            one.serialize(s)
+        }
     }
 
     /// Reads the tagged dict; an error's message names the nested key.

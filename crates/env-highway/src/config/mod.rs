@@ -20,7 +20,8 @@ use serde_json::Value;
 pub use action::ActionConfig;
 pub use observation::{
     Feature, FeatureRanges, GrayscaleConfig, KinematicsConfig, LANE_PERCEPTION_DISTANCE,
-    ObservationConfig, OccupancyGridConfig, TimeToCollisionConfig, TupleConfig, VehicleOrder,
+    MultiAgentConfig, ObservationConfig, OccupancyGridConfig, TimeToCollisionConfig, TupleConfig,
+    VehicleOrder,
 };
 pub use scenario::{CommonKeys, ScenarioConfig, ScenarioKeys};
 pub(crate) use validate::ensure;

@@ -308,6 +308,15 @@ pub struct TupleConfig {
     pub observation_configs: Vec<ObservationConfig>,
 }
 
+/// `observation = {"type": "MultiAgentObservation", "observation_config": {...}}`
+/// (`MultiAgentObservation`): the same observation from each controlled vehicle, in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultiAgentConfig {
+    /// Each controlled vehicle's observation (not itself one of every vehicle's).
+    pub observation_config: Box<ObservationConfig>,
+}
+
 /// The observation type and its settings: the `observation` dict, tagged by its `type`
 /// (`"Kinematics"`, `"OccupancyGrid"`, `"TimeToCollision"`, `"ExitObservation"`,
 /// `"GrayscaleObservation"` or `"TupleObservation"`), its missing keys taking that type's
@@ -328,6 +337,8 @@ pub enum ObservationConfig {
     GrayscaleObservation(GrayscaleConfig),
     /// Several observations of the same state.
     TupleObservation(TupleConfig),
+    /// One observation per controlled vehicle, each from that vehicle.
+    MultiAgentObservation(MultiAgentConfig),
 }
 
 impl Default for ObservationConfig {
@@ -337,6 +348,25 @@ impl Default for ObservationConfig {
 }
 
 impl ObservationConfig {
+    /// Each vehicle's observation of a MultiAgentObservation; `None` for the others.
+    pub fn per_agent(&self) -> Option<&ObservationConfig> {
+        match self {
+            ObservationConfig::MultiAgentObservation(m) => Some(&m.observation_config),
+            _ => None,
+        }
+    }
+
+    /// This observation for `agents` controlled vehicles: a MultiAgentObservation as the
+    /// tuple of each vehicle's, the others as they are.
+    pub fn for_agents(&self, agents: usize) -> ObservationConfig {
+        match self.per_agent() {
+            Some(one) => ObservationConfig::TupleObservation(TupleConfig {
+                observation_configs: vec![one.clone(); agents],
+            }),
+            None => self.clone(),
+        }
+    }
+
     /// The observations this one is made of, depth first: a tuple's parts' (their parts'
     /// for a tuple among them), else itself. Observing is observing each in turn, and
     /// the values are theirs one after the other.
@@ -353,6 +383,8 @@ impl ObservationConfig {
                     part.push_leaves(out);
                 }
             }
+            // One vehicle's leaves: how many vehicles observe is the env's.
+            ObservationConfig::MultiAgentObservation(m) => m.observation_config.push_leaves(out),
             leaf => out.push(leaf),
         }
     }
@@ -371,8 +403,22 @@ impl ObservationConfig {
             "ExitObservation",
             "GrayscaleObservation",
             "TupleObservation",
+            "MultiAgentObservation",
         ];
         let (kind, mut keys) = read::split_tag("observation", value, &kinds)?;
+        if kind == "MultiAgentObservation" {
+            let config: MultiAgentConfig = read::parse("observation", &Value::Object(keys))?;
+            if matches!(
+                *config.observation_config,
+                ObservationConfig::MultiAgentObservation(_)
+            ) {
+                return Err(Error::config(
+                    "observation.observation_config.type",
+                    "each vehicle's observation cannot itself be a MultiAgentObservation",
+                ));
+            }
+            return Ok(Self::MultiAgentObservation(config));
+        }
         if kind == "Kinematics" {
             return read::parse("observation", &Value::Object(keys)).map(Self::Kinematics);
         }

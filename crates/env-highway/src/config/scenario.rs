@@ -93,6 +93,12 @@ pub trait ScenarioKeys:
 {
     /// Checks the values, once read.
     fn validate(&self) -> Result<()>;
+    /// How many vehicles the agents control, for the scenarios with a
+    /// `controlled_vehicles` key (the others control one and take no
+    /// MultiAgentObservation or MultiAgentAction).
+    fn controlled_vehicles(&self) -> Option<usize> {
+        None
+    }
     /// Checks the values against the common keys (frequencies), once both are read.
     fn validate_with(&self, _common: &CommonKeys) -> Result<()> {
         Ok(())
@@ -200,7 +206,21 @@ impl<K: ScenarioKeys> ScenarioConfig<K> {
              `GrayscaleObservation` or a `TupleObservation` of those so far",
         )?;
         validate::validate_observation(&self.observation, self.common.policy_frequency)?;
-        validate::validate_observation_size(&self.observation, self.common.policy_frequency)?;
+        let multi = self.observation.per_agent().is_some() || self.action.multi_agent;
+        let agents = match self.keys.controlled_vehicles() {
+            Some(n) => n,
+            None => {
+                let only = "is one vehicle's in this scenario: MultiAgentObservation and \
+                            MultiAgentAction are the intersection's";
+                ensure(!multi, "observation.type", only)?;
+                1
+            }
+        };
+        // Every vehicle's observations together.
+        validate::validate_observation_size(
+            &self.observation.for_agents(agents),
+            self.common.policy_frequency,
+        )?;
         validate::validate_action(&self.action)?;
         self.keys.validate()?;
         self.keys.validate_with(&self.common)?;

@@ -48,6 +48,14 @@ impl HighwayConfig {
             "controlled_vehicles",
             only_one,
         )?;
+        let multi = "is one vehicle's on highway-v0 so far: MultiAgentObservation and \
+                     MultiAgentAction are the intersection's";
+        ensure(
+            self.observation.per_agent().is_none(),
+            "observation.type",
+            multi,
+        )?;
+        ensure(!self.action.multi_agent, "action.type", multi)?;
         ensure(
             self.initial_lane_id.is_none_or(|id| id < self.lanes_count),
             "initial_lane_id",
@@ -296,6 +304,9 @@ pub(crate) fn validate_observation_size(
     policy_frequency: u32,
 ) -> Result<()> {
     match observation {
+        ObservationConfig::MultiAgentObservation(m) => {
+            validate_observation_size(&m.observation_config, policy_frequency)
+        }
         ObservationConfig::TupleObservation(t) => {
             for part in &t.observation_configs {
                 validate_observation_size(part, policy_frequency)?;
@@ -392,6 +403,10 @@ fn observation_values(observation: &ObservationConfig, policy_frequency: u32) ->
             .iter()
             .map(|part| observation_values(part, policy_frequency))
             .sum(),
+        // One vehicle's; the env checks the tuple of all of them.
+        ObservationConfig::MultiAgentObservation(m) => {
+            observation_values(&m.observation_config, policy_frequency)
+        }
     }
 }
 
@@ -463,6 +478,9 @@ pub(crate) fn validate_observation(
         })
     };
     match observation {
+        ObservationConfig::MultiAgentObservation(m) => {
+            validate_observation(&m.observation_config, policy_frequency)
+        }
         ObservationConfig::TupleObservation(t) => {
             ensure(
                 !t.observation_configs.is_empty(),

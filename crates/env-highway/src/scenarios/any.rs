@@ -35,6 +35,9 @@ pub const IDS: &[&str] = &[
     "u-turn-v1",
     "intersection-v0",
     "intersection-v2",
+    "intersection-multi-agent-v0",
+    "intersection-multi-agent-v1",
+    "intersection-multi-agent-v2",
 ];
 
 /// A scenario env of any id.
@@ -54,7 +57,8 @@ pub enum AnyScenarioEnv {
     TwoWay(ScenarioEnv<TwoWay>),
     /// u-turn-v0, u-turn-v1.
     UTurn(ScenarioEnv<UTurn>),
-    /// intersection-v0, intersection-v2 (boxed: it keeps a second generator).
+    /// intersection-v0, intersection-v2 and the multi-agent ids (boxed: it keeps a
+    /// second generator).
     Intersection(Box<IntersectionEnv>),
 }
 
@@ -252,6 +256,26 @@ impl AnyScenarioEnv {
     pub fn step(&mut self, action: usize) -> rl_core::Result<Step<Vec<f32>>> {
         each!(self, e => e.step(action))
     }
+    /// How many actions a step takes: one per controlled vehicle with a
+    /// `MultiAgentAction` (the intersection's), else one.
+    pub fn agent_count(&self) -> usize {
+        match self {
+            AnyScenarioEnv::Intersection(e) => e.agent_count(),
+            _ => 1,
+        }
+    }
+    /// One policy step with an action per agent ([`AnyScenarioEnv::agent_count`] of
+    /// them); one action is [`AnyScenarioEnv::step`]'s.
+    pub fn step_agents(&mut self, actions: &[usize]) -> rl_core::Result<Step<Vec<f32>>> {
+        match (self, actions) {
+            (AnyScenarioEnv::Intersection(e), _) if e.multi_agent() => e.step_agents(actions),
+            (env, &[action]) => env.step(action),
+            (env, _) => Err(rl_core::Error::InvalidAction {
+                action: format!("{actions:?}"),
+                space: env.action_space().to_string(),
+            }),
+        }
+    }
     /// One policy step, calling `each_frame` after every simulation frame
     /// ([`ScenarioEnv::step_with_frames`]).
     pub fn step_with_frames(
@@ -299,6 +323,25 @@ impl AnyScenarioEnv {
             AnyScenarioEnv::Intersection(e) => e.controlled().to_vec(),
             other => vec![other.ego_index()],
         }
+    }
+    /// An error naming `what` when the configuration controls several vehicles: what
+    /// plays one vehicle (a planner, a single-agent learner, the vector env) would play
+    /// the first and leave the others to keep their speeds, unseen.
+    pub fn require_one_controlled(&self, what: &str) -> Result<()> {
+        let n = match self {
+            AnyScenarioEnv::Intersection(e) => e.config().keys.controlled_vehicles,
+            _ => 1,
+        };
+        if n == 1 {
+            return Ok(());
+        }
+        Err(Error::config(
+            "controlled_vehicles",
+            format!(
+                "{what} plays one controlled vehicle and this config controls {n}: the others \
+                 would be left to keep their speeds; use controlled_vehicles 1"
+            ),
+        ))
     }
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {
@@ -393,7 +436,8 @@ mod tests {
                 obs.len(),
                 env.observation_space().shape().iter().product::<usize>()
             );
-            env.step(1).unwrap();
+            // One action per agent: one, or each controlled vehicle's.
+            env.step_agents(&vec![1; env.agent_count()]).unwrap();
         }
         let e = AnyScenarioEnv::new("parking-v0", &serde_json::json!({}), 0)
             .unwrap_err()

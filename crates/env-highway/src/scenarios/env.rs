@@ -35,6 +35,9 @@ pub struct ScenarioInfo {
     /// Whether the task is done (`info["is_success"]` of the scenarios that say, after a
     /// step).
     pub is_success: Option<bool>,
+    /// Each controlled vehicle's action of the step with a `MultiAgentAction`
+    /// (`info["action"]`, a tuple there; empty otherwise).
+    pub agents_actions: Vec<usize>,
     /// Each controlled vehicle's reward (`info["agents_rewards"]` of the intersection;
     /// empty for the scenarios without).
     pub agents_rewards: Vec<f64>,
@@ -413,6 +416,10 @@ pub(super) fn part_space<K: ScenarioKeys>(
                 .iter()
                 .map(|part| part_space(config, part)),
         ),
+        ObservationConfig::MultiAgentObservation(_) => {
+            let agents = config.keys.controlled_vehicles().unwrap_or(1);
+            part_space(config, &observation.for_agents(agents))
+        }
         ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             BoxSpace::uniform(
                 f32::NEG_INFINITY,
@@ -517,6 +524,9 @@ impl Part<'_> {
             }
             ObservationConfig::TupleObservation(_) => {
                 unreachable!("`leaves` gives a tuple's parts, never a tuple")
+            }
+            ObservationConfig::MultiAgentObservation(_) => {
+                unreachable!("`leaves` gives a vehicle's parts, never theirs together")
             }
         }
     }

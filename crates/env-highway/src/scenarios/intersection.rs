@@ -13,8 +13,8 @@ use crate::behavior::{DELTA_RANGE, acceleration, desired_gap};
 use crate::config::ensure;
 use crate::config::scenario::finite;
 use crate::config::{
-    ActionConfig, CommonKeys, Feature, KinematicsConfig, ObservationConfig, ScenarioConfig,
-    ScenarioKeys,
+    ActionConfig, CommonKeys, Feature, KinematicsConfig, MultiAgentConfig, ObservationConfig,
+    ScenarioConfig, ScenarioKeys,
 };
 use crate::draws::Draws;
 use crate::error::Error;
@@ -368,6 +368,10 @@ impl ScenarioKeys for IntersectionKeys {
         self.worst_case_vehicles(common.policy_frequency) as usize
     }
 
+    fn controlled_vehicles(&self) -> Option<usize> {
+        Some(self.controlled_vehicles)
+    }
+
     /// Refuses keys whose episodes could grow beyond [`MAX_VEHICLES`] vehicles.
     fn validate_with(&self, common: &CommonKeys) -> crate::Result<()> {
         let worst = self.worst_case_vehicles(common.policy_frequency);
@@ -386,28 +390,71 @@ impl ScenarioKeys for IntersectionKeys {
     }
 }
 
-/// The intersection ids of one controlled vehicle: `intersection-v0` and
-/// `intersection-v2`, which searches connected lanes for neighbours.
+/// The intersection ids: `intersection-v0`, `intersection-v2` (which searches connected
+/// lanes for neighbours), and the multi-agent ones, whose two controlled vehicles each
+/// take an action and observe (`-v1` and `-v2` are the same env as `-v0` and its
+/// connected-lane twin; highway-env wraps them so that `step` returns each one's reward
+/// and end).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Intersection {
     /// `intersection-v0`.
     V0,
     /// `intersection-v2` (`ConnectedLaneIntersectionEnv`).
     V2,
+    /// `intersection-multi-agent-v0` (`MultiAgentIntersectionEnv`).
+    MultiAgentV0,
+    /// `intersection-multi-agent-v1` (`MultiAgentIntersectionEnv` in `MultiAgentWrapper`).
+    MultiAgentV1,
+    /// `intersection-multi-agent-v2` (`ConnectedLaneMultiAgentIntersectionEnv` in
+    /// `MultiAgentWrapper`).
+    MultiAgentV2,
 }
 
 impl Intersection {
+    /// Every intersection id's.
+    pub const ALL: [Intersection; 5] = [
+        Intersection::V0,
+        Intersection::V2,
+        Intersection::MultiAgentV0,
+        Intersection::MultiAgentV1,
+        Intersection::MultiAgentV2,
+    ];
+
     /// The env id.
     pub fn id(&self) -> &'static str {
         match self {
             Intersection::V0 => "intersection-v0",
             Intersection::V2 => "intersection-v2",
+            Intersection::MultiAgentV0 => "intersection-multi-agent-v0",
+            Intersection::MultiAgentV1 => "intersection-multi-agent-v1",
+            Intersection::MultiAgentV2 => "intersection-multi-agent-v2",
         }
+    }
+
+    /// The intersection of an id.
+    pub fn of_id(id: &str) -> Option<Intersection> {
+        Self::ALL.into_iter().find(|i| i.id() == id)
+    }
+
+    /// Whether its default config controls several vehicles, each with its action and
+    /// observation.
+    pub fn is_multi_agent(&self) -> bool {
+        matches!(
+            self,
+            Intersection::MultiAgentV0 | Intersection::MultiAgentV1 | Intersection::MultiAgentV2
+        )
+    }
+
+    /// Whether it searches connected lanes for neighbours.
+    fn connected_lanes(&self) -> bool {
+        matches!(self, Intersection::V2 | Intersection::MultiAgentV2)
     }
 
     /// The id's default configuration: the base env's keys with the intersection's
     /// observation (15 vehicles' absolute Kinematics with headings, ranges of 100 m and
-    /// 20 m/s), speed-only actions (0, 4.5, 9 m/s), and a 600 x 600 view.
+    /// 20 m/s), speed-only actions (0, 4.5, 9 m/s), and a 600 x 600 view; the multi-agent
+    /// ids wrap the observation and the action in MultiAgentObservation and
+    /// MultiAgentAction and control two vehicles.
     pub fn default_config(&self) -> ScenarioConfig<IntersectionKeys> {
         let defaults = ScenarioConfig::<IntersectionKeys>::default();
         let features = vec![
@@ -419,35 +466,47 @@ impl Intersection {
             Feature::CosH,
             Feature::SinH,
         ];
+        let kinematics = ObservationConfig::Kinematics(KinematicsConfig {
+            vehicles_count: 15,
+            features,
+            features_range: Some(vec![
+                (Feature::X, [-100.0, 100.0]),
+                (Feature::Y, [-100.0, 100.0]),
+                (Feature::Vx, [-20.0, 20.0]),
+                (Feature::Vy, [-20.0, 20.0]),
+            ]),
+            absolute: true,
+            observe_intentions: false,
+            flatten: Some(false),
+            ..KinematicsConfig::default()
+        });
+        let multi = self.is_multi_agent();
         ScenarioConfig {
-            observation: ObservationConfig::Kinematics(KinematicsConfig {
-                vehicles_count: 15,
-                features,
-                features_range: Some(vec![
-                    (Feature::X, [-100.0, 100.0]),
-                    (Feature::Y, [-100.0, 100.0]),
-                    (Feature::Vx, [-20.0, 20.0]),
-                    (Feature::Vy, [-20.0, 20.0]),
-                ]),
-                absolute: true,
-                observe_intentions: false,
-                flatten: Some(false),
-                ..KinematicsConfig::default()
-            }),
+            observation: if multi {
+                ObservationConfig::MultiAgentObservation(MultiAgentConfig {
+                    observation_config: Box::new(kinematics),
+                })
+            } else {
+                kinematics
+            },
             action: ActionConfig {
                 longitudinal: true,
                 lateral: false,
                 target_speeds: vec![0.0, 4.5, 9.0],
+                multi_agent: multi,
             },
             common: CommonKeys {
                 screen_width: 600,
                 screen_height: 600,
                 centering_position: [0.5, 0.6],
                 scaling: 5.5 * 1.3,
-                neighbour_vehicles_connected_lanes: *self == Intersection::V2,
+                neighbour_vehicles_connected_lanes: self.connected_lanes(),
                 ..defaults.common
             },
-            keys: defaults.keys,
+            keys: IntersectionKeys {
+                controlled_vehicles: if multi { 2 } else { 1 },
+                ..defaults.keys
+            },
         }
     }
 }

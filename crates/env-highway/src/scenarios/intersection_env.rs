@@ -1,7 +1,8 @@
 //! The intersection's env (`IntersectionEnv` on `AbstractEnv`): the frame loop on the
-//! regulated road, the speed-only DiscreteMetaAction of the first controlled vehicle, its
-//! observation, the rewards averaged over the controlled vehicles, and after every step
-//! the traffic that leaves and the vehicle that may enter.
+//! regulated road, the speed-only DiscreteMetaAction of the first controlled vehicle (or
+//! of each, `MultiAgentAction`), its observation (or each one's, `MultiAgentObservation`),
+//! the rewards averaged over the controlled vehicles, and after every step the traffic
+//! that leaves and the vehicle that may enter.
 //!
 //! Its draws come from a [`Source`]: the env's ChaCha8 generator, or a recording of the
 //! reference's draws that a replay hands back in order ([`IntersectionEnv::replaying`]).
@@ -9,7 +10,7 @@
 use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
 use serde_json::Value;
 
-use crate::config::{Feature, ScenarioConfig};
+use crate::config::{Feature, ObservationConfig, ScenarioConfig};
 use crate::draws::{Source, Tape};
 use crate::env::action_table;
 use crate::error::Result;
@@ -24,6 +25,14 @@ use super::intersection::{
     Intersection, IntersectionKeys, Spawn, agent_reward, agent_rewards, agent_terminal,
     clear_vehicles, make_vehicles, mean_rewards, spawn_vehicle, terminated,
 };
+
+/// The observation of `config` as observed: a MultiAgentObservation as the tuple of
+/// each controlled vehicle's.
+fn observed(config: &ScenarioConfig<IntersectionKeys>) -> ObservationConfig {
+    config
+        .observation
+        .for_agents(config.keys.controlled_vehicles)
+}
 
 /// An intersection env.
 #[derive(Debug, Clone)]
@@ -42,6 +51,9 @@ pub struct IntersectionEnv {
     steps: u64,
     policy_steps: u64,
     ranges: Vec<Vec<(Feature, [f64; 2])>>,
+    /// The observation as observed: a MultiAgentObservation as the tuple of each
+    /// controlled vehicle's.
+    observed: ObservationConfig,
     actions: Vec<MetaAction>,
     action_space: Discrete,
     observation_space: BoxSpace<Vec<f32>>,
@@ -79,9 +91,11 @@ impl IntersectionEnv {
         Regulation::new(config.common.simulation_frequency)?;
         let (world, regulation, controlled) = make_vehicles(&config, &mut draws);
         let actions = action_table(&config.action);
+        let observed = observed(&config);
         let mut env = IntersectionEnv {
             scenario,
-            observation_space: part_space(&config, &config.observation),
+            observation_space: part_space(&config, &observed),
+            observed,
             action_space: Discrete::new(actions.len()),
             actions,
             config,
@@ -107,11 +121,12 @@ impl IntersectionEnv {
     pub fn configure(&mut self, value: &Value) -> Result<()> {
         let config = self.config.clone().updated(value)?;
         Regulation::new(config.common.simulation_frequency)?;
-        self.observation_space = part_space(&config, &config.observation);
+        self.observed = observed(&config);
+        self.observation_space = part_space(&config, &self.observed);
         self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
         self.config = config;
-        self.frames = FrameStack::for_parts(&self.config.observation);
+        self.frames = FrameStack::for_parts(&self.observed);
         Ok(())
     }
 
@@ -119,8 +134,15 @@ impl IntersectionEnv {
         self.time = 0.0;
         self.steps = 0;
         self.policy_steps = 0;
-        self.ranges = kinematics_ranges(&self.config.observation, &self.world, self.ego_index());
-        self.frames = FrameStack::for_parts(&self.config.observation);
+        let leaves = self.observed.leaves().len();
+        self.ranges = (0..leaves)
+            .map(|k| {
+                let observer = self.observer(k);
+                let leaf = self.observed.leaves()[k].clone();
+                kinematics_ranges(&leaf, &self.world, observer).remove(0)
+            })
+            .collect();
+        self.frames = FrameStack::for_parts(&self.observed);
         self.info = self.make_info(None);
     }
 
@@ -194,11 +216,34 @@ impl IntersectionEnv {
     pub fn get_available_actions(&self) -> Vec<usize> {
         available_actions(&self.actions, &self.world, self.ego_index())
     }
-    /// How an observation splits into its parts' arrays.
+    /// How an observation splits into its parts' arrays (a MultiAgentObservation into
+    /// each controlled vehicle's).
     pub fn observation_layout(&self) -> observation::Layout {
-        observation::Layout::of(&self.config.observation, &|part| {
-            part_space(&self.config, part)
-        })
+        observation::Layout::of(&self.observed, &|part| part_space(&self.config, part))
+    }
+
+    /// The controlled vehicle that observes leaf `k` of the observation: with a
+    /// MultiAgentObservation the one whose part it is, else the first.
+    fn observer(&self, k: usize) -> usize {
+        match self.config.observation.per_agent() {
+            Some(one) => self.controlled[k / one.leaves().len()],
+            None => self.controlled[0],
+        }
+    }
+
+    /// Whether each controlled vehicle takes its own action (`MultiAgentAction`).
+    pub fn multi_agent(&self) -> bool {
+        self.config.action.multi_agent
+    }
+
+    /// How many actions a step takes: one per controlled vehicle with a
+    /// `MultiAgentAction`, else one.
+    pub fn agent_count(&self) -> usize {
+        if self.multi_agent() {
+            self.controlled.len()
+        } else {
+            1
+        }
     }
 
     /// Policy steps until the time limit, at most `cap` ahead (`None` beyond).
@@ -214,26 +259,23 @@ impl IntersectionEnv {
         None
     }
 
-    /// The observation of the current state, the first controlled vehicle's.
+    /// The observation of the current state: the first controlled vehicle's, or with a
+    /// MultiAgentObservation each one's after the other.
     pub fn observe(&mut self) -> Vec<f32> {
-        let ego = self.ego_index();
+        let observers: Vec<usize> = (0..self.ranges.len()).map(|k| self.observer(k)).collect();
         let rng = match self.draws.generator() {
             Some(rng) => rng,
             None => &mut self.spare,
         };
-        observation::observe_parts(
-            &self.config.observation,
-            &mut self.frames,
-            |k, leaf, stack| {
-                let part = Part {
-                    world: &self.world,
-                    ego,
-                    common: &self.config.common,
-                    ranges: &self.ranges[k],
-                };
-                part.observe(leaf, rng, stack)
-            },
-        )
+        observation::observe_parts(&self.observed, &mut self.frames, |k, leaf, stack| {
+            let part = Part {
+                world: &self.world,
+                ego: observers[k],
+                common: &self.config.common,
+                ranges: &self.ranges[k],
+            };
+            part.observe(leaf, rng, stack)
+        })
     }
 
     /// The current picture, as highway-env's `render()` in `rgb_array` mode.
@@ -258,19 +300,22 @@ impl IntersectionEnv {
             agents_terminated: (self.controlled.iter())
                 .map(|&i| agent_terminal(&self.world, i))
                 .collect(),
+            agents_actions: Vec::new(),
         }
     }
 
     /// One policy step of `simulation_frequency / policy_frequency` frames on the
     /// regulated road, the action applied to the first controlled vehicle on the first.
-    fn simulate(&mut self, action: MetaAction, each_frame: &mut impl FnMut(&World, usize)) {
+    fn simulate(&mut self, actions: &[MetaAction], each_frame: &mut impl FnMut(&World, usize)) {
         let frames = u64::from(self.config.common.frames_per_action());
         let dt = 1.0 / f64::from(self.config.common.simulation_frequency);
         let ego = self.ego_index();
         for _ in 0..frames {
             if self.steps.is_multiple_of(frames) {
                 let network = &self.world.network;
-                self.world.vehicles[ego].apply_meta_action(network, action);
+                for (&i, &action) in self.controlled.iter().zip(actions) {
+                    self.world.vehicles[i].apply_meta_action(network, action);
+                }
             }
             self.world.act();
             self.regulation.frame(&mut self.world);
@@ -285,19 +330,58 @@ impl IntersectionEnv {
     pub fn step_with_frames(
         &mut self,
         action: usize,
+        each_frame: impl FnMut(&World, usize),
+    ) -> rl_core::Result<Step<Vec<f32>>> {
+        if self.multi_agent() {
+            return Err(rl_core::Error::InvalidAction {
+                action: action.to_string(),
+                space: self.action_space_label(),
+            });
+        }
+        self.step_agents_with_frames(&[action], each_frame)
+    }
+
+    /// One policy step with an action for each controlled vehicle (`MultiAgentAction`),
+    /// in their order.
+    pub fn step_agents(&mut self, actions: &[usize]) -> rl_core::Result<Step<Vec<f32>>> {
+        self.step_agents_with_frames(actions, |_, _| {})
+    }
+
+    /// The action space as highway-env prints it: `Discrete(3)`, or with a
+    /// `MultiAgentAction` `Tuple(Discrete(3), Discrete(3))`.
+    pub fn action_space_label(&self) -> String {
+        if self.multi_agent() {
+            let one = self.action_space.to_string();
+            format!("Tuple({})", vec![one; self.controlled.len()].join(", "))
+        } else {
+            self.action_space.to_string()
+        }
+    }
+
+    fn step_agents_with_frames(
+        &mut self,
+        actions: &[usize],
         mut each_frame: impl FnMut(&World, usize),
     ) -> rl_core::Result<Step<Vec<f32>>> {
-        let meta = self
-            .meta_action(action)
-            .ok_or_else(|| rl_core::Error::InvalidAction {
-                action: action.to_string(),
-                space: self.action_space.to_string(),
-            })?;
+        let bad = || rl_core::Error::InvalidAction {
+            action: format!("{actions:?}"),
+            space: self.action_space_label(),
+        };
+        if actions.len() != self.agent_count() {
+            return Err(bad());
+        }
+        let metas = (actions.iter())
+            .map(|&a| self.meta_action(a))
+            .collect::<Option<Vec<MetaAction>>>()
+            .ok_or_else(bad)?;
         self.time += 1.0 / f64::from(self.config.common.policy_frequency);
         self.policy_steps += 1;
-        self.simulate(meta, &mut each_frame);
+        self.simulate(&metas, &mut each_frame);
         let obs = self.observe();
-        self.info = self.make_info(Some(action));
+        self.info = self.make_info(Some(actions[0]));
+        if self.multi_agent() {
+            self.info.agents_actions = actions.to_vec();
+        }
         let n = self.info.agents_rewards.len() as f64;
         let reward = self.info.agents_rewards.iter().sum::<f64>() / n;
         let terminated = terminated(&self.config, &self.world, &self.controlled);

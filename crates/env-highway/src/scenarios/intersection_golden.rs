@@ -4,7 +4,6 @@
 //! ones included, with its route, IDM exponent and yielding) and every observation,
 //! reward, flag and `info` compared with the reference's.
 
-use rl_core::Env;
 use rl_core::golden::Comparer;
 use serde_json::{Value, json};
 
@@ -21,15 +20,17 @@ use super::intersection::Intersection;
 use super::intersection_env::IntersectionEnv;
 
 /// The intersection ids a recording may be of.
-pub const IDS: &[&str] = &["intersection-v0", "intersection-v2"];
+pub const IDS: &[&str] = &[
+    "intersection-v0",
+    "intersection-v2",
+    "intersection-multi-agent-v0",
+    "intersection-multi-agent-v1",
+    "intersection-multi-agent-v2",
+];
 
 /// The intersection of an id.
 pub fn scenario_of(id: &str) -> Option<Intersection> {
-    match id {
-        "intersection-v0" => Some(Intersection::V0),
-        "intersection-v2" => Some(Intersection::V2),
-        _ => None,
-    }
+    Intersection::of_id(id)
 }
 
 /// Whether a document is an intersection recording: `kind` "intersection", a known
@@ -234,27 +235,56 @@ pub fn replay(doc: &Value) -> Result<Replay> {
     let mut emitted = doc.clone();
     for (t, s) in steps.iter().enumerate() {
         let at = format!("step {t}");
-        let action = get(s, "action", &at)?
-            .as_u64()
-            .ok_or_else(|| Error::Golden(format!("{at}: `action` must be an integer")))?
-            as usize;
-        let step = env.step(action).map_err(Error::Core)?;
+        let integer = |v: &Value| {
+            v.as_u64()
+                .map(|a| a as usize)
+                .ok_or_else(|| Error::Golden(format!("{at}: an action is an integer")))
+        };
+        // One action, or one per controlled vehicle (a MultiAgentAction).
+        let actions: Vec<usize> = match get(s, "action", &at)? {
+            Value::Array(list) => list.iter().map(integer).collect::<Result<_>>()?,
+            one => vec![integer(one)?],
+        };
+        let step = env.step_agents(&actions).map_err(Error::Core)?;
         left -= step_draws(t);
         check_draws(&mut cmp, &at, &env, left);
         compare_obs(&mut cmp, &at, get(s, "obs", &at)?, &step.obs)?;
-        float(
+        let info = env.info().clone();
+        // Under highway-env's MultiAgentWrapper the reward and `terminated` are each
+        // vehicle's (`info`'s tuples).
+        match get(s, "reward", &at)? {
+            Value::Array(rewards) => {
+                exact(
+                    &mut cmp,
+                    &at,
+                    || "reward count".into(),
+                    &json!(rewards.len()),
+                    json!(info.agents_rewards.len()),
+                );
+                for (k, (e, &got)) in rewards.iter().zip(&info.agents_rewards).enumerate() {
+                    float(&mut cmp, &at, || format!("reward[{k}]"), e, got)?;
+                }
+            }
+            one => float(&mut cmp, &at, || "reward".into(), one, step.reward)?,
+        }
+        let terminated = match get(s, "terminated", &at)? {
+            Value::Array(_) => json!(info.agents_terminated),
+            _ => json!(step.terminated),
+        };
+        exact(
             &mut cmp,
             &at,
-            || "reward".into(),
-            get(s, "reward", &at)?,
-            step.reward,
-        )?;
-        for (key, got) in [
-            ("terminated", step.terminated),
-            ("truncated", step.truncated),
-        ] {
-            exact(&mut cmp, &at, || key.into(), get(s, key, &at)?, json!(got));
-        }
+            || "terminated".into(),
+            get(s, "terminated", &at)?,
+            terminated,
+        );
+        exact(
+            &mut cmp,
+            &at,
+            || "truncated".into(),
+            get(s, "truncated", &at)?,
+            json!(step.truncated),
+        );
         compare_info(&mut cmp, &at, get(s, "info", &at)?, env.info())?;
         compare_scene(&mut cmp, &at, s, &env)?;
         let out = &mut emitted["steps"][t];

@@ -368,6 +368,27 @@ fn evaluate_plays_every_scenario_id_with_the_planner_too_and_refuses_what_it_can
     assert_eq!(summary["policy"], "planner:20");
     let per_decision = summary["planner_env_steps_per_decision"].as_f64().unwrap();
     assert!(0.0 < per_decision && per_decision <= 20.0, "{per_decision}");
+    // The planner plays one vehicle: a config that controls two is refused.
+    let two = dir.join("two-controlled.json");
+    std::fs::write(&two, r#"{"controlled_vehicles": 2}"#).unwrap();
+    let planner_of_two = refusal(
+        &runner()
+            .args([
+                "evaluate",
+                "--env",
+                "intersection-v0",
+                "--policy",
+                "planner:20",
+                "--config",
+            ])
+            .arg(&two)
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        planner_of_two.contains("the planner") && planner_of_two.contains("controlled_vehicles"),
+        "{planner_of_two}"
+    );
     let bad = refusal(
         &runner()
             .args([
@@ -414,11 +435,12 @@ fn env_highway_ids() -> Vec<String> {
         "exit-v0",
         "two-way-v0",
         "u-turn-v1",
+        "intersection-v2",
     ]
     .iter()
     .filter(|id| text.contains(*id))
     .map(|id| id.to_string())
     .collect();
-    assert_eq!(ids.len(), 5, "{text}");
+    assert_eq!(ids.len(), 6, "{text}");
     ids
 }
