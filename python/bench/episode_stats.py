@@ -28,13 +28,26 @@ def episodes(env_id: str, policy: str, n: int) -> dict[str, list[float]]:
     env = gym.make(env_id)
     rng = np.random.default_rng(12345)
     out: dict[str, list[float]] = {"return": [], "length": [], "crashed": [], "arrived": []}
-    actions = int(env.action_space.n)
+    space = env.action_space
+    # The multi-agent ids: a tuple of actions, drawn in the agents' order.
+    agents = len(space) if isinstance(space, gym.spaces.Tuple) else 0
+    actions = int(space[0].n) if agents else int(space.n)
+
+    def act():
+        if policy != "random":
+            return (1,) * agents if agents else 1
+        if agents:
+            return tuple(int(rng.integers(actions)) for _ in range(agents))
+        return int(rng.integers(actions))
+
     for seed in range(n):
         env.reset(seed=seed)
         total, length, crashed, arrived, done = 0.0, 0, False, False, False
         while not done:
-            action = int(rng.integers(actions)) if policy == "random" else 1
-            _, reward, terminated, truncated, info = env.step(action)
+            _, reward, terminated, truncated, info = env.step(act())
+            if isinstance(terminated, tuple):
+                # MultiAgentWrapper's: the mean reward; the end when every agent's.
+                reward, terminated = float(np.mean(reward)), all(terminated)
             total, length = total + float(reward), length + 1
             crashed = crashed or bool(info["crashed"])
             arrived = arrived or bool(info["rewards"].get("arrived_reward", 0))

@@ -1,8 +1,8 @@
 //! Speed of the scenario envs: one policy step of each (the same cycle of
 //! actions as highway-v0's bench, reset at each episode's end), and a reset; and a
-//! step of merge and roundabout with the GrayscaleObservation; and intersection-v0's
-//! step (on the regulated road, with the vehicle that may enter after it) and reset (its
-//! three seconds of warm-up).
+//! step of merge and roundabout with the GrayscaleObservation; and the intersection's
+//! step (on the regulated road, with the vehicle that may enter after it; two agents' on
+//! intersection-multi-agent-v0) and reset (its three seconds of warm-up).
 
 use std::hint::black_box;
 
@@ -58,9 +58,14 @@ fn intersection(c: &mut Criterion, scenario: Intersection) {
     let (mut episode, mut t) = (0, 0);
     // SLOWER, IDLE, FASTER: IDLE-heavy as the others' cycle.
     let actions = [1, 2, 1, 0, 1, 2, 0, 1];
+    let agents = env.agent_count();
     c.bench_function(&format!("{} step (IDLE-heavy cycle)", scenario.id()), |b| {
         b.iter(|| {
-            let s = env.step(black_box(actions[t % actions.len()])).unwrap();
+            // Each agent its own action of the cycle, on the multi-agent ids.
+            let each: Vec<usize> = (0..agents)
+                .map(|k| actions[(t + 3 * k) % actions.len()])
+                .collect();
+            let s = env.step_agents(black_box(&each)).unwrap();
             t += 1;
             if s.done() {
                 episode += 1;
@@ -81,6 +86,7 @@ fn intersection(c: &mut Criterion, scenario: Intersection) {
 fn bench(c: &mut Criterion) {
     intersection(c, Intersection::V0);
     intersection(c, Intersection::V2);
+    intersection(c, Intersection::MultiAgentV0);
     steps(c, Exit::V0);
     steps(c, Exit::V1);
     steps(c, Merge::V0);

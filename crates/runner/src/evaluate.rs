@@ -501,6 +501,13 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
                 &Value::Object(config),
                 args.seed,
             )?;
+            if env.agent_count() > 1 {
+                bail!(
+                    "{id}'s config gives each of its {} controlled vehicles an action \
+                     (MultiAgentAction); evaluate drives one",
+                    env.agent_count()
+                );
+            }
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let n = env.action_count();
             let mut driver = match policy {

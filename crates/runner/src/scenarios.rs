@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use env_highway::MetaAction;
-use env_highway::scenarios::any::{AnyScenarioEnv, IDS};
+use env_highway::scenarios::any::{AnyScenarioEnv, IDS, single_agent_ids};
 use highway_planner::{Planner, PlannerConfig, PlannerStats};
 use rl_core::{
     Discrete, Env, EnvPolicy, Episode, EpisodeEnd, FnPolicy, Rng, Space, Step, StepObserver,
@@ -321,14 +321,22 @@ pub fn run(args: &ScenariosOptions, narrator: &dyn Narrator) -> Result<Summary<S
     PlannerConfig::with_budget(args.budget)
         .validate()
         .with_context(|| format!("--budget {}", args.budget))?;
+    let single = single_agent_ids();
     let ids: Vec<&str> = if args.ids.is_empty() {
-        IDS.to_vec()
+        single.clone()
     } else {
         args.ids.iter().map(String::as_str).collect()
     };
     for id in &ids {
         if !IDS.contains(id) {
-            bail!("unknown scenario `{id}`: one of {}", IDS.join(", "));
+            bail!("unknown scenario `{id}`: one of {}", single.join(", "));
+        }
+        if !single.contains(id) {
+            bail!(
+                "`{id}` gives each of its controlled vehicles an action; the policies here \
+                 drive one: one of {}",
+                single.join(", ")
+            );
         }
     }
     let _lock = create_run_dir(&args.out)?;
@@ -453,6 +461,12 @@ mod tests {
             e.contains("intersection-v9") && e.contains("roundabout-v0"),
             "{e}"
         );
+        let two = ScenariosOptions {
+            ids: vec!["intersection-multi-agent-v1".into()],
+            ..ScenariosOptions::new(dir.clone())
+        };
+        let e = run(&two, &Silent).unwrap_err().to_string();
+        assert!(e.contains("drive one"), "{e}");
         let args = ScenariosOptions {
             budget: 0,
             ..ScenariosOptions::new(dir.clone())

@@ -40,6 +40,14 @@ pub const IDS: &[&str] = &[
     "intersection-multi-agent-v2",
 ];
 
+/// The ids whose default config controls one vehicle (every id but the multi-agent
+/// intersection's), for what plays one vehicle.
+pub fn single_agent_ids() -> Vec<&'static str> {
+    (IDS.iter().copied())
+        .filter(|id| intersection_golden::scenario_of(id).is_none_or(|i| !i.is_multi_agent()))
+        .collect()
+}
+
 /// A scenario env of any id.
 #[derive(Debug, Clone)]
 pub enum AnyScenarioEnv {

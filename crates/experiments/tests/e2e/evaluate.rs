@@ -389,6 +389,20 @@ fn evaluate_plays_every_scenario_id_with_the_planner_too_and_refuses_what_it_can
         planner_of_two.contains("the planner") && planner_of_two.contains("controlled_vehicles"),
         "{planner_of_two}"
     );
+    // An action per vehicle is not what evaluate plays.
+    let multi = refusal(
+        &runner()
+            .args([
+                "evaluate",
+                "--env",
+                "intersection-multi-agent-v0",
+                "--policy",
+                "idle",
+            ])
+            .output()
+            .unwrap(),
+    );
+    assert!(multi.contains("MultiAgentAction"), "{multi}");
     let bad = refusal(
         &runner()
             .args([
