@@ -9,6 +9,7 @@ Each is configured as highway-env configures it (the same keys and defaults, nes
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import gymnasium as gym
@@ -48,6 +49,16 @@ class ScenarioEnv(DrivingEnv):
             self.action_space = spaces.Tuple(
                 [spaces.Discrete(n) for _ in range(self._core.agent_count())]
             )
+
+    def get_available_actions(self) -> list[Any]:
+        """The actions that change something now (highway-env's method).
+
+        With a ``MultiAgentAction``, the tuples of every combination of each vehicle's, as
+        highway-env's ``itertools.product`` gives them, in a list.
+        """
+        if isinstance(self.action_space, spaces.Tuple):
+            return list(itertools.product(*self._core.available_actions_per_agent()))
+        return self._core.available_actions()
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """One decision: the ego's action, or a tuple of each vehicle's (``MultiAgentAction``)."""

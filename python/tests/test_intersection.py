@@ -202,6 +202,10 @@ def test_the_multi_agent_ids_have_tuple_spaces_and_each_vehicle_s_observation(na
         # MultiAgentWrapper: each vehicle's reward and end.
         assert reward == info["agents_rewards"] and terminated == info["agents_terminated"]
     assert isinstance(truncated, bool)
+    # highway-env's product of each vehicle's available actions.
+    available = env.unwrapped.get_available_actions()
+    assert all(len(a) == 2 for a in available) and (1, 1) in available
+    assert len(available) == len(set(available))
     # Each vehicle sees itself in its first row.
     for part, vehicle in zip(obs, env.unwrapped.controlled_vehicles, strict=True):
         assert part[0][0] == 1.0

@@ -203,6 +203,12 @@ impl ScenarioCore {
         self.env.get_available_actions()
     }
 
+    /// Each agent's actions that change something (one list without a
+    /// `MultiAgentAction`).
+    fn available_actions_per_agent(&self) -> Vec<Vec<usize>> {
+        self.env.available_actions_per_agent()
+    }
+
     /// The ego's discrete target speeds.
     fn target_speeds(&self) -> Vec<f64> {
         self.env.target_speeds().to_vec()

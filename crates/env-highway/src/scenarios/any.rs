@@ -243,6 +243,17 @@ impl AnyScenarioEnv {
     pub fn action_index(&self, meta: MetaAction) -> Option<usize> {
         each!(self, e => e.action_index(meta))
     }
+    /// The actions that change something now for each agent
+    /// ([`AnyScenarioEnv::agent_count`] lists; one, the ego's, without a
+    /// `MultiAgentAction`).
+    pub fn available_actions_per_agent(&self) -> Vec<Vec<usize>> {
+        match self {
+            AnyScenarioEnv::Intersection(e) if e.multi_agent() => (0..e.agent_count())
+                .filter_map(|k| e.available_actions_of(k))
+                .collect(),
+            other => vec![other.get_available_actions()],
+        }
+    }
     /// Policy steps until the time limit, at most `cap` ahead
     /// ([`ScenarioEnv::steps_left`]).
     pub fn steps_left(&self, cap: usize) -> Option<usize> {

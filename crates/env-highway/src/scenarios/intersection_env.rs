@@ -216,6 +216,12 @@ impl IntersectionEnv {
     pub fn get_available_actions(&self) -> Vec<usize> {
         available_actions(&self.actions, &self.world, self.ego_index())
     }
+    /// The actions that change something now for controlled vehicle `agent` (in the
+    /// order of `controlled()`), in the reference's order; `None` past the last.
+    pub fn available_actions_of(&self, agent: usize) -> Option<Vec<usize>> {
+        let &i = self.controlled.get(agent)?;
+        Some(available_actions(&self.actions, &self.world, i))
+    }
     /// How an observation splits into its parts' arrays (a MultiAgentObservation into
     /// each controlled vehicle's).
     pub fn observation_layout(&self) -> observation::Layout {
