@@ -74,6 +74,29 @@ impl ScenarioCore {
     fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
         obs_value(py, values, &[], &self.layout)
     }
+
+    /// A step as Gymnasium's `(obs, reward, terminated, truncated, info)`; an error when
+    /// a replayed episode asked for a draw its recording does not have.
+    fn step_tuple<'py>(
+        &self,
+        py: Python<'py>,
+        step: rl_core::Step<Vec<f32>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        if let Some(problem) = self.env.draw_problem() {
+            return Err(PyValueError::new_err(format!(
+                "the episode left its recording: {problem}"
+            )));
+        }
+        let info = info_dict(py, self.env.info())?;
+        (
+            self.obs(py, &step.obs)?,
+            step.reward,
+            step.terminated,
+            step.truncated,
+            info,
+        )
+            .into_pyobject(py)
+    }
 }
 
 #[pymethods]
@@ -127,20 +150,7 @@ impl ScenarioCore {
     fn step<'py>(&mut self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
         let action = discrete_action(action, self.env.action_count())?;
         let step = py.detach(|| self.env.step(action)).map_err(core_error)?;
-        if let Some(problem) = self.env.draw_problem() {
-            return Err(PyValueError::new_err(format!(
-                "the episode left its recording: {problem}"
-            )));
-        }
-        let info = info_dict(py, self.env.info())?;
-        (
-            self.obs(py, &step.obs)?,
-            step.reward,
-            step.terminated,
-            step.truncated,
-            info,
-        )
-            .into_pyobject(py)
+        self.step_tuple(py, step)
     }
 
     /// One policy step with an action per controlled vehicle (a `MultiAgentAction`).
@@ -156,20 +166,7 @@ impl ScenarioCore {
         let step = py
             .detach(|| self.env.step_agents(&actions))
             .map_err(core_error)?;
-        if let Some(problem) = self.env.draw_problem() {
-            return Err(PyValueError::new_err(format!(
-                "the episode left its recording: {problem}"
-            )));
-        }
-        let info = info_dict(py, self.env.info())?;
-        (
-            self.obs(py, &step.obs)?,
-            step.reward,
-            step.terminated,
-            step.truncated,
-            info,
-        )
-            .into_pyobject(py)
+        self.step_tuple(py, step)
     }
 
     /// How many actions a step takes: one per controlled vehicle with a

@@ -22,30 +22,16 @@ use super::roundabout::{Roundabout, RoundaboutGeneric};
 use super::two_way::TwoWay;
 use super::u_turn::UTurn;
 
-/// The scenario ids this replay knows: every scenario's but the intersection's, whose
+/// Whether this replay knows `id`: every scenario's but the intersection's, whose
 /// recordings replay in [`super::intersection_golden`].
-pub const IDS: &[&str] = &[
-    "exit-v0",
-    "exit-v1",
-    "merge-v0",
-    "merge-v1",
-    "merge-generic-v0",
-    "merge-generic-v1",
-    "roundabout-v0",
-    "roundabout-v1",
-    "roundabout-generic-v0",
-    "roundabout-generic-v1",
-    "two-way-v0",
-    "u-turn-v0",
-    "u-turn-v1",
-];
+fn known(id: &str) -> bool {
+    super::any::IDS.contains(&id) && super::intersection_golden::scenario_of(id).is_none()
+}
 
 /// Whether a document is a scenario trace: a known `env_id`, its scene with `objects`, and
 /// steps.
 pub fn recognises(doc: &Value) -> bool {
-    doc.get("env_id")
-        .and_then(Value::as_str)
-        .is_some_and(|id| IDS.contains(&id))
+    doc.get("env_id").and_then(Value::as_str).is_some_and(known)
         && doc.get("vehicles").is_some_and(Value::is_array)
         && doc.get("objects").is_some_and(Value::is_array)
         && doc.get("steps").is_some_and(Value::is_array)
@@ -56,7 +42,12 @@ pub fn replay(doc: &Value) -> Result<Replay> {
     if !recognises(doc) {
         return Err(Error::Golden(format!(
             "not a scenario trace: needs an `env_id` among {}, `vehicles`, `objects` and `steps`",
-            IDS.join(", ")
+            super::any::IDS
+                .iter()
+                .filter(|id| known(id))
+                .copied()
+                .collect::<Vec<_>>()
+                .join(", ")
         )));
     }
     match doc["env_id"].as_str() {
