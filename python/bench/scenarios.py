@@ -44,16 +44,16 @@ def bench(env_id: str, seconds: float, repeats: int, config: dict | None = None)
         # The multi-agent ids: one random number is every agent's action (its digits in
         # base n), and an episode that MultiAgentWrapper reports per agent ends when
         # every agent's has.
-        n, agents = int(env.action_space[0].n), len(env.action_space)
+        base, agents = int(env.action_space[0].n), len(env.action_space)
 
         def step(a: int):
             obs, reward, terminated, truncated, info = env.step(
-                tuple(a // n**k % n for k in range(agents))
+                tuple(a // base**k % base for k in range(agents))
             )
             done = all(terminated) if isinstance(terminated, tuple) else terminated
             return obs, reward, done, truncated, info
 
-        n = n**agents
+        n = base**agents
     rate = measure(stepper(step, env.reset, int(n)), seconds, repeats)
     env.close()
     return rate
