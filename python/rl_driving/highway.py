@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import itertools
 import json
 import os
 from typing import Any
@@ -118,7 +119,14 @@ class DrivingEnv(Copyable):
         self.config = json.loads(self._core.config_json())
         self._applied = copy.deepcopy(self.config)
         self.observation_space = _space(self._core.observation_space())
-        self.action_space = spaces.Discrete(self._core.action_count())
+        n = self._core.action_count()
+        if self.config.get("action", {}).get("type") == "MultiAgentAction":
+            # highway-env's MultiAgentAction: one action per controlled vehicle.
+            self.action_space = spaces.Tuple(
+                [spaces.Discrete(n) for _ in range(self._core.agent_count())]
+            )
+        else:
+            self.action_space = spaces.Discrete(n)
 
     def _sync_config(self) -> None:
         """Apply edits made to ``self.config`` since the last reset."""
@@ -153,8 +161,13 @@ class DrivingEnv(Copyable):
         self._seeded = True
         return obs, self._core.info()
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """One decision of the ego, ``1 / policy_frequency`` seconds of simulation."""
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """One decision, ``1 / policy_frequency`` seconds of simulation.
+
+        The ego's action, or with a ``MultiAgentAction`` a tuple of each controlled vehicle's.
+        """
+        if isinstance(self.action_space, spaces.Tuple):
+            return self._core.step_agents([int(a) for a in action])
         return self._core.step(action)
 
     def render(self) -> np.ndarray | None:
@@ -167,8 +180,14 @@ class DrivingEnv(Copyable):
             return None
         return self._core.render()
 
-    def get_available_actions(self) -> list[int]:
-        """The actions that change something in the current state (highway-env's method)."""
+    def get_available_actions(self) -> list[Any]:
+        """The actions that change something in the current state (highway-env's method).
+
+        With a ``MultiAgentAction``, the tuples of every combination of each vehicle's, as
+        highway-env's ``itertools.product`` gives them, in a list.
+        """
+        if isinstance(self.action_space, spaces.Tuple):
+            return list(itertools.product(*self._core.available_actions_per_agent()))
         return self._core.available_actions()
 
     @property

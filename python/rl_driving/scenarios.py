@@ -9,11 +9,9 @@ Each is configured as highway-env configures it (the same keys and defaults, nes
 
 from __future__ import annotations
 
-import itertools
 from typing import Any
 
 import gymnasium as gym
-from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 
 from rl_driving import _native
@@ -40,31 +38,6 @@ class ScenarioEnv(DrivingEnv):
     @classmethod
     def _default_json(cls) -> str:
         return _native.scenario_default_config(cls.ENV_ID)
-
-    def _adopt_config(self) -> None:
-        super()._adopt_config()
-        if self.config.get("action", {}).get("type") == "MultiAgentAction":
-            # highway-env's MultiAgentAction: one action per controlled vehicle.
-            n = self._core.action_count()
-            self.action_space = spaces.Tuple(
-                [spaces.Discrete(n) for _ in range(self._core.agent_count())]
-            )
-
-    def get_available_actions(self) -> list[Any]:
-        """The actions that change something now (highway-env's method).
-
-        With a ``MultiAgentAction``, the tuples of every combination of each vehicle's, as
-        highway-env's ``itertools.product`` gives them, in a list.
-        """
-        if isinstance(self.action_space, spaces.Tuple):
-            return list(itertools.product(*self._core.available_actions_per_agent()))
-        return self._core.available_actions()
-
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        """One decision: the ego's action, or a tuple of each vehicle's (``MultiAgentAction``)."""
-        if isinstance(self.action_space, spaces.Tuple):
-            return self._core.step_agents([int(a) for a in action])
-        return self._core.step(action)
 
 
 class ExitEnv(ScenarioEnv):

@@ -21,25 +21,40 @@ def test_there_are_golden_scenes():
     assert len(FILES) >= 8
 
 
+def flat(obs):
+    """An observation's values, a tuple's parts one after the other, as float64."""
+    if isinstance(obs, (tuple, list)) and obs and not np.isscalar(obs[0]):
+        return np.concatenate([flat(part) for part in obs])
+    return np.asarray(obs, dtype=np.float64).ravel()
+
+
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
 def test_a_recorded_highway_env_scene_replays_through_the_python_api(path):
     doc = json.loads(path.read_text())
     env = gym.make(f"rl_driving/{doc['env_id']}")
     obs, info = env.reset(options={"scene": rl_driving.load_scene(path)})
-    np.testing.assert_allclose(obs, np.asarray(doc["initial_obs"]).reshape(obs.shape), atol=ABS)
+    np.testing.assert_allclose(flat(obs), flat(doc["initial_obs"]), atol=ABS)
     # The config the scene was recorded with is now the env's.
     for key, value in doc["config"].items():
         assert env.unwrapped.config[key] == value, key
     for t, step in enumerate(doc["steps"]):
-        obs, reward, terminated, truncated, info = env.step(step["action"])
-        expected = np.asarray(step["obs"], dtype=np.float64).reshape(obs.shape)
-        np.testing.assert_allclose(obs, expected, atol=ABS, err_msg=f"step {t} obs")
+        action = step["action"]
+        obs, reward, terminated, truncated, info = env.step(
+            tuple(action) if isinstance(action, list) else action
+        )
+        np.testing.assert_allclose(flat(obs), flat(step["obs"]), atol=ABS, err_msg=f"step {t} obs")
         assert close(reward, step["reward"]), f"step {t} reward {reward} vs {step['reward']}"
         assert terminated == step["terminated"] and truncated == step["truncated"], f"step {t}"
         assert close(info["speed"], step["speed"]), f"step {t} speed"
         assert info["crashed"] == step["crashed"], f"step {t} crashed"
         for term, value in step["rewards"].items():
             assert close(info["rewards"][term], value), f"step {t} {term}"
+        # Recorded with several controlled vehicles: each one's reward and end.
+        if "agents_rewards" in step:
+            pairs = zip(info["agents_rewards"], step["agents_rewards"], strict=True)
+            for k, (got, want) in enumerate(pairs):
+                assert close(got, want), f"step {t} agent {k}"
+            assert list(info["agents_terminated"]) == step["agents_terminated"], f"step {t}"
 
 
 def test_a_bare_scene_keeps_the_envs_config():

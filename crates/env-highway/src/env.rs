@@ -1,5 +1,6 @@
 //! The environment: scene creation, the frame loop, rewards and episode ends
-//! (`envs/highway_env.py`, `envs/common/abstract.py`, `envs/common/action.py`).
+//! (`envs/highway_env.py`, `envs/common/abstract.py`, `envs/common/action.py`), for one
+//! controlled vehicle or several (`MultiAgentAction`, `MultiAgentObservation`).
 
 use rl_core::rand::RngExt;
 use rl_core::{BoxSpace, Discrete, Env, Rng, Step, rng_from_seed};
@@ -57,11 +58,21 @@ pub struct Rollout {
 }
 
 /// highway-v0 / highway-fast-v0.
+///
+/// With `controlled_vehicles` above 1 the reward, the episode's end and `info` are the
+/// first controlled vehicle's, as in highway-env; [`HighwayEnv::agents_rewards`] and
+/// [`HighwayEnv::agents_terminated`] give each one's (this project's addition).
 #[derive(Debug, Clone)]
 pub struct HighwayEnv {
     config: HighwayConfig,
     road: Road,
+    /// The first controlled vehicle's place in `road.vehicles`.
     ego: usize,
+    /// Every controlled vehicle's place, in their order (the ego first).
+    controlled: Vec<usize>,
+    /// The observation as observed: a MultiAgentObservation as the tuple of each
+    /// controlled vehicle's.
+    observed: ObservationConfig,
     rng: Rng,
     time: f64,
     steps: u64,
@@ -69,6 +80,9 @@ pub struct HighwayEnv {
     action_space: Discrete,
     actions: Vec<MetaAction>,
     info: Info,
+    /// Each controlled vehicle's action of the last step with a `MultiAgentAction`
+    /// (empty otherwise and after a reset).
+    agents_actions: Vec<usize>,
     /// Each observation part's GrayscaleObservation pictures (empty for other types).
     frames: Vec<FrameStack>,
 }
@@ -78,36 +92,41 @@ impl HighwayEnv {
     pub fn new(config: HighwayConfig) -> Result<Self> {
         config.validate()?;
         let mut rng = rng_from_seed(0);
-        let road = create_road(&config, &mut rng);
-        Ok(Self::assemble(config, road, 0, rng))
+        let (road, controlled) = create_road(&config, &mut rng);
+        Ok(Self::assemble(config, road, controlled, rng))
     }
 
     /// An environment starting from a given scene (for example a reference scene loaded
-    /// with [`crate::scene::vehicles_from_json`]). The ego is the scene's `MDPVehicle`.
+    /// with [`crate::scene::vehicles_from_json`]). The controlled vehicles are the scene's
+    /// `MDPVehicle`s, in its order (the first is the ego); there must be
+    /// `controlled_vehicles` of them.
     pub fn from_scene(config: HighwayConfig, vehicles: Vec<Vehicle>) -> Result<Self> {
         config.validate()?;
-        let mut egos = vehicles
-            .iter()
-            .enumerate()
+        let controlled: Vec<usize> = (vehicles.iter().enumerate())
             .filter(|(_, v)| v.kind == VehicleKind::Mdp)
-            .map(|(i, _)| i);
-        let ego = egos
-            .next()
-            .ok_or_else(|| Error::Scene("the scene has no MDPVehicle (ego)".into()))?;
-        if egos.next().is_some() {
-            return Err(Error::Scene(
-                "the scene has more than one MDPVehicle".into(),
-            ));
+            .map(|(i, _)| i)
+            .collect();
+        if controlled.is_empty() {
+            return Err(Error::Scene("the scene has no MDPVehicle (ego)".into()));
         }
-        let ego_vehicle = &vehicles[ego];
-        let ts = &ego_vehicle.target_speeds;
-        if ts.len() < 2
-            || !ts.windows(2).all(|w| w[0] < w[1])
-            || ego_vehicle.speed_index >= ts.len()
-        {
+        if controlled.len() != config.controlled_vehicles {
             return Err(Error::Scene(format!(
-                "vehicle {ego} (the ego) needs at least two increasing target_speeds and a speed_index among them"
+                "the scene has {} MDPVehicles and the config controls {} \
+                 (controlled_vehicles): each controlled vehicle is one MDPVehicle",
+                controlled.len(),
+                config.controlled_vehicles
             )));
+        }
+        for &i in &controlled {
+            let ts = &vehicles[i].target_speeds;
+            if ts.len() < 2
+                || !ts.windows(2).all(|w| w[0] < w[1])
+                || vehicles[i].speed_index >= ts.len()
+            {
+                return Err(Error::Scene(format!(
+                    "vehicle {i} (controlled) needs at least two increasing target_speeds and a speed_index among them"
+                )));
+            }
         }
         for (i, v) in vehicles.iter().enumerate() {
             if v.lane_index.0 >= config.lanes_count || v.target_lane_index.0 >= config.lanes_count {
@@ -118,17 +137,19 @@ impl HighwayEnv {
             }
         }
         let road = Road::new(RoadNetwork::highway(config.lanes_count), vehicles);
-        Ok(Self::assemble(config, road, ego, rng_from_seed(0)))
+        Ok(Self::assemble(config, road, controlled, rng_from_seed(0)))
     }
 
-    fn assemble(config: HighwayConfig, road: Road, ego: usize, rng: Rng) -> Self {
+    fn assemble(config: HighwayConfig, road: Road, controlled: Vec<usize>, rng: Rng) -> Self {
         let observation_space = observation::space(&config);
         let actions = action_table(&config.action);
         let action_space = Discrete::new(actions.len());
         let mut env = HighwayEnv {
+            observed: config.observation.for_agents(config.controlled_vehicles),
             config,
             road,
-            ego,
+            ego: controlled[0],
+            controlled,
             rng,
             time: 0.0,
             steps: 0,
@@ -136,9 +157,10 @@ impl HighwayEnv {
             action_space,
             actions,
             info: Info::default(),
+            agents_actions: Vec::new(),
             frames: Vec::new(),
         };
-        env.frames = FrameStack::for_parts(&env.config.observation);
+        env.frames = FrameStack::for_parts(&env.observed);
         env.info = env.make_info(None);
         env
     }
@@ -150,8 +172,9 @@ impl HighwayEnv {
         self.observation_space = observation::space(&config);
         self.actions = action_table(&config.action);
         self.action_space = Discrete::new(self.actions.len());
+        self.observed = config.observation.for_agents(config.controlled_vehicles);
         self.config = config;
-        self.frames = FrameStack::for_parts(&self.config.observation);
+        self.frames = FrameStack::for_parts(&self.observed);
         Ok(())
     }
 
@@ -175,6 +198,28 @@ impl HighwayEnv {
     pub fn ego(&self) -> &Vehicle {
         &self.road.vehicles[self.ego]
     }
+    /// The controlled vehicles' places in `road().vehicles`, the ego first.
+    pub fn controlled(&self) -> &[usize] {
+        &self.controlled
+    }
+    /// Whether each controlled vehicle takes its own action (`MultiAgentAction`).
+    pub fn multi_agent(&self) -> bool {
+        self.config.action.multi_agent
+    }
+    /// How many actions a step takes ([`HighwayEnv::step_agents`]): one per controlled
+    /// vehicle with a `MultiAgentAction`, else one.
+    pub fn agent_count(&self) -> usize {
+        if self.multi_agent() {
+            self.controlled.len()
+        } else {
+            1
+        }
+    }
+    /// Each controlled vehicle's action of the last step, with a `MultiAgentAction`
+    /// (empty otherwise, and after a reset).
+    pub fn agents_actions(&self) -> &[usize] {
+        &self.agents_actions
+    }
     /// Simulated time since the reset \[s\].
     pub fn time(&self) -> f64 {
         self.time
@@ -196,7 +241,18 @@ impl HighwayEnv {
     /// IDLE, lane changes to existing reachable lanes, FASTER below the top speed index,
     /// SLOWER above the lowest; in the reference's order.
     pub fn get_available_actions(&self) -> Vec<usize> {
-        let v = self.ego();
+        self.available_actions_at(self.ego)
+    }
+
+    /// [`HighwayEnv::get_available_actions`] for controlled vehicle `agent` (in the order
+    /// of [`HighwayEnv::controlled`]); `None` past the last.
+    pub fn available_actions_of(&self, agent: usize) -> Option<Vec<usize>> {
+        let &i = self.controlled.get(agent)?;
+        Some(self.available_actions_at(i))
+    }
+
+    fn available_actions_at(&self, vehicle: usize) -> Vec<usize> {
+        let v = &self.road.vehicles[vehicle];
         let net = &self.road.network;
         let mut out = Vec::new();
         let idx = |a| self.action_index(a);
@@ -219,24 +275,32 @@ impl HighwayEnv {
         out
     }
 
-    /// The observation of the current state (a tuple's parts' one after the other).
+    /// The observation of the current state (a tuple's parts' one after the other): the
+    /// ego's, or with a MultiAgentObservation each controlled vehicle's in turn.
     pub fn observe(&mut self) -> Vec<f32> {
         let HighwayEnv {
             config,
             road,
-            ego,
+            controlled,
+            observed,
             rng,
             frames,
             ..
         } = self;
-        observation::observe_parts(&config.observation, frames, |_, leaf, stack| {
-            observe_leaf(leaf, config, road, *ego, rng, stack)
+        let per_agent = config.observation.per_agent().map(|one| one.leaves().len());
+        observation::observe_parts(observed, frames, |k, leaf, stack| {
+            let observer = match per_agent {
+                Some(leaves) => controlled[k / leaves],
+                None => controlled[0],
+            };
+            observe_leaf(leaf, config, road, observer, rng, stack)
         })
     }
 
-    /// How an observation splits into its parts' arrays.
+    /// How an observation splits into its parts' arrays (a MultiAgentObservation into
+    /// each controlled vehicle's).
     pub fn observation_layout(&self) -> observation::Layout {
-        observation::Layout::of(&self.config.observation, &|part| {
+        observation::Layout::of(&self.observed, &|part| {
             observation::space_of(&self.config, part)
         })
     }
@@ -254,7 +318,13 @@ impl HighwayEnv {
 
     /// The reward terms of the current state.
     pub fn rewards(&self) -> RewardComponents {
-        let v = self.ego();
+        self.rewards_of(self.ego)
+    }
+
+    /// The reward terms of vehicle `vehicle` (a place in `road().vehicles`), as
+    /// `HighwayEnv._rewards` computes them for the ego.
+    fn rewards_of(&self, vehicle: usize) -> RewardComponents {
+        let v = &self.road.vehicles[vehicle];
         let c = &self.config;
         let lanes = self.road.network.lanes_count();
         let forward_speed = v.speed * v.heading.cos();
@@ -274,7 +344,24 @@ impl HighwayEnv {
 
     /// The scalar reward of the current state (`HighwayEnv._reward`).
     pub fn reward(&self) -> f64 {
-        let r = self.rewards();
+        self.reward_of(self.ego)
+    }
+
+    /// Each controlled vehicle's reward, in their order: `HighwayEnv._reward` of that
+    /// vehicle as if it were the ego (an addition to highway-env, whose reward is the
+    /// first vehicle's).
+    pub fn agents_rewards(&self) -> Vec<f64> {
+        self.controlled.iter().map(|&i| self.reward_of(i)).collect()
+    }
+
+    /// Each controlled vehicle's end, in their order: crashed, or off the road when
+    /// `offroad_terminal` (the ego's `_is_terminated` of that vehicle; an addition).
+    pub fn agents_terminated(&self) -> Vec<bool> {
+        self.controlled.iter().map(|&i| self.terminal(i)).collect()
+    }
+
+    fn reward_of(&self, vehicle: usize) -> f64 {
+        let r = self.rewards_of(vehicle);
         let c = &self.config;
         let mut reward = c.collision_reward * r.collision_reward
             + c.right_lane_reward * r.right_lane_reward
@@ -304,7 +391,11 @@ impl HighwayEnv {
 
     /// Whether the episode reached a terminal state (crash, or off-road when `offroad_terminal`).
     pub fn is_terminated(&self) -> bool {
-        let v = self.ego();
+        self.terminal(self.ego)
+    }
+
+    fn terminal(&self, vehicle: usize) -> bool {
+        let v = &self.road.vehicles[vehicle];
         v.crashed || (self.config.offroad_terminal && !v.on_road(&self.road.network))
     }
 
@@ -314,13 +405,16 @@ impl HighwayEnv {
     }
 
     /// Run one policy step of `simulation_frequency / policy_frequency` frames, the
-    /// action applied on the first (`AbstractEnv._simulate`).
-    fn simulate(&mut self, action: MetaAction, on_frame: &mut dyn FnMut(&HighwayEnv)) {
+    /// actions applied on the first (`AbstractEnv._simulate`), each to its controlled
+    /// vehicle in their order (`MultiAgentAction.act`).
+    fn simulate(&mut self, actions: &[MetaAction], on_frame: &mut dyn FnMut(&HighwayEnv)) {
         let frames = self.config.frames_per_action() as u64;
         let dt = 1.0 / self.config.simulation_frequency as f64;
         for _ in 0..frames {
             if self.steps.is_multiple_of(frames) {
-                self.road.apply_meta_action(self.ego, action);
+                for (k, &action) in actions.iter().enumerate() {
+                    self.road.apply_meta_action(self.controlled[k], action);
+                }
             }
             self.road.act();
             self.road.step(dt);
@@ -336,20 +430,67 @@ impl HighwayEnv {
         action: usize,
         mut on_frame: impl FnMut(&HighwayEnv),
     ) -> rl_core::Result<Step<Vec<f32>>> {
+        if self.multi_agent() {
+            return Err(self.bad_action(action.to_string()));
+        }
         let meta = self.check_action(action)?;
-        self.time += 1.0 / self.config.policy_frequency as f64;
-        self.simulate(meta, &mut on_frame);
-        let obs = self.observe();
-        let reward = self.reward();
-        let terminated = self.is_terminated();
-        let truncated = self.is_truncated();
+        self.advance(&[meta], &mut on_frame);
         self.info = self.make_info(Some(action));
-        Ok(Step {
-            obs,
-            reward,
-            terminated,
-            truncated,
-        })
+        Ok(self.outcome())
+    }
+
+    /// One policy step with an action for each controlled vehicle, in their order
+    /// (`MultiAgentAction`): [`HighwayEnv::agent_count`] actions. Without a
+    /// `MultiAgentAction`, one action, the ego's.
+    pub fn step_agents(&mut self, actions: &[usize]) -> rl_core::Result<Step<Vec<f32>>> {
+        if !self.multi_agent() {
+            return match actions {
+                &[action] => self.step(action),
+                _ => Err(self.bad_action(format!("{actions:?}"))),
+            };
+        }
+        let metas = (actions.len() == self.agent_count())
+            .then(|| actions.iter().map(|&a| self.meta_action(a)).collect())
+            .flatten()
+            .ok_or_else(|| self.bad_action(format!("{actions:?}")))?;
+        let metas: Vec<MetaAction> = metas;
+        self.advance(&metas, &mut |_| {});
+        self.info = self.make_info(Some(actions[0]));
+        self.agents_actions = actions.to_vec();
+        Ok(self.outcome())
+    }
+
+    fn advance(&mut self, actions: &[MetaAction], on_frame: &mut dyn FnMut(&HighwayEnv)) {
+        self.time += 1.0 / self.config.policy_frequency as f64;
+        self.agents_actions.clear();
+        self.simulate(actions, on_frame);
+    }
+
+    fn outcome(&mut self) -> Step<Vec<f32>> {
+        Step {
+            obs: self.observe(),
+            reward: self.reward(),
+            terminated: self.is_terminated(),
+            truncated: self.is_truncated(),
+        }
+    }
+
+    /// The action space as highway-env prints it: `Discrete(5)`, or with a
+    /// `MultiAgentAction` `Tuple(Discrete(5), Discrete(5))`.
+    pub fn action_space_label(&self) -> String {
+        let one = self.action_space.to_string();
+        if self.multi_agent() {
+            format!("Tuple({})", vec![one; self.controlled.len()].join(", "))
+        } else {
+            one
+        }
+    }
+
+    fn bad_action(&self, action: String) -> rl_core::Error {
+        rl_core::Error::InvalidAction {
+            action,
+            space: self.action_space_label(),
+        }
     }
 
     /// Look ahead from a copy of the current state: `action` for one policy step,
@@ -380,10 +521,7 @@ impl HighwayEnv {
 
     fn check_action(&self, action: usize) -> rl_core::Result<MetaAction> {
         self.meta_action(action)
-            .ok_or_else(|| rl_core::Error::InvalidAction {
-                action: action.to_string(),
-                space: self.action_space.to_string(),
-            })
+            .ok_or_else(|| self.bad_action(action.to_string()))
     }
 }
 
@@ -412,43 +550,82 @@ fn spawn_x(furthest: Option<f64>, spacing: f64, speed: f64, lanes: usize, rng: &
     x0
 }
 
-/// A new scene (`HighwayEnv._create_road` and `_create_vehicles`): the ego first, at
-/// 25 m/s, then the traffic behind one another, each on a uniformly drawn lane
-/// with a uniform speed in [0.7, 0.8] of the speed limit and a random IDM exponent.
-fn create_road(config: &HighwayConfig, rng: &mut Rng) -> Road {
-    let network = RoadNetwork::highway(config.lanes_count);
+/// `utils.near_split(x, num_bins)`: `x` in `bins` whole parts that differ by at most
+/// one, the larger first.
+pub(crate) fn near_split(x: usize, bins: usize) -> Vec<usize> {
+    let (quotient, remainder) = (x / bins, x % bins);
+    (0..bins)
+        .map(|k| quotient + usize::from(k < remainder))
+        .collect()
+}
+
+/// A controlled vehicle at 25 m/s on lane `initial_lane_id` (or a uniformly drawn one),
+/// past the furthest vehicle so far, spaced by `ego_spacing` (`create_random`).
+fn place_ego(
+    config: &HighwayConfig,
+    network: &RoadNetwork,
+    furthest: Option<f64>,
+    rng: &mut Rng,
+) -> Vehicle {
     let lanes = config.lanes_count;
-    let mut vehicles: Vec<Vehicle> = Vec::with_capacity(config.vehicles_count + 1);
     let lane_id = config
         .initial_lane_id
         .unwrap_or_else(|| rng.random_range(0..lanes));
     let lane = network.lane(LaneIndex(lane_id));
-    let x0 = spawn_x(None, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
-    let ego = Vehicle::new_mdp(
-        &network,
+    let x0 = spawn_x(furthest, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
+    Vehicle::new_mdp(
+        network,
         lane.position(x0, 0.0),
         lane.heading_at(x0),
         EGO_INITIAL_SPEED,
         &config.action.target_speeds,
+    )
+}
+
+/// A traffic vehicle past the furthest so far: a uniformly drawn lane, a uniform speed in
+/// [0.7, 0.8] of its speed limit, spaced by `1 / vehicles_density`, a random IDM exponent.
+fn place_traffic(
+    config: &HighwayConfig,
+    network: &RoadNetwork,
+    furthest: Option<f64>,
+    rng: &mut Rng,
+) -> Vehicle {
+    let lanes = config.lanes_count;
+    let lane = network.lane(LaneIndex(rng.random_range(0..lanes)));
+    let speed = rng.random_range(
+        TRAFFIC_SPEED_FRACTIONS[0] * lane.speed_limit
+            ..TRAFFIC_SPEED_FRACTIONS[1] * lane.speed_limit,
     );
+    let x0 = spawn_x(furthest, 1.0 / config.vehicles_density, speed, lanes, rng);
+    let mut v = Vehicle::new_idm(network, lane.position(x0, 0.0), lane.heading_at(x0), speed);
+    v.delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
+    v.check_collisions = config.traffic_check_collisions;
+    v
+}
+
+/// A new scene (`HighwayEnv._create_road` and `_create_vehicles`): `vehicles_count` split
+/// among the controlled vehicles as `near_split` does; each controlled vehicle, then its
+/// share of the traffic, each placed past the furthest so far. The places of the
+/// controlled vehicles come with the road.
+fn create_road(config: &HighwayConfig, rng: &mut Rng) -> (Road, Vec<usize>) {
+    let network = RoadNetwork::highway(config.lanes_count);
+    let mut vehicles: Vec<Vehicle> =
+        Vec::with_capacity(config.vehicles_count + config.controlled_vehicles);
+    let mut controlled = Vec::with_capacity(config.controlled_vehicles);
     // The reference's `max(v.position[0] for v in road.vehicles)`, kept as it grows.
-    let mut furthest = f64::NEG_INFINITY.max(ego.position[0]);
-    vehicles.push(ego);
-    let spacing = 1.0 / config.vehicles_density;
-    for _ in 0..config.vehicles_count {
-        let lane = network.lane(LaneIndex(rng.random_range(0..lanes)));
-        let speed = rng.random_range(
-            TRAFFIC_SPEED_FRACTIONS[0] * lane.speed_limit
-                ..TRAFFIC_SPEED_FRACTIONS[1] * lane.speed_limit,
-        );
-        let x0 = spawn_x(Some(furthest), spacing, speed, lanes, rng);
-        let mut v = Vehicle::new_idm(&network, lane.position(x0, 0.0), lane.heading_at(x0), speed);
-        v.delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
-        v.check_collisions = config.traffic_check_collisions;
-        furthest = furthest.max(v.position[0]);
-        vehicles.push(v);
+    let mut furthest: Option<f64> = None;
+    for others in near_split(config.vehicles_count, config.controlled_vehicles) {
+        let ego = place_ego(config, &network, furthest, rng);
+        furthest = Some(furthest.map_or(ego.position[0], |f| f.max(ego.position[0])));
+        controlled.push(vehicles.len());
+        vehicles.push(ego);
+        for _ in 0..others {
+            let v = place_traffic(config, &network, furthest, rng);
+            furthest = furthest.map(|f| f.max(v.position[0]));
+            vehicles.push(v);
+        }
     }
-    Road::new(network, vehicles)
+    (Road::new(network, vehicles), controlled)
 }
 
 /// The reference's placement, the maximum taken over every vehicle for each new one
@@ -456,7 +633,6 @@ fn create_road(config: &HighwayConfig, rng: &mut Rng) -> Road {
 #[cfg(test)]
 fn create_road_by_full_scans(config: &HighwayConfig, rng: &mut Rng) -> Road {
     let network = RoadNetwork::highway(config.lanes_count);
-    let lanes = config.lanes_count;
     let furthest = |vehicles: &[Vehicle]| {
         (!vehicles.is_empty()).then(|| {
             vehicles
@@ -466,35 +642,13 @@ fn create_road_by_full_scans(config: &HighwayConfig, rng: &mut Rng) -> Road {
         })
     };
     let mut vehicles: Vec<Vehicle> = Vec::new();
-    let lane_id = config
-        .initial_lane_id
-        .unwrap_or_else(|| rng.random_range(0..lanes));
-    let lane = network.lane(LaneIndex(lane_id));
-    let x0 = spawn_x(None, config.ego_spacing, EGO_INITIAL_SPEED, lanes, rng);
-    vehicles.push(Vehicle::new_mdp(
-        &network,
-        lane.position(x0, 0.0),
-        lane.heading_at(x0),
-        EGO_INITIAL_SPEED,
-        &config.action.target_speeds,
-    ));
-    for _ in 0..config.vehicles_count {
-        let lane = network.lane(LaneIndex(rng.random_range(0..lanes)));
-        let speed = rng.random_range(
-            TRAFFIC_SPEED_FRACTIONS[0] * lane.speed_limit
-                ..TRAFFIC_SPEED_FRACTIONS[1] * lane.speed_limit,
-        );
-        let x0 = spawn_x(
-            furthest(&vehicles),
-            1.0 / config.vehicles_density,
-            speed,
-            lanes,
-            rng,
-        );
-        let mut v = Vehicle::new_idm(&network, lane.position(x0, 0.0), lane.heading_at(x0), speed);
-        v.delta = rng.random_range(DELTA_RANGE[0]..DELTA_RANGE[1]);
-        v.check_collisions = config.traffic_check_collisions;
-        vehicles.push(v);
+    for others in near_split(config.vehicles_count, config.controlled_vehicles) {
+        let ego = place_ego(config, &network, furthest(&vehicles), rng);
+        vehicles.push(ego);
+        for _ in 0..others {
+            let v = place_traffic(config, &network, furthest(&vehicles), rng);
+            vehicles.push(v);
+        }
     }
     Road::new(network, vehicles)
 }
@@ -519,10 +673,11 @@ impl Env for HighwayEnv {
         }
         self.time = 0.0;
         self.steps = 0;
-        self.road = create_road(&self.config, &mut self.rng);
-        self.ego = 0;
+        (self.road, self.controlled) = create_road(&self.config, &mut self.rng);
+        self.ego = self.controlled[0];
+        self.agents_actions.clear();
         self.info = self.make_info(None);
-        self.frames = FrameStack::for_parts(&self.config.observation);
+        self.frames = FrameStack::for_parts(&self.observed);
         self.observe()
     }
 
@@ -557,7 +712,7 @@ fn observe_leaf(
             unreachable!("`leaves` gives a tuple's parts, never a tuple")
         }
         ObservationConfig::MultiAgentObservation(_) => {
-            unreachable!("`leaves` gives a vehicle's parts; highway-v0's config refuses it")
+            unreachable!("`leaves` gives a vehicle's parts, never every vehicle's")
         }
     }
 }
@@ -582,10 +737,54 @@ mod tests {
                 vehicles_density: density,
                 ..HighwayConfig::highway_v0()
             };
-            let fast = create_road(&config, &mut rng_from_seed(seed));
+            let (fast, controlled) = create_road(&config, &mut rng_from_seed(seed));
             let reference = create_road_by_full_scans(&config, &mut rng_from_seed(seed));
             assert_eq!(fast.vehicles.len(), count + 1);
+            assert_eq!(controlled, [0]);
             assert_eq!(fast, reference, "lanes {lanes}, {count} vehicles");
+        }
+    }
+
+    #[test]
+    fn near_split_gives_the_larger_parts_first() {
+        assert_eq!(near_split(50, 1), [50]);
+        assert_eq!(near_split(50, 3), [17, 17, 16]);
+        assert_eq!(near_split(5, 2), [3, 2]);
+        assert_eq!(near_split(1, 3), [1, 0, 0]);
+        assert_eq!(near_split(0, 2), [0, 0]);
+    }
+
+    #[test]
+    fn several_controlled_vehicles_each_lead_their_share_of_the_traffic() {
+        for (controlled, count, seed) in [(2, 50, 3), (3, 7, 4), (4, 2, 5)] {
+            let config = HighwayConfig {
+                controlled_vehicles: controlled,
+                vehicles_count: count,
+                ..HighwayConfig::highway_v0()
+            };
+            let (road, places) = create_road(&config, &mut rng_from_seed(seed));
+            let reference = create_road_by_full_scans(&config, &mut rng_from_seed(seed));
+            assert_eq!(road, reference);
+            assert_eq!(road.vehicles.len(), count + controlled);
+            // Each controlled vehicle, then its near_split share of the traffic.
+            let mut expected = Vec::new();
+            let mut at = 0;
+            for share in near_split(count, controlled) {
+                expected.push(at);
+                at += share + 1;
+            }
+            assert_eq!(places, expected);
+            for (i, v) in road.vehicles.iter().enumerate() {
+                assert_eq!(
+                    v.kind == VehicleKind::Mdp,
+                    places.contains(&i),
+                    "vehicle {i}"
+                );
+            }
+            // Every vehicle is placed past all those before it.
+            for w in road.vehicles.windows(2) {
+                assert!(w[1].position[0] > w[0].position[0]);
+            }
         }
     }
 }

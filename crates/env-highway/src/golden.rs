@@ -100,6 +100,53 @@ fn obs(
     Ok(reshape(got, shape))
 }
 
+/// A step's `action`: an integer, or a `MultiAgentAction`'s list of them.
+fn actions(v: &Value) -> Option<Vec<usize>> {
+    let one = |v: &Value| v.as_u64().map(|a| a as usize);
+    match v {
+        Value::Array(a) => a.iter().map(one).collect(),
+        other => one(other).map(|a| vec![a]),
+    }
+}
+
+/// Compares a step's `agents_rewards` and `agents_terminated` (recorded with several
+/// controlled vehicles) with each controlled vehicle's, and emits ours.
+fn agents(
+    cmp: &mut Comparer,
+    env: &HighwayEnv,
+    step: &Value,
+    loc: &str,
+    out: &mut Value,
+) -> Result<()> {
+    let (Some(rewards), Some(ends)) = (step.get("agents_rewards"), step.get("agents_terminated"))
+    else {
+        return Ok(());
+    };
+    let (got_rewards, got_ends) = (env.agents_rewards(), env.agents_terminated());
+    let (Some(rewards), Some(ends)) = (rewards.as_array(), ends.as_array()) else {
+        return Err(Error::Golden(format!(
+            "{loc}: `agents_rewards` and `agents_terminated` must be lists"
+        )));
+    };
+    if rewards.len() != got_rewards.len() || ends.len() != got_ends.len() {
+        return Err(Error::Golden(format!(
+            "{loc}: {} agents' rewards and {} ends recorded for {} controlled vehicles",
+            rewards.len(),
+            ends.len(),
+            got_rewards.len()
+        )));
+    }
+    for (k, (e, &g)) in rewards.iter().zip(&got_rewards).enumerate() {
+        float(cmp, loc, || format!("agents_rewards[{k}]"), e, g)?;
+    }
+    for (k, (e, &g)) in ends.iter().zip(&got_ends).enumerate() {
+        exact(cmp, loc, || format!("agents_terminated[{k}]"), e, json!(g));
+    }
+    out["agents_rewards"] = json!(got_rewards);
+    out["agents_terminated"] = json!(got_ends);
+    Ok(())
+}
+
 pub(crate) fn flatten(v: &Value) -> Vec<&Value> {
     match v {
         Value::Array(a) => a.iter().flat_map(flatten).collect(),
@@ -173,12 +220,14 @@ pub fn replay(doc: &Value) -> Result<Replay> {
     let mut emitted_steps = Vec::with_capacity(steps.len());
     for (t, s) in steps.iter().enumerate() {
         let loc = format!("step {t}");
-        let action = get(s, "action", &loc)?
-            .as_u64()
-            .ok_or_else(|| Error::Golden(format!("{loc}: `action` must be an integer")))?
-            as usize;
-        let step = env.step(action).map_err(Error::Core)?;
+        let actions = actions(get(s, "action", &loc)?).ok_or_else(|| {
+            Error::Golden(format!(
+                "{loc}: `action` must be an integer or a list of them"
+            ))
+        })?;
+        let step = env.step_agents(&actions).map_err(Error::Core)?;
         let mut out = s.clone();
+        agents(&mut cmp, &env, s, &loc, &mut out)?;
         out["obs"] = obs(
             &mut cmp,
             &loc,

@@ -487,7 +487,7 @@ pub(crate) fn space_of(
                 .map(|part| space_of(config, part)),
         ),
         ObservationConfig::MultiAgentObservation(_) => {
-            unreachable!("highway-v0's config refuses a MultiAgentObservation")
+            space_of(config, &observation.for_agents(config.controlled_vehicles))
         }
         ObservationConfig::Kinematics(k) | ObservationConfig::ExitObservation(k) => {
             BoxSpace::uniform(

@@ -6,6 +6,7 @@
 
 use std::path::PathBuf;
 
+use env_highway::observation::Layout;
 use env_highway::scenarios::any::AnyScenarioEnv;
 use env_highway::scenarios::intersection::{Intersection, MAX_VEHICLES, has_arrived};
 use env_highway::scenarios::intersection_env::IntersectionEnv;
@@ -257,17 +258,23 @@ fn the_multi_agent_ids_take_an_action_and_observe_from_each_controlled_vehicle()
         assert_eq!(env.info().agents_actions, vec![2, 0]);
         assert_eq!(env.info().agents_rewards.len(), 2);
     }
-    // highway-v0 and the other scenarios observe and act for one vehicle.
+    // The other scenarios observe and act for one vehicle; highway-v0 for each, as here
+    // (`tests/multi_agent.rs`): with one controlled vehicle, a tuple of one observation.
     let multi = json!({"observation": {"type": "MultiAgentObservation",
         "observation_config": {"type": "Kinematics"}}});
     let e = AnyScenarioEnv::new("merge-v0", &multi, 0)
         .unwrap_err()
         .to_string();
     assert!(e.contains("intersection"), "{e}");
-    let e = env_highway::HighwayConfig::highway_v0()
+    let highway = env_highway::HighwayConfig::highway_v0()
         .updated(&multi)
         .and_then(env_highway::HighwayEnv::new)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("intersection"), "{e}");
+        .unwrap();
+    assert_eq!(
+        highway.observation_layout(),
+        Layout::Tuple(vec![Layout::Part {
+            shape: vec![5, 5],
+            image: false
+        }])
+    );
 }

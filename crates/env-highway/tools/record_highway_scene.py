@@ -12,6 +12,19 @@ observation, the reward and its components, the flags, and every vehicle's state
 are ``random:SEED`` (uniform, from numpy's generator with that seed) or a comma-separated
 list, repeated to the episode's end. Recording with ``--config '{}'`` and ``--actions`` of a
 golden file reproduces that file.
+
+With several controlled vehicles (``controlled_vehicles``), each step also has
+``agents_rewards`` and ``agents_terminated``: for each controlled vehicle, highway-env's own
+``_reward`` and ``_is_terminated`` with that vehicle first among ``controlled_vehicles``. With
+a ``MultiAgentAction`` an action is a list, one per vehicle (``random:SEED`` draws each; in
+a fixed list ``a/b`` gives vehicle 0 ``a`` and vehicle 1 ``b``), and a
+MultiAgentObservation's tuple is recorded as a list of each vehicle's observation.
+
+``--max-steps N`` stops after N steps. A vehicle whose speed crosses zero steers through
+a controller that divides by its speed, which amplifies the last-bit differences between
+numpy's vectorised ``arctan``/``arcsin`` and the C library's by about ten a frame:
+``highway_highway_fast_v0_ma3_ttc_seed76_first11.json`` is its episode's first 11 steps,
+before traffic vehicle 14, braking behind a crash, starts to roll backwards.
 """
 
 from __future__ import annotations
@@ -68,8 +81,22 @@ def state_json(v) -> dict:
 
 
 def nested(obs) -> list:
-    """The observation in its shape, float32 values widened to float64."""
+    """The observation in its shape (a tuple as the list of its parts), float32 widened."""
+    if isinstance(obs, tuple):
+        return [nested(part) for part in obs]
     return np.asarray(obs, dtype=np.float64).tolist()
+
+
+def agents(base, action) -> tuple[list, list]:
+    """Each controlled vehicle's reward and end, as the env computes the first one's."""
+    controlled = list(base.controlled_vehicles)
+    rewards, terminated = [], []
+    for v in controlled:
+        base.controlled_vehicles = [v] + [u for u in controlled if u is not v]
+        rewards.append(float(base._reward(action)))
+        terminated.append(bool(base._is_terminated()))
+    base.controlled_vehicles = controlled
+    return rewards, terminated
 
 
 def main() -> None:
@@ -81,20 +108,25 @@ def main() -> None:
         "--config", default="{}", help="a highway-env config dict, as JSON"
     )
     parser.add_argument("--actions", default="random:0")
+    parser.add_argument("--max-steps", type=int, default=None)
     args = parser.parse_args()
     env = gym.make(args.env, config=json.loads(args.config))
     obs, _ = env.reset(seed=args.seed)
     base = env.unwrapped
+    multi = isinstance(base.action_space, gym.spaces.Tuple)
     if args.actions.startswith("random:"):
         rng = np.random.default_rng(int(args.actions.split(":", 1)[1]))
 
-        def action(_t: int) -> int:
+        def action(_t: int):
+            if multi:
+                return tuple(int(rng.integers(s.n)) for s in base.action_space.spaces)
             return int(rng.integers(base.action_space.n))
     else:
-        fixed = [int(a) for a in args.actions.split(",")]
+        fixed = [tuple(int(b) for b in a.split("/")) for a in args.actions.split(",")]
 
-        def action(t: int) -> int:
-            return fixed[min(t, len(fixed) - 1)]
+        def action(t: int):
+            a = fixed[min(t, len(fixed) - 1)]
+            return a if multi else a[0]
 
     config = {
         k: v for k, v in base.config.items() if k not in ("observation", "action")
@@ -113,12 +145,16 @@ def main() -> None:
         "steps": [],
     }
     t, done = 0, False
-    while not done:
+    while not done and (args.max_steps is None or t < args.max_steps):
         a = action(t)
         obs, reward, terminated, truncated, info = env.step(a)
+        step = {}
+        if len(base.controlled_vehicles) > 1:
+            step["agents_rewards"], step["agents_terminated"] = agents(base, a)
         doc["steps"].append(
             {
-                "action": a,
+                "action": list(a) if multi else a,
+                **step,
                 "obs": nested(obs),
                 "reward": float(reward),
                 "terminated": bool(terminated),

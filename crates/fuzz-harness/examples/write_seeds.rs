@@ -36,6 +36,7 @@ const GOLDEN_SEEDS: &[&str] = &[
     "pf5",
     "v0_seed0",
     "dense",
+    "ma2_seed70",
 ];
 
 /// Keeps the first three entries of the long lists of a golden file.
@@ -210,6 +211,13 @@ fn scenario_step_inputs() {
 }
 
 fn step_inputs() {
+    let input = |flags: u8, second: u8| {
+        let mut input = vec![flags, second, 40];
+        input.extend_from_slice(&(u64::from(flags) * 7919).to_le_bytes());
+        input.push(0);
+        input.extend((0..60u32).map(|k| ((k * 31 + u32::from(flags)) % 7) as u8));
+        input
+    };
     for target in ["taxi_step", "cartpole_step", "highway_step"] {
         let grayscale = if target == "highway_step" {
             &[0x81u8][..]
@@ -217,12 +225,14 @@ fn step_inputs() {
             &[]
         };
         for &flags in [0u8, 1, 6, 9, 0x2b].iter().chain(grayscale) {
-            let mut input = vec![flags, 3, 40];
-            input.extend_from_slice(&(u64::from(flags) * 7919).to_le_bytes());
-            input.push(0);
-            input.extend((0..60u32).map(|k| ((k * 31 + u32::from(flags)) % 7) as u8));
-            write(target, &format!("flags{flags:02x}.bin"), &input);
+            write(target, &format!("flags{flags:02x}.bin"), &input(flags, 3));
         }
+    }
+    // highway_step's road byte: 9 is four lanes and two controlled vehicles, the first
+    // acting; 15 four lanes and two each acting and observing.
+    for (flags, road) in [(0u8, 9u8), (1, 15), (0x2b, 15), (0x81, 15)] {
+        let name = format!("flags{flags:02x}_road{road}.bin");
+        write("highway_step", &name, &input(flags, road));
     }
 }
 

@@ -246,7 +246,9 @@ fn vector_matches_single_envs(config: CartPoleConfig, b: &mut Bytes<'_>) {
     }
 }
 
-/// highway-v0 or highway-fast-v0 with one of several observation and action settings.
+/// highway-v0 or highway-fast-v0 with one of several observation and action settings, one
+/// controlled vehicle or two (the first acting, or each with its action and observation,
+/// played through `EachAgent`).
 pub fn highway_step(data: &[u8]) {
     let mut b = Bytes::new(data);
     let flags = b.u8();
@@ -272,7 +274,24 @@ pub fn highway_step(data: &[u8]) {
             serde_json::json!({"type": "DiscreteMetaAction", "lateral": lateral, "longitudinal": longitudinal}),
         );
     }
-    config.lanes_count = 1 + (b.u8() % 6) as usize;
+    let road = b.u8();
+    config.lanes_count = 1 + (road % 6) as usize;
+    // One controlled vehicle, two with the first acting, or two each acting and observing.
+    let agents = road / 6 % 3;
+    config.controlled_vehicles = 1 + usize::from(agents > 0);
+    if agents == 2 {
+        let mut one = |key: &str, default: Value| changes.remove(key).unwrap_or(default);
+        let observation = one("observation", serde_json::json!({"type": "Kinematics"}));
+        let action = one("action", serde_json::json!({"type": "DiscreteMetaAction"}));
+        changes.insert(
+            "observation".into(),
+            serde_json::json!({"type": "MultiAgentObservation", "observation_config": observation}),
+        );
+        changes.insert(
+            "action".into(),
+            serde_json::json!({"type": "MultiAgentAction", "action_config": action}),
+        );
+    }
     config.vehicles_count = (b.u8() as usize) % (MAX_STEP_VEHICLES + 1);
     config.traffic_check_collisions = flags & 16 != 0;
     config.normalize_reward = flags & 32 == 0;
@@ -282,7 +301,7 @@ pub fn highway_step(data: &[u8]) {
         .expect("a preset with a known observation and action type");
     let rest = b.rest();
     play_twice(
-        || HighwayEnv::new(config.clone()).expect("a preset builds"),
+        || EachAgent::new(HighwayEnv::new(config.clone()).expect("a preset builds")),
         MAX_HIGHWAY_STEPS,
         rest,
         |v| v.iter().map(|&x| f64::from(x)).collect(),
@@ -311,7 +330,8 @@ pub fn highway_config(data: &[u8]) {
     let n_actions = env.action_space().n;
     reset_in_space(&mut env, Some(text.len() as u64));
     for k in 0..4 {
-        let step = env.step(k % n_actions).expect("a legal action");
+        let actions = vec![k % n_actions; env.agent_count()];
+        let step = env.step_agents(&actions).expect("a legal action");
         assert!(
             env.observation_space().contains(&step.obs),
             "obs left the space"
@@ -322,8 +342,13 @@ pub fn highway_config(data: &[u8]) {
         }
     }
     assert!(
-        env.step(n_actions).is_err(),
+        env.step_agents(&vec![n_actions; env.agent_count()])
+            .is_err(),
         "an action past the end was accepted"
+    );
+    assert!(
+        env.step_agents(&vec![0; env.agent_count() + 1]).is_err(),
+        "an action too many was accepted"
     );
 }
 
@@ -434,24 +459,58 @@ pub fn scenario_step(data: &[u8]) {
     );
 }
 
-/// A scenario env whose one action is every agent's: a number whose digits in base `n`
-/// (the env's actions) are the agents' actions, the first agent's the lowest; so that the
-/// step target plays the multi-agent ids too.
+/// An env that takes an action per agent (`MultiAgentAction`).
+trait Agents: Env<Obs = Vec<f32>, ObsSpace = rl_core::BoxSpace<Vec<f32>>> {
+    /// Actions of one agent.
+    fn actions_each(&self) -> usize;
+    /// Actions a step takes.
+    fn agents(&self) -> usize;
+    /// One step with an action per agent.
+    fn step_each(&mut self, actions: &[usize]) -> rl_core::Result<Step<Vec<f32>>>;
+}
+
+impl Agents for env_highway::scenarios::any::AnyScenarioEnv {
+    fn actions_each(&self) -> usize {
+        self.action_count()
+    }
+    fn agents(&self) -> usize {
+        self.agent_count()
+    }
+    fn step_each(&mut self, actions: &[usize]) -> rl_core::Result<Step<Vec<f32>>> {
+        self.step_agents(actions)
+    }
+}
+
+impl Agents for HighwayEnv {
+    fn actions_each(&self) -> usize {
+        self.action_space().n
+    }
+    fn agents(&self) -> usize {
+        self.agent_count()
+    }
+    fn step_each(&mut self, actions: &[usize]) -> rl_core::Result<Step<Vec<f32>>> {
+        self.step_agents(actions)
+    }
+}
+
+/// An env whose one action is every agent's: a number whose digits in base `n` (the
+/// env's actions) are the agents' actions, the first agent's the lowest; so that the step
+/// targets play the multi-agent configs too.
 #[derive(Debug, Clone)]
-struct EachAgent {
-    env: env_highway::scenarios::any::AnyScenarioEnv,
+struct EachAgent<E> {
+    env: E,
     space: rl_core::Discrete,
 }
 
-impl EachAgent {
-    fn new(env: env_highway::scenarios::any::AnyScenarioEnv) -> Self {
-        let n = env.action_count();
-        let space = rl_core::Discrete::new(n.pow(env.agent_count() as u32));
+impl<E: Agents> EachAgent<E> {
+    fn new(env: E) -> Self {
+        let n = env.actions_each();
+        let space = rl_core::Discrete::new(n.pow(env.agents() as u32));
         EachAgent { env, space }
     }
 }
 
-impl Env for EachAgent {
+impl<E: Agents> Env for EachAgent<E> {
     type Obs = Vec<f32>;
     type Action = usize;
     type ObsSpace = rl_core::BoxSpace<Vec<f32>>;
@@ -473,11 +532,11 @@ impl Env for EachAgent {
                 space: self.space.to_string(),
             });
         }
-        let n = self.env.action_count();
-        let actions: Vec<usize> = (0..self.env.agent_count() as u32)
+        let n = self.env.actions_each();
+        let actions: Vec<usize> = (0..self.env.agents() as u32)
             .map(|k| action / n.pow(k) % n)
             .collect();
-        self.env.step_agents(&actions)
+        self.env.step_each(&actions)
     }
 }
 

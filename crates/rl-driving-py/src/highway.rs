@@ -163,6 +163,24 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, info: &Info) -> PyResult<Bound<'py
     Ok(d)
 }
 
+/// `info` of `env`: [`info_dict`]'s keys, with several controlled vehicles each one's
+/// `agents_rewards` and `agents_terminated` (tuples in their order; this project's
+/// addition to highway-v0), and with a `MultiAgentAction` the tuple of actions as `action`.
+fn env_info<'py>(py: Python<'py>, env: &HighwayEnv) -> PyResult<Bound<'py, PyDict>> {
+    let d = info_dict(py, env.info())?;
+    if !env.agents_actions().is_empty() {
+        let actions = PyTuple::new(py, env.agents_actions())?;
+        d.set_item(intern!(py, "action"), actions)?;
+    }
+    if env.controlled().len() > 1 {
+        let rewards = PyTuple::new(py, env.agents_rewards())?;
+        d.set_item(intern!(py, "agents_rewards"), rewards)?;
+        let done = PyTuple::new(py, env.agents_terminated())?;
+        d.set_item(intern!(py, "agents_terminated"), done)?;
+    }
+    Ok(d)
+}
+
 /// A picture as numpy's `(height, width, 3)` `uint8` array.
 pub(crate) fn frame_array(py: Python<'_>, frame: render::Frame) -> PyResult<Bound<'_, PyAny>> {
     let shape = [frame.height as usize, frame.width as usize, 3];
@@ -216,6 +234,22 @@ impl HighwayCore {
     fn obs<'py>(&self, py: Python<'py>, values: &[f32]) -> PyResult<Bound<'py, PyAny>> {
         obs_value(py, values, &[], &self.layout)
     }
+
+    /// Gymnasium's `(obs, reward, terminated, truncated, info)` of a step.
+    fn step_tuple<'py>(
+        &self,
+        py: Python<'py>,
+        step: rl_core::Step<Vec<f32>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        (
+            self.obs(py, &step.obs)?,
+            step.reward,
+            step.terminated,
+            step.truncated,
+            env_info(py, &self.env)?,
+        )
+            .into_pyobject(py)
+    }
 }
 
 #[pymethods]
@@ -266,20 +300,42 @@ impl HighwayCore {
     fn step<'py>(&mut self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
         let action = discrete_action(action, self.env.action_space().n)?;
         let step = py.detach(|| self.env.step(action)).map_err(core_error)?;
-        let info = info_dict(py, self.env.info())?;
-        (
-            self.obs(py, &step.obs)?,
-            step.reward,
-            step.terminated,
-            step.truncated,
-            info,
-        )
-            .into_pyobject(py)
+        self.step_tuple(py, step)
+    }
+
+    /// One policy step with an action per controlled vehicle (a `MultiAgentAction`).
+    fn step_agents<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: Vec<i64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.env.action_space().n;
+        let actions = (actions.into_iter())
+            .map(|a| discrete_action(a, n))
+            .collect::<PyResult<Vec<usize>>>()?;
+        let step = py
+            .detach(|| self.env.step_agents(&actions))
+            .map_err(core_error)?;
+        self.step_tuple(py, step)
+    }
+
+    /// How many actions a step takes: one per controlled vehicle with a
+    /// `MultiAgentAction`, else one.
+    fn agent_count(&self) -> usize {
+        self.env.agent_count()
+    }
+
+    /// Each acting vehicle's available actions: every controlled vehicle's with a
+    /// `MultiAgentAction`, else the ego's alone.
+    fn available_actions_per_agent(&self) -> Vec<Vec<usize>> {
+        (0..self.env.agent_count())
+            .filter_map(|k| self.env.available_actions_of(k))
+            .collect()
     }
 
     /// The `info` of the last reset or step.
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        info_dict(py, self.env.info())
+        env_info(py, &self.env)
     }
 
     /// The observation space as `(low, high, shape, dtype)`, or `("tuple", [parts])`.
@@ -352,8 +408,13 @@ impl HighwayCore {
                 })
             })
             .collect();
-        serde_json::json!({"ego": self.env.ego_index(), "vehicles": vehicles, "lanes": lanes})
-            .to_string()
+        serde_json::json!({
+            "ego": self.env.ego_index(),
+            "controlled": self.env.controlled(),
+            "vehicles": vehicles,
+            "lanes": lanes,
+        })
+        .to_string()
     }
 
     /// The current frame, `(screen_height, screen_width, 3)` `uint8`, drawn without a display.

@@ -33,6 +33,11 @@ pub const BYTES_PER_VEHICLE: u64 = 640;
 /// builds it, and a copy for a look-ahead (`simulate_action`).
 pub const ROAD_COPIES: u64 = 3;
 
+/// Controlled vehicles (`controlled_vehicles`): 16, eight times the multi-agent
+/// intersection's 2. Each observes and is rewarded apart, so an observation of every
+/// one of them is at most 16 times a vehicle's.
+pub const MAX_CONTROLLED_VEHICLES: usize = 16;
+
 /// Lanes (`lanes_count`): 1,000, a road 4 km wide; "dozens of lanes" stay far below.
 pub const MAX_LANES: usize = 1_000;
 /// Memory per lane \[bytes\]: the lane (64) and its member list in the index (24),

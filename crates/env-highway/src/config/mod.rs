@@ -50,7 +50,9 @@ pub struct HighwayConfig {
     /// Number of traffic vehicles (highway-v0 50, highway-fast-v0 20).
     #[serde(deserialize_with = "read::whole")]
     pub vehicles_count: usize,
-    /// Number of controlled vehicles; only 1 is supported.
+    /// Number of controlled vehicles (default 1, at most
+    /// [`limits::MAX_CONTROLLED_VEHICLES`]): the first is rewarded and ends the episode;
+    /// with a MultiAgentAction and a MultiAgentObservation each acts and observes.
     #[serde(deserialize_with = "read::whole")]
     pub controlled_vehicles: usize,
     /// Lane of the ego at reset; `None` draws it uniformly.
@@ -118,7 +120,29 @@ impl Default for HighwayConfig {
     }
 }
 
+/// An error naming `what` when `controlled` vehicles are more than one: what plays one
+/// vehicle (a planner, the shield, a single-agent learner, the vector env) would play the
+/// first and leave the others to keep their lanes and speeds, unseen.
+pub fn require_one_controlled(controlled: usize, what: &str) -> Result<()> {
+    if controlled == 1 {
+        return Ok(());
+    }
+    Err(Error::config(
+        "controlled_vehicles",
+        format!(
+            "{what} plays one controlled vehicle and this config controls {controlled}: the \
+             others would be left to keep their lanes and speeds; use controlled_vehicles 1"
+        ),
+    ))
+}
+
 impl HighwayConfig {
+    /// An error naming `what` when this config controls several vehicles
+    /// ([`require_one_controlled`]).
+    pub fn require_one_controlled(&self, what: &str) -> Result<()> {
+        require_one_controlled(self.controlled_vehicles, what)
+    }
+
     /// The defaults of `highway-v0`.
     pub fn highway_v0() -> Self {
         HighwayConfig {

@@ -211,7 +211,7 @@ impl<K: ScenarioKeys> ScenarioConfig<K> {
             Some(n) => n,
             None => {
                 let only = "is one vehicle's in this scenario: MultiAgentObservation and \
-                            MultiAgentAction are the intersection's";
+                            MultiAgentAction are the intersection's and the highway's";
                 ensure(!multi, "observation.type", only)?;
                 1
             }

@@ -42,20 +42,11 @@ impl HighwayConfig {
     /// gives the size the configuration would need and the limit).
     pub fn validate(&self) -> Result<()> {
         ensure(self.lanes_count > 0, "lanes_count", "must be at least 1")?;
-        let only_one = "only 1 controlled vehicle is supported";
         ensure(
-            self.controlled_vehicles == 1,
+            (1..=limits::MAX_CONTROLLED_VEHICLES).contains(&self.controlled_vehicles),
             "controlled_vehicles",
-            only_one,
+            format!("allowed: 1 to {}", limits::MAX_CONTROLLED_VEHICLES),
         )?;
-        let multi = "is one vehicle's on highway-v0 so far: MultiAgentObservation and \
-                     MultiAgentAction are the intersection's";
-        ensure(
-            self.observation.per_agent().is_none(),
-            "observation.type",
-            multi,
-        )?;
-        ensure(!self.action.multi_agent, "action.type", multi)?;
         ensure(
             self.initial_lane_id.is_none_or(|id| id < self.lanes_count),
             "initial_lane_id",
@@ -158,14 +149,16 @@ impl HighwayConfig {
             ),
         )?;
         let frames = f64::from(self.frames_per_action());
-        let frame_work = frames * (vehicles + 1.0 + lanes);
+        let controlled = self.controlled_vehicles as f64;
+        let frame_work = frames * (vehicles + controlled + lanes);
         ensure(
             frame_work <= limits::MAX_VEHICLE_FRAMES_PER_STEP as f64,
             "simulation_frequency",
             format!(
-                "{} frames per step (simulation_frequency / policy_frequency) x ({} vehicles + ego + {} lanes) = {} vehicle-frames per step; the limit is {} (about a second of work)",
+                "{} frames per step (simulation_frequency / policy_frequency) x ({} vehicles + {} controlled + {} lanes) = {} vehicle-frames per step; the limit is {} (about a second of work)",
                 count(frames),
                 count(vehicles),
+                count(controlled),
                 count(lanes),
                 count(frame_work),
                 count(limits::MAX_VEHICLE_FRAMES_PER_STEP as f64)
@@ -185,10 +178,19 @@ impl HighwayConfig {
                 count(limits::MAX_SCREEN_PIXELS as f64)
             ),
         )?;
-        validate_observation_size(&self.observation, self.policy_frequency)?;
+        // Every controlled vehicle's observations together.
+        validate_observation_size(
+            &self.observation.for_agents(self.controlled_vehicles),
+            self.policy_frequency,
+        )?;
+        // A MultiAgentObservation's grids are observed once per controlled vehicle.
+        let observers = match self.observation.per_agent() {
+            Some(_) => self.controlled_vehicles as f64,
+            None => 1.0,
+        };
         for leaf in self.observation.leaves() {
             if let ObservationConfig::OccupancyGrid(g) = leaf {
-                self.validate_grid_budget(g)?;
+                self.validate_grid_budget(g, observers)?;
             }
         }
         Ok(())
@@ -197,7 +199,7 @@ impl HighwayConfig {
     /// The collision broad phase's work, estimated from the smallest spawn gap:
     /// how many vehicles can be within collision reach of one another.
     fn validate_broad_phase(&self, frames: f64) -> Result<()> {
-        let vehicles = self.vehicles_count as f64 + 1.0;
+        let vehicles = (self.vehicles_count + self.controlled_vehicles) as f64;
         let lanes = self.lanes_count as f64;
         let slowest = TRAFFIC_SPEED_FRACTIONS[0] * SPEED_LIMIT;
         let smallest_gap = (SPAWN_GAP[0] + SPAWN_GAP[1] * slowest)
@@ -248,7 +250,7 @@ impl HighwayConfig {
     }
 
     /// The size of the grid and the work of one grid observation.
-    fn validate_grid_budget(&self, g: &OccupancyGridConfig) -> Result<()> {
+    fn validate_grid_budget(&self, g: &OccupancyGridConfig, observers: f64) -> Result<()> {
         let cells = |k: usize| ((g.grid_size[k][1] - g.grid_size[k][0]) / g.grid_step[k]).floor();
         let (nx, ny) = (cells(0), cells(1));
         let layers = g.features.len() as f64;
@@ -269,19 +271,21 @@ impl HighwayConfig {
         let road_layers = g.features.iter().filter(|&&f| f == Feature::OnRoad).count() as f64;
         let spacing = g.grid_step[0].min(g.grid_step[1]);
         let samples = (2.0 * LANE_PERCEPTION_DISTANCE / spacing).ceil();
-        let vehicle_visits = (layers - road_layers) * (self.vehicles_count as f64 + 1.0);
+        let all = (self.vehicles_count + self.controlled_vehicles) as f64;
+        let vehicle_visits = (layers - road_layers) * all;
         let road_visits = road_layers * self.lanes_count as f64 * samples;
-        let work = vehicle_visits + road_visits;
+        let work = (vehicle_visits + road_visits) * observers;
         ensure(
             work <= limits::MAX_GRID_WORK,
             "observation.features",
             format!(
-                "{} vehicle layers x {} vehicles + {} on_road layers x {} lanes x {} samples = {} visits per observation; the limit is {}",
+                "({} vehicle layers x {} vehicles + {} on_road layers x {} lanes x {} samples) x {} observing vehicles = {} visits per observation; the limit is {}",
                 count(layers - road_layers),
-                count(self.vehicles_count as f64 + 1.0),
+                count(all),
                 count(road_layers),
                 count(self.lanes_count as f64),
                 count(samples),
+                count(observers),
                 count(work),
                 count(limits::MAX_GRID_WORK)
             ),

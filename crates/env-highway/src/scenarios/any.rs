@@ -343,24 +343,14 @@ impl AnyScenarioEnv {
             other => vec![other.ego_index()],
         }
     }
-    /// An error naming `what` when the configuration controls several vehicles: what
-    /// plays one vehicle (a planner, a single-agent learner, the vector env) would play
-    /// the first and leave the others to keep their speeds, unseen.
+    /// An error naming `what` when the configuration controls several vehicles
+    /// ([`crate::config::require_one_controlled`]).
     pub fn require_one_controlled(&self, what: &str) -> Result<()> {
         let n = match self {
             AnyScenarioEnv::Intersection(e) => e.config().keys.controlled_vehicles,
             _ => 1,
         };
-        if n == 1 {
-            return Ok(());
-        }
-        Err(Error::config(
-            "controlled_vehicles",
-            format!(
-                "{what} plays one controlled vehicle and this config controls {n}: the others \
-                 would be left to keep their speeds; use controlled_vehicles 1"
-            ),
-        ))
+        crate::config::require_one_controlled(n, what)
     }
     /// The ego's index among the vehicles.
     pub fn ego_index(&self) -> usize {

@@ -300,8 +300,8 @@ impl Default for IntersectionKeys {
 /// traffic, the challenger, the controlled vehicles and one spawn per policy step of the
 /// longest episode. A config whose worst case is larger is refused, never capped.
 pub const MAX_VEHICLES: usize = 256;
-/// The most controlled vehicles.
-pub const MAX_CONTROLLED: usize = 16;
+/// The most controlled vehicles, as on the highway.
+pub const MAX_CONTROLLED: usize = crate::config::limits::MAX_CONTROLLED_VEHICLES;
 
 impl IntersectionKeys {
     /// The most vehicles alive in an episode: the initial traffic (one less than
