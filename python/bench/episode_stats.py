@@ -8,6 +8,10 @@ crash rates and, on the intersection, the arrival rates: an episode arrives when
 ``arrived_reward`` term is set). Both envs draw their scenes from their own generators: the same
 distributions, other numbers.
 
+With ``--config`` (a highway-env config dict, as JSON) both envs are made with it; with
+several controlled vehicles the rate at which the last of them has crashed by the end of
+the episode is compared too (``other_crash_rate``).
+
 Run: ``python python/bench/episode_stats.py --ids merge-v0,roundabout-v0 [--episodes 1000]``
 """
 
@@ -24,10 +28,18 @@ import numpy as np
 import rl_driving  # noqa: F401  (registers ours)
 
 
-def episodes(env_id: str, policy: str, n: int) -> dict[str, list[float]]:
-    env = gym.make(env_id)
+def episodes(
+    env_id: str, policy: str, n: int, config: dict | None = None
+) -> dict[str, list[float]]:
+    env = gym.make(env_id, **({"config": config} if config else {}))
     rng = np.random.default_rng(12345)
-    out: dict[str, list[float]] = {"return": [], "length": [], "crashed": [], "arrived": []}
+    out: dict[str, list[float]] = {
+        "return": [],
+        "length": [],
+        "crashed": [],
+        "arrived": [],
+        "other_crashed": [],
+    }
     space = env.action_space
     # The multi-agent ids: a tuple of actions, drawn in the agents' order.
     agents = len(space) if isinstance(space, gym.spaces.Tuple) else 0
@@ -56,6 +68,9 @@ def episodes(env_id: str, policy: str, n: int) -> dict[str, list[float]]:
         out["length"].append(float(length))
         out["crashed"].append(float(crashed))
         out["arrived"].append(float(arrived))
+        controlled = env.unwrapped.controlled_vehicles
+        if len(controlled) > 1:
+            out["other_crashed"].append(float(controlled[-1].crashed))
     env.close()
     return out
 
@@ -79,12 +94,16 @@ def main() -> None:
     parser.add_argument("--ids", required=True)
     parser.add_argument("--policies", default="random,idle")
     parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--config", default=None, help="a highway-env config dict, as JSON")
     args = parser.parse_args()
+    config = json.loads(args.config) if args.config else None
     for env_id in args.ids.split(","):
         for policy in args.policies.split(","):
-            ours = episodes(f"rl_driving/{env_id}", policy, args.episodes)
-            theirs = episodes(env_id, policy, args.episodes)
+            ours = episodes(f"rl_driving/{env_id}", policy, args.episodes, config)
+            theirs = episodes(env_id, policy, args.episodes, config)
             row = {"id": env_id, "policy": policy, "episodes": args.episodes}
+            if config:
+                row["config"] = config
             for key in ("return", "length"):
                 row[key] = [
                     round(float(np.mean(ours[key])), 4),
@@ -96,6 +115,8 @@ def main() -> None:
             rates = [("crash_rate", "crashed")]
             if env_id.startswith("intersection"):
                 rates.append(("arrival_rate", "arrived"))
+            if ours["other_crashed"]:
+                rates.append(("other_crash_rate", "other_crashed"))
             for name, key in rates:
                 row[name] = [
                     round(float(np.mean(ours[key])), 4),

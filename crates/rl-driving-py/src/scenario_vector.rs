@@ -132,6 +132,11 @@ impl ScenarioVecCore {
     /// effect at the next reset, which must follow before a step.
     fn configure(&mut self, config_json: &str) -> PyResult<()> {
         let value = parse_json(config_json)?;
+        let mut probe = self.vec.envs()[0].clone();
+        probe.configure(&value).map_err(value_error)?;
+        probe
+            .require_one_controlled("the native vector env")
+            .map_err(value_error)?;
         self.vec
             .configure(|env| env.configure(&value))
             .map_err(|e| match e {

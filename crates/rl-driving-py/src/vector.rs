@@ -202,7 +202,11 @@ impl HighwayVecCore {
             max_episode_steps,
             num_threads,
         };
-        let env = HighwayEnv::new(config_from_json(config_json)?).map_err(value_error)?;
+        let config = config_from_json(config_json)?;
+        config
+            .require_one_controlled("the native vector env")
+            .map_err(value_error)?;
+        let env = HighwayEnv::new(config).map_err(value_error)?;
         let vec = VecEnv::new(env, num_envs, options).map_err(vec_error)?;
         let mut core = HighwayVecCore {
             vec,
@@ -222,6 +226,10 @@ impl HighwayVecCore {
     /// takes effect at the next reset, which must follow before a step.
     fn configure(&mut self, config_json: &str) -> PyResult<()> {
         let value = parse_json(config_json)?;
+        let config = self.vec.envs()[0].config().clone().updated(&value);
+        config
+            .and_then(|c| c.require_one_controlled("the native vector env"))
+            .map_err(value_error)?;
         self.vec
             .configure(|env| env.configure(&value))
             .map_err(|e| match e {

@@ -550,6 +550,23 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
                 highway = with_agent_interface(highway, dir)?;
             }
             let highway = highway.updated(&Value::Object(config))?;
+            if highway.action.multi_agent {
+                bail!(
+                    "{env_name}'s config gives each of its {} controlled vehicles an action \
+                     (MultiAgentAction); evaluate drives one",
+                    highway.controlled_vehicles
+                );
+            }
+            match &args.policy {
+                EvalPolicy::Agent(_) => highway.require_one_controlled("--agent")?,
+                EvalPolicy::Fixed(FixedPolicy::Planner(_)) => {
+                    highway.require_one_controlled("the planner")?
+                }
+                EvalPolicy::Fixed(_) => {}
+            }
+            if args.shield {
+                highway.require_one_controlled("the shield")?;
+            }
             let mut env = HighwayEnv::new(highway)?;
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let (obs_dim, n) = (env.observation_space().flat_dim(), env.action_space().n);

@@ -107,6 +107,7 @@ pub fn play_split(
     first_seed: u64,
     threads: usize,
 ) -> Result<(Vec<Episode<Driving>>, PlannerStats, f64)> {
+    config.require_one_controlled("the planner")?;
     let threads = threads.max(1);
     // Job `t` plays episodes t, t + threads, t + 2 threads, ...
     let parts = map_on_threads(threads, threads, |t| {

@@ -403,6 +403,50 @@ fn evaluate_plays_every_scenario_id_with_the_planner_too_and_refuses_what_it_can
             .unwrap(),
     );
     assert!(multi.contains("MultiAgentAction"), "{multi}");
+    // On the highway too: the planner and the shield play one vehicle, evaluate one action.
+    for (policy, shield) in [("planner:20", false), ("idle", true)] {
+        let mut cmd = runner();
+        cmd.args([
+            "evaluate",
+            "--env",
+            "highway-v0",
+            "--policy",
+            policy,
+            "--config",
+        ])
+        .arg(&two);
+        if shield {
+            cmd.arg("--shield");
+        }
+        let refused = refusal(&cmd.output().unwrap());
+        let what = if shield { "the shield" } else { "the planner" };
+        assert!(
+            refused.contains(what) && refused.contains("controlled_vehicles"),
+            "{refused}"
+        );
+    }
+    let each = dir.join("each-acting.json");
+    std::fs::write(
+        &each,
+        r#"{"controlled_vehicles": 2, "action": {"type": "MultiAgentAction",
+            "action_config": {"type": "DiscreteMetaAction"}}}"#,
+    )
+    .unwrap();
+    let multi = refusal(
+        &runner()
+            .args([
+                "evaluate",
+                "--env",
+                "highway-v0",
+                "--policy",
+                "idle",
+                "--config",
+            ])
+            .arg(&each)
+            .output()
+            .unwrap(),
+    );
+    assert!(multi.contains("MultiAgentAction"), "{multi}");
     let bad = refusal(
         &runner()
             .args([

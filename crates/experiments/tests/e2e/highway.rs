@@ -222,6 +222,22 @@ fn the_random_baseline_samples_the_env_s_own_actions() {
 }
 
 #[test]
+fn a_dqn_run_refuses_several_controlled_vehicles_before_training() {
+    let out = Scratch::new("two-controlled");
+    let output = runner()
+        .args(["reproduce", "highway-dqn", "--steps", "150", "--seeds", "1"])
+        .args(["--env-set", "controlled_vehicles=2", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let err = refusal(&output);
+    assert!(
+        err.contains("a highway DQN run") && err.contains("controlled_vehicles"),
+        "{err}"
+    );
+}
+
+#[test]
 fn highway_best_refuses_the_dqn_only_options_with_the_reason() {
     let out = Scratch::new("best-refusals");
     // `--resume` it takes: it checkpoints after every round (`resume.rs`).

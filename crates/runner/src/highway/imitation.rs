@@ -401,6 +401,7 @@ pub fn imitate(
     checkpoints: Option<&RoundCheckpoints>,
     mut on_round: impl FnMut(usize, usize, &Measures, f64) -> Result<()>,
 ) -> Result<Imitated> {
+    env_config.require_one_controlled("imitation of the planner")?;
     let started = Instant::now();
     let train_seeds = TrainSeeds::highway(seed);
     let teacher = Teacher {

@@ -174,6 +174,10 @@ impl EnvConfigs {
         let dense = train
             .clone()
             .updated(&json!({"vehicles_density": DENSE_TRAFFIC}))?;
+        // Every config derives from these two.
+        for config in [&train, &default_reward] {
+            config.require_one_controlled("a highway DQN run")?;
+        }
         Ok(EnvConfigs {
             train,
             default_reward,
