@@ -82,7 +82,17 @@ fn free_road_acceleration<N: Lanes>(network: &N, delta: f64, ego: &Vehicle<N>) -
     let speed_limit = network.lane_at(ego.lane_index).limit();
     let ego_target_speed = clip(ego.target_speed, 0.0, speed_limit);
     let speed = if 0.0 > ego.speed { 0.0 } else { ego.speed };
-    network.idm().comfort_acc_max * (1.0 - (speed / not_zero(ego_target_speed).abs()).powf(delta))
+    let ratio = speed / not_zero(ego_target_speed).abs();
+    // pow(0, delta) is +0 for delta > 0 and pow(1, delta) is 1 (C99, IEEE 754): a stopped
+    // vehicle skips the call, the same bits.
+    let power = if ratio == 0.0 && delta > 0.0 {
+        0.0
+    } else if ratio == 1.0 {
+        1.0
+    } else {
+        ratio.powf(delta)
+    };
+    network.idm().comfort_acc_max * (1.0 - power)
 }
 
 /// The IDM acceleration from its free-road term, minus the interaction with `front`.

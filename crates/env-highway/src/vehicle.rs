@@ -181,6 +181,23 @@ pub(crate) fn not_zero(x: f64) -> f64 {
     }
 }
 
+/// Below this magnitude sin, tan, asin and atan of `x` are `x` itself: their next Taylor
+/// term is at most `x^3 / 3`, under a third of `x`'s half-ulp, so the correctly rounded
+/// value is `x`, which the C library returns (a test below checks it on 10^6 arguments).
+pub(crate) const ODD_IDENTITY_BELOW: f64 = 1e-8;
+
+/// `f(x)` for one of the odd functions that are the identity below
+/// [`ODD_IDENTITY_BELOW`]: `x` there (zeros keep their sign), without the call; most
+/// vehicles drive straight, with every angle of their controller exactly 0.
+#[inline]
+pub(crate) fn odd(x: f64, f: fn(f64) -> f64) -> f64 {
+    if x.abs() < ODD_IDENTITY_BELOW {
+        x
+    } else {
+        f(x)
+    }
+}
+
 /// `np.clip` on a scalar.
 #[inline]
 pub(crate) fn clip(x: f64, lo: f64, hi: f64) -> f64 {
@@ -366,13 +383,9 @@ impl<N: Lanes> Vehicle<N> {
         }
         self.clip_actions();
         let delta_f = self.action.steering;
-        // atan(tan(+-0) / 2) and sin(+-0) are +-0 exactly: skip the trigonometry of
-        // vehicles driving straight (most of the traffic), with identical results.
-        let beta = if delta_f == 0.0 {
-            delta_f
-        } else {
-            (0.5 * delta_f.tan()).atan()
-        };
+        // atan(tan(x) / 2) is x / 2 for a tiny x, +-0 for +-0 (see `odd`): the trigonometry
+        // of vehicles driving straight (most of the traffic) is skipped, the same bits.
+        let beta = odd(0.5 * odd(delta_f, f64::tan), f64::atan);
         let course = self.heading + beta;
         let [cos_course, sin_course] = if course.to_bits() == self.heading.to_bits() {
             self.direction()
@@ -388,7 +401,7 @@ impl<N: Lanes> Vehicle<N> {
             self.position[1] += impact[1];
             self.crashed = true;
         }
-        let sin_beta = if beta == 0.0 { beta } else { beta.sin() };
+        let sin_beta = odd(beta, f64::sin);
         self.heading += self.speed * sin_beta / (LENGTH / 2.0) * dt;
         self.speed += self.action.acceleration * dt;
         if N::REMEMBERS_COORDINATES {
@@ -416,16 +429,21 @@ impl<N: Lanes> Vehicle<N> {
         let lane_next_coords = s + self.speed * TAU_PURSUIT;
         let lane_future_heading = target_lane.heading_at(lane_next_coords);
         let lateral_speed_command = -KP_LATERAL * r;
-        let heading_command = clip(lateral_speed_command / not_zero(self.speed), -1.0, 1.0).asin();
+        let heading_command = odd(
+            clip(lateral_speed_command / not_zero(self.speed), -1.0, 1.0),
+            f64::asin,
+        );
         let heading_ref = lane_future_heading + clip(heading_command, -PI / 4.0, PI / 4.0);
         let heading_rate_command = KP_HEADING * wrap_to_pi(heading_ref - self.heading);
-        let slip_angle = clip(
-            LENGTH / 2.0 / not_zero(self.speed) * heading_rate_command,
-            -1.0,
-            1.0,
-        )
-        .asin();
-        let steering_angle = (2.0 * slip_angle.tan()).atan();
+        let slip_angle = odd(
+            clip(
+                LENGTH / 2.0 / not_zero(self.speed) * heading_rate_command,
+                -1.0,
+                1.0,
+            ),
+            f64::asin,
+        );
+        let steering_angle = odd(2.0 * odd(slip_angle, f64::tan), f64::atan);
         clip(steering_angle, -MAX_STEERING_ANGLE, MAX_STEERING_ANGLE)
     }
 
@@ -543,6 +561,43 @@ impl<N: Lanes> Vehicle<N> {
 mod tests {
     use super::*;
     use crate::road::LaneIndex;
+
+    #[test]
+    fn the_odd_functions_are_the_identity_where_the_controller_skips_them() {
+        use rand::RngExt;
+        let mut rng = rl_core::rng_from_seed(7);
+        type Function = (&'static str, fn(f64) -> f64);
+        let functions: [Function; 4] = [
+            ("sin", f64::sin),
+            ("tan", f64::tan),
+            ("asin", f64::asin),
+            ("atan", f64::atan),
+        ];
+        // Log-uniform magnitudes from the smallest subnormal up to the bound, both signs.
+        let mut checked = 0;
+        for k in 0..1_000_000 {
+            let e: f64 = rng.random_range(-323.5..ODD_IDENTITY_BELOW.log10());
+            let x = 10f64.powf(e).min(ODD_IDENTITY_BELOW.next_down());
+            let x = if k % 2 == 0 { x } else { -x };
+            for (name, f) in functions {
+                assert_eq!(f(x).to_bits(), x.to_bits(), "{name}({x:e})");
+                assert_eq!(odd(x, f).to_bits(), f(x).to_bits());
+            }
+            checked += 1;
+        }
+        assert_eq!(checked, 1_000_000);
+        for x in [0.0, -0.0, ODD_IDENTITY_BELOW, 0.3, -1.0] {
+            for (_, f) in functions {
+                assert_eq!(odd(x, f).to_bits(), f(x).to_bits(), "{x}");
+            }
+        }
+        // pow(0, d) and pow(1, d), which the IDM's free-road term skips.
+        for d in [3.5, 4.0, 4.5, 1e-300, 0.5] {
+            assert_eq!(0f64.powf(d).to_bits(), 0f64.to_bits());
+            assert_eq!(1f64.powf(d), 1.0);
+        }
+        assert_eq!(1f64.powf(f64::NAN), 1.0);
+    }
 
     #[test]
     fn constants_follow_the_reference() {
