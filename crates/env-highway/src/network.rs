@@ -102,8 +102,11 @@ impl PartialEq for BoundsCache {
 /// The square of the distance from a position to a box \[m^2\] (0 inside).
 #[inline]
 fn box_distance_squared(p: [f64; 2], b: &[f64; 4]) -> f64 {
-    let dx = (b[0] - p[0]).max(p[0] - b[2]).max(0.0);
-    let dy = (b[1] - p[1]).max(p[1] - b[3]).max(0.0);
+    // The searches call this with finite positions and boxes only, where a comparison is
+    // `f64::max` without its NaN cases (one instruction, not a branchy sequence).
+    let max = |a: f64, b: f64| if a > b { a } else { b };
+    let dx = max(max(b[0] - p[0], p[0] - b[2]), 0.0);
+    let dy = max(max(b[1] - p[1], p[1] - b[3]), 0.0);
     dx * dx + dy * dy
 }
 

@@ -513,10 +513,15 @@ impl Intersection {
 
 /// The intersection's road with its IDM parameters and no vehicles.
 pub fn empty_world(config: &ScenarioConfig<IntersectionKeys>) -> World {
-    let mut network = road().expect("the intersection's road is well formed");
-    network.set_idm_params(IDM);
+    // The road is the same for every config and episode: built once, copied at each reset.
+    static ROAD: std::sync::OnceLock<RoadNetwork> = std::sync::OnceLock::new();
+    let network = ROAD.get_or_init(|| {
+        let mut network = road().expect("the intersection's road is well formed");
+        network.set_idm_params(IDM);
+        network
+    });
     World::new(
-        network,
+        network.clone(),
         Vec::new(),
         Vec::new(),
         config.common.neighbour_vehicles_connected_lanes,
