@@ -108,6 +108,33 @@ pub trait ScenarioKeys:
     fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         DEFAULT_MAX_VEHICLES
     }
+    /// The weight of the reward term `name` (highway-env's `config.get(name, 0)`): the
+    /// number under that key, 0 when there is none or it is not a number. This reads the
+    /// keys' JSON; a scenario whose reward is computed at every step names its numbers
+    /// instead (`reward_weights_match_the_json` checks they agree).
+    fn reward_weight(&self, name: &str) -> f64 {
+        json_reward_weight(self, name)
+    }
+}
+
+/// [`ScenarioKeys::reward_weight`] of keys that list their numbers: the `f64` fields, the
+/// whole ones (`usize`) and the optional whole ones (`Option<usize>`, null weighing 0);
+/// any other name weighs 0, as in the JSON.
+macro_rules! reward_weights {
+    ($keys:expr, $name:expr, f64: [$($f:ident),*], whole: [$($w:ident),*], optional: [$($o:ident),*]) => {{
+        let (keys, name) = ($keys, $name);
+        $(if name == stringify!($f) { return keys.$f; })*
+        $(if name == stringify!($w) { return keys.$w as f64; })*
+        $(if name == stringify!($o) { return keys.$o.map_or(0.0, |x| x as f64); })*
+        0.0
+    }};
+}
+pub(crate) use reward_weights;
+
+/// [`ScenarioKeys::reward_weight`] read from the keys' JSON.
+pub fn json_reward_weight<K: Serialize>(keys: &K, name: &str) -> f64 {
+    let keys = serde_json::to_value(keys).expect("config keys serialise");
+    keys.get(name).and_then(Value::as_f64).unwrap_or(0.0)
 }
 
 /// The most vehicles of a scenario whose keys do not say (the fixed scenes hold at most 7).

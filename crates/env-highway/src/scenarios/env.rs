@@ -97,10 +97,9 @@ pub trait Scenario: Clone + std::fmt::Debug + PartialEq {
 /// `sum(config.get(name, 0) * value)`: the terms weighted by the config keys of their names
 /// (a term without a key weighs 0).
 pub fn weighted_sum<K: ScenarioKeys>(config: &ScenarioConfig<K>, rewards: &Rewards) -> f64 {
-    let keys = serde_json::to_value(&config.keys).expect("config keys serialise");
     rewards
         .iter()
-        .map(|(name, value)| keys.get(*name).and_then(Value::as_f64).unwrap_or(0.0) * value)
+        .map(|(name, value)| config.keys.reward_weight(name) * value)
         .sum()
 }
 

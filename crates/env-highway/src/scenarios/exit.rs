@@ -147,6 +147,19 @@ pub const MAX_LANES: usize = 64;
 pub const MAX_VEHICLES: usize = 1000;
 
 impl ScenarioKeys for ExitKeys {
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                duration, ego_spacing, vehicles_density, collision_reward, right_lane_reward,
+                high_speed_reward, lane_change_reward, goal_reward
+            ],
+            whole: [lanes_count, vehicles_count, controlled_vehicles],
+            optional: [initial_lane_id]
+        )
+    }
+
     fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         self.vehicles_count + 1
     }

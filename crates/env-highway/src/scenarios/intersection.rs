@@ -372,6 +372,19 @@ impl ScenarioKeys for IntersectionKeys {
         Some(self.controlled_vehicles)
     }
 
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                duration, spawn_probability, collision_reward, high_speed_reward,
+                arrived_reward
+            ],
+            whole: [controlled_vehicles, initial_vehicle_count],
+            optional: []
+        )
+    }
+
     /// Refuses keys whose episodes could grow beyond [`MAX_VEHICLES`] vehicles.
     fn validate_with(&self, common: &CommonKeys) -> crate::Result<()> {
         let worst = self.worst_case_vehicles(common.policy_frequency);

@@ -205,6 +205,19 @@ impl Default for MergeKeys {
 }
 
 impl ScenarioKeys for MergeKeys {
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                collision_reward, right_lane_reward, high_speed_reward, merging_speed_reward,
+                lane_change_reward
+            ],
+            whole: [],
+            optional: []
+        )
+    }
+
     fn validate(&self) -> crate::Result<()> {
         for (key, value) in [
             ("collision_reward", self.collision_reward),
@@ -473,6 +486,20 @@ impl MergeGenericKeys {
 }
 
 impl ScenarioKeys for MergeGenericKeys {
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                collision_reward, right_lane_reward, high_speed_reward, merging_speed_reward,
+                lane_change_reward, before_merge_length, converge_merge_length,
+                parallel_merge_length, after_merge_length
+            ],
+            whole: [lanes_count, vehicles_count],
+            optional: []
+        )
+    }
+
     fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         self.vehicles_count + 2
     }

@@ -475,6 +475,19 @@ impl Default for RoundaboutKeys {
 }
 
 impl ScenarioKeys for RoundaboutKeys {
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                collision_reward, high_speed_reward, right_lane_reward, lane_change_reward,
+                duration
+            ],
+            whole: [],
+            optional: [incoming_vehicle_destination]
+        )
+    }
+
     fn validate(&self) -> crate::Result<()> {
         if self
             .incoming_vehicle_destination
@@ -751,6 +764,19 @@ impl Default for RoundaboutGenericKeys {
 pub const MAX_GENERIC_VEHICLES: usize = 1000;
 
 impl ScenarioKeys for RoundaboutGenericKeys {
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                collision_reward, high_speed_reward, right_lane_reward, lane_change_reward,
+                duration, roundabout_radius
+            ],
+            whole: [roundabout_lanes, vehicles_count],
+            optional: [incoming_vehicle_destination]
+        )
+    }
+
     fn max_vehicles(&self, _common: &CommonKeys) -> usize {
         self.vehicles_count + 1
     }

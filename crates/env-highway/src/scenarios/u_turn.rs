@@ -112,6 +112,18 @@ impl Default for UTurnKeys {
 }
 
 impl ScenarioKeys for UTurnKeys {
+    fn reward_weight(&self, name: &str) -> f64 {
+        crate::config::scenario::reward_weights!(
+            self,
+            name,
+            f64: [
+                duration, collision_reward, left_lane_reward, high_speed_reward
+            ],
+            whole: [],
+            optional: []
+        )
+    }
+
     fn validate(&self) -> crate::Result<()> {
         for (key, value) in [
             ("collision_reward", self.collision_reward),
