@@ -9,6 +9,7 @@
 //! sorts (the breadth-first search), this sorts the node names the same way.
 
 use serde_json::Value;
+use smallvec::SmallVec;
 
 use crate::error::{Error, Result};
 use crate::geometry::{IdmParams, Lanes};
@@ -729,6 +730,53 @@ impl RoadNetwork {
             lane.position(longitudinal, lateral),
             lane.heading_at(longitudinal),
         ))
+    }
+
+    /// [`RoadNetwork::position_heading_along_route`] at each of `longitudinals`, the route's
+    /// lanes looked up once, as far as a walk reaches: the same numbers, or the error of
+    /// the first distance whose walk meets a lane the network lacks.
+    pub fn positions_headings_along_route(
+        &self,
+        route: &[RouteStep],
+        longitudinals: impl Iterator<Item = f64>,
+        lateral: f64,
+        current: LaneId,
+    ) -> Result<Vec<([f64; 2], f64)>> {
+        if route.is_empty() {
+            return Err(Error::Network("an empty route".into()));
+        }
+        let default_id = if current.id < self.lanes(current.from, current.to).len() {
+            current.id
+        } else {
+            0
+        };
+        let mut lanes: SmallVec<[&Lane; 4]> = SmallVec::new();
+        let mut out = Vec::with_capacity(longitudinals.size_hint().0);
+        for mut longitudinal in longitudinals {
+            let mut k = 0;
+            loop {
+                if lanes.len() == k {
+                    let step = route[k];
+                    lanes.push(self.lane(LaneId {
+                        from: step.from,
+                        to: step.to,
+                        id: step.id.unwrap_or(default_id),
+                    })?);
+                }
+                if route.len() - k > 1 && longitudinal > lanes[k].length() {
+                    longitudinal -= lanes[k].length();
+                    k += 1;
+                } else {
+                    break;
+                }
+            }
+            let lane = lanes[k];
+            out.push((
+                lane.position(longitudinal, lateral),
+                lane.heading_at(longitudinal),
+            ));
+        }
+        Ok(out)
     }
 
     /// The network of its roads in order, each `[from, to, [lane config, ...]]` (the

@@ -118,12 +118,9 @@ pub fn predict_constant_speed(world: &World, v: &NetVehicle) -> Option<Trajector
         Some(r) if !r.is_empty() => r,
         _ => &own,
     };
-    prediction_times()
-        .map(|t| {
-            net.position_heading_along_route(route, s + v.speed * t, 0.0, v.lane_index)
-                .ok()
-        })
-        .collect()
+    let longitudinals = prediction_times().map(|t| s + v.speed * t);
+    net.positions_headings_along_route(route, longitudinals, 0.0, v.lane_index)
+        .ok()
 }
 
 /// Whether two predicted trajectories come within a vehicle length and their enlarged

@@ -278,3 +278,45 @@ fn the_multi_agent_ids_take_an_action_and_observe_from_each_controlled_vehicle()
         }])
     );
 }
+
+#[test]
+fn a_route_s_positions_in_one_walk_are_those_of_each_distance_alone() {
+    use env_highway::network::RouteStep;
+    let net = env_highway::scenarios::intersection::road().unwrap();
+    let lanes: Vec<_> = net.lanes_with_ids().map(|(id, _)| id).collect();
+    let step = |l: env_highway::network::LaneId, id: Option<usize>| RouteStep {
+        from: l.from,
+        to: l.to,
+        id,
+    };
+    let mut routes = 0;
+    for &a in &lanes {
+        for &b in lanes.iter().filter(|b| b.from == a.to) {
+            for &c in lanes.iter().filter(|c| c.from == b.to).take(1) {
+                let route = [step(a, Some(a.id)), step(b, None), step(c, Some(c.id))];
+                let distances: Vec<f64> = (0..40).map(|k| -3.0 + 7.3 * k as f64).collect();
+                let walked = net
+                    .positions_headings_along_route(&route, distances.iter().copied(), 0.0, a)
+                    .unwrap();
+                for (&d, got) in distances.iter().zip(&walked) {
+                    let alone = net.position_heading_along_route(&route, d, 0.0, a).unwrap();
+                    assert_eq!(got.0.map(f64::to_bits), alone.0.map(f64::to_bits), "{d}");
+                    assert_eq!(got.1.to_bits(), alone.1.to_bits(), "{d}");
+                }
+                routes += 1;
+            }
+        }
+    }
+    assert!(routes > 10, "{routes} routes");
+    // A lane the network lacks is an error, as for each distance alone.
+    let a = lanes[0];
+    let missing = [step(a, Some(a.id)), step(a, Some(7))];
+    assert!(
+        net.position_heading_along_route(&missing, 1e4, 0.0, a)
+            .is_err()
+    );
+    assert!(
+        net.positions_headings_along_route(&missing, [1.0, 1e4].into_iter(), 0.0, a)
+            .is_err()
+    );
+}
