@@ -66,9 +66,8 @@ pub struct Rollout {
 pub struct HighwayEnv {
     config: HighwayConfig,
     road: Road,
-    /// The first controlled vehicle's place in `road.vehicles`.
-    ego: usize,
-    /// Every controlled vehicle's place, in their order (the ego first).
+    /// Every controlled vehicle's place in `road.vehicles`, in their order: the first is
+    /// the ego.
     controlled: Vec<usize>,
     /// The observation as observed: a MultiAgentObservation as the tuple of each
     /// controlled vehicle's.
@@ -148,7 +147,6 @@ impl HighwayEnv {
             observed: config.observation.for_agents(config.controlled_vehicles),
             config,
             road,
-            ego: controlled[0],
             controlled,
             rng,
             time: 0.0,
@@ -192,11 +190,11 @@ impl HighwayEnv {
     }
     /// The index of the ego in `road().vehicles`.
     pub fn ego_index(&self) -> usize {
-        self.ego
+        self.controlled[0]
     }
     /// The ego vehicle.
     pub fn ego(&self) -> &Vehicle {
-        &self.road.vehicles[self.ego]
+        &self.road.vehicles[self.ego_index()]
     }
     /// The controlled vehicles' places in `road().vehicles`, the ego first.
     pub fn controlled(&self) -> &[usize] {
@@ -241,7 +239,7 @@ impl HighwayEnv {
     /// IDLE, lane changes to existing reachable lanes, FASTER below the top speed index,
     /// SLOWER above the lowest; in the reference's order.
     pub fn get_available_actions(&self) -> Vec<usize> {
-        self.available_actions_at(self.ego)
+        self.available_actions_at(self.ego_index())
     }
 
     /// [`HighwayEnv::get_available_actions`] for controlled vehicle `agent` (in the order
@@ -287,12 +285,8 @@ impl HighwayEnv {
             frames,
             ..
         } = self;
-        let per_agent = config.observation.per_agent().map(|one| one.leaves().len());
         observation::observe_parts(observed, frames, |k, leaf, stack| {
-            let observer = match per_agent {
-                Some(leaves) => controlled[k / leaves],
-                None => controlled[0],
-            };
+            let observer = config.observation.observer(k, controlled);
             observe_leaf(leaf, config, road, observer, rng, stack)
         })
     }
@@ -318,7 +312,7 @@ impl HighwayEnv {
 
     /// The reward terms of the current state.
     pub fn rewards(&self) -> RewardComponents {
-        self.rewards_of(self.ego)
+        self.rewards_of(self.ego_index())
     }
 
     /// The reward terms of vehicle `vehicle` (a place in `road().vehicles`), as
@@ -344,7 +338,7 @@ impl HighwayEnv {
 
     /// The scalar reward of the current state (`HighwayEnv._reward`).
     pub fn reward(&self) -> f64 {
-        self.reward_of(self.ego)
+        self.reward_of(self.ego_index())
     }
 
     /// Each controlled vehicle's reward, in their order: `HighwayEnv._reward` of that
@@ -391,7 +385,7 @@ impl HighwayEnv {
 
     /// Whether the episode reached a terminal state (crash, or off-road when `offroad_terminal`).
     pub fn is_terminated(&self) -> bool {
-        self.terminal(self.ego)
+        self.terminal(self.ego_index())
     }
 
     fn terminal(&self, vehicle: usize) -> bool {
@@ -449,11 +443,10 @@ impl HighwayEnv {
                 _ => Err(self.bad_action(format!("{actions:?}"))),
             };
         }
-        let metas = (actions.len() == self.agent_count())
+        let metas: Vec<MetaAction> = (actions.len() == self.agent_count())
             .then(|| actions.iter().map(|&a| self.meta_action(a)).collect())
             .flatten()
             .ok_or_else(|| self.bad_action(format!("{actions:?}")))?;
-        let metas: Vec<MetaAction> = metas;
         self.advance(&metas, &mut |_| {});
         self.info = self.make_info(Some(actions[0]));
         self.agents_actions = actions.to_vec();
@@ -674,7 +667,6 @@ impl Env for HighwayEnv {
         self.time = 0.0;
         self.steps = 0;
         (self.road, self.controlled) = create_road(&self.config, &mut self.rng);
-        self.ego = self.controlled[0];
         self.agents_actions.clear();
         self.info = self.make_info(None);
         self.frames = FrameStack::for_parts(&self.observed);
@@ -719,7 +711,7 @@ fn observe_leaf(
 
 impl Pictured for HighwayEnv {
     fn picture(&self) -> Frame {
-        render::render_road(&self.road, self.ego, &self.view())
+        render::render_road(&self.road, self.ego_index(), &self.view())
     }
 }
 

@@ -700,36 +700,13 @@ impl RoadNetwork {
         lateral: f64,
         current: LaneId,
     ) -> Result<([f64; 2], f64)> {
-        let head = |route: &[RouteStep]| -> Result<LaneId> {
-            let step = route
-                .first()
-                .ok_or_else(|| Error::Network("an empty route".into()))?;
-            let id =
-                step.id
-                    .unwrap_or(if current.id < self.lanes(current.from, current.to).len() {
-                        current.id
-                    } else {
-                        0
-                    });
-            Ok(LaneId {
-                from: step.from,
-                to: step.to,
-                id,
-            })
-        };
-        let mut route = route;
-        let mut longitudinal = longitudinal;
-        let mut index = head(route)?;
-        while route.len() > 1 && longitudinal > self.lane(index)?.length() {
-            longitudinal -= self.lane(index)?.length();
-            route = &route[1..];
-            index = head(route)?;
-        }
-        let lane = self.lane(index)?;
-        Ok((
-            lane.position(longitudinal, lateral),
-            lane.heading_at(longitudinal),
-        ))
+        let along = self.positions_headings_along_route(
+            route,
+            std::iter::once(longitudinal),
+            lateral,
+            current,
+        )?;
+        Ok(along[0])
     }
 
     /// [`RoadNetwork::position_heading_along_route`] at each of `longitudinals`, the route's

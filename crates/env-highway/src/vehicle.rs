@@ -574,7 +574,6 @@ mod tests {
             ("atan", f64::atan),
         ];
         // Log-uniform magnitudes from the smallest subnormal up to the bound, both signs.
-        let mut checked = 0;
         for k in 0..1_000_000 {
             let e: f64 = rng.random_range(-323.5..ODD_IDENTITY_BELOW.log10());
             let x = 10f64.powf(e).min(ODD_IDENTITY_BELOW.next_down());
@@ -583,9 +582,7 @@ mod tests {
                 assert_eq!(f(x).to_bits(), x.to_bits(), "{name}({x:e})");
                 assert_eq!(odd(x, f).to_bits(), f(x).to_bits());
             }
-            checked += 1;
         }
-        assert_eq!(checked, 1_000_000);
         for x in [0.0, -0.0, ODD_IDENTITY_BELOW, 0.3, -1.0] {
             for (_, f) in functions {
                 assert_eq!(odd(x, f).to_bits(), f(x).to_bits(), "{x}");

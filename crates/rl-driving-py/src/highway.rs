@@ -10,7 +10,7 @@ use rl_core::BoxSpace;
 use rl_core::Env;
 use serde_json::Value;
 
-use crate::{core_error, discrete_action, value_error};
+use crate::{core_error, discrete_action, discrete_actions, value_error};
 
 /// The defaults of an env id (`highway-v0`, `highway-fast-v0`) as a highway-env config dict in JSON.
 #[pyfunction]
@@ -309,10 +309,7 @@ impl HighwayCore {
         py: Python<'py>,
         actions: Vec<i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let n = self.env.action_space().n;
-        let actions = (actions.into_iter())
-            .map(|a| discrete_action(a, n))
-            .collect::<PyResult<Vec<usize>>>()?;
+        let actions = discrete_actions(actions, self.env.action_space().n)?;
         let step = py
             .detach(|| self.env.step_agents(&actions))
             .map_err(core_error)?;

@@ -52,6 +52,11 @@ pub(crate) fn discrete_action(action: i64, n: usize) -> PyResult<usize> {
     Ok(action as usize)
 }
 
+/// One action per agent from Python, each checked as [`discrete_action`].
+pub(crate) fn discrete_actions(actions: Vec<i64>, n: usize) -> PyResult<Vec<usize>> {
+    actions.into_iter().map(|a| discrete_action(a, n)).collect()
+}
+
 /// A seed from Python: a non-negative integer below 2^64.
 pub(crate) fn seed(seed: Option<i128>) -> PyResult<Option<u64>> {
     seed.map(|s| {

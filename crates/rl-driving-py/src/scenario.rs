@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::highway::{obs_value, parse_json, space_parts};
-use crate::{core_error, discrete_action, value_error};
+use crate::{core_error, discrete_action, discrete_actions, value_error};
 use env_highway::observation::Layout;
 
 /// The scenario env ids.
@@ -159,10 +159,7 @@ impl ScenarioCore {
         py: Python<'py>,
         actions: Vec<i64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let n = self.env.action_count();
-        let actions = (actions.into_iter())
-            .map(|a| discrete_action(a, n))
-            .collect::<PyResult<Vec<usize>>>()?;
+        let actions = discrete_actions(actions, self.env.action_count())?;
         let step = py
             .detach(|| self.env.step_agents(&actions))
             .map_err(core_error)?;

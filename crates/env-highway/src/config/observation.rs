@@ -356,6 +356,16 @@ impl ObservationConfig {
         }
     }
 
+    /// The place of the vehicle that observes leaf `k` (of [`ObservationConfig::leaves`] of
+    /// [`ObservationConfig::for_agents`]): with a MultiAgentObservation the controlled
+    /// vehicle whose part it is, else the first of `controlled`.
+    pub fn observer(&self, k: usize, controlled: &[usize]) -> usize {
+        match self.per_agent() {
+            Some(one) => controlled[k / one.leaves().len()],
+            None => controlled[0],
+        }
+    }
+
     /// This observation for `agents` controlled vehicles: a MultiAgentObservation as the
     /// tuple of each vehicle's, the others as they are.
     pub fn for_agents(&self, agents: usize) -> ObservationConfig {

@@ -111,7 +111,7 @@ pub trait ScenarioKeys:
     /// The weight of the reward term `name` (highway-env's `config.get(name, 0)`): the
     /// number under that key, 0 when there is none or it is not a number. This reads the
     /// keys' JSON; a scenario whose reward is computed at every step names its numbers
-    /// instead (`reward_weights_match_the_json` checks they agree).
+    /// instead (`tests/reward_weights.rs` checks they agree).
     fn reward_weight(&self, name: &str) -> f64 {
         json_reward_weight(self, name)
     }

@@ -231,10 +231,7 @@ impl IntersectionEnv {
     /// The controlled vehicle that observes leaf `k` of the observation: with a
     /// MultiAgentObservation the one whose part it is, else the first.
     fn observer(&self, k: usize) -> usize {
-        match self.config.observation.per_agent() {
-            Some(one) => self.controlled[k / one.leaves().len()],
-            None => self.controlled[0],
-        }
+        self.config.observation.observer(k, &self.controlled)
     }
 
     /// Whether each controlled vehicle takes its own action (`MultiAgentAction`).
