@@ -60,16 +60,19 @@ impl Adam {
         let step_size = self.learning_rate / (1.0 - b1.powi(t));
         let inv_sqrt_bc2 = 1.0 / (1.0 - b2.powi(t)).sqrt();
         let eps = self.eps;
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(&mut self.m)
-            .zip(&mut self.v)
-        {
-            *m = flush_tiny(b1 * *m + (1.0 - b1) * g);
-            *v = flush_tiny(b2 * *v + (1.0 - b2) * g * g);
-            *p -= step_size * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
-        }
+        let (moments, second) = (&mut self.m, &mut self.v);
+        crate::linalg::elementwise(|| {
+            for (((p, &g), m), v) in params
+                .iter_mut()
+                .zip(grads)
+                .zip(moments.iter_mut())
+                .zip(second.iter_mut())
+            {
+                *m = flush_tiny(b1 * *m + (1.0 - b1) * g);
+                *v = flush_tiny(b2 * *v + (1.0 - b2) * g * g);
+                *p -= step_size * *m / (v.sqrt() * inv_sqrt_bc2 + eps);
+            }
+        });
     }
 }
 

@@ -15,6 +15,9 @@ pub enum Error {
         /// The allowed values, in words.
         allowed: String,
     },
+    /// `RL_DRIVING_KERNEL` names no kernel, or one this CPU cannot run.
+    #[error("{0}")]
+    Kernel(String),
     /// An observation of the wrong length.
     #[error("observation has length {got}, but the network expects {expected}")]
     ObsLength {

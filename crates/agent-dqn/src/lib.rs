@@ -1,4 +1,4 @@
-//! DQN, Double DQN and dueling networks on `gemm`'s f32 kernels, with the study's and stable-baselines' presets.
+//! DQN, Double DQN and dueling networks whose arithmetic gives the same bits on every CPU, with the study's and stable-baselines' presets.
 //!
 //! - [`DqnConfig`]: every hyperparameter, with presets
 //!   [`DqnConfig::study_cartpole`], [`DqnConfig::stable_baselines2`] and
@@ -20,13 +20,22 @@
 //! # How an update is computed
 //! Parameters live in one flat `f32` buffer per network. The forward and
 //! backward passes are written out layer by layer (`x W + b`, ReLU, and
-//! their transposed products) on the `gemm-f32` kernels that candle's CPU
-//! backend uses, with no autograd graph and no allocation per update; Adam
-//! is one fused in-place pass. [`QNetwork::to_tensors`] gives the weights in
-//! PyTorch's layout, as the safetensors file holds them. candle is only a
-//! test oracle: with the `candle-oracle` feature, `tests/candle_oracle.rs`
-//! checks the backward pass against candle's autograd and reads the saved
-//! files with candle.
+//! their transposed products) on this crate's matrix kernels, with no
+//! autograd graph and no allocation per update; Adam is one fused in-place
+//! pass. [`QNetwork::to_tensors`] gives the weights in PyTorch's layout, as
+//! the safetensors file holds them. candle is only a test oracle: with the
+//! `candle-oracle` feature, `tests/candle_oracle.rs` checks the backward pass
+//! against candle's autograd and reads the saved files with candle.
+//!
+//! # The same bits on every CPU
+//! Each element of a matrix product is one chain of fused multiply-adds in
+//! the order of the inner index, and the kernels ([`Kernel`]: AVX-512, AVX2,
+//! portable) vectorise across outputs, never along a sum, so all of them
+//! give the same bits; the element-wise passes (Adam, ReLU, the losses) are
+//! the same operations at every width. A training run is therefore the same
+//! on every x86-64 CPU with AVX2 and FMA, AVX-512 ones included, and on other
+//! CPUs through the portable kernel. `RL_DRIVING_KERNEL=avx2` forces the
+//! narrower kernel on a wide CPU, and `tests/same_bits.rs` pins the bits.
 //!
 //! # Speed
 //! `cargo bench -p agent-dqn --bench update` on one thread of this
@@ -84,6 +93,7 @@ pub use config::{
 };
 pub use error::{Error, Result};
 pub use io::{CONFIG_FILE, NamedTensor, WEIGHTS_FILE, load_network, read_config};
+pub use linalg::{KERNEL_VARIABLE, Kernel};
 pub use network::{NetworkShape, QNetwork};
 pub use policy::GreedyPolicy;
 /// A transition as [`Dqn::observe`] takes it (the replay memory's own type).

@@ -162,6 +162,7 @@ impl QNetwork {
             });
         }
         shape.check_size()?;
+        crate::Kernel::active()?;
         let mut offset = 0;
         let mut tower = |name: &'static str, widths: &[usize]| {
             let layers = widths
