@@ -111,7 +111,7 @@ impl Kernel {
         Ok(f())
     }
 
-    /// The kernel a value of `RL_DRIVING_KERNEL` asks for (`None`: unset).
+    /// The kernel a value of `RL_DRIVING_KERNEL` asks for (`None`: unset), in any case.
     pub fn from_setting(value: Option<&str>) -> std::result::Result<Kernel, String> {
         let value = match value.map(str::trim) {
             None | Some("") | Some("auto") => return Ok(Kernel::widest()),
@@ -119,7 +119,7 @@ impl Kernel {
         };
         let kernel = Kernel::ALL
             .into_iter()
-            .find(|k| k.name() == value)
+            .find(|k| k.name().eq_ignore_ascii_case(value))
             .ok_or_else(|| {
                 format!(
                     "{KERNEL_VARIABLE}={value:?}: allowed values are auto, avx512, avx2, portable"

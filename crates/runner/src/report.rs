@@ -160,6 +160,70 @@ pub fn lookup<'a>(value: &'a Value, path: &str) -> Option<&'a Value> {
     })
 }
 
+/// Whether a summary's key holds a time or a rate measured on the clock (`wall_seconds`,
+/// `train_seconds`, `train_steps_per_second`, `ms_per_decision`, ...): the figures that
+/// differ between two runs of the same seed.
+pub fn is_timing(key: &str) -> bool {
+    key == "seconds"
+        || key.ends_with("_seconds")
+        || key.ends_with("_per_second")
+        || key.starts_with("ms_per_")
+}
+
+/// `value` without its timings ([`is_timing`]), at every depth: what two runs of the same
+/// seed give alike, on any machine.
+pub fn without_timings(value: &Value) -> Value {
+    match value {
+        Value::Object(map) => Value::Object(
+            map.iter()
+                .filter(|(key, _)| !is_timing(key))
+                .map(|(key, member)| (key.clone(), without_timings(member)))
+                .collect(),
+        ),
+        Value::Array(items) => Value::Array(items.iter().map(without_timings).collect()),
+        other => other.clone(),
+    }
+}
+
+/// The dotted paths where `a` and `b` differ (a member missing on one side, another
+/// value, another length of array), in order.
+pub fn differences(a: &Value, b: &Value) -> Vec<String> {
+    fn walk(a: &Value, b: &Value, path: &str, out: &mut Vec<String>) {
+        let join = |key: &str| {
+            if path.is_empty() {
+                key.to_string()
+            } else {
+                format!("{path}.{key}")
+            }
+        };
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                for (key, member) in x {
+                    match y.get(key) {
+                        Some(other) => walk(member, other, &join(key), out),
+                        None => out.push(join(key)),
+                    }
+                }
+                out.extend(
+                    y.keys()
+                        .filter(|key| !x.contains_key(*key))
+                        .map(|key| join(key)),
+                );
+            }
+            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+                for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                    walk(p, q, &join(&i.to_string()), out);
+                }
+            }
+            _ if a == b => {}
+            _ => out.push(path.to_string()),
+        }
+    }
+    let mut out = Vec::new();
+    walk(a, b, "", &mut out);
+    out
+}
+
 /// Every dotted path [`lookup`] follows into `value` to a member of an object, outermost
 /// first: objects are entered, arrays and scalars end a path (their elements' indices
 /// depend on the run, not on the metrics' type).
@@ -327,6 +391,31 @@ pub fn lock_out_dir(dir: &Path, option: &str) -> Result<rl_io::DirLock> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn timings_are_dropped_at_every_depth_and_differences_are_named() {
+        let run = serde_json::json!({
+            "wall_seconds": 3.5,
+            "metrics": {"train_seconds": 1.0, "train_steps_per_second": 9.0,
+                        "rounds": [{"seconds": 2.0, "loss": 0.5}], "ms_per_decision": 4.0,
+                        "eval": {"mean_return": 25.0}, "seeds": [0, 1]}
+        });
+        let kept = without_timings(&run);
+        assert_eq!(
+            kept,
+            serde_json::json!({"metrics": {"rounds": [{"loss": 0.5}],
+                               "eval": {"mean_return": 25.0}, "seeds": [0, 1]}})
+        );
+        let mut other = kept.clone();
+        other["metrics"]["eval"]["mean_return"] = serde_json::json!(25.000000000000004);
+        other["metrics"]["seeds"] = serde_json::json!([0]);
+        other["metrics"]["extra"] = serde_json::json!(1);
+        assert_eq!(
+            differences(&kept, &other),
+            ["metrics.eval.mean_return", "metrics.seeds", "metrics.extra"]
+        );
+        assert!(differences(&kept, &kept).is_empty());
+    }
     use super::*;
     use serde_json::json;
 

@@ -12,6 +12,7 @@ mod golden;
 mod highway;
 mod integrity;
 mod planner;
+mod reference;
 mod resume;
 mod support;
 mod taxi;
