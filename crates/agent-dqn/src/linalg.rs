@@ -426,14 +426,19 @@ const K_BLOCK: usize = 128;
 #[inline(always)]
 unsafe fn drive<L: Lanes, const MR: usize, const NV: usize>(p: &Product) {
     let panel = NV * L::WIDTH;
+    // Rows are split evenly over the fewest tiles of at most MR rows, so that
+    // no tile is left with a row or two, too few independent chains to keep
+    // the multiply-add units busy (32 rows in tiles of 6: 6, 6, 5, 5, 5, 5).
+    let tiles = p.m.div_ceil(MR);
+    let (base, longer) = (p.m / tiles, p.m % tiles);
     for k0 in (0..p.k).step_by(K_BLOCK) {
         let kb = K_BLOCK.min(p.k - k0);
         let mut j = 0;
         while j < p.n {
             let cols = panel.min(p.n - j);
             let mut i = 0;
-            while i < p.m {
-                let rows = MR.min(p.m - i);
+            for index in 0..tiles {
+                let rows = base + usize::from(index < longer);
                 // SAFETY: rows i..i+rows, columns j..j+cols and inner
                 // indices k0..k0+kb lie inside the product.
                 unsafe {
