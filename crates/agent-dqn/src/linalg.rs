@@ -418,6 +418,10 @@ trait Lanes {
 
 /// Inner-dimension block: a block's panel of `b` stays in the first-level cache.
 const K_BLOCK: usize = 128;
+/// The widest panel that is packed (AVX-512's 4 vectors).
+const MAX_PANEL: usize = 64;
+/// Floats of one packed panel.
+const PACKED_PANEL: usize = K_BLOCK * MAX_PANEL;
 
 /// Walks `c` in tiles of `MR <= 8` rows by `NV <= 8` vectors, `k` in blocks.
 ///
@@ -431,11 +435,34 @@ unsafe fn drive<L: Lanes, const MR: usize, const NV: usize>(p: &Product) {
     // the multiply-add units busy (32 rows in tiles of 6: 6, 6, 5, 5, 5, 5).
     let tiles = p.m.div_ceil(MR);
     let (base, longer) = (p.m / tiles, p.m % tiles);
+    // A panel of `b` that several row tiles read is first copied into
+    // contiguous rows: read in place, its rows lie a whole row of `b` apart and
+    // fall into few cache sets.
+    let pack = tiles > 1;
+    let mut packed = std::mem::MaybeUninit::<[f32; PACKED_PANEL]>::uninit();
+    let packed = packed.as_mut_ptr().cast::<f32>();
     for k0 in (0..p.k).step_by(K_BLOCK) {
         let kb = K_BLOCK.min(p.k - k0);
         let mut j = 0;
         while j < p.n {
             let cols = panel.min(p.n - j);
+            let (b_panel, b_rs) = if pack && panel <= MAX_PANEL {
+                for kk in 0..kb {
+                    // SAFETY: row k0 + kk, columns j..j+cols of `b` lie inside it,
+                    // and row kk of the packed panel inside its PACKED_PANEL floats.
+                    unsafe {
+                        std::ptr::copy_nonoverlapping(
+                            p.b.add((k0 + kk) * p.b_rs + j),
+                            packed.add(kk * panel),
+                            cols,
+                        )
+                    };
+                }
+                (packed.cast_const(), panel)
+            } else {
+                // SAFETY: row k0, column j lies inside `b`.
+                (unsafe { p.b.add(k0 * p.b_rs + j) }, p.b_rs)
+            };
             let mut i = 0;
             for index in 0..tiles {
                 let rows = base + usize::from(index < longer);
@@ -443,14 +470,13 @@ unsafe fn drive<L: Lanes, const MR: usize, const NV: usize>(p: &Product) {
                 // indices k0..k0+kb lie inside the product.
                 unsafe {
                     let a = p.a.add(i * p.a_rs + k0 * p.a_cs);
-                    let b = p.b.add(k0 * p.b_rs + j);
                     let c = p.c.add(i * p.c_rs + j);
                     let t = Tile {
                         a,
                         a_rs: p.a_rs,
                         a_cs: p.a_cs,
-                        b,
-                        b_rs: p.b_rs,
+                        b: b_panel,
+                        b_rs,
                         c,
                         c_rs: p.c_rs,
                         kb,
