@@ -39,14 +39,15 @@
 //!
 //! # Speed
 //! `cargo bench -p agent-dqn --bench update` on one thread of this
-//! workspace's 2-core AVX-512 machine (medians; the machine is shared, so
-//! they roughly double when it is busy): a gradient step of the study's
-//! 4-512-256-64-2 network at batch 64 takes 0.90 ms (about 1,100 updates/s;
-//! Stable-Baselines3 with torch does 277/s, candle's autograd with `AdamW`
-//! about 160/s); Stable-Baselines 2's dueling, double-Q [64, 64] network on
-//! 25 inputs at batch 32 takes 62 us. A greedy action at batch 1 takes
-//! 13 us and 2 us. About 60% of the update is GEMM; the rest is Adam
-//! (10%), packing and element-wise passes.
+//! workspace's 2-core AVX-512 machine (medians of six interleaved runs on
+//! 2026-12-25; the machine is shared, so they roughly double when it is
+//! busy): a gradient step of the study's 4-512-256-64-2 network at batch 64
+//! takes 0.67 ms (about 1,480 updates/s; Stable-Baselines3 with torch does
+//! 277/s, candle's autograd with `AdamW` about 160/s) and 1.35 ms on the AVX2
+//! kernel; Stable-Baselines 2's dueling, double-Q [64, 64] network on 25
+//! inputs at batch 32 takes 57 us. A greedy action at batch 1 takes 6.3 us
+//! and 1 us. Each is faster than the gemm-f32 kernels this crate used before,
+//! at the same width (docs/benchmarks.md, "The learners' kernels").
 //!
 //! ```
 //! use agent_dqn::{Dqn, DqnConfig, Transition};
