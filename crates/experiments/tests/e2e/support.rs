@@ -126,23 +126,6 @@ pub fn trained_highway() -> &'static Path {
     .path()
 }
 
-/// The keys of a run's JSON files that measure wall-clock time, not results.
-const WALL_CLOCK_KEYS: &[&str] = &["wall_seconds", "train_seconds", "train_steps_per_second"];
-
-/// `value` without its wall-clock fields, at any depth.
-fn without_wall_clock(value: Value) -> Value {
-    match value {
-        Value::Object(map) => Value::Object(
-            map.into_iter()
-                .filter(|(k, _)| !WALL_CLOCK_KEYS.contains(&k.as_str()))
-                .map(|(k, v)| (k, without_wall_clock(v)))
-                .collect(),
-        ),
-        Value::Array(items) => Value::Array(items.into_iter().map(without_wall_clock).collect()),
-        other => other,
-    }
-}
-
 /// Every file under `dir` by its path relative to `dir`, with a TensorBoard event file's
 /// creation time (in its name) replaced by `*`; the run's lock file is left out.
 pub fn run_files(dir: &Path) -> std::collections::BTreeMap<String, PathBuf> {
@@ -188,16 +171,16 @@ pub fn assert_same_run(expected: &Path, actual: &Path) {
     );
     for (name, a) in &want {
         let b = &got[name];
+        // A JSON file holding a timing (`runner::report::is_timing`) is compared without it.
         let timed = |p: &Path| {
             let text = std::fs::read_to_string(p).unwrap_or_default();
-            WALL_CLOCK_KEYS
-                .iter()
-                .any(|k| text.contains(&format!("\"{k}\"")))
+            serde_json::from_str::<Value>(&text)
+                .is_ok_and(|value| runner::report::without_timings(&value) != value)
         };
         if name.ends_with(".json") && (timed(a) || timed(b)) {
             assert_eq!(
-                without_wall_clock(read_json(a)),
-                without_wall_clock(read_json(b)),
+                runner::report::without_timings(&read_json(a)),
+                runner::report::without_timings(&read_json(b)),
                 "{name} differs"
             );
         } else if name.contains("tfevents") {
