@@ -359,7 +359,7 @@ fn run(
         b.len() >= (k - 1) * b_stride + n,
         "product operand too small"
     );
-    let product = Product {
+    let operands = Product {
         a: a.data.as_ptr(),
         a_rs: a.row_stride,
         a_cs: a.col_stride,
@@ -378,12 +378,12 @@ fn run(
     unsafe {
         match kernel {
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => x86::avx512(&product),
+            Kernel::Avx512 => x86::avx512(&operands),
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => x86::avx2(&product),
+            Kernel::Avx2 => x86::avx2(&operands),
             #[cfg(not(target_arch = "x86_64"))]
             Kernel::Avx512 | Kernel::Avx2 => unreachable!("no x86 kernels off x86-64"),
-            Kernel::Portable => drive::<Portable, 4, 1>(&product),
+            Kernel::Portable => product::<Portable, 4, 1>(&operands),
         }
     }
 }
@@ -422,6 +422,24 @@ const K_BLOCK: usize = 128;
 const MAX_PANEL: usize = 64;
 /// Floats of one packed panel.
 const PACKED_PANEL: usize = K_BLOCK * MAX_PANEL;
+
+/// [`drive`] in tiles of `MR` rows by `NV` vectors, or of one row by 8 vectors when the
+/// product has one row (a batch of one), which `MR x NV` tiles would leave with too few
+/// independent chains.
+///
+/// # Safety
+/// As [`drive`].
+#[inline(always)]
+unsafe fn product<L: Lanes, const MR: usize, const NV: usize>(p: &Product) {
+    // SAFETY: the caller's.
+    unsafe {
+        if p.m == 1 {
+            drive::<L, 1, 8>(p)
+        } else {
+            drive::<L, MR, NV>(p)
+        }
+    }
+}
 
 /// Walks `c` in tiles of `MR <= 8` rows by `NV <= 8` vectors, `k` in blocks.
 ///
@@ -563,21 +581,21 @@ unsafe fn tile<L: Lanes, const R: usize, const NV: usize, const PARTIAL: bool>(
         c_rs,
         kb,
     } = *t;
-    let width = |_v: usize| if PARTIAL { len } else { L::WIDTH };
+    let width = if PARTIAL { len } else { L::WIDTH };
     // SAFETY: the caller's tile lies inside the product, and every pointer
     // below stays inside the tile.
     unsafe {
         let mut acc = [[L::splat(0.0); NV]; R];
         for (r, row) in acc.iter_mut().enumerate() {
             for (v, x) in row.iter_mut().enumerate() {
-                *x = L::load(c.add(r * c_rs + v * L::WIDTH), width(v));
+                *x = L::load(c.add(r * c_rs + v * L::WIDTH), width);
             }
         }
         for kk in 0..kb {
             let bk = b.add(kk * b_rs);
             let mut bv = [L::splat(0.0); NV];
             for (v, x) in bv.iter_mut().enumerate() {
-                *x = L::load(bk.add(v * L::WIDTH), width(v));
+                *x = L::load(bk.add(v * L::WIDTH), width);
             }
             let ak = a.add(kk * a_cs);
             for (r, row) in acc.iter_mut().enumerate() {
@@ -589,7 +607,7 @@ unsafe fn tile<L: Lanes, const R: usize, const NV: usize, const PARTIAL: bool>(
         }
         for (r, row) in acc.iter().enumerate() {
             for (v, &x) in row.iter().enumerate() {
-                L::store(c.add(r * c_rs + v * L::WIDTH), x, width(v));
+                L::store(c.add(r * c_rs + v * L::WIDTH), x, width);
             }
         }
     }
@@ -625,7 +643,7 @@ impl Lanes for Portable {
 mod x86 {
     //! The AVX2 and AVX-512 lanes, and the entry points that enable them.
 
-    use super::{Lanes, Product, drive};
+    use super::{Lanes, Product, product};
     use std::arch::x86_64::*;
 
     pub(super) struct Avx2;
@@ -720,13 +738,7 @@ mod x86 {
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn avx2(p: &Product) {
         // SAFETY: the caller's.
-        unsafe {
-            if p.m == 1 {
-                drive::<Avx2, 1, 8>(p)
-            } else {
-                drive::<Avx2, 6, 2>(p)
-            }
-        }
+        unsafe { product::<Avx2, 6, 2>(p) }
     }
 
     /// # Safety
@@ -734,13 +746,7 @@ mod x86 {
     #[target_feature(enable = "avx512f,avx2,fma")]
     pub(super) unsafe fn avx512(p: &Product) {
         // SAFETY: the caller's.
-        unsafe {
-            if p.m == 1 {
-                drive::<Avx512, 1, 8>(p)
-            } else {
-                drive::<Avx512, 6, 4>(p)
-            }
-        }
+        unsafe { product::<Avx512, 6, 4>(p) }
     }
 }
 

@@ -391,7 +391,6 @@ pub fn lock_out_dir(dir: &Path, option: &str) -> Result<rl_io::DirLock> {
 
 #[cfg(test)]
 mod tests {
-
     #[test]
     fn timings_are_dropped_at_every_depth_and_differences_are_named() {
         let run = serde_json::json!({
