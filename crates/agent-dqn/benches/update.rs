@@ -1,9 +1,10 @@
-//! Cost of one DQN gradient step and of one greedy action, for the study's CartPole net and the SB2 highway net.
+//! Cost of one DQN gradient step and of one greedy action, for the study's CartPole net, the SB2 highway net, the recommended highway net and rl-agents' ego-attention net.
 //!
 //! Stable-Baselines3 with torch on one thread does about 277 updates per
 //! second on the study's 4-512-256-64-2 network at batch 64 (3.6 ms each).
+//! `python/bench/attention_update.py` times the ego-attention update in PyTorch.
 
-use agent_dqn::{Dqn, DqnConfig, Transition};
+use agent_dqn::{Dqn, DqnConfig, EgoAttentionShape, Encoder, Loss, Transition};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rl_core::rng_from_seed;
 use std::hint::black_box;
@@ -38,6 +39,24 @@ fn filled_agent(config: DqnConfig, obs_dim: usize, n_actions: usize, fill: usize
     agent
 }
 
+/// rl-agents' ego-attention DQN on highway-env: embeddings [64, 64], 2 heads, decoder
+/// [64, 64], double Q, no dueling, mean squared error, Adam at 5e-4, batch 64, a memory of
+/// 15,000.
+fn ego_attention() -> DqnConfig {
+    DqnConfig {
+        hidden_layers: vec![64, 64],
+        dueling: false,
+        double_q: true,
+        encoder: Encoder::EgoAttention(EgoAttentionShape::rl_agents(7)),
+        loss: Loss::Mse,
+        max_grad_norm: None,
+        learning_rate: 5e-4,
+        batch_size: 64,
+        buffer_size: 15_000,
+        ..DqnConfig::stable_baselines3()
+    }
+}
+
 fn benches(c: &mut Criterion) {
     let cases = [
         (
@@ -55,6 +74,12 @@ fn benches(c: &mut Criterion) {
         (
             "highway_recommended 105-[256,256]x2 dueling double prioritized batch 64",
             DqnConfig::highway_recommended(),
+            105,
+            5,
+        ),
+        (
+            "ego_attention 15x7 rl-agents [64,64] 2 heads double batch 64",
+            ego_attention(),
             105,
             5,
         ),

@@ -133,6 +133,7 @@ impl Dqn {
             n_actions,
             hidden_layers: config.hidden_layers.clone(),
             dueling: config.dueling,
+            encoder: config.encoder.clone(),
         };
         let mut init_rng = rl_core::rng_from_seed(config.seed);
         let online = QNetwork::new(shape, config.init, &mut init_rng)?;
@@ -143,11 +144,14 @@ impl Dqn {
     pub fn with_network(config: DqnConfig, online: QNetwork) -> Result<Self> {
         let shape = online.shape();
         config.validate_for(shape.obs_dim, shape.n_actions)?;
-        if shape.hidden_layers != config.hidden_layers || shape.dueling != config.dueling {
+        if shape.hidden_layers != config.hidden_layers
+            || shape.dueling != config.dueling
+            || shape.encoder != config.encoder
+        {
             return Err(Error::NetworkShape {
                 expected: format!(
-                    "hidden layers {:?}, dueling {} (from the config)",
-                    config.hidden_layers, config.dueling
+                    "hidden layers {:?}, dueling {}, encoder {:?} (from the config)",
+                    config.hidden_layers, config.dueling, config.encoder
                 ),
                 found: shape.to_string(),
             });
@@ -519,18 +523,13 @@ fn clip_gradients(
             }
         }
         ClipScope::PerTensor => {
-            for layer in net.towers().iter().flat_map(|t| &t.layers) {
-                for range in [
-                    layer.weight..layer.weight + layer.fan_in * layer.fan_out,
-                    layer.bias..layer.bias + layer.fan_out,
-                ] {
-                    let tensor = &mut grads[range];
-                    let norm = sum_of_squares(tensor).sqrt();
-                    if norm > max_norm {
-                        let factor = max_norm / norm;
-                        for g in tensor.iter_mut() {
-                            *g *= factor;
-                        }
+            for spec in net.tensor_specs() {
+                let tensor = &mut grads[spec.range()];
+                let norm = sum_of_squares(tensor).sqrt();
+                if norm > max_norm {
+                    let factor = max_norm / norm;
+                    for g in tensor.iter_mut() {
+                        *g *= factor;
                     }
                 }
             }

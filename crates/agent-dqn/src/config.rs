@@ -1,5 +1,6 @@
 //! Every DQN hyperparameter in one struct, with the study's and Stable-Baselines' presets.
 
+use crate::attention::Encoder;
 use crate::network::NetworkShape;
 use crate::{Error, Result};
 use replay_buffer::{Bytes, PrioritizedReplayBuffer, ReplayBuffer};
@@ -114,6 +115,12 @@ pub struct DqnConfig {
     /// Dueling head: `Q = V + A - mean(A)` (Wang et al. 2016), with separate
     /// value and advantage towers over the observation, as Stable-Baselines 2 builds it.
     pub dueling: bool,
+    /// What the towers read: the observation itself (`Flat`, an MLP) or its ego-attention
+    /// encoding (`{"EgoAttention": {"features": 7, "embedding_layers": [64, 64], "heads":
+    /// 2, "presence_feature": 0}}`, rl-agents' [`crate::EgoAttentionShape::rl_agents`]). Configs
+    /// saved before encoders existed read as `Flat`.
+    #[serde(default)]
+    pub encoder: Encoder,
     /// Double DQN targets (van Hasselt et al. 2016): the online network picks
     /// the next action, the target network evaluates it.
     pub double_q: bool,
@@ -197,6 +204,7 @@ impl DqnConfig {
         DqnConfig {
             hidden_layers: vec![512, 256, 64],
             dueling: false,
+            encoder: Encoder::Flat,
             double_q: false,
             init: Init::GlorotUniform,
             loss: Loss::Mse,
@@ -247,6 +255,7 @@ impl DqnConfig {
         DqnConfig {
             hidden_layers: vec![64, 64],
             dueling: true,
+            encoder: Encoder::Flat,
             double_q: true,
             init: Init::GlorotUniform,
             loss: Loss::Huber,
@@ -294,6 +303,7 @@ impl DqnConfig {
         DqnConfig {
             hidden_layers: vec![64, 64],
             dueling: false,
+            encoder: Encoder::Flat,
             double_q: false,
             init: Init::TorchDefault,
             loss: Loss::Huber,
@@ -343,6 +353,7 @@ impl DqnConfig {
         DqnConfig {
             hidden_layers: vec![256, 256],
             dueling: true,
+            encoder: Encoder::Flat,
             double_q: true,
             init: Init::GlorotUniform,
             loss: Loss::Huber,
@@ -378,16 +389,27 @@ impl DqnConfig {
 
     /// Checks every field; the error names the field and its allowed values, or the
     /// memory or time it would need and the limit. Sizes that depend on the observation
-    /// are checked for the smallest one (one float, two actions); [`Dqn::new`] checks
-    /// them for the real one ([`DqnConfig::validate_for`]).
+    /// are checked for the smallest one (one float, or one row of an encoder's features,
+    /// and two actions); [`Dqn::new`] checks them for the real one
+    /// ([`DqnConfig::validate_for`]).
     ///
     /// [`Dqn::new`]: crate::Dqn::new
     pub fn validate(&self) -> Result<()> {
         self.validate_fields()?;
-        self.check_sizes(1, 2).map_err(|e| match e {
+        let smallest = match &self.encoder {
+            Encoder::Flat => 1,
+            Encoder::EgoAttention(a) => a.features.max(1),
+        };
+        self.check_sizes(smallest, 2).map_err(|e| match e {
             Error::Limit { field, need, limit } => Error::Limit {
                 field,
-                need: format!("{need}, even with the smallest observation (one float)"),
+                need: if smallest == 1 {
+                    format!("{need}, even with the smallest observation (one float)")
+                } else {
+                    format!(
+                        "{need}, even with the smallest observation (one row, {smallest} floats)"
+                    )
+                },
                 limit,
             },
             other => other,
@@ -409,6 +431,7 @@ impl DqnConfig {
             n_actions,
             hidden_layers: self.hidden_layers.clone(),
             dueling: self.dueling,
+            encoder: self.encoder.clone(),
         };
         shape.check_size().map_err(|e| match e {
             Error::Limit { need, limit, .. } => Error::Limit {
@@ -450,16 +473,23 @@ impl DqnConfig {
         }
         let work = (self.gradient_steps as u128)
             .saturating_mul(self.batch_size as u128)
-            .saturating_mul(shape.num_params());
+            .saturating_mul(shape.work_per_row());
         if work > MAX_ROUND_WORK {
+            let through = if shape.work_per_row() == shape.num_params() {
+                format!("{} parameters", shape.num_params())
+            } else {
+                format!(
+                    "{} parameters ({} multiply-adds a row)",
+                    shape.num_params(),
+                    shape.work_per_row()
+                )
+            };
             return Err(Error::Limit {
                 field: "gradient_steps",
                 need: format!(
-                    "{} gradient steps of {} rows through {} parameters per training round \
+                    "{} gradient steps of {} rows through {through} per training round \
                      would be {work} parameter-rows of work",
-                    self.gradient_steps,
-                    self.batch_size,
-                    shape.num_params()
+                    self.gradient_steps, self.batch_size,
                 ),
                 limit: format!("{MAX_ROUND_WORK} (about 25 s of one core)"),
             });

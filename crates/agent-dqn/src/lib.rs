@@ -10,8 +10,11 @@
 //!   replay from the `replay-buffer` crate; [`Dqn::save`] / [`Dqn::load`]
 //!   for models, [`Dqn::save_checkpoint`] / [`Dqn::load_checkpoint`] to resume training.
 //! - [`Supervised`]: the same network fitted to a teacher's values or actions (imitation).
-//! - [`QNetwork`]: the MLP, with an explicit backward pass; [`GreedyPolicy`]
-//!   wraps one as an `rl_core::Policy` for evaluation.
+//! - [`QNetwork`]: the MLP, with an explicit backward pass, over the flat
+//!   observation or over its ego-attention encoding ([`Encoder`],
+//!   [`EgoAttentionShape`]: rows of vehicles read as a set, as rl-agents'
+//!   `EgoAttentionNetwork`); [`GreedyPolicy`] wraps one as an
+//!   `rl_core::Policy` for evaluation.
 //!
 //! The agent knows no environment: observations are `&[f32]`, actions are
 //! `usize` in `0..n_actions`, and every random draw comes from the
@@ -75,6 +78,7 @@
 
 mod adam;
 mod agent;
+mod attention;
 mod checkpoint;
 mod config;
 mod error;
@@ -87,6 +91,7 @@ mod supervised_checkpoint;
 
 pub use adam::Adam;
 pub use agent::{Dqn, Replay, UpdateStats, loss_and_grad, q_targets};
+pub use attention::{EgoAttentionShape, Encoder};
 pub use checkpoint::{CHECKPOINT_STATE, CHECKPOINT_TENSORS};
 pub use config::{
     ClipScope, DqnConfig, Exploration, Init, Loss, MAX_AGENT_BYTES, MAX_HIDDEN_LAYERS,

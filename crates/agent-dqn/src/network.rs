@@ -1,6 +1,8 @@
 //! The Q-network: an MLP (ReLU hidden layers, linear output) with an optional dueling head,
-//! its parameters in one flat buffer, and an explicit backward pass.
+//! optionally over an ego-attention encoder, its parameters in one flat buffer, and an
+//! explicit backward pass.
 
+use crate::attention::{EgoAttention, Encoder, EncoderActs, EncoderScratch, TensorOf};
 use crate::linalg::{View, matmul};
 use crate::{Error, Init, MAX_AGENT_BYTES, MAX_HIDDEN_LAYERS, MAX_NETWORK_PARAMS, Result};
 use rand::RngExt;
@@ -20,6 +22,10 @@ pub struct NetworkShape {
     pub hidden_layers: Vec<usize>,
     /// Separate value and advantage streams.
     pub dueling: bool,
+    /// What the towers read: the observation ([`Encoder::Flat`], an MLP) or its
+    /// ego-attention encoding. Files saved before encoders existed read as `Flat`.
+    #[serde(default)]
+    pub encoder: Encoder,
 }
 
 impl fmt::Display for NetworkShape {
@@ -32,6 +38,13 @@ impl fmt::Display for NetworkShape {
         if self.dueling {
             write!(f, " (dueling)")?;
         }
+        if let Encoder::EgoAttention(a) = &self.encoder {
+            write!(
+                f,
+                " over ego attention (rows of {}, embeddings {:?}, {} heads)",
+                a.features, a.embedding_layers, a.heads
+            )?;
+        }
         Ok(())
     }
 }
@@ -41,7 +54,7 @@ impl NetworkShape {
     /// of `n_actions` outputs, or with `dueling` an advantage tower and a value tower of one.
     fn tower_widths(&self) -> Vec<(&'static str, Vec<usize>)> {
         let widths = |outputs: usize| {
-            let mut widths = vec![self.obs_dim];
+            let mut widths = vec![self.tower_input()];
             widths.extend(&self.hidden_layers);
             widths.push(outputs);
             widths
@@ -53,12 +66,37 @@ impl NetworkShape {
         }
     }
 
+    /// The width of what the towers read: the observation, or the encoder's feature size.
+    fn tower_input(&self) -> usize {
+        match &self.encoder {
+            Encoder::Flat => self.obs_dim,
+            Encoder::EgoAttention(a) => a.feature_size(),
+        }
+    }
+
     /// Number of parameters (weights and biases), without overflow for any widths.
     pub fn num_params(&self) -> u128 {
-        self.tower_widths()
+        let towers = self
+            .tower_widths()
             .iter()
             .flat_map(|(_, w)| w.windows(2).map(|l| (l[0] as u128 + 1) * l[1] as u128))
-            .fold(0, u128::saturating_add)
+            .fold(0, u128::saturating_add);
+        match &self.encoder {
+            Encoder::Flat => towers,
+            Encoder::EgoAttention(a) => towers.saturating_add(a.num_params()),
+        }
+    }
+
+    /// About the multiply-adds of one observation through the network: its parameters for
+    /// an MLP; with an encoder, the embeddings run once per row of the observation.
+    pub(crate) fn work_per_row(&self) -> u128 {
+        match &self.encoder {
+            Encoder::Flat => self.num_params(),
+            Encoder::EgoAttention(a) => {
+                let towers = self.num_params().saturating_sub(a.num_params());
+                towers.saturating_add(a.work_per_row(self.obs_dim))
+            }
+        }
     }
 
     /// An upper estimate of the `f32`s one row of a batch takes in an update: the
@@ -71,12 +109,34 @@ impl NetworkShape {
             .iter()
             .flat_map(|(_, w)| w[1..].iter().map(|&x| x as u128))
             .fold(0, u128::saturating_add);
-        (4 * self.obs_dim as u128 + 8).saturating_add(outputs.saturating_mul(4))
+        let encoder = match &self.encoder {
+            Encoder::Flat => 0,
+            Encoder::EgoAttention(a) => a.floats_per_row(self.obs_dim),
+        };
+        (4 * self.obs_dim as u128 + 8)
+            .saturating_add(outputs.saturating_mul(4))
+            .saturating_add(encoder.saturating_mul(3))
     }
 
     /// Refuses a shape with more than [`MAX_HIDDEN_LAYERS`] hidden layers or
     /// [`MAX_NETWORK_PARAMS`] parameters, with the size it would need.
     pub fn check_size(&self) -> Result<()> {
+        if let Encoder::EgoAttention(a) = &self.encoder {
+            if let Some(problem) = a.problem(self.obs_dim) {
+                return Err(Error::Config {
+                    field: "encoder",
+                    value: format!("{a:?}"),
+                    allowed: problem,
+                });
+            }
+            if a.embedding_layers.len() > MAX_HIDDEN_LAYERS {
+                return Err(Error::Limit {
+                    field: "network shape",
+                    need: format!("{} embedding layers", a.embedding_layers.len()),
+                    limit: MAX_HIDDEN_LAYERS.to_string(),
+                });
+            }
+        }
         if self.hidden_layers.len() > MAX_HIDDEN_LAYERS {
             return Err(Error::Limit {
                 field: "network shape",
@@ -129,6 +189,7 @@ pub(crate) struct Tower {
 #[derive(Debug, Clone, PartialEq)]
 pub struct QNetwork {
     shape: NetworkShape,
+    encoder: Option<Box<EgoAttention>>,
     towers: Vec<Tower>,
     params: Vec<f32>,
 }
@@ -141,6 +202,8 @@ pub(crate) struct Activations {
     pub(crate) outputs: Vec<Vec<Vec<f32>>>,
     /// Q-values, `[rows, n_actions]`.
     pub(crate) q: Vec<f32>,
+    /// The encoder's pass, when there is one.
+    encoder: EncoderActs,
 }
 
 /// Reusable buffers of one backward pass.
@@ -149,6 +212,9 @@ pub(crate) struct BackwardScratch {
     upstream: Vec<f32>,
     downstream: Vec<f32>,
     tower_grad: Vec<f32>,
+    /// dLoss/d the encoding, summed over the towers.
+    d_encoded: Vec<f32>,
+    encoder: EncoderScratch,
 }
 
 impl QNetwork {
@@ -164,6 +230,14 @@ impl QNetwork {
         shape.check_size()?;
         crate::Kernel::active()?;
         let mut offset = 0;
+        let encoder = match &shape.encoder {
+            Encoder::Flat => None,
+            Encoder::EgoAttention(a) => Some(Box::new(EgoAttention::layout(
+                a,
+                shape.obs_dim,
+                &mut offset,
+            ))),
+        };
         let mut tower = |name: &'static str, widths: &[usize]| {
             let layers = widths
                 .windows(2)
@@ -186,24 +260,41 @@ impl QNetwork {
             .map(|(name, widths)| tower(name, widths))
             .collect::<Vec<_>>();
         let mut params = vec![0.0; offset];
+        // The encoder's tensors in the order of its names, then the towers' layers.
+        let mut blocks: Vec<(usize, usize, usize, Option<usize>)> = Vec::new();
+        if let Some(enc) = &encoder {
+            for (_, of) in enc.tensor_names() {
+                match of {
+                    TensorOf::Weight(l) => {
+                        blocks.push((l.fan_in, l.fan_out, l.weight, Some(l.bias)))
+                    }
+                    TensorOf::Projection(p) => blocks.push((p.size, p.size, p.weight, None)),
+                    TensorOf::Bias(_) => {}
+                }
+            }
+        }
         for layer in towers.iter().flat_map(|t| &t.layers) {
-            let (fan_in, fan_out) = (layer.fan_in as f32, layer.fan_out as f32);
+            blocks.push((layer.fan_in, layer.fan_out, layer.weight, Some(layer.bias)));
+        }
+        for (fan_in, fan_out, weight, bias) in blocks {
             let (w_bound, b_bound) = match init {
-                Init::TorchDefault => (1.0 / fan_in.sqrt(), 1.0 / fan_in.sqrt()),
-                Init::GlorotUniform => ((6.0 / (fan_in + fan_out)).sqrt(), 0.0),
+                Init::TorchDefault => (1.0 / (fan_in as f32).sqrt(), 1.0 / (fan_in as f32).sqrt()),
+                Init::GlorotUniform => ((6.0 / (fan_in as f32 + fan_out as f32)).sqrt(), 0.0),
             };
-            let weight = layer.weight..layer.weight + layer.fan_in * layer.fan_out;
-            for p in &mut params[weight] {
+            for p in &mut params[weight..weight + fan_in * fan_out] {
                 *p = rng.random_range(-w_bound..=w_bound);
             }
-            if b_bound > 0.0 {
-                for p in &mut params[layer.bias..layer.bias + layer.fan_out] {
+            if let Some(bias) = bias
+                && b_bound > 0.0
+            {
+                for p in &mut params[bias..bias + fan_out] {
                     *p = rng.random_range(-b_bound..=b_bound);
                 }
             }
         }
         Ok(QNetwork {
             shape,
+            encoder,
             towers,
             params,
         })
@@ -228,25 +319,27 @@ impl QNetwork {
         &mut self.params
     }
 
-    pub(crate) fn towers(&self) -> &[Tower] {
-        &self.towers
-    }
-
     /// Every weight and bias as `(name, shape, ranges)`: weights are reported in
-    /// PyTorch's `[out, in]` layout (`q.0.weight`, `q.0.bias`, ...).
+    /// PyTorch's `[out, in]` layout (`q.0.weight`, `q.0.bias`, ...), the encoder's first
+    /// under rl-agents' names (`ego_embedding.layers.0.weight`, ...).
     pub(crate) fn tensor_specs(&self) -> Vec<TensorSpec> {
         let mut specs = Vec::new();
+        if let Some(enc) = &self.encoder {
+            specs.extend(
+                enc.tensor_names()
+                    .into_iter()
+                    .map(|(name, of)| TensorSpec { name, of }),
+            );
+        }
         for tower in &self.towers {
             for (i, layer) in tower.layers.iter().enumerate() {
                 specs.push(TensorSpec {
                     name: format!("{}.{i}.weight", tower.name),
-                    layer: *layer,
-                    is_weight: true,
+                    of: TensorOf::Weight(*layer),
                 });
                 specs.push(TensorSpec {
                     name: format!("{}.{i}.bias", tower.name),
-                    layer: *layer,
-                    is_weight: false,
+                    of: TensorOf::Bias(*layer),
                 });
             }
         }
@@ -271,8 +364,13 @@ impl QNetwork {
             .flat_map(|t| &t.layers)
             .map(|l| l.fan_out)
             .sum();
-        let per_row = 4 * (self.shape.obs_dim + outputs + self.shape.n_actions) + 8;
-        let need = Bytes(rows as u128 * per_row as u128);
+        let encoder = match &self.shape.encoder {
+            Encoder::Flat => 0,
+            Encoder::EgoAttention(a) => a.floats_per_row(self.shape.obs_dim),
+        };
+        let per_row =
+            4 * ((self.shape.obs_dim + outputs + self.shape.n_actions) as u128 + encoder) + 8;
+        let need = Bytes((rows as u128).saturating_mul(per_row));
         if need > MAX_AGENT_BYTES {
             return Err(Error::Limit {
                 field: "batch",
@@ -325,6 +423,13 @@ impl QNetwork {
     pub(crate) fn forward(&self, x: &[f32], rows: usize, acts: &mut Activations) {
         acts.rows = rows;
         acts.outputs.resize_with(self.towers.len(), Vec::new);
+        let x: &[f32] = match &self.encoder {
+            None => x,
+            Some(enc) => {
+                enc.forward(&self.params, x, rows, &mut acts.encoder);
+                &acts.encoder.encoded
+            }
+        };
         for (tower, outputs) in self.towers.iter().zip(&mut acts.outputs) {
             outputs.resize_with(tower.layers.len(), Vec::new);
             let last = tower.layers.len() - 1;
@@ -383,6 +488,15 @@ impl QNetwork {
         scratch: &mut BackwardScratch,
     ) {
         let n = self.shape.n_actions;
+        let (x, mut d_input) = match &self.encoder {
+            None => (x, None),
+            Some(_) => {
+                let mut d = std::mem::take(&mut scratch.d_encoded);
+                d.clear();
+                d.resize(rows * self.shape.tower_input(), 0.0);
+                (&acts.encoder.encoded[..], Some(d))
+            }
+        };
         if self.shape.dueling {
             // dQ_j/dA_k = [j == k] - 1/n and dQ_j/dV = 1.
             scratch.tower_grad.clear();
@@ -392,17 +506,57 @@ impl QNetwork {
                 scratch.tower_grad.extend(g.iter().map(|v| v - mean));
             }
             let advantage_grad = std::mem::take(&mut scratch.tower_grad);
-            self.backward_tower(0, x, rows, acts, &advantage_grad, grads, scratch);
+            self.backward_tower(
+                0,
+                x,
+                rows,
+                acts,
+                &advantage_grad,
+                grads,
+                scratch,
+                d_input.as_mut(),
+            );
             let mut value_grad = advantage_grad;
             value_grad.clear();
             value_grad.extend((0..rows).map(|r| dq[r * n..(r + 1) * n].iter().sum::<f32>()));
-            self.backward_tower(1, x, rows, acts, &value_grad, grads, scratch);
+            self.backward_tower(
+                1,
+                x,
+                rows,
+                acts,
+                &value_grad,
+                grads,
+                scratch,
+                d_input.as_mut(),
+            );
             scratch.tower_grad = value_grad;
         } else {
-            self.backward_tower(0, x, rows, acts, &dq[..rows * n], grads, scratch);
+            self.backward_tower(
+                0,
+                x,
+                rows,
+                acts,
+                &dq[..rows * n],
+                grads,
+                scratch,
+                d_input.as_mut(),
+            );
+        }
+        if let (Some(enc), Some(d)) = (&self.encoder, d_input) {
+            enc.backward(
+                &self.params,
+                rows,
+                &acts.encoder,
+                &d,
+                grads,
+                &mut scratch.encoder,
+            );
+            scratch.d_encoded = d;
         }
     }
 
+    /// The gradients of tower `t`'s parameters from `d_out`; with `d_input`, dLoss/d its
+    /// input is added there too.
     #[allow(clippy::too_many_arguments)]
     fn backward_tower(
         &self,
@@ -413,6 +567,7 @@ impl QNetwork {
         d_out: &[f32],
         grads: &mut [f32],
         scratch: &mut BackwardScratch,
+        d_input: Option<&mut Vec<f32>>,
     ) {
         let tower = &self.towers[t];
         let outputs = &acts.outputs[t];
@@ -456,6 +611,15 @@ impl QNetwork {
                     }
                 }
                 std::mem::swap(&mut scratch.upstream, &mut scratch.downstream);
+            } else if let Some(d_input) = d_input {
+                // The encoding has no activation of its own: g W^T as it is.
+                matmul(
+                    &mut d_input[..rows * layer.fan_in],
+                    true,
+                    View::row_major(g, rows, layer.fan_out),
+                    View::row_major(&self.params[w_range], layer.fan_in, layer.fan_out).t(),
+                );
+                return;
             }
         }
     }
@@ -477,56 +641,54 @@ impl QNetwork {
 #[derive(Debug, Clone)]
 pub(crate) struct TensorSpec {
     pub(crate) name: String,
-    pub(crate) layer: Dense,
-    pub(crate) is_weight: bool,
+    pub(crate) of: TensorOf,
 }
 
 impl TensorSpec {
     /// The tensor's shape in files: `[out, in]` for a weight, `[out]` for a bias.
     pub(crate) fn file_shape(&self) -> Vec<usize> {
-        if self.is_weight {
-            vec![self.layer.fan_out, self.layer.fan_in]
-        } else {
-            vec![self.layer.fan_out]
+        match self.of {
+            TensorOf::Weight(l) => vec![l.fan_out, l.fan_in],
+            TensorOf::Bias(l) => vec![l.fan_out],
+            TensorOf::Projection(p) => vec![p.size, p.size],
         }
     }
 
-    /// The tensor's values in file layout.
-    pub(crate) fn read(&self, params: &[f32]) -> Vec<f32> {
-        let Dense {
-            fan_in,
-            fan_out,
-            weight,
-            bias,
-        } = self.layer;
-        if self.is_weight {
-            let w = &params[weight..weight + fan_in * fan_out];
-            let mut out = Vec::with_capacity(fan_in * fan_out);
-            for o in 0..fan_out {
-                out.extend((0..fan_in).map(|i| w[i * fan_out + o]));
-            }
-            out
-        } else {
-            params[bias..bias + fan_out].to_vec()
+    /// Where the tensor is in the parameter buffer, as `(offset, fan_in, fan_out)`; a bias
+    /// is one row.
+    fn place(&self) -> (usize, usize, usize) {
+        match self.of {
+            TensorOf::Weight(l) => (l.weight, l.fan_in, l.fan_out),
+            TensorOf::Bias(l) => (l.bias, 1, l.fan_out),
+            TensorOf::Projection(p) => (p.weight, p.size, p.size),
         }
+    }
+
+    /// The tensor's range in the parameter buffer.
+    pub(crate) fn range(&self) -> std::ops::Range<usize> {
+        let (at, fan_in, fan_out) = self.place();
+        at..at + fan_in * fan_out
+    }
+
+    /// The tensor's values in file layout (a weight `[in, out]` in the buffer is `[out, in]`
+    /// in files).
+    pub(crate) fn read(&self, params: &[f32]) -> Vec<f32> {
+        let (at, fan_in, fan_out) = self.place();
+        let w = &params[at..at + fan_in * fan_out];
+        let mut out = Vec::with_capacity(fan_in * fan_out);
+        for o in 0..fan_out {
+            out.extend((0..fan_in).map(|i| w[i * fan_out + o]));
+        }
+        out
     }
 
     /// Writes values in file layout into the parameter buffer.
     pub(crate) fn write(&self, values: &[f32], params: &mut [f32]) {
-        let Dense {
-            fan_in,
-            fan_out,
-            weight,
-            bias,
-        } = self.layer;
-        if self.is_weight {
-            for o in 0..fan_out {
-                for i in 0..fan_in {
-                    params[weight + i * fan_out + o] = values[o * fan_in + i];
-                }
+        let (at, fan_in, fan_out) = self.place();
+        for o in 0..fan_out {
+            for i in 0..fan_in {
+                params[at + i * fan_out + o] = values[o * fan_in + i];
             }
-        } else {
-            params[bias..bias + fan_out].copy_from_slice(values);
         }
     }
 }
@@ -600,6 +762,7 @@ mod tests {
             n_actions: 5,
             hidden_layers: vec![256, 256],
             dueling: false,
+            encoder: Default::default(),
         };
         let net = QNetwork::new(shape, Init::TorchDefault, &mut rl_core::rng_from_seed(0)).unwrap();
         // A row: 25 inputs, the layers' 256 + 256 + 5 outputs and the 5 Q-values (f32),

@@ -199,6 +199,7 @@ mod tests {
             n_actions: 4,
             hidden_layers: vec![16],
             dueling: true,
+            encoder: Default::default(),
         };
         QNetwork::new(shape, Init::TorchDefault, &mut rl_core::rng_from_seed(seed)).unwrap()
     }

@@ -239,6 +239,7 @@ mod tests {
             n_actions: 2,
             hidden_layers: vec![8],
             dueling: false,
+            encoder: Default::default(),
         };
         let mut rng = rl_core::rng_from_seed(5);
         let net = QNetwork::new(shape, Init::GlorotUniform, &mut rng).unwrap();

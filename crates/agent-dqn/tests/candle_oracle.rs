@@ -3,7 +3,7 @@
 //! Built only with the `candle-oracle` feature (`cargo test -p agent-dqn
 //! --features candle-oracle`), since candle takes minutes to build.
 
-use agent_dqn::{Init, NamedTensor, NetworkShape, QNetwork};
+use agent_dqn::{EgoAttentionShape, Encoder, Init, NamedTensor, NetworkShape, QNetwork};
 use candle_core::{Device, Tensor, Var};
 use rl_core::rng_from_seed;
 use std::collections::HashMap;
@@ -21,6 +21,7 @@ fn network(dueling: bool) -> QNetwork {
         n_actions: 4,
         hidden_layers: vec![8, 5],
         dueling,
+        encoder: Default::default(),
     };
     let mut rng = rng_from_seed(9);
     QNetwork::new(shape, Init::TorchDefault, &mut rng).unwrap()
@@ -170,4 +171,163 @@ fn candle_reads_our_weights_and_writes_the_same_bytes() {
         assert_eq!(fresh.params(), net.params(), "dueling {dueling}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An ego-attention network over rows of 3 features (presence first), 5 entities.
+fn attention_network(dueling: bool) -> QNetwork {
+    let shape = NetworkShape {
+        obs_dim: 15,
+        n_actions: 4,
+        hidden_layers: vec![6],
+        dueling,
+        encoder: Encoder::EgoAttention(EgoAttentionShape {
+            features: 3,
+            embedding_layers: vec![8, 6],
+            heads: 2,
+            presence_feature: 0,
+        }),
+    };
+    QNetwork::new(shape, Init::TorchDefault, &mut rng_from_seed(4)).unwrap()
+}
+
+/// candle's autograd through the same ego attention (rl-agents' `EgoAttentionNetwork`,
+/// written here with candle's operations) gives the gradients of the explicit backward
+/// pass, masked entities included.
+#[test]
+fn ego_attention_backward_matches_candle_autograd() {
+    let (rows, n, f, e, heads) = (4, 5, 3, 6, 2);
+    let d = e / heads;
+    let mut obs: Vec<f32> = (0..rows * n * f)
+        .map(|i| ((i * 7 % 13) as f32 - 6.0) / 4.0)
+        .collect();
+    // Presence: the ego always; others absent in a pattern that leaves each row some.
+    for b in 0..rows {
+        for j in 0..n {
+            obs[(b * n + j) * f] = if j == 0 || (b + j) % 3 != 0 { 1.0 } else { 0.0 };
+        }
+    }
+    for dueling in [false, true] {
+        let net = attention_network(dueling);
+        let dq: Vec<f32> = (0..rows * 4)
+            .map(|i| ((i * 5 % 9) as f32 - 4.0) / 4.0)
+            .collect();
+        let ours: HashMap<String, NamedTensor> = net
+            .gradient_tensors(&obs, rows, &dq)
+            .unwrap()
+            .into_iter()
+            .map(|t| (t.name.clone(), t))
+            .collect();
+
+        let device = Device::Cpu;
+        let vars: HashMap<String, Var> = net
+            .to_tensors()
+            .iter()
+            .map(|t| (t.name.clone(), Var::from_tensor(&to_candle(t)).unwrap()))
+            .collect();
+        let var = |name: &str| vars[name].as_tensor().clone();
+        let x = Tensor::from_vec(obs.clone(), (rows, n, f), &device).unwrap();
+        let mlp = |prefix: &str, input: Tensor, layers: usize, relu_last: bool| -> Tensor {
+            let mut h = input;
+            for i in 0..layers {
+                let w = var(&format!("{prefix}.{i}.weight"));
+                let b = var(&format!("{prefix}.{i}.bias"));
+                h = h
+                    .matmul(&w.t().unwrap())
+                    .unwrap()
+                    .broadcast_add(&b)
+                    .unwrap();
+                if i + 1 < layers || relu_last {
+                    h = h.relu().unwrap();
+                }
+            }
+            h
+        };
+        let ego_in = x.narrow(1, 0, 1).unwrap().reshape((rows, f)).unwrap();
+        let others_in = x
+            .narrow(1, 1, n - 1)
+            .unwrap()
+            .reshape((rows * (n - 1), f))
+            .unwrap();
+        let ego = mlp("ego_embedding.layers", ego_in, 2, true);
+        let others = mlp("others_embedding.layers", others_in, 2, true);
+        let all = Tensor::cat(
+            &[
+                ego.reshape((rows, 1, e)).unwrap(),
+                others.reshape((rows, n - 1, e)).unwrap(),
+            ],
+            1,
+        )
+        .unwrap()
+        .reshape((rows * n, e))
+        .unwrap();
+        let project = |name: &str, t: &Tensor, entities: usize| -> Tensor {
+            t.matmul(&var(&format!("attention_layer.{name}.weight")).t().unwrap())
+                .unwrap()
+                .reshape((rows, entities, heads, d))
+                .unwrap()
+                .transpose(1, 2)
+                .unwrap()
+                .contiguous()
+                .unwrap()
+        };
+        let key = project("key_all", &all, n);
+        let value = project("value_all", &all, n);
+        let query = project("query_ego", &ego, 1);
+        let scores = (query
+            .matmul(&key.transpose(2, 3).unwrap().contiguous().unwrap())
+            .unwrap()
+            / (d as f64).sqrt())
+        .unwrap();
+        let keep: Vec<f32> = (0..rows * n).map(|i| obs[i * f]).collect();
+        let keep = Tensor::from_vec(keep, (rows, 1, 1, n), &device).unwrap();
+        let masked = ((keep.ones_like().unwrap() - &keep).unwrap() * -1e9).unwrap();
+        let scores = scores
+            .broadcast_mul(&keep)
+            .unwrap()
+            .broadcast_add(&masked)
+            .unwrap();
+        let max = scores.max_keepdim(3).unwrap().detach();
+        let exp = scores.broadcast_sub(&max).unwrap().exp().unwrap();
+        let p = exp.broadcast_div(&exp.sum_keepdim(3).unwrap()).unwrap();
+        let att = p
+            .matmul(&value)
+            .unwrap()
+            .transpose(1, 2)
+            .unwrap()
+            .contiguous()
+            .unwrap()
+            .reshape((rows, e))
+            .unwrap();
+        let combined = att
+            .matmul(&var("attention_layer.attention_combine.weight").t().unwrap())
+            .unwrap();
+        let encoded = ((combined + &ego).unwrap() * 0.5).unwrap();
+        let q = if dueling {
+            let a = mlp("advantage", encoded.clone(), 2, false);
+            let v = mlp("value", encoded, 2, false);
+            let mean = a.mean_keepdim(1).unwrap();
+            a.broadcast_sub(&mean).unwrap().broadcast_add(&v).unwrap()
+        } else {
+            mlp("q", encoded, 2, false)
+        };
+        let q_ours = net.q_values_batch(&obs, rows).unwrap();
+        let q_candle: Vec<f32> = q.flatten_all().unwrap().to_vec1().unwrap();
+        assert_close(&q_ours, &q_candle, 1e-5, "forward");
+
+        let dq_t = Tensor::from_vec(dq.clone(), (rows, 4), &device).unwrap();
+        let objective = (q * dq_t).unwrap().sum_all().unwrap();
+        let grads = objective.backward().unwrap();
+        assert_eq!(ours.len(), vars.len());
+        for (name, var) in &vars {
+            let want: Vec<f32> = grads
+                .get(var.as_tensor())
+                .unwrap()
+                .flatten_all()
+                .unwrap()
+                .to_vec1()
+                .unwrap();
+            assert_eq!(ours[name].shape, var.dims(), "{name}");
+            assert_close(&ours[name].values, &want, 1e-4, name);
+        }
+    }
 }

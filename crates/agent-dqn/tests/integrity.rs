@@ -506,6 +506,7 @@ fn each_limit_refuses_just_above_it_with_the_sizes() {
         n_actions: 1,
         hidden_layers: vec![widest + 1],
         dueling: false,
+        encoder: Default::default(),
     };
     let err = agent_dqn::QNetwork::new(shape, agent_dqn::Init::TorchDefault, &mut rng_from_seed(0))
         .unwrap_err();

@@ -1,12 +1,13 @@
 //! Every preset value pinned, and the validation errors.
 
-use agent_dqn::{ClipScope, DqnConfig, Error, Exploration, Init, Loss};
+use agent_dqn::{ClipScope, DqnConfig, Encoder, Error, Exploration, Init, Loss};
 
 #[test]
 fn study_cartpole_is_table_2_1() {
     let expected = DqnConfig {
         hidden_layers: vec![512, 256, 64],
         dueling: false,
+        encoder: Encoder::Flat,
         double_q: false,
         init: Init::GlorotUniform,
         loss: Loss::Mse,
@@ -47,6 +48,7 @@ fn stable_baselines2_defaults() {
     let expected = DqnConfig {
         hidden_layers: vec![64, 64],
         dueling: true,
+        encoder: Encoder::Flat,
         double_q: true,
         init: Init::GlorotUniform,
         loss: Loss::Huber,
@@ -87,6 +89,7 @@ fn stable_baselines3_defaults() {
     let expected = DqnConfig {
         hidden_layers: vec![64, 64],
         dueling: false,
+        encoder: Encoder::Flat,
         double_q: false,
         init: Init::TorchDefault,
         loss: Loss::Huber,

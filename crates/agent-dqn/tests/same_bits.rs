@@ -2,14 +2,16 @@
 //!
 //! Short trainings of the presets' networks (the study's CartPole net, Stable-Baselines
 //! 2's dueling double net with the Huber loss, the recommended highway net with
-//! prioritized replay, and the supervised trainer with both losses) run once on every
+//! prioritized replay, rl-agents' ego-attention net, and the supervised trainer with both
+//! losses) run once on every
 //! kernel this CPU has; each gives one hash of its weights, and the hashes must agree
 //! across kernels and equal the ones below. Any change of arithmetic anywhere in the
 //! learners (a reordered sum, a fused or split multiply-add, another kernel's order)
 //! changes a hash: a change that is meant must update them, and say why in its commit.
 
 use agent_dqn::{
-    Dqn, DqnConfig, Init, Kernel, NetworkShape, QNetwork, Supervised, Targets, Transition,
+    Dqn, DqnConfig, EgoAttentionShape, Encoder, Init, Kernel, NetworkShape, QNetwork, Supervised,
+    Targets, Transition,
 };
 use rl_core::rng_from_seed;
 
@@ -64,6 +66,7 @@ fn fit() -> u64 {
         n_actions: 5,
         hidden_layers: vec![128, 64],
         dueling: false,
+        encoder: Default::default(),
     };
     let net = QNetwork::new(shape, Init::TorchDefault, &mut rng_from_seed(3)).unwrap();
     let mut fit = Supervised::new(net, 1e-3, Some(10.0)).unwrap();
@@ -80,8 +83,18 @@ fn fit() -> u64 {
     hash(fit.network().params())
 }
 
+/// rl-agents' ego-attention DQN shape (embeddings [64, 64], 2 heads, decoder [64, 64])
+/// over 5 rows of 7 features.
+fn ego_attention() -> DqnConfig {
+    let mut config = DqnConfig::stable_baselines3();
+    config.hidden_layers = vec![64, 64];
+    config.encoder = Encoder::EgoAttention(EgoAttentionShape::rl_agents(7));
+    config.batch_size = 64;
+    config
+}
+
 /// Every learner's hash on the calling thread's kernel.
-fn hashes() -> [(&'static str, u64); 4] {
+fn hashes() -> [(&'static str, u64); 5] {
     [
         (
             "study_cartpole",
@@ -96,15 +109,17 @@ fn hashes() -> [(&'static str, u64); 4] {
             train(DqnConfig::highway_recommended(), 105, 5, 8),
         ),
         ("supervised", fit()),
+        ("ego_attention", train(ego_attention(), 35, 5, 8)),
     ]
 }
 
 /// The hashes every kernel gives, pinned.
-const PINNED: [(&str, u64); 4] = [
+const PINNED: [(&str, u64); 5] = [
     ("study_cartpole", 0xc992_6ef8_f15d_0ff6),
     ("stable_baselines2", 0x9b56_df4b_2183_5172),
     ("highway_recommended", 0xdc72_d67d_c201_3818),
     ("supervised", 0x2b5c_5663_8e37_8d85),
+    ("ego_attention", 0x1750_0bdc_acef_05ae),
 ];
 
 #[test]

@@ -52,6 +52,7 @@ fn main() -> anyhow::Result<()> {
         n_actions: 5,
         hidden_layers: vec![hidden, hidden],
         dueling: true,
+        encoder: Default::default(),
     };
     let net = QNetwork::new(shape, Init::GlorotUniform, &mut rng_from_seed(0))?;
     let plan = ImitationPlan {

@@ -574,6 +574,7 @@ mod tests {
             n_actions: 5,
             hidden_layers: vec![16],
             dueling: true,
+            encoder: Default::default(),
         };
         let net = QNetwork::new(shape, Init::GlorotUniform, &mut rng_from_seed(3)).unwrap();
         let plan = ImitationPlan {
