@@ -46,6 +46,28 @@ class Agent:
         """Number of discrete actions."""
         return self._core.n_actions
 
+    @property
+    def network(self) -> dict[str, Any]:
+        """The network's shape, as a dict.
+
+        Its keys: ``obs_dim``, ``n_actions``, ``hidden_layers``, ``dueling`` and ``encoder``
+        (``"Flat"``, or ``{"EgoAttention": {...}}`` with its ``features``,
+        ``embedding_layers``, ``heads`` and ``presence_feature``).
+        """
+        return json.loads(self._core.network_json())
+
+    def tensors(self) -> dict[str, np.ndarray]:
+        """Every weight and bias by its name in ``model.safetensors``, in PyTorch's layout."""
+        return self._core.tensors()
+
+    def attention(self, observation: np.ndarray) -> np.ndarray | None:
+        """The weights the ego gives each vehicle of one observation, ``(heads, vehicles)``.
+
+        Each head's weights sum to 1 and an absent vehicle's is 0; ``None`` for a network
+        without an ego attention.
+        """
+        return self._core.attention(np.asarray(observation, dtype=np.float32))
+
     def q_values(self, observation: np.ndarray) -> np.ndarray:
         """The action values of one observation or a batch, ``(rows, n_actions)``."""
         return self._core.q_values(np.asarray(observation, dtype=np.float32))

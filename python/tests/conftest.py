@@ -1,4 +1,4 @@
-"""Shared helpers of the tests: where the golden files are, and deep comparison of infos."""
+"""Shared helpers of the tests: the golden files, deep comparison of infos, a saved agent."""
 
 from pathlib import Path
 from typing import Any
@@ -6,9 +6,41 @@ from typing import Any
 import numpy as np
 import pytest
 
-import rl_driving  # noqa: F401  (registers the envs)
+import rl_driving  # registers the envs; trains the saved agent below
 
 GOLDEN = Path(__file__).resolve().parents[2] / "data" / "golden"
+
+KINEMATICS_15 = {
+    "type": "Kinematics",
+    "vehicles_count": 15,
+    "see_behind": True,
+    "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"],
+}
+EGO_ATTENTION = {
+    "EgoAttention": {
+        "features": 7,
+        "embedding_layers": [16, 8],
+        "heads": 2,
+        "presence_feature": 0,
+    }
+}
+
+
+@pytest.fixture(scope="session")
+def attention_agent(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A briefly trained DQN agent with the ego-attention encoder, saved by the runner."""
+    out = tmp_path_factory.mktemp("attention")
+    rl_driving.train(
+        "highway-dqn",
+        out,
+        steps=300,
+        set={"encoder": EGO_ATTENTION, "hidden_layers": [8], "learning_starts": 100},
+        env_set={"observation": KINEMATICS_15},
+        checkpoint_every=0,
+        eval_episodes=1,
+    )
+    return out / "model_seed0"
+
 
 HIGHWAY_IDS = ["rl_driving/highway-v0", "rl_driving/highway-fast-v0"]
 ALL_IDS = [*HIGHWAY_IDS, "rl_driving/Taxi-v3", "rl_driving/Taxi-v4", "rl_driving/CartPole-v1"]

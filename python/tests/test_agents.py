@@ -97,3 +97,76 @@ def test_a_missing_or_corrupt_agent_is_refused(tmp_path):
     (copy / "env.json").write_text(env_text.replace('"lanes_count": 3', '"lanes_count": 4'))
     with pytest.raises(ValueError, match=r"(?i)checksum|crc"):
         rl_driving.load_agent(copy)
+
+
+def numpy_attention_q_values(agent: rl_driving.Agent, obs: np.ndarray) -> np.ndarray:
+    """The ego-attention network's values computed here from the saved tensors alone."""
+    t = agent.tensors()
+    x = obs.reshape(-1, 15, 7).astype(np.float32)
+
+    def dense(prefix: str, h: np.ndarray, relu_last: bool) -> np.ndarray:
+        layers = sorted({int(k.split(".")[-2]) for k in t if k.startswith(prefix + ".")})
+        for i in layers:
+            h = h @ t[f"{prefix}.{i}.weight"].T + t[f"{prefix}.{i}.bias"]
+            if relu_last or i != layers[-1]:
+                h = np.maximum(h, 0.0)
+        return h
+
+    ego = dense("ego_embedding.layers", x[:, 0], True)
+    every = np.concatenate([ego[:, None], dense("others_embedding.layers", x[:, 1:], True)], 1)
+    batch, _, size = every.shape
+    heads, d = 2, size // 2
+
+    def split(v: np.ndarray) -> np.ndarray:
+        return v.reshape(batch, -1, heads, d).transpose(0, 2, 1, 3)
+
+    q = split(ego @ t["attention_layer.query_ego.weight"].T)
+    k = split(every @ t["attention_layer.key_all.weight"].T)
+    v = split(every @ t["attention_layer.value_all.weight"].T)
+    scores = q @ k.transpose(0, 1, 3, 2) / np.sqrt(d)
+    scores = np.where((x[:, :, 0] < 0.5)[:, None, None, :], -1e9, scores)
+    p = np.exp(scores - scores.max(-1, keepdims=True))
+    p /= p.sum(-1, keepdims=True)
+    att = (p @ v).transpose(0, 2, 1, 3).reshape(batch, size)
+    encoded = (att @ t["attention_layer.attention_combine.weight"].T + ego) / 2
+    advantage = dense("advantage", encoded, False)
+    value = dense("value", encoded, False)
+    return value + advantage - advantage.mean(axis=1, keepdims=True)
+
+
+def test_an_ego_attention_agent_reads_the_vehicles_as_its_tensors_say(attention_agent):
+    agent = rl_driving.load_agent(attention_agent)
+    assert agent.network["encoder"] == {
+        "EgoAttention": {
+            "features": 7,
+            "embedding_layers": [16, 8],
+            "heads": 2,
+            "presence_feature": 0,
+        }
+    }
+    assert agent.network["hidden_layers"] == [8] and agent.network["dueling"]
+    tensors = agent.tensors()
+    assert tensors["attention_layer.query_ego.weight"].shape == (8, 8)
+    assert tensors["ego_embedding.layers.0.weight"].shape == (16, 7)
+    env = agent.make_env("rl_driving/highway-v0")
+    obs, _ = env.reset(seed=5)
+    assert obs.shape == (15, 7)
+    batch = [obs]
+    for _ in range(4):
+        obs, *_ = env.step(int(agent.predict(obs)[0]))
+        batch.append(obs)
+    # A row whose vehicles beyond the fifth are absent, whatever their values say.
+    sparse = batch[0].copy()
+    sparse[5:, 0] = 0.0
+    sparse[5:, 1:] = 0.7
+    batch = np.stack([*batch, sparse])
+    np.testing.assert_allclose(
+        agent.q_values(batch), numpy_attention_q_values(agent, batch), rtol=1e-4, atol=1e-5
+    )
+    weights = agent.attention(sparse)
+    assert weights.shape == (2, 15)
+    np.testing.assert_allclose(weights.sum(axis=1), 1.0, rtol=1e-6)
+    assert (weights[:, 5:] == 0).all()
+    with pytest.raises(ValueError, match="one observation"):
+        agent.attention(batch)
+    assert rl_driving.load_agent(AGENT).attention(np.zeros(25, np.float32)) is None

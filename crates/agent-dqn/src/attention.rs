@@ -204,7 +204,7 @@ pub(crate) struct EncoderActs {
     /// Which rows are masked, `[rows * n]`.
     masked: Vec<bool>,
     /// The attention weights, `[rows, heads, n]`.
-    weights: Vec<f32>,
+    pub(crate) weights: Vec<f32>,
     /// The heads side by side, `[rows, E]`.
     heads: Vec<f32>,
     /// What the towers read, `[rows, E]`.

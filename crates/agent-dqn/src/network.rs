@@ -354,6 +354,19 @@ impl QNetwork {
         Ok(acts.q)
     }
 
+    /// The weights the ego's query gives each row of one observation, `[heads, rows]` row
+    /// after row (each head's sum to 1; an absent row's is 0), or `None` for a network
+    /// without an ego-attention encoder.
+    pub fn attention_weights(&self, obs: &[f32]) -> Result<Option<Vec<f32>>> {
+        self.check_obs(obs)?;
+        if self.encoder.is_none() {
+            return Ok(None);
+        }
+        let mut acts = Activations::default();
+        self.forward(obs, 1, &mut acts);
+        Ok(Some(acts.encoder.weights))
+    }
+
     /// Checks that a batch of `rows` observations fits [`MAX_AGENT_BYTES`] through the
     /// network: a copy of the observations, every layer's output, the Q-values and the
     /// actions, `f32`s and `usize`s. A caller checks it before copying observations in.

@@ -65,6 +65,31 @@ fn absent_vehicles_change_nothing() {
 }
 
 #[test]
+fn the_attention_weights_are_a_distribution_over_present_rows() {
+    let net = network(false);
+    let obs = observation(3, 2);
+    let w = net.attention_weights(&obs).unwrap().unwrap();
+    assert_eq!(w.len(), 2 * N);
+    for head in w.chunks(N) {
+        assert!((head.iter().sum::<f32>() - 1.0).abs() < 1e-6, "{head:?}");
+        // Rows 3 to 5 are absent.
+        assert_eq!(&head[3..], &[0.0; 3]);
+        assert!(head[..3].iter().all(|&p| p > 0.0), "{head:?}");
+    }
+    let flat = QNetwork::new(
+        NetworkShape {
+            encoder: Encoder::Flat,
+            ..shape(false)
+        },
+        Init::GlorotUniform,
+        &mut rng_from_seed(0),
+    )
+    .unwrap();
+    assert_eq!(flat.attention_weights(&obs).unwrap(), None);
+    assert!(net.attention_weights(&obs[1..]).is_err());
+}
+
+#[test]
 fn the_others_are_read_as_a_set() {
     let net = network(true);
     let obs = observation(2, 5);

@@ -4,9 +4,12 @@
 use std::path::PathBuf;
 
 use agent_dqn::QNetwork;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use runner::evaluate::AGENT_ENV_FILE;
 
@@ -96,6 +99,53 @@ impl AgentCore {
     /// The env config the agent was trained on, as JSON (`None` when none was saved).
     fn env_config_json(&self) -> Option<String> {
         self.env_json.clone()
+    }
+
+    /// The network's shape as JSON (`obs_dim`, `n_actions`, `hidden_layers`, `dueling`,
+    /// `encoder`).
+    fn network_json(&self) -> PyResult<String> {
+        serde_json::to_string(self.network.shape()).map_err(value_error)
+    }
+
+    /// Every weight and bias by its name in the safetensors file, in PyTorch's layout
+    /// (`[out, in]` weights), as float32 arrays.
+    fn tensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for t in self.network.to_tensors() {
+            let array: Bound<'py, PyArrayDyn<f32>> =
+                PyArray1::from_vec(py, t.values).reshape(t.shape)?;
+            dict.set_item(t.name, array)?;
+        }
+        Ok(dict)
+    }
+
+    /// The weights the ego gives each row of one observation through the ego attention,
+    /// `(heads, rows)`; `None` for a network without one.
+    fn attention<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyReadonlyArrayDyn<'py, f32>,
+    ) -> PyResult<Option<Bound<'py, PyArray2<f32>>>> {
+        let (flat, rows) = self.rows(&obs)?;
+        if rows != 1 {
+            return Err(PyValueError::new_err(format!(
+                "attention takes one observation of {} values, got {rows}",
+                self.network.shape().obs_dim
+            )));
+        }
+        let agent_dqn::Encoder::EgoAttention(encoder) = &self.network.shape().encoder else {
+            return Ok(None);
+        };
+        let heads = encoder.heads;
+        let weights = self
+            .network
+            .attention_weights(&flat)
+            .map_err(value_error)?
+            .unwrap_or_default();
+        let per_head = weights.len() / heads;
+        Ok(Some(
+            PyArray1::from_vec(py, weights).reshape([heads, per_head])?,
+        ))
     }
 
     /// The action values of one observation or a batch, `(rows, n_actions)`.
