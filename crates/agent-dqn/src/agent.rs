@@ -523,8 +523,8 @@ fn clip_gradients(
             }
         }
         ClipScope::PerTensor => {
-            for spec in net.tensor_specs() {
-                let tensor = &mut grads[spec.range()];
+            for range in net.tensor_ranges() {
+                let tensor = &mut grads[range];
                 let norm = sum_of_squares(tensor).sqrt();
                 if norm > max_norm {
                     let factor = max_norm / norm;

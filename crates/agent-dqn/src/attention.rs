@@ -343,6 +343,18 @@ impl EgoAttention {
         names
     }
 
+    /// The range of each tensor in the parameter buffer, in the order of its names.
+    pub(crate) fn tensor_ranges(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let layers = self.ego.iter().chain(&self.others).flat_map(|l| {
+            [
+                l.weight..l.weight + l.fan_in * l.fan_out,
+                l.bias..l.bias + l.fan_out,
+            ]
+        });
+        let maps = [self.value, self.key, self.query, self.combine].map(|p| p.range());
+        layers.chain(maps)
+    }
+
     fn feature_size(&self) -> usize {
         self.query.size
     }

@@ -346,6 +346,19 @@ impl QNetwork {
         specs
     }
 
+    /// The range of every weight and bias in the parameter buffer, in the order of
+    /// [`QNetwork::tensor_specs`], without naming them.
+    pub(crate) fn tensor_ranges(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let encoder = self.encoder.iter().flat_map(|enc| enc.tensor_ranges());
+        let towers = self.towers.iter().flat_map(|t| &t.layers).flat_map(|l| {
+            [
+                l.weight..l.weight + l.fan_in * l.fan_out,
+                l.bias..l.bias + l.fan_out,
+            ]
+        });
+        encoder.chain(towers)
+    }
+
     /// Q-values of one observation.
     pub fn q_values(&self, obs: &[f32]) -> Result<Vec<f32>> {
         self.check_obs(obs)?;
@@ -678,6 +691,7 @@ impl TensorSpec {
     }
 
     /// The tensor's range in the parameter buffer.
+    #[cfg(test)]
     pub(crate) fn range(&self) -> std::ops::Range<usize> {
         let (at, fan_in, fan_out) = self.place();
         at..at + fan_in * fan_out
@@ -767,6 +781,42 @@ impl QNetwork {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::EgoAttentionShape;
+
+    #[test]
+    fn the_tensor_ranges_are_the_named_tensors_and_cover_every_parameter() {
+        for encoder in [
+            Encoder::Flat,
+            Encoder::EgoAttention(EgoAttentionShape {
+                features: 3,
+                embedding_layers: vec![5, 4],
+                heads: 2,
+                presence_feature: 1,
+            }),
+        ] {
+            for dueling in [false, true] {
+                let shape = NetworkShape {
+                    obs_dim: 12,
+                    n_actions: 3,
+                    hidden_layers: vec![6, 5],
+                    dueling,
+                    encoder: encoder.clone(),
+                };
+                let net = QNetwork::new(shape, Init::TorchDefault, &mut rl_core::rng_from_seed(0))
+                    .unwrap();
+                let named: Vec<_> = net.tensor_specs().iter().map(TensorSpec::range).collect();
+                let ranges: Vec<_> = net.tensor_ranges().collect();
+                assert_eq!(ranges, named);
+                let mut covered = vec![0u8; net.num_params()];
+                for r in ranges {
+                    for c in &mut covered[r] {
+                        *c += 1;
+                    }
+                }
+                assert!(covered.iter().all(|&c| c == 1), "{encoder:?}");
+            }
+        }
+    }
 
     #[test]
     fn a_batch_past_the_agent_budget_is_refused_before_the_forward_pass() {
