@@ -107,7 +107,7 @@ impl EgoAttentionShape {
     }
 
     /// Rows of an observation of `obs_dim` floats.
-    pub(crate) fn entities(&self, obs_dim: usize) -> usize {
+    pub fn entities(&self, obs_dim: usize) -> usize {
         obs_dim / self.features.max(1)
     }
 

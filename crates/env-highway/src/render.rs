@@ -59,6 +59,21 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// Draws a line `width` pixels thick from pixel `a` to pixel `b` (`pygame.draw.line`),
+    /// whatever of it falls inside the frame.
+    pub fn line(&mut self, a: [i32; 2], b: [i32; 2], colour: [u8; 3], width: i32) {
+        let mut canvas = Canvas {
+            width: self.width as i32,
+            height: self.height as i32,
+            pixels: std::mem::take(&mut self.pixels)
+                .chunks_exact(3)
+                .map(|p| [p[0], p[1], p[2]])
+                .collect(),
+        };
+        canvas.line(a, b, colour, width);
+        self.pixels = canvas.pixels.into_flattened();
+    }
+
     /// The colour of a pixel.
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
         let i = ((y * self.width + x) * 3) as usize;
@@ -114,6 +129,15 @@ pub struct View {
 }
 
 impl View {
+    /// The pixel of a point `offset` metres from the observed vehicle (where `vec2pix`
+    /// puts it): the centring position plus the offset at the view's scaling.
+    pub fn pixel_of_offset(&self, offset: [f64; 2]) -> [i32; 2] {
+        [
+            int(offset[0] * self.scaling + self.centering_position[0] * f64::from(self.width)),
+            int(offset[1] * self.scaling + self.centering_position[1] * f64::from(self.height)),
+        ]
+    }
+
     /// The view of a scenario's config keys.
     pub fn of_keys(keys: &CommonKeys) -> Self {
         View {

@@ -612,7 +612,7 @@ pub const AGENT_ENV_FILE: &str = "env.json";
 
 /// Takes the observation and action settings (what the network's inputs and outputs
 /// depend on) from the env config saved beside the agent, if there is one.
-fn with_agent_interface(
+pub fn with_agent_interface(
     config: env_highway::HighwayConfig,
     dir: &Path,
 ) -> Result<env_highway::HighwayConfig> {

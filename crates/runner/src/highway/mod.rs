@@ -775,6 +775,19 @@ where
             seeds::highway_eval(r.seed),
             narrator,
         )?;
+        let picture = out.join(output::ATTENTION_PICTURE);
+        if output::write_attention_picture(
+            &picture,
+            &envs.train,
+            r.agent.network(),
+            seeds::highway_eval(r.seed),
+        )? {
+            say!(
+                narrator,
+                "drew where the network looks in {}",
+                picture.display()
+            );
+        }
     }
 
     // Output.

@@ -67,6 +67,108 @@ pub fn write_gifs(
     )
 }
 
+/// The attention picture's file in a run folder.
+pub const ATTENTION_PICTURE: &str = "attention.png";
+/// Decisions played before the attention picture is taken, so that traffic surrounds the ego.
+const ATTENTION_PICTURE_STEP: usize = 8;
+/// The colours of the attention's heads in its picture (then again from the first).
+const HEAD_COLOURS: [[u8; 3]; 4] = [[255, 40, 40], [40, 90, 255], [250, 170, 0], [170, 0, 220]];
+
+/// Where the greedy network looks, drawn on one frame: after [`ATTENTION_PICTURE_STEP`]
+/// decisions of the evaluation episode from `seed` (or its last, if it ends before), a
+/// line from the ego to each vehicle it observes, one colour per head (the heads 3 px
+/// apart), as thick as the weight the head gives that vehicle (12 px for all of it),
+/// written to `path`
+/// ([`ATTENTION_PICTURE`] in a run folder); `Ok(false)` (nothing written) for a network
+/// without an ego attention or an observation that is not relative Kinematics positions.
+pub fn write_attention_picture(
+    path: &Path,
+    config: &HighwayConfig,
+    network: &agent_dqn::QNetwork,
+    seed: u64,
+) -> Result<bool> {
+    let Some(frame) = attention_picture(config, network, seed)? else {
+        return Ok(false);
+    };
+    frame.save_png(path)?;
+    Ok(true)
+}
+
+/// The frame [`write_attention_picture`] writes, `None` where it writes nothing.
+pub fn attention_picture(
+    config: &HighwayConfig,
+    network: &agent_dqn::QNetwork,
+    seed: u64,
+) -> Result<Option<env_highway::render::Frame>> {
+    use env_highway::{Feature, ObservationConfig};
+    use rl_core::{Env, Policy};
+    let (ObservationConfig::Kinematics(kin), agent_dqn::Encoder::EgoAttention(shape)) =
+        (&config.observation, &network.shape().encoder)
+    else {
+        return Ok(None);
+    };
+    let column = |f: Feature| kin.features.iter().position(|&g| g == f);
+    let (Some(presence), Some(x), Some(y)) = (
+        column(Feature::Presence),
+        column(Feature::X),
+        column(Feature::Y),
+    ) else {
+        return Ok(None);
+    };
+    if kin.absolute {
+        return Ok(None);
+    }
+    let mut env = HighwayEnv::new(config.clone())?;
+    let mut rng = rng_from_seed(seed);
+    let mut greedy = GreedyPolicy::new(network.clone());
+    let mut obs = env.reset(Some(seed));
+    for _ in 0..ATTENTION_PICTURE_STEP {
+        let step = env.step(greedy.act(&obs, &mut rng))?;
+        if step.terminated || step.truncated {
+            break;
+        }
+        obs = step.obs;
+    }
+    let Some(weights) = network.attention_weights(&obs)? else {
+        return Ok(None);
+    };
+    let ranges = kin
+        .features_range
+        .clone()
+        .unwrap_or_else(|| env_highway::observation::default_kinematics_ranges(config.lanes_count));
+    let metres = |f: Feature, v: f32| -> f64 {
+        let v = f64::from(v);
+        match ranges.iter().find(|(g, _)| *g == f) {
+            Some((_, [lo, hi])) if kin.normalize => lo + (v + 1.0) / 2.0 * (hi - lo),
+            _ => v,
+        }
+    };
+    let view = env.view();
+    let mut frame = env_highway::render::render(&env);
+    let ego = view.pixel_of_offset([0.0, 0.0]);
+    let (rows, heads) = (shape.entities(obs.len()), shape.heads);
+    for (h, head) in weights.chunks(rows).enumerate() {
+        let colour = HEAD_COLOURS[h % HEAD_COLOURS.len()];
+        for (j, &w) in head.iter().enumerate().skip(1) {
+            let row = &obs[j * shape.features..(j + 1) * shape.features];
+            let width = (w * 12.0).round() as i32;
+            if row[presence] < 0.5 || width < 1 {
+                continue;
+            }
+            let at = view.pixel_of_offset([metres(Feature::X, row[x]), metres(Feature::Y, row[y])]);
+            // The heads side by side, 3 px apart, so that none hides another.
+            let shift = 3 * (2 * h as i32 - heads as i32 + 1) / 2;
+            frame.line(
+                [ego[0], ego[1] + shift],
+                [at[0], at[1] + shift],
+                colour,
+                width,
+            );
+        }
+    }
+    Ok(Some(frame))
+}
+
 /// Per seed, the mean training return of the episodes ending in each window of steps.
 pub fn learning_curves(trained: &[Trained], steps: u64) -> Vec<Vec<(f64, f64)>> {
     trained
@@ -245,4 +347,62 @@ pub fn common_measures_table(runs: &[(&str, &HighwayMetrics)]) -> String {
         ));
     }
     table
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use agent_dqn::{EgoAttentionShape, Encoder, Init, NetworkShape, QNetwork};
+    use serde_json::json;
+
+    fn network(obs_dim: usize, encoder: Encoder) -> QNetwork {
+        let shape = NetworkShape {
+            obs_dim,
+            n_actions: 5,
+            hidden_layers: vec![8],
+            dueling: false,
+            encoder,
+        };
+        QNetwork::new(shape, Init::GlorotUniform, &mut rng_from_seed(0)).unwrap()
+    }
+
+    fn count(frame: &env_highway::render::Frame, colour: [u8; 3]) -> usize {
+        frame
+            .pixels
+            .chunks_exact(3)
+            .filter(|p| *p == colour.as_slice())
+            .count()
+    }
+
+    #[test]
+    fn the_attention_picture_draws_each_head_over_the_frame() {
+        let config = HighwayConfig::highway_v0()
+            .updated(
+                &json!({"observation": {"type": "Kinematics", "vehicles_count": 15,
+                "see_behind": true,
+                "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"]}}),
+            )
+            .unwrap();
+        let net = network(105, Encoder::EgoAttention(EgoAttentionShape::rl_agents(7)));
+        let frame = attention_picture(&config, &net, 11).unwrap().unwrap();
+        // A fresh network spreads each head's weight, so both draw lines.
+        assert!(count(&frame, HEAD_COLOURS[0]) > 20);
+        assert!(count(&frame, HEAD_COLOURS[1]) > 20);
+        let mut env = HighwayEnv::new(config.clone()).unwrap();
+        rl_core::Env::reset(&mut env, Some(11));
+        let plain = env_highway::render::render(&env);
+        assert_eq!((plain.width, plain.height), (frame.width, frame.height));
+        assert_eq!(count(&plain, HEAD_COLOURS[0]), 0);
+        // Nothing to draw for an MLP, or over a grid.
+        let flat = network(105, Encoder::Flat);
+        assert!(attention_picture(&config, &flat, 11).unwrap().is_none());
+        let small = network(25, Encoder::EgoAttention(EgoAttentionShape::rl_agents(5)));
+        let grid = HighwayConfig::highway_v0()
+            .updated(&json!({"observation": {"type": "OccupancyGrid"}}))
+            .unwrap();
+        assert!(attention_picture(&grid, &small, 11).unwrap().is_none());
+        // highway-v0's own Kinematics (5 vehicles, 5 features) is drawn.
+        let default = HighwayConfig::highway_v0();
+        assert!(attention_picture(&default, &small, 11).unwrap().is_some());
+    }
 }
