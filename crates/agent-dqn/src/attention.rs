@@ -222,6 +222,7 @@ pub(crate) struct EncoderScratch {
     d_key: Vec<f32>,
     d_value: Vec<f32>,
     d_all: Vec<f32>,
+    d_score: Vec<f32>,
     upstream: Vec<f32>,
     downstream: Vec<f32>,
 }
@@ -467,7 +468,9 @@ impl EgoAttention {
         s.d_key.resize(rows * n * e, 0.0);
         s.d_value.clear();
         s.d_value.resize(rows * n * e, 0.0);
-        let mut d_score = vec![0.0f32; n];
+        let mut d_score = std::mem::take(&mut s.d_score);
+        d_score.clear();
+        d_score.resize(n, 0.0);
         for b in 0..rows {
             let masked = &acts.masked[b * n..(b + 1) * n];
             for h in 0..heads {
@@ -503,6 +506,8 @@ impl EgoAttention {
                 }
             }
         }
+
+        s.d_score = d_score;
 
         // query = ego W_q; key = all W_k; value = all W_v.
         project_backward(
