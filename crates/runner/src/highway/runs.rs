@@ -1,7 +1,7 @@
 //! The highway runs: the study's three (Table 3.1) and this project's recommended one, each
 //! with its agent preset, env changes, budget and thresholds.
 
-use agent_dqn::DqnConfig;
+use agent_dqn::{DqnConfig, EgoAttentionShape, Encoder};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -151,10 +151,10 @@ pub fn best() -> Run {
         name: "highway-best",
         expected: include_str!("../../../../data/expected/highway-best.json"),
         about: "the planner as a teacher: DAgger on the planner's action values (50 env steps per \
-                label) with margins of 6 m and 2 s kept, an occupancy grid of 100 m x 5 lanes as \
-                the observation, a dueling [256, 256] network, 8 rounds, 30,000 labels, the best \
-                of 8 validations",
-        dqn: DqnConfig::highway_recommended(),
+                label) with margins of 7 m and 2.25 s kept, the 15 nearest vehicles with their \
+                headings read as a set by an ego-attention network (rl-agents' shape, a dueling \
+                [64, 64] decoder), 8 rounds, 30,000 labels, the best of 8 validations",
+        dqn: best_network(),
         env_changes: json!({"lanes_count": 4, "observation": best_observation()}),
         reward_changes: json!({}),
         steps: 30_000,
@@ -166,21 +166,33 @@ pub fn best() -> Run {
             updates_per_round: 3_000,
             learning_rate: 5e-4,
             labels: Labels::Values,
-            margin_gap: 6.0,
-            margin_ttc: 2.0,
+            margin_gap: 7.0,
+            margin_ttc: 2.25,
             unsafe_penalty: 5.0,
         }),
         eval_episodes: 300,
     }
 }
 
-/// `highway-best`'s observation: highway-env's OccupancyGrid, 50 m behind to 50 m ahead in
-/// cells of 5 m, two lanes either side (4 m cells), with each cell's presence, speed
-/// relative to the ego, and whether it is on the road. Unlike a list of the nearest
-/// vehicles, each cell keeps its place, so a plain network reads it without sorting.
+/// `highway-best`'s network: rl-agents' ego attention on highway-env (embeddings [64, 64],
+/// 2 heads; [`EgoAttentionShape::rl_agents`]) over 7 features per vehicle, its decoder the
+/// towers of a dueling [64, 64] head, with the recommended DQN's other settings (Glorot
+/// initialisation, batch 64).
+pub fn best_network() -> DqnConfig {
+    DqnConfig {
+        hidden_layers: vec![64, 64],
+        encoder: Encoder::EgoAttention(EgoAttentionShape::rl_agents(7)),
+        ..DqnConfig::highway_recommended()
+    }
+}
+
+/// `highway-best`'s observation: highway-env's Kinematics of the 15 nearest vehicles,
+/// behind the ego as well as ahead, each with its presence, position, velocity and heading
+/// (`cos_h`, `sin_h`, so that a lane change under way shows). The ego-attention network
+/// reads the rows as a set, so their order (by distance) does not have to be learned.
 pub fn best_observation() -> Value {
-    json!({"type": "OccupancyGrid", "features": ["presence", "vx", "vy", "on_road"],
-           "grid_size": [[-50, 50], [-10, 10]], "grid_step": [5, 4], "absolute": false})
+    json!({"type": "Kinematics", "vehicles_count": 15, "see_behind": true,
+           "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"]})
 }
 
 /// The safety shield during training.
