@@ -7,9 +7,11 @@ written here in PyTorch. One update is what agent-dqn's ``update ego_attention .
 runs: a batch of 64 transitions of 15 vehicles x 7 features, Double DQN targets (the online
 net picks the next action, a target copy values it), mean squared error on the taken
 actions, one Adam step at 5e-4. It prints the median and range of the milliseconds per update
-over ``--repeats`` windows.
+over ``--repeats`` windows. With ``--rl-agents DIR`` (a checkout of rl-agents, whose
+``rl_agents/agents/common/models.py`` and ``rl_agents/configuration.py`` are all it imports)
+it times rl-agents' own ``EgoAttentionNetwork`` in the same update too.
 
-    python python/bench/attention_update.py
+    python python/bench/attention_update.py --rl-agents ../rl-agents
 
 Needs torch; compare with ``cargo bench -p agent-dqn --bench update -- ego_attention`` run
 beside it.
@@ -19,6 +21,7 @@ import argparse
 import copy
 import itertools
 import statistics
+import sys
 import time
 
 import torch
@@ -69,20 +72,32 @@ class EgoAttentionQ(nn.Module):
         return self.decoder((self.combine(heads) + ego) / 2)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--batch", type=int, default=64)
-    parser.add_argument("--vehicles", type=int, default=15)
-    parser.add_argument("--updates", type=int, default=300, help="updates per window")
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
-    torch.set_num_threads(1)
-    torch.manual_seed(0)
-    features, actions = 7, 5
-    online = EgoAttentionQ(features, [64, 64], 2, [64, 64], actions)
+def rl_agents_network(checkout: str, features: int, actions: int) -> nn.Module:
+    """rl-agents' ``EgoAttentionNetwork`` with its highway config (ego_attention.json)."""
+    sys.path.insert(0, checkout)
+    from rl_agents.agents.common.models import EgoAttentionNetwork
+
+    mlp = {"type": "MultiLayerPerceptron", "layers": [64, 64], "reshape": False, "in": features}
+    return EgoAttentionNetwork(
+        {
+            "in": features,
+            "out": actions,
+            "presence_feature_idx": 0,
+            "embedding_layer": dict(mlp),
+            "others_embedding_layer": dict(mlp),
+            "self_attention_layer": None,
+            "attention_layer": {"type": "EgoAttention", "feature_size": 64, "heads": 2},
+            "output_layer": {"type": "MultiLayerPerceptron", "layers": [64, 64], "reshape": False},
+        }
+    )
+
+
+def time_updates(
+    online: nn.Module, args: argparse.Namespace, features: int, actions: int
+) -> list[float]:
+    """Milliseconds per update of each window."""
     target = copy.deepcopy(online)
     optimizer = torch.optim.Adam(online.parameters(), lr=5e-4)
-    params = sum(p.numel() for p in online.parameters())
 
     def batch() -> tuple[torch.Tensor, ...]:
         obs = torch.rand(args.batch, args.vehicles, features) * 2 - 1
@@ -116,11 +131,33 @@ def main() -> None:
         for i in range(args.updates):
             update(i)
         windows.append((time.perf_counter() - start) / args.updates * 1e3)
-    print(
-        f"torch {torch.__version__}, 1 thread, {params} parameters, batch {args.batch} of "
-        f"{args.vehicles} vehicles: {statistics.median(windows):.3f} ms per update "
-        f"(range {min(windows):.3f}-{max(windows):.3f})"
-    )
+    return windows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--vehicles", type=int, default=15)
+    parser.add_argument("--updates", type=int, default=300, help="updates per window")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--rl-agents", help="a checkout of rl-agents, to time its module too")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    torch.manual_seed(0)
+    features, actions = 7, 5
+    nets = {"this module": EgoAttentionQ(features, [64, 64], 2, [64, 64], actions)}
+    if args.rl_agents:
+        nets["rl-agents' EgoAttentionNetwork"] = rl_agents_network(
+            args.rl_agents, features, actions
+        )
+    print(f"torch {torch.__version__}, 1 thread, batch {args.batch} of {args.vehicles} vehicles:")
+    for name, net in nets.items():
+        params = sum(p.numel() for p in net.parameters())
+        windows = time_updates(net, args, features, actions)
+        print(
+            f"  {name} ({params} parameters): {statistics.median(windows):.3f} ms per update "
+            f"(range {min(windows):.3f}-{max(windows):.3f})"
+        )
 
 
 if __name__ == "__main__":
