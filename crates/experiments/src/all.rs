@@ -364,7 +364,12 @@ fn render_highway(r: &mut String, runs: &BTreeMap<String, HighwayMetrics>) {
     );
 }
 
-fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetrics>) {
+fn render_best(
+    r: &mut String,
+    m: &HighwayMetrics,
+    planner: Option<&PlannerMetrics>,
+    attention: bool,
+) {
     r.push_str("A network that learned from the planner (`highway::runs::best`: imitation with data aggregation), measured against its goals on highway-v0's default config and reward, fresh evaluation seeds.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
     let rows = [
         (
@@ -452,6 +457,13 @@ fn render_best(r: &mut String, m: &HighwayMetrics, planner: Option<&PlannerMetri
         "The same episode with the shield",
         "highway-best/episode_shielded.gif",
     );
+    if attention {
+        figure(
+            r,
+            "Where the network looks: a line from the ego to each vehicle per attention head, as thick as the weight",
+            "highway-best/attention.png",
+        );
+    }
 }
 
 fn render_planner(r: &mut String, m: &PlannerMetrics) {
@@ -505,7 +517,13 @@ fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
             Part::Taxi(s) => render_taxi(&mut r, &s.metrics),
             Part::CartPole(s) => render_cartpole(&mut r, &s.metrics),
             Part::Highway(s) => render_highway(&mut r, &s.metrics),
-            Part::HighwayBest(s) => render_best(&mut r, &s.metrics, planner),
+            Part::HighwayBest(s) => {
+                let attention = out
+                    .join("highway-best")
+                    .join(runner::highway::output::ATTENTION_PICTURE)
+                    .exists();
+                render_best(&mut r, &s.metrics, planner, attention)
+            }
             Part::HighwayPlanner(s) => render_planner(&mut r, &s.metrics),
             Part::Scenarios(s) => render_scenarios(&mut r, &s.metrics),
         }
@@ -569,6 +587,14 @@ mod tests {
         );
         assert!(text.contains("| **no** | the reason |"), "{text}");
         assert_eq!(text.matches("\n## ").count(), 2);
+        // The attention picture is shown when the run drew one.
+        assert!(!text.contains("attention.png"), "{text}");
+        let out = std::env::temp_dir().join(format!("report-attention-{}", std::process::id()));
+        std::fs::create_dir_all(out.join("highway-best")).unwrap();
+        std::fs::write(out.join("highway-best").join("attention.png"), b"").unwrap();
+        let text = render(&out, &done, 90.0);
+        assert!(text.contains("](highway-best/attention.png)"), "{text}");
+        std::fs::remove_dir_all(&out).unwrap();
     }
 
     #[test]
