@@ -118,15 +118,19 @@ impl EgoAttentionShape {
         w
     }
 
-    /// Parameters of the encoder: two embedding MLPs and four `E x E` maps.
-    pub(crate) fn num_params(&self) -> u128 {
-        let mlp = self
-            .embedding_widths()
+    /// Parameters of one embedding MLP (weights and biases), without overflow.
+    fn embedding_params(&self) -> u128 {
+        self.embedding_widths()
             .windows(2)
             .map(|l| (l[0] as u128 + 1) * l[1] as u128)
-            .fold(0, u128::saturating_add);
+            .fold(0, u128::saturating_add)
+    }
+
+    /// Parameters of the encoder: two embedding MLPs and four `E x E` maps.
+    pub(crate) fn num_params(&self) -> u128 {
         let e = self.feature_size() as u128;
-        mlp.saturating_mul(2)
+        self.embedding_params()
+            .saturating_mul(2)
             .saturating_add(e.saturating_mul(e).saturating_mul(4))
     }
 
@@ -134,13 +138,8 @@ impl EgoAttentionShape {
     /// once per row, the keys and values of every row, the query, the heads, the combine.
     pub(crate) fn work_per_row(&self, obs_dim: usize) -> u128 {
         let n = self.entities(obs_dim) as u128;
-        let mlp = self
-            .embedding_widths()
-            .windows(2)
-            .map(|l| (l[0] as u128 + 1) * l[1] as u128)
-            .fold(0, u128::saturating_add);
         let e = self.feature_size() as u128;
-        n.saturating_mul(mlp)
+        n.saturating_mul(self.embedding_params())
             .saturating_add((2 * n + 2).saturating_mul(e.saturating_mul(e)))
             .saturating_add((2 * n).saturating_mul(e))
     }
