@@ -126,9 +126,8 @@ def _encoder_shape(agent: Agent) -> dict[str, Any]:
     return encoder["EgoAttention"]
 
 
-def _load(module: nn.Module, agent: Agent, prefix: str = "") -> None:
-    """The agent's tensors into ``module``'s parameters of the same names (after ``prefix``)."""
-    tensors = agent.tensors()
+def _load(module: nn.Module, tensors: dict[str, np.ndarray], prefix: str = "") -> None:
+    """Saved tensors into ``module``'s parameters of the same names (after ``prefix``)."""
     state = {
         name: torch.from_numpy(np.array(tensors[prefix + name])) for name in module.state_dict()
     }
@@ -182,7 +181,7 @@ class EgoAttentionExtractor(BaseFeaturesExtractor):
             raise ValueError(
                 f"{agent.path}: the agent's encoder is {shape}, this extractor's {mine}"
             )
-        _load(self.encoder, agent)
+        _load(self.encoder, agent.tensors())
 
 
 class _Tower(nn.Module):
@@ -213,12 +212,11 @@ class SavedQNetwork(nn.Module):
         self.towers = nn.ModuleDict(
             {name: _Tower([*widths, out]) for name, out in zip(names, outputs, strict=True)}
         )
-        _load(self.encoder, agent)
+        tensors = agent.tensors()
+        _load(self.encoder, tensors)
         for name, tower in self.towers.items():
-            tensors = agent.tensors()
-            for i, layer in enumerate(tower.layers):
-                layer.weight.data = torch.from_numpy(np.array(tensors[f"{name}.{i}.weight"]))
-                layer.bias.data = torch.from_numpy(np.array(tensors[f"{name}.{i}.bias"]))
+            # A tower's layers are `q.0.weight`, `q.0.bias`, ... in the saved file.
+            _load(tower.layers, tensors, prefix=f"{name}.")
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """The action values of a batch of observations, ``(batch, n_actions)``."""
