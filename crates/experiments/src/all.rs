@@ -11,6 +11,7 @@ use serde_json::Value;
 
 use runner::cartpole::{self, CartPoleMetrics};
 use runner::highway::{self, metrics::HighwayMetrics, output::common_measures_table};
+use runner::intersection::{self, IntersectionMetrics};
 use runner::narrate::{Narrator, say};
 use runner::planner::{self, PlannerMetrics};
 use runner::report::{Check, Summary, create_run_dir, write_atomic, write_json};
@@ -53,6 +54,8 @@ pub enum Part {
     HighwayPlanner(Summary<PlannerMetrics>),
     /// `reproduce scenarios`.
     Scenarios(Box<Summary<ScenariosMetrics>>),
+    /// `reproduce intersection-best`.
+    IntersectionBest(Box<Summary<IntersectionMetrics>>),
 }
 
 /// The names of the study's three highway runs, in the order of its Table 3.1 (the
@@ -71,6 +74,7 @@ impl Part {
             Part::HighwayBest(_) => "highway-best",
             Part::HighwayPlanner(_) => "highway-planner",
             Part::Scenarios(_) => "scenarios",
+            Part::IntersectionBest(_) => "intersection-best",
         }
     }
 
@@ -83,6 +87,7 @@ impl Part {
             Part::HighwayBest(s) => s.to_value(),
             Part::HighwayPlanner(s) => s.to_value(),
             Part::Scenarios(s) => s.to_value(),
+            Part::IntersectionBest(s) => s.to_value(),
         }
     }
 
@@ -98,6 +103,7 @@ impl Part {
             Part::HighwayBest(s) => &s.checks,
             Part::HighwayPlanner(s) => &s.checks,
             Part::Scenarios(s) => &s.checks,
+            Part::IntersectionBest(s) => &s.checks,
         }
     }
 
@@ -109,6 +115,7 @@ impl Part {
             Part::HighwayBest(s) => s.wall_seconds,
             Part::HighwayPlanner(s) => s.wall_seconds,
             Part::Scenarios(s) => s.wall_seconds,
+            Part::IntersectionBest(s) => s.wall_seconds,
         }
     }
 
@@ -127,14 +134,15 @@ impl Part {
                 .collect::<Vec<_>>()
                 .join(" / "),
             Part::HighwayBest(s) => format!("{:.0}", s.metrics.train_steps_per_second),
+            Part::IntersectionBest(s) => format!("{:.0}", s.metrics.labels_per_second()),
             // It trains nothing.
             Part::HighwayPlanner(_) | Part::Scenarios(_) => "-".into(),
         }
     }
 }
 
-/// Runs taxi, cartpole, the three highway runs, highway-best, highway-planner and the
-/// scenarios, and writes the report.
+/// Runs taxi, cartpole, the three highway runs, highway-best, highway-planner, the
+/// scenarios and intersection-best, and writes the report.
 pub fn run(args: &AllArgs, narrator: &dyn Narrator) -> Result<Summary<BTreeMap<String, Value>>> {
     let started = Instant::now();
     let highway_args = |name: &str| highway::HighwayOptions {
@@ -194,6 +202,18 @@ pub fn run(args: &AllArgs, narrator: &dyn Narrator) -> Result<Summary<BTreeMap<S
         &scenarios::ScenariosOptions {
             seed: args.seed,
             ..scenarios::ScenariosOptions::new(args.out.join("scenarios"))
+        },
+        narrator,
+    )?)));
+    say!(narrator);
+    done.push(Part::IntersectionBest(Box::new(intersection::run(
+        &intersection::IntersectionOptions {
+            seed: args.seed,
+            seeds: args.seeds,
+            eval_episodes: args
+                .eval_episodes
+                .map_or(intersection::DEFAULT_EVAL_EPISODES, |n| n as u64),
+            ..intersection::IntersectionOptions::new(args.out.join("intersection-best"))
         },
         narrator,
     )?)));
@@ -476,6 +496,23 @@ fn render_scenarios(r: &mut String, m: &ScenariosMetrics) {
     r.push_str(&scenarios::table(m));
 }
 
+fn render_intersection(r: &mut String, m: &IntersectionMetrics) {
+    r.push_str("A network that reads intersection-v0's vehicles as a set (ego-attention), taught by the planner (imitation with data aggregation), measured against its goals on the env's default dynamics and reward, fresh evaluation seeds, beside its teacher and the fixed policies on the same episodes.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
+    let arrival = m.eval.arrival_rate.unwrap_or(0.0);
+    let _ = writeln!(r, "| arrival rate | >= 0.90 | {arrival:.3} |");
+    let _ = writeln!(
+        r,
+        "| arrival rate over the planner's | >= 0.95 | {:.3} |",
+        m.arrival_share_of_planner
+    );
+    let _ = writeln!(
+        r,
+        "| crash rate | <= 0.03 | {:.3} |\n",
+        m.eval.eval.crash_rate
+    );
+    r.push_str(&intersection::table(m));
+}
+
 fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
     let mut r = String::new();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -526,6 +563,7 @@ fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
             }
             Part::HighwayPlanner(s) => render_planner(&mut r, &s.metrics),
             Part::Scenarios(s) => render_scenarios(&mut r, &s.metrics),
+            Part::IntersectionBest(s) => render_intersection(&mut r, &s.metrics),
         }
         r.push('\n');
         checks(&mut r, part.checks());

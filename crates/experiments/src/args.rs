@@ -13,6 +13,7 @@ use runner::{
     cartpole::CartPoleOptions,
     evaluate::{EnvId, EvalPolicy, EvaluateOptions, FixedPolicy},
     highway::{DEFAULT_CHECKPOINT_EVERY, HighwayOptions, runs::ShieldTraining},
+    intersection::IntersectionOptions,
     planner::{DEFAULT_BUDGETS, PlannerOptions},
     scenarios::ScenariosOptions,
 };
@@ -225,6 +226,56 @@ impl ScenariosArgs {
             episodes: self.episodes,
             budget: self.budget,
             ids: self.ids.clone(),
+        }
+    }
+}
+
+/// Options of `reproduce intersection-best`.
+#[cfg(feature = "full")]
+#[derive(Debug, Clone, clap::Args)]
+pub struct IntersectionArgs {
+    /// The run folder.
+    #[arg(long, default_value = "results/intersection-best")]
+    pub out: PathBuf,
+    /// The first training seed; the seeds are consecutive from it.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Training seeds.
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// Labels (collected policy steps) per seed.
+    #[arg(long, default_value_t = runner::intersection::DEFAULT_LABELS)]
+    pub labels: u64,
+    /// Fresh evaluation episodes per seed, and of each fixed policy.
+    #[arg(long, default_value_t = runner::intersection::DEFAULT_EVAL_EPISODES)]
+    pub eval_episodes: u64,
+    /// Threads (the result does not depend on it); all the CPU's by default.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// A change of the network's config or, for a key of the imitation (rounds,
+    /// teacher_budget, teacher_share, updates_per_round, learning_rate, labels), of the
+    /// imitation, as `key=value` (the value in JSON); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Change one key of the network's env config, a JSON value (`--env-set
+    /// 'observation={...}'`); repeatable. The fixed policies play the default config.
+    #[arg(long = "env-set", value_name = "KEY=VALUE")]
+    pub env_overrides: Vec<String>,
+}
+
+#[cfg(feature = "full")]
+impl IntersectionArgs {
+    /// The run's options.
+    pub fn options(&self) -> IntersectionOptions {
+        IntersectionOptions {
+            out: self.out.clone(),
+            seed: self.seed,
+            seeds: self.seeds,
+            labels: self.labels,
+            eval_episodes: self.eval_episodes,
+            threads: self.threads,
+            overrides: self.overrides.clone(),
+            env_overrides: self.env_overrides.clone(),
         }
     }
 }

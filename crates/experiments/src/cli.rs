@@ -15,13 +15,15 @@ use crate::all;
 use crate::all::AllArgs;
 use crate::args::TaxiArgs;
 #[cfg(feature = "full")]
-use crate::args::{CartPoleArgs, EvaluateArgs, HighwayArgs, PlannerArgs, ScenariosArgs};
+use crate::args::{
+    CartPoleArgs, EvaluateArgs, HighwayArgs, IntersectionArgs, PlannerArgs, ScenariosArgs,
+};
 #[cfg(feature = "full")]
 use runner::highway;
 use runner::narrate::Narrator;
 use runner::taxi;
 #[cfg(feature = "full")]
-use runner::{cartpole, evaluate, golden, planner, report, scenarios};
+use runner::{cartpole, evaluate, golden, intersection, planner, report, scenarios};
 
 /// `cargo xtask <task>`.
 #[derive(Parser, Debug)]
@@ -96,6 +98,9 @@ pub enum Experiment {
     /// Random, always IDLE and the planner on each of highway-env's other scenarios (merge, roundabout, exit, two-way, u-turn).
     #[cfg(feature = "full")]
     Scenarios(ScenariosArgs),
+    /// A network reading intersection-v0's vehicles as a set (ego-attention), taught by the planner, beside the planner, random and IDLE.
+    #[cfg(feature = "full")]
+    IntersectionBest(IntersectionArgs),
 }
 
 impl Experiment {
@@ -126,6 +131,10 @@ impl Experiment {
             Experiment::HighwayPlanner(args) => Ok(planner::run(&args.options(), narrator)?.passed),
             #[cfg(feature = "full")]
             Experiment::Scenarios(args) => Ok(scenarios::run(&args.options(), narrator)?.passed),
+            #[cfg(feature = "full")]
+            Experiment::IntersectionBest(args) => {
+                Ok(intersection::run(&args.options(), narrator)?.passed)
+            }
         }
     }
 }

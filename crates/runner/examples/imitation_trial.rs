@@ -73,7 +73,8 @@ fn main() -> anyhow::Result<()> {
         }),
         unsafe_penalty: arg(12, "2").parse()?,
     };
-    let out = imitate(net, &cfg, &plan, 0, 2, None, |r, _, m, t| {
+    let make_env = || Ok(env_highway::HighwayEnv::new(cfg.clone())?);
+    let out = imitate(net, make_env, &plan, 0, 2, None, |r, _, m, t| {
         println!(
             "round {r}: val return {:.2} crash {:.3} speed {:.2}  t={t:.0}s",
             m.mean_return, m.crash_rate, m.mean_speed

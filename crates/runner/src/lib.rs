@@ -17,6 +17,8 @@ pub mod evaluate;
 pub mod golden;
 #[cfg(feature = "full")]
 pub mod highway;
+#[cfg(feature = "full")]
+pub mod intersection;
 pub mod narrate;
 pub mod overrides;
 #[cfg(feature = "full")]

@@ -167,7 +167,7 @@ impl StepObserver<Capped> for Observe {
 }
 
 /// The metrics of `outcomes`, played in `seconds` of one core.
-fn metrics(outcomes: &[Episode<Outcome>], seconds: f64) -> PolicyMetrics {
+pub(crate) fn metrics(outcomes: &[Episode<Outcome>], seconds: f64) -> PolicyMetrics {
     let n = outcomes.len().max(1) as f64;
     let successes: Vec<bool> = outcomes.iter().filter_map(|o| o.record.success).collect();
     let arrivals: Vec<bool> = outcomes.iter().filter_map(|o| o.record.arrived).collect();
@@ -189,10 +189,11 @@ fn metrics(outcomes: &[Episode<Outcome>], seconds: f64) -> PolicyMetrics {
 }
 
 /// Plays episodes `k` of `0..episodes` with `k % threads == t` on thread `t`, each with its
-/// own capped env of `id` and a fresh policy from `make`; the outcomes in seed order, the
-/// policies, and the summed thread time in seconds.
+/// own capped env of `id` with `config` and a fresh policy from `make`; the outcomes in
+/// seed order, the policies, and the summed thread time in seconds.
 fn play_split<P: EnvPolicy<Capped> + Send>(
     id: &str,
+    config: &serde_json::Value,
     episodes: u64,
     first_seed: u64,
     threads: usize,
@@ -201,7 +202,7 @@ fn play_split<P: EnvPolicy<Capped> + Send>(
     let threads = threads.max(1);
     let parts = map_on_threads(threads, threads, |t| {
         let started = Instant::now();
-        let inner = AnyScenarioEnv::new(id, &json!({}), first_seed)?;
+        let inner = AnyScenarioEnv::new(id, config, first_seed)?;
         let mut policy = make(&inner)?;
         let mut env = TimeLimit::new(inner, SCENARIO_EPISODE_CAP);
         let mut played = Vec::new();
@@ -241,28 +242,48 @@ impl EnvPolicy<Capped> for Random {
     }
 }
 
-/// The three policies on `id`.
-fn play_id(
+/// A network's greedy policy on `episodes` fresh episodes of `id` with `config` from
+/// `first_seed`: the outcomes in seed order and their metrics.
+pub(crate) fn play_network(
     id: &str,
-    args: &ScenariosOptions,
+    config: &serde_json::Value,
+    episodes: u64,
     first_seed: u64,
     threads: usize,
+    policy: &agent_dqn::GreedyPolicy,
+) -> Result<(Vec<Episode<Outcome>>, PolicyMetrics)> {
+    let (outcomes, _, seconds) = play_split(id, config, episodes, first_seed, threads, |_| {
+        Ok(policy.clone())
+    })?;
+    let m = metrics(&outcomes, seconds);
+    Ok((outcomes, m))
+}
+
+/// The three policies on `id`'s default config, the planner at `budget`.
+pub(crate) fn fixed_policies(
+    id: &str,
+    episodes: u64,
+    first_seed: u64,
+    threads: usize,
+    budget: usize,
 ) -> Result<ScenarioMetrics> {
-    let (outcomes, _, seconds) = play_split(id, args.episodes, first_seed, threads, |env| {
+    let config = json!({});
+    let (outcomes, _, seconds) = play_split(id, &config, episodes, first_seed, threads, |env| {
         Ok(Random(Discrete::new(env.action_count())))
     })?;
     let random = metrics(&outcomes, seconds);
-    let (outcomes, _, seconds) = play_split(id, args.episodes, first_seed, threads, |env| {
+    let (outcomes, _, seconds) = play_split(id, &config, episodes, first_seed, threads, |env| {
         let idle = env
             .action_index(MetaAction::Idle)
             .with_context(|| format!("{id} has no IDLE action"))?;
         Ok(FnPolicy(move |_: &Vec<f32>| idle))
     })?;
     let idle = metrics(&outcomes, seconds);
-    let config = PlannerConfig::with_budget(args.budget);
-    let (outcomes, planners, seconds) = play_split(id, args.episodes, first_seed, threads, |_| {
-        Ok(Planner::new(config)?)
-    })?;
+    let planner_config = PlannerConfig::with_budget(budget);
+    let (outcomes, planners, seconds) =
+        play_split(id, &config, episodes, first_seed, threads, |_| {
+            Ok(Planner::new(planner_config)?)
+        })?;
     let mut stats = PlannerStats::default();
     for p in &planners {
         stats.merge(p.stats());
@@ -352,7 +373,7 @@ pub fn run(args: &ScenariosOptions, narrator: &dyn Narrator) -> Result<Summary<S
     );
     let mut scenarios = Vec::new();
     for id in ids {
-        let s = play_id(id, args, first_seed, threads)?;
+        let s = fixed_policies(id, args.episodes, first_seed, threads, args.budget)?;
         say!(
             narrator,
             "  {id:<22} return random {:.2}, IDLE {:.2}, planner {:.2} (crash rate {:.3}, {:.1} \

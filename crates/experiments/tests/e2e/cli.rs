@@ -27,6 +27,8 @@ fn the_unknown_experiment_message_lists_every_experiment() {
         "highway",
         "highway-best",
         "highway-planner",
+        "scenarios",
+        "intersection-best",
     ] {
         assert!(
             err.contains(&format!("\n  {name} ")),

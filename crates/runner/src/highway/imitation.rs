@@ -21,6 +21,11 @@
 //! Episodes of a round are played on every thread at once, each from its own reset seed
 //! and generator, with the network fixed for the round, so the result does not depend on
 //! the number of threads.
+//!
+//! The envs the planner can teach on are the [`Classroom`]s: highway-v0's own
+//! [`HighwayEnv`], where the teacher may keep the shield's margins, and any scenario's
+//! [`AnyScenarioEnv`] (the intersection's `reproduce intersection-best`), where the planner
+//! teaches alone.
 
 use std::time::Instant;
 
@@ -28,10 +33,14 @@ use std::path::{Path, PathBuf};
 
 use agent_dqn::{DqnConfig, GreedyPolicy, LabelSet, QNetwork, Supervised, Targets};
 use anyhow::{Context, Result, bail};
-use env_highway::{CrashAndSpeed, Driving, HighwayConfig, HighwayEnv, MetaAction};
-use highway_planner::{Planner, PlannerConfig};
+use env_highway::scenarios::any::{AnyScenarioEnv, ScenarioDriving};
+use env_highway::{CrashAndSpeed, Driving, HighwayEnv, MetaAction};
+use highway_planner::{Plannable, Planner, PlannerConfig};
 use rand::RngExt;
-use rl_core::{Env, EnvPolicy, Episode, Policy, Rng, play_episode, rng_from_seed};
+use rl_core::{
+    BoxSpace, Discrete, Env, EnvPolicy, Episode, Policy, Rng, StepObserver, play_episode,
+    rng_from_seed,
+};
 use safety_shield::{SafetyShield, ShieldConfig};
 use serde::{Deserialize, Serialize};
 
@@ -107,9 +116,10 @@ pub struct ImitationPlan {
 
 impl ImitationPlan {
     /// The plan of a run's [`Imitation`] settings for about `labels` labels in all, with
-    /// `dqn`'s batch size; each round plays `labels / rounds / 40` episodes (rounded up:
-    /// an episode of highway-v0 has at most 40 steps).
-    pub fn new(im: &Imitation, dqn: &DqnConfig, labels: u64) -> Result<Self> {
+    /// `dqn`'s batch size, on an env whose episodes last at most `episode_steps` policy
+    /// steps (40 on highway-v0): each round plays `labels / rounds / episode_steps`
+    /// episodes, rounded up.
+    pub fn new(im: &Imitation, dqn: &DqnConfig, labels: u64, episode_steps: u64) -> Result<Self> {
         if im.rounds == 0 {
             bail!("an imitation run needs at least one round");
         }
@@ -142,7 +152,7 @@ impl ImitationPlan {
         let per_round = labels.div_ceil(im.rounds as u64);
         Ok(ImitationPlan {
             rounds: im.rounds,
-            episodes_per_round: per_round.div_ceil(EPISODE_STEPS).max(1) as usize,
+            episodes_per_round: per_round.div_ceil(episode_steps.max(1)).max(1) as usize,
             teacher,
             labels: im.labels,
             teacher_share: im.teacher_share,
@@ -164,8 +174,43 @@ impl ImitationPlan {
 /// well under a second, so there are more than a DQN run's validations have.
 pub const ROUND_VALIDATION_EPISODES: usize = 100;
 
-/// Policy steps of a highway-v0 episode (40 s at 1 Hz), for sizing rounds.
-const EPISODE_STEPS: u64 = 40;
+/// An env the planner teaches on: copies it plans on, and the crash and speed record of
+/// every episode.
+pub trait Classroom:
+    Plannable + Env<ObsSpace = BoxSpace<Vec<f32>>, ActSpace = Discrete> + Send
+{
+    /// What each collected and validation episode records.
+    type Observer: StepObserver<Self, Record = Driving> + Copy + Send + Sync;
+    /// The record keeper.
+    const OBSERVER: Self::Observer;
+    /// The env as the safety shield reads it, where it can (highway-v0's road): the
+    /// teacher's margins need it.
+    fn shield_view(&self) -> Option<&HighwayEnv>;
+    /// Refuses a config of more than one controlled vehicle, naming `what` needs one.
+    fn require_one_controlled(&self, what: &str) -> Result<()>;
+}
+
+impl Classroom for HighwayEnv {
+    type Observer = CrashAndSpeed;
+    const OBSERVER: CrashAndSpeed = CrashAndSpeed;
+    fn shield_view(&self) -> Option<&HighwayEnv> {
+        Some(self)
+    }
+    fn require_one_controlled(&self, what: &str) -> Result<()> {
+        Ok(self.config().require_one_controlled(what)?)
+    }
+}
+
+impl Classroom for AnyScenarioEnv {
+    type Observer = ScenarioDriving;
+    const OBSERVER: ScenarioDriving = ScenarioDriving;
+    fn shield_view(&self) -> Option<&HighwayEnv> {
+        None
+    }
+    fn require_one_controlled(&self, what: &str) -> Result<()> {
+        Ok(AnyScenarioEnv::require_one_controlled(self, what)?)
+    }
+}
 
 /// What one imitation run produced.
 #[derive(Debug)]
@@ -195,9 +240,9 @@ struct Collected {
 }
 
 /// The planner's values as a full row over the env's actions, unavailable ones at IDLE's value.
-fn value_row(env: &HighwayEnv, values: &[(usize, f64)], n: usize) -> Vec<f32> {
+fn value_row<E: Plannable>(env: &E, values: &[(usize, f64)], n: usize) -> Vec<f32> {
     let idle = env
-        .action_index(MetaAction::Idle)
+        .meta_index(MetaAction::Idle)
         .and_then(|i| values.iter().find(|(a, _)| *a == i))
         .map_or(0.0, |&(_, v)| v);
     let mut row = vec![idle as f32; n];
@@ -218,10 +263,11 @@ impl Teacher {
     /// The teacher's action in `env`'s scene and its value of every available action:
     /// the planner's, or, with margins, the best-valued action that keeps them, the
     /// others' values lowered by the penalty (unchanged when no action keeps them).
-    fn label(&self, env: &HighwayEnv) -> (usize, Vec<(usize, f64)>) {
+    fn label<E: Classroom>(&self, env: &E) -> (usize, Vec<(usize, f64)>) {
         let mut plan = self.planner.plan(env);
         let mut action = plan.action;
-        if let Some(shield) = &self.shield {
+        // `imitate` refuses margins on an env the shield cannot read.
+        if let (Some(shield), Some(env)) = (&self.shield, env.shield_view()) {
             let safe: Vec<bool> = plan
                 .values
                 .iter()
@@ -248,15 +294,25 @@ impl Teacher {
 
 /// The policy of a collection episode: the teacher labels every state; the network
 /// drives, or the teacher with probability `teacher_drives` (always without a network).
-struct Collector<'a> {
+/// Public only as the bound of [`imitate`]: it is a policy on every [`Classroom`].
+pub struct Collector<'a> {
     teacher: &'a Teacher,
     network: Option<GreedyPolicy>,
     teacher_drives: f64,
     data: LabelSet,
 }
 
-impl EnvPolicy<HighwayEnv> for Collector<'_> {
-    fn act_in(&mut self, env: &HighwayEnv, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+impl std::fmt::Debug for Collector<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Collector")
+            .field("teacher_drives", &self.teacher_drives)
+            .field("labels", &self.data.actions.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Collector<'_> {
+    fn decide<E: Classroom>(&mut self, env: &E, obs: &[f32], rng: &mut Rng) -> usize {
         let (teacher, values) = self.teacher.label(env);
         self.data.obs.extend_from_slice(obs);
         self.data
@@ -264,11 +320,23 @@ impl EnvPolicy<HighwayEnv> for Collector<'_> {
             .extend(value_row(env, &values, env.action_space().n));
         self.data.actions.push(teacher);
         match &mut self.network {
-            Some(net) if !rng.random_bool(self.teacher_drives) => net.act(obs, rng),
+            Some(net) if !rng.random_bool(self.teacher_drives) => net.act(&obs, rng),
             _ => teacher,
         }
     }
 }
+
+// One impl per env: a generic one would overlap rl-core's impl for every `Policy`.
+macro_rules! collect_on {
+    ($($env:ty),*) => {$(
+        impl EnvPolicy<$env> for Collector<'_> {
+            fn act_in(&mut self, env: &$env, obs: &Vec<f32>, rng: &mut Rng) -> usize {
+                self.decide(env, obs, rng)
+            }
+        }
+    )*};
+}
+collect_on!(HighwayEnv, AnyScenarioEnv);
 
 /// Where an imitation run keeps a checkpoint after every round, and whether it resumes
 /// from the one there.
@@ -389,19 +457,29 @@ fn load_round(
     Ok(Some((fit, data, rng, best, state.rounds)))
 }
 
-/// Imitates the planner with a network starting from `network`, on `env_config`; after
-/// each round's validation, checkpoints (with `checkpoints`) and calls
+/// Imitates the planner with a network starting from `network`, on envs made by
+/// `make_env`; after each round's validation, checkpoints (with `checkpoints`) and calls
 /// `on_round(round, labels so far, validation, seconds)`, whose error stops it.
-pub fn imitate(
+pub fn imitate<E: Classroom>(
     network: QNetwork,
-    env_config: &HighwayConfig,
+    make_env: impl Fn() -> Result<E> + Sync,
     plan: &ImitationPlan,
     seed: u64,
     threads: usize,
     checkpoints: Option<&RoundCheckpoints>,
     mut on_round: impl FnMut(usize, usize, &Measures, f64) -> Result<()>,
-) -> Result<Imitated> {
-    env_config.require_one_controlled("imitation of the planner")?;
+) -> Result<Imitated>
+where
+    for<'a> Collector<'a>: EnvPolicy<E>,
+{
+    let probe = make_env()?;
+    probe.require_one_controlled("imitation of the planner")?;
+    if plan.margins.is_some() && probe.shield_view().is_none() {
+        bail!(
+            "the teacher's margins are the safety shield's, which reads highway-v0's road only: \
+             on this env the planner teaches without them"
+        );
+    }
     let started = Instant::now();
     let train_seeds = TrainSeeds::highway(seed);
     let teacher = Teacher {
@@ -409,7 +487,6 @@ pub fn imitate(
         shield: plan.margins.map(SafetyShield::new).transpose()?,
         unsafe_penalty: plan.unsafe_penalty,
     };
-    let probe = HighwayEnv::new(env_config.clone())?;
     let env_dim: usize = probe.observation_space().shape().iter().product();
     let env_actions = probe.action_space().n;
     let shape = network.shape().clone();
@@ -447,7 +524,7 @@ pub fn imitate(
         let teacher_drives = plan.teacher_share.powi(round as i32);
         let first = episode_index;
         let collected = super::parallel::map_on_threads(plan.episodes_per_round, threads, |k| {
-            let mut env = HighwayEnv::new(env_config.clone())?;
+            let mut env = make_env()?;
             let e = first + k as u64;
             let mut collector = Collector {
                 teacher: &teacher,
@@ -463,7 +540,7 @@ pub fn imitate(
                 obs,
                 &mut rng,
                 usize::MAX,
-                CrashAndSpeed,
+                E::OBSERVER,
             )?;
             Ok(Collected {
                 data: collector.data,
@@ -510,7 +587,7 @@ pub fn imitate(
         }
 
         // Validate.
-        let mut env = HighwayEnv::new(env_config.clone())?;
+        let mut env = make_env()?;
         let mut greedy = GreedyPolicy::new(fit.network().clone());
         let first_seed = seeds::highway_validation(seed);
         let outcomes = play(
@@ -519,7 +596,7 @@ pub fn imitate(
             plan.validation_episodes,
             first_seed,
             &mut rng_from_seed(first_seed),
-            CrashAndSpeed,
+            E::OBSERVER,
         )?;
         let m = Measures::of(&outcomes);
         validations.push((rows as u64, m.mean_return));
@@ -566,6 +643,12 @@ pub fn imitate(
 mod tests {
     use super::*;
     use agent_dqn::{Init, NetworkShape};
+    use env_highway::HighwayConfig;
+
+    /// highway-v0's envs of `config`.
+    fn highway(config: &HighwayConfig) -> impl Fn() -> Result<HighwayEnv> + Sync + '_ {
+        move || Ok(HighwayEnv::new(config.clone())?)
+    }
 
     fn tiny() -> (QNetwork, HighwayConfig, ImitationPlan) {
         let config = HighwayConfig::highway_fast_v0();
@@ -597,13 +680,30 @@ mod tests {
     fn the_result_does_not_depend_on_the_threads_and_every_step_is_a_label() {
         let (net, config, plan) = tiny();
         let mut rounds = Vec::new();
-        let one = imitate(net.clone(), &config, &plan, 7, 1, None, |r, _, _, _| {
-            rounds.push(r);
-            Ok(())
-        })
+        let one = imitate(
+            net.clone(),
+            highway(&config),
+            &plan,
+            7,
+            1,
+            None,
+            |r, _, _, _| {
+                rounds.push(r);
+                Ok(())
+            },
+        )
         .unwrap();
         assert_eq!(rounds, vec![0, 1]);
-        let two = imitate(net.clone(), &config, &plan, 7, 2, None, |_, _, _, _| Ok(())).unwrap();
+        let two = imitate(
+            net.clone(),
+            highway(&config),
+            &plan,
+            7,
+            2,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap();
         assert_eq!(one.last.params(), two.last.params());
         assert_eq!(one.validations, two.validations);
         assert_eq!(one.episodes.len(), 6);
@@ -611,7 +711,16 @@ mod tests {
         assert_eq!(one.labels, steps);
         assert_eq!(one.episodes.last().unwrap().step, steps);
         assert_ne!(one.last.params(), net.params(), "the network was fitted");
-        let other = imitate(net, &config, &plan, 8, 2, None, |_, _, _, _| Ok(())).unwrap();
+        let other = imitate(
+            net,
+            highway(&config),
+            &plan,
+            8,
+            2,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap();
         assert_ne!(
             one.last.params(),
             other.last.params(),
@@ -623,7 +732,16 @@ mod tests {
     fn a_run_stopped_after_a_round_resumes_from_its_checkpoint_to_the_same_result() {
         let (net, config, plan) = tiny();
         let plan = ImitationPlan { rounds: 3, ..plan };
-        let whole = imitate(net.clone(), &config, &plan, 7, 1, None, |_, _, _, _| Ok(())).unwrap();
+        let whole = imitate(
+            net.clone(),
+            highway(&config),
+            &plan,
+            7,
+            1,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap();
         let dir = std::env::temp_dir().join(format!("imitation-resume-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let mut checkpoints = RoundCheckpoints {
@@ -633,7 +751,7 @@ mod tests {
         };
         let stopped = imitate(
             net.clone(),
-            &config,
+            highway(&config),
             &plan,
             7,
             2,
@@ -647,7 +765,7 @@ mod tests {
         let mut heard = Vec::new();
         let resumed = imitate(
             net.clone(),
-            &config,
+            highway(&config),
             &plan,
             7,
             1,
@@ -678,7 +796,7 @@ mod tests {
         };
         let err = imitate(
             net.clone(),
-            &config,
+            highway(&config),
             &plan,
             7,
             1,
@@ -693,7 +811,7 @@ mod tests {
         );
         let err = imitate(
             net,
-            &config,
+            highway(&config),
             &plan,
             8,
             1,
@@ -704,6 +822,58 @@ mod tests {
         .to_string();
         assert!(err.contains("its seed is 7"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_planner_teaches_on_a_scenario_without_margins_and_refuses_them_there() {
+        let intersection = || {
+            Ok(AnyScenarioEnv::new(
+                "intersection-v0",
+                &serde_json::json!({}),
+                0,
+            )?)
+        };
+        let shape = NetworkShape {
+            obs_dim: 105,
+            n_actions: 3,
+            hidden_layers: vec![8],
+            dueling: false,
+            encoder: Default::default(),
+        };
+        let net = QNetwork::new(shape, Init::GlorotUniform, &mut rng_from_seed(3)).unwrap();
+        let (_, _, plan) = tiny();
+        let err = imitate(
+            net.clone(),
+            intersection,
+            &plan,
+            7,
+            1,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("highway-v0's road"), "{err}");
+        let plan = ImitationPlan {
+            margins: None,
+            ..plan
+        };
+        let out = imitate(
+            net.clone(),
+            intersection,
+            &plan,
+            7,
+            2,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap();
+        assert_eq!(out.episodes.len(), 6);
+        let steps: u64 = out.episodes.iter().map(|e| e.length).sum();
+        assert_eq!(out.labels, steps);
+        assert_ne!(out.last.params(), net.params(), "the network was fitted");
+        let one = imitate(net, intersection, &plan, 7, 1, None, |_, _, _, _| Ok(())).unwrap();
+        assert_eq!(one.last.params(), out.last.params(), "whatever the threads");
     }
 
     #[test]
@@ -731,8 +901,8 @@ mod tests {
             unsafe_penalty: 1.0,
         };
         let dqn = DqnConfig::highway_recommended();
-        assert!(ImitationPlan::new(&im, &dqn, 1000).is_err());
-        let plan = ImitationPlan::new(&Imitation { rounds: 4, ..im }, &dqn, 1000).unwrap();
+        assert!(ImitationPlan::new(&im, &dqn, 1000, 40).is_err());
+        let plan = ImitationPlan::new(&Imitation { rounds: 4, ..im }, &dqn, 1000, 40).unwrap();
         assert_eq!(
             plan.episodes_per_round, 7,
             "250 labels a round, 40 steps an episode"
@@ -742,7 +912,7 @@ mod tests {
             teacher_budget: 1,
             ..im
         };
-        let err = ImitationPlan::new(&bad, &dqn, 1000)
+        let err = ImitationPlan::new(&bad, &dqn, 1000, 40)
             .unwrap_err()
             .to_string();
         assert!(err.contains("budget"), "{err}");

@@ -341,7 +341,7 @@ where
         });
         let out = imitation::imitate(
             agent.network().clone(),
-            train_env,
+            || Ok(HighwayEnv::new(train_env.clone())?),
             rounds,
             seed,
             threads,
@@ -606,13 +606,21 @@ impl HighwayPlan {
             crate::count_within("threads", n, MAX_THREADS)?;
         }
         let steps = args.steps.unwrap_or(run.steps);
+        let envs = EnvConfigs::new(run, &args.env_overrides)?;
         let (dqn, trainer, rounds) = match run.trainer {
             Trainer::Imitation(im) => {
                 imitation_refusals(args)?;
                 let (dqn, im) =
                     crate::overrides::apply_pair(&run.dqn, &im, "imitation", &args.overrides)?;
                 dqn.validate()?;
-                let rounds = imitation::ImitationPlan::new(&im, &dqn, steps)?;
+                let rounds = imitation::ImitationPlan::new(
+                    &im,
+                    &dqn,
+                    steps,
+                    // highway-env truncates once `time >= duration`, a policy step
+                    // being 1 / policy_frequency s.
+                    (envs.train.duration * f64::from(envs.train.policy_frequency)).ceil() as u64,
+                )?;
                 (dqn, Trainer::Imitation(im), Some(rounds))
             }
             Trainer::Dqn {
@@ -634,7 +642,6 @@ impl HighwayPlan {
                 (dqn, trainer, None)
             }
         };
-        let envs = EnvConfigs::new(run, &args.env_overrides)?;
         let threads = args.threads.unwrap_or_else(|| {
             std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
         });
