@@ -374,11 +374,12 @@ impl EnvPolicy<HighwayEnv> for Driver {
     }
 }
 
-/// What drives in a scenario in `evaluate`: a fixed policy or the planner.
+/// What drives in a scenario in `evaluate`: a fixed policy, the planner or a saved agent.
 #[derive(Debug, Clone)]
 enum ScenarioDriver {
     Fixed(Fixed<Discrete>),
     Planner(Box<Planner>),
+    Agent(agent_dqn::GreedyPolicy),
 }
 
 type CappedScenario = rl_core::TimeLimit<env_highway::scenarios::any::AnyScenarioEnv>;
@@ -391,6 +392,7 @@ macro_rules! drives_in {
                 match self {
                     ScenarioDriver::Fixed(p) => EnvPolicy::<$env>::episode_start_in(p, env),
                     ScenarioDriver::Planner(p) => p.episode_start_in(env),
+                    ScenarioDriver::Agent(p) => EnvPolicy::<$env>::episode_start_in(p, env),
                 }
             }
 
@@ -398,6 +400,7 @@ macro_rules! drives_in {
                 match self {
                     ScenarioDriver::Fixed(p) => p.act(obs, rng),
                     ScenarioDriver::Planner(p) => p.act_in(env, obs, rng),
+                    ScenarioDriver::Agent(p) => p.act(obs, rng),
                 }
             }
         }
@@ -493,8 +496,14 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
             timed_play(&mut env, &mut *policy, args, &mut rng, ())?
         }
         EnvId::Scenario(id) => {
-            let EvalPolicy::Fixed(policy) = &args.policy else {
-                bail!("--agent plays agents of highway-v0, highway-fast-v0 and cartpole, not {id}");
+            // An agent's observation and action come first, the config's keys over them.
+            let config = match &args.policy {
+                EvalPolicy::Agent(dir) => {
+                    let mut with = agent_interface(dir)?;
+                    with.extend(config);
+                    with
+                }
+                EvalPolicy::Fixed(_) => config,
             };
             let env = env_highway::scenarios::any::AnyScenarioEnv::new(
                 id,
@@ -510,15 +519,22 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
             }
             let idle = env.action_index(env_highway::MetaAction::Idle);
             let n = env.action_count();
-            let mut driver = match policy {
-                FixedPolicy::Planner(budget) => {
+            let mut driver = match &args.policy {
+                EvalPolicy::Agent(dir) => {
+                    env.require_one_controlled("--agent")?;
+                    let obs_dim = env.observation_space().flat_dim();
+                    ScenarioDriver::Agent(agent_policy(dir, obs_dim, n, env_name)?)
+                }
+                EvalPolicy::Fixed(FixedPolicy::Planner(budget)) => {
                     env.require_one_controlled("the planner")?;
                     let budget = budget.unwrap_or(DEFAULT_PLANNER_BUDGET);
                     ScenarioDriver::Planner(Box::new(Planner::new(PlannerConfig::with_budget(
                         budget,
                     ))?))
                 }
-                p => ScenarioDriver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?),
+                EvalPolicy::Fixed(p) => {
+                    ScenarioDriver::Fixed(fixed(p, Discrete::new(n), n, idle, env_name)?)
+                }
             };
             if let Some(path) = &args.gif {
                 // A copy of the fresh driver and env, with a generator of its own, plays the
@@ -610,25 +626,35 @@ pub fn run(args: &EvaluateOptions, narrator: &dyn Narrator) -> Result<EvalSummar
 /// The file beside a saved agent that records the env config it was trained on.
 pub const AGENT_ENV_FILE: &str = "env.json";
 
+/// The observation and action settings (what the network's inputs and outputs depend on)
+/// of the env config saved beside the agent in `dir`; none without one.
+fn agent_interface(dir: &Path) -> Result<Map<String, Value>> {
+    let path = dir.join(AGENT_ENV_FILE);
+    if !path.exists() {
+        return Ok(Map::new());
+    }
+    let saved: Map<String, Value> = serde_json::from_str(&read_sealed_json(&path)?)
+        .with_context(|| format!("{} is not a JSON object", path.display()))?;
+    Ok(saved
+        .into_iter()
+        .filter(|(k, _)| k == "observation" || k == "action")
+        .collect())
+}
+
 /// Takes the observation and action settings (what the network's inputs and outputs
 /// depend on) from the env config saved beside the agent, if there is one.
 pub fn with_agent_interface(
     config: env_highway::HighwayConfig,
     dir: &Path,
 ) -> Result<env_highway::HighwayConfig> {
-    let path = dir.join(AGENT_ENV_FILE);
-    if !path.exists() {
-        return Ok(config);
-    }
-    let saved: Map<String, Value> = serde_json::from_str(&read_sealed_json(&path)?)
-        .with_context(|| format!("{} is not a JSON object", path.display()))?;
-    let interface: Map<String, Value> = saved
-        .into_iter()
-        .filter(|(k, _)| k == "observation" || k == "action")
-        .collect();
     config
-        .updated(&Value::Object(interface))
-        .with_context(|| format!("reading the observation and action of {}", path.display()))
+        .updated(&Value::Object(agent_interface(dir)?))
+        .with_context(|| {
+            format!(
+                "reading the observation and action of {}",
+                dir.join(AGENT_ENV_FILE).display()
+            )
+        })
 }
 
 /// The greedy policy of the agent saved in `dir`, refused unless its network fits the env.

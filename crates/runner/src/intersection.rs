@@ -82,13 +82,13 @@ impl IntersectionOptions {
 
 /// The imitation of `intersection-best`: the planner at 100 env steps per decision (the
 /// budget of `reproduce scenarios`, 4% crashes and 91% arrivals there) labels the value of
-/// every action. The safety shield reads highway-v0's road only, so the teacher keeps no
+/// every action; it drives a step of round `k` with probability 0.8^k. The safety shield reads highway-v0's road only, so the teacher keeps no
 /// margins here.
 pub fn imitation() -> Imitation {
     Imitation {
         rounds: 8,
         teacher_budget: 100,
-        teacher_share: 0.5,
+        teacher_share: 0.8,
         updates_per_round: 2_000,
         learning_rate: 5e-4,
         labels: Labels::Values,
@@ -464,6 +464,22 @@ mod tests {
         assert!(table.contains("| network, seed 1 |"), "{table}");
         // Six episodes are too few for the checks' 900.
         assert!(!summary.passed);
+
+        // `evaluate --agent` plays a saved network, its observation read from env.json
+        // (135 values; the default observation has 105), the same as the run's episodes.
+        let agent = |seed| crate::evaluate::EvaluateOptions {
+            env: ID.parse().unwrap(),
+            policy: crate::evaluate::EvalPolicy::Agent(dir.join("model_seed0")),
+            shield: false,
+            episodes: 3,
+            seed,
+            config: None,
+            gif: None,
+        };
+        let played = crate::evaluate::run(&agent(m.first_eval_seed), &Silent).unwrap();
+        assert_eq!(played.episodes, 3);
+        assert_eq!(played.mean_return, m.per_seed[0].eval.eval.mean_return);
+        assert_eq!(played.crash_rate, Some(m.per_seed[0].eval.eval.crash_rate));
         let _ = std::fs::remove_dir_all(&dir);
     }
 
