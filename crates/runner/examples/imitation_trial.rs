@@ -72,6 +72,7 @@ fn main() -> anyhow::Result<()> {
             ..Default::default()
         }),
         unsafe_penalty: arg(12, "2").parse()?,
+        futures: 1,
     };
     let make_env = || Ok(env_highway::HighwayEnv::new(cfg.clone())?);
     let out = imitate(net, make_env, &plan, 0, 2, None, |r, _, m, t| {

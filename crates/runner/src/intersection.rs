@@ -95,6 +95,7 @@ pub fn imitation() -> Imitation {
         margin_gap: 0.0,
         margin_ttc: 0.0,
         unsafe_penalty: 0.0,
+        futures: 1,
     }
 }
 

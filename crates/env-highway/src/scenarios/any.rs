@@ -254,6 +254,10 @@ impl AnyScenarioEnv {
             other => vec![other.get_available_actions()],
         }
     }
+    /// Another future for the same scene ([`ScenarioEnv::reseed_draws`]).
+    pub fn reseed_draws(&mut self, seed: u64) {
+        each!(self, e => e.reseed_draws(seed))
+    }
     /// Policy steps until the time limit, at most `cap` ahead
     /// ([`ScenarioEnv::steps_left`]).
     pub fn steps_left(&self, cap: usize) -> Option<usize> {
@@ -432,6 +436,33 @@ impl AsRef<AnyScenarioEnv> for rl_core::TimeLimit<AnyScenarioEnv> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_reseeded_copy_keeps_the_scene_and_draws_another_future() {
+        // The intersection spawns as it runs; u-turn's vehicles draw nothing after
+        // the reset, so there a reseeded copy has the same future.
+        for (id, draws) in [("intersection-v0", true), ("u-turn-v0", false)] {
+            let mut env = AnyScenarioEnv::new(id, &serde_json::json!({}), 0).unwrap();
+            env.reset(Some(4));
+            let idle = env.action_index(MetaAction::Idle).unwrap();
+            let future = |mut copy: AnyScenarioEnv| -> Vec<Vec<f32>> {
+                (0..6).map(|_| copy.step(idle).unwrap().obs).collect()
+            };
+            let mut same = env.clone();
+            same.reseed_draws(9);
+            let mut again = env.clone();
+            again.reseed_draws(9);
+            let mut other = env.clone();
+            other.reseed_draws(10);
+            assert_eq!(same.observe(), env.observe(), "{id}: the same scene");
+            assert_eq!(
+                future(same.clone()),
+                future(again),
+                "{id}: a seed, a future"
+            );
+            assert_eq!(future(same) != future(other), draws, "{id}");
+        }
+    }
 
     #[test]
     fn every_id_makes_its_env_and_an_unknown_one_lists_the_known() {

@@ -133,6 +133,14 @@ pub struct ScenarioEnv<S: Scenario> {
 }
 
 impl<S: Scenario> ScenarioEnv<S> {
+    /// Replaces the generator the env draws from as it runs (the vehicles it spawns, the
+    /// routes they take at a lane's end) with a fresh one from `seed`, the scene left as
+    /// it is: a copy with another future, for a planner that must not count on the one
+    /// the env will draw.
+    pub fn reseed_draws(&mut self, seed: u64) {
+        self.rng = rng_from_seed(seed);
+    }
+
     /// The scenario's env with its default configuration updated by a highway-env config
     /// dict, reset with `seed`.
     pub fn new(scenario: S, config: &Value, seed: u64) -> Result<Self> {

@@ -62,6 +62,14 @@ pub struct IntersectionEnv {
 }
 
 impl IntersectionEnv {
+    /// Replaces the generator the env draws from as it runs (the vehicles it spawns and
+    /// their routes) with a fresh one from `seed`, the scene left as it is: a copy with
+    /// another future, for a planner that must not count on the one the env will draw. An
+    /// env replaying recorded draws goes on to draw from the generator.
+    pub fn reseed_draws(&mut self, seed: u64) {
+        self.draws = Source::Seeded(rng_from_seed(seed));
+    }
+
     /// The env of an intersection id with its defaults updated by a highway-env config
     /// dict, reset with `seed`.
     pub fn new(scenario: Intersection, config: &Value, seed: u64) -> Result<Self> {

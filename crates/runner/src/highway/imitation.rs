@@ -74,7 +74,20 @@ pub struct Imitation {
     /// Each action that breaks the margins has its value label lowered by this much, so
     /// the network learns to keep them too.
     pub unsafe_penalty: f64,
+    /// The futures each label is planned in: 1, the env's own (the planner knows what the
+    /// env will draw); more, as many copies whose draws ([`Classroom::other_future`]) are
+    /// fresh, the values averaged, so that the label does not count on what no observation
+    /// shows (a vehicle about to be spawned, the way one will turn).
+    #[serde(default = "one_future")]
+    pub futures: usize,
 }
+
+fn one_future() -> usize {
+    1
+}
+
+/// The most futures per label.
+pub const MAX_FUTURES: usize = 64;
 
 /// What the network is fitted to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -112,6 +125,8 @@ pub struct ImitationPlan {
     pub margins: Option<ShieldConfig>,
     /// See `margins`.
     pub unsafe_penalty: f64,
+    /// The futures each label is planned in ([`Imitation::futures`]).
+    pub futures: usize,
 }
 
 impl ImitationPlan {
@@ -149,6 +164,7 @@ impl ImitationPlan {
             ..ShieldConfig::default()
         }
         .validate()?;
+        crate::count_within("imitation futures", im.futures, MAX_FUTURES)?;
         let per_round = labels.div_ceil(im.rounds as u64);
         Ok(ImitationPlan {
             rounds: im.rounds,
@@ -166,6 +182,7 @@ impl ImitationPlan {
                 ..ShieldConfig::default()
             }),
             unsafe_penalty: im.unsafe_penalty,
+            futures: im.futures,
         })
     }
 }
@@ -188,6 +205,9 @@ pub trait Classroom:
     fn shield_view(&self) -> Option<&HighwayEnv>;
     /// Refuses a config of more than one controlled vehicle, naming `what` needs one.
     fn require_one_controlled(&self, what: &str) -> Result<()>;
+    /// A copy of the scene whose later draws come from `seed`; `None` where the env draws
+    /// nothing as it runs (highway-v0: its future is its scene's).
+    fn other_future(&self, seed: u64) -> Option<Self>;
 }
 
 impl Classroom for HighwayEnv {
@@ -199,6 +219,9 @@ impl Classroom for HighwayEnv {
     fn require_one_controlled(&self, what: &str) -> Result<()> {
         Ok(self.config().require_one_controlled(what)?)
     }
+    fn other_future(&self, _seed: u64) -> Option<Self> {
+        None
+    }
 }
 
 impl Classroom for AnyScenarioEnv {
@@ -209,6 +232,11 @@ impl Classroom for AnyScenarioEnv {
     }
     fn require_one_controlled(&self, what: &str) -> Result<()> {
         Ok(AnyScenarioEnv::require_one_controlled(self, what)?)
+    }
+    fn other_future(&self, seed: u64) -> Option<Self> {
+        let mut copy = self.clone();
+        copy.reseed_draws(seed);
+        Some(copy)
     }
 }
 
@@ -257,14 +285,46 @@ struct Teacher {
     planner: Planner,
     shield: Option<SafetyShield>,
     unsafe_penalty: f64,
+    futures: usize,
 }
 
 impl Teacher {
+    /// The planner's plan in `env`'s own future, or, with several futures, the mean of
+    /// the values over copies of the scene with fresh draws (seeded from `rng`) and the
+    /// best of them.
+    fn plan<E: Classroom>(&self, env: &E, rng: &mut Rng) -> highway_planner::Plan {
+        if self.futures == 1 {
+            return self.planner.plan(env);
+        }
+        let mut mean = self.planner.plan(env);
+        for v in &mut mean.values {
+            v.1 = 0.0;
+        }
+        for _ in 0..self.futures {
+            // `imitate` refuses several futures on an env without draws.
+            let Some(copy) = env.other_future(rng.random()) else {
+                return self.planner.plan(env);
+            };
+            for (m, (a, v)) in mean.values.iter_mut().zip(self.planner.plan(&copy).values) {
+                debug_assert_eq!(m.0, a, "the same scene offers the same actions");
+                m.1 += v / self.futures as f64;
+            }
+        }
+        let mut best = f64::NEG_INFINITY;
+        for &(a, v) in &mean.values {
+            if v > best {
+                best = v;
+                mean.action = a;
+            }
+        }
+        mean
+    }
+
     /// The teacher's action in `env`'s scene and its value of every available action:
-    /// the planner's, or, with margins, the best-valued action that keeps them, the
+    /// the plan's, or, with margins, the best-valued action that keeps them, the
     /// others' values lowered by the penalty (unchanged when no action keeps them).
-    fn label<E: Classroom>(&self, env: &E) -> (usize, Vec<(usize, f64)>) {
-        let mut plan = self.planner.plan(env);
+    fn label<E: Classroom>(&self, env: &E, rng: &mut Rng) -> (usize, Vec<(usize, f64)>) {
+        let mut plan = self.plan(env, rng);
         let mut action = plan.action;
         // `imitate` refuses margins on an env the shield cannot read.
         if let (Some(shield), Some(env)) = (&self.shield, env.shield_view()) {
@@ -313,7 +373,7 @@ impl std::fmt::Debug for Collector<'_> {
 
 impl Collector<'_> {
     fn decide<E: Classroom>(&mut self, env: &E, obs: &[f32], rng: &mut Rng) -> usize {
-        let (teacher, values) = self.teacher.label(env);
+        let (teacher, values) = self.teacher.label(env, rng);
         self.data.obs.extend_from_slice(obs);
         self.data
             .values
@@ -474,6 +534,13 @@ where
 {
     let probe = make_env()?;
     probe.require_one_controlled("imitation of the planner")?;
+    if plan.futures > 1 && probe.other_future(0).is_none() {
+        bail!(
+            "imitation futures = {}: this env draws nothing as it runs, so its one future is \
+             the scene's; allowed: 1",
+            plan.futures
+        );
+    }
     if plan.margins.is_some() && probe.shield_view().is_none() {
         bail!(
             "the teacher's margins are the safety shield's, which reads highway-v0's road only: \
@@ -486,6 +553,7 @@ where
         planner: Planner::new(plan.teacher)?,
         shield: plan.margins.map(SafetyShield::new).transpose()?,
         unsafe_penalty: plan.unsafe_penalty,
+        futures: plan.futures,
     };
     let env_dim: usize = probe.observation_space().shape().iter().product();
     let env_actions = probe.action_space().n;
@@ -672,6 +740,7 @@ mod tests {
             validation_episodes: 2,
             margins: Some(ShieldConfig::default()),
             unsafe_penalty: 1.0,
+            futures: 1,
         };
         (net, config, plan)
     }
@@ -872,8 +941,55 @@ mod tests {
         let steps: u64 = out.episodes.iter().map(|e| e.length).sum();
         assert_eq!(out.labels, steps);
         assert_ne!(out.last.params(), net.params(), "the network was fitted");
-        let one = imitate(net, intersection, &plan, 7, 1, None, |_, _, _, _| Ok(())).unwrap();
+        let one = imitate(
+            net.clone(),
+            intersection,
+            &plan,
+            7,
+            1,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap();
         assert_eq!(one.last.params(), out.last.params(), "whatever the threads");
+
+        // Labels planned over fresh futures: other labels, the same whatever the threads.
+        let futures = ImitationPlan { futures: 3, ..plan };
+        let robust = imitate(
+            net.clone(),
+            intersection,
+            &futures,
+            7,
+            2,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap();
+        assert_ne!(robust.last.params(), out.last.params());
+        let again = imitate(net, intersection, &futures, 7, 1, None, |_, _, _, _| Ok(())).unwrap();
+        assert_eq!(robust.last.params(), again.last.params());
+        assert_eq!(robust.episodes, again.episodes);
+    }
+
+    #[test]
+    fn several_futures_are_refused_on_highway_v0_whose_future_is_its_scene() {
+        let (net, config, plan) = tiny();
+        let plan = ImitationPlan { futures: 2, ..plan };
+        let err = imitate(
+            net,
+            highway(&config),
+            &plan,
+            7,
+            1,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("futures = 2") && err.contains("allowed: 1"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -899,6 +1015,7 @@ mod tests {
             margin_gap: 2.0,
             margin_ttc: 1.0,
             unsafe_penalty: 1.0,
+            futures: 1,
         };
         let dqn = DqnConfig::highway_recommended();
         assert!(ImitationPlan::new(&im, &dqn, 1000, 40).is_err());

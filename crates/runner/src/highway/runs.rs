@@ -169,6 +169,7 @@ pub fn best() -> Run {
             margin_gap: 7.0,
             margin_ttc: 2.25,
             unsafe_penalty: 5.0,
+            futures: 1,
         }),
         eval_episodes: 300,
     }
