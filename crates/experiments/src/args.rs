@@ -261,6 +261,9 @@ pub struct IntersectionArgs {
     /// 'observation={...}'`); repeatable. The fixed policies play the default config.
     #[arg(long = "env-set", value_name = "KEY=VALUE")]
     pub env_overrides: Vec<String>,
+    /// Env steps of DQN after the imitation, from the imitated network; 0 for none.
+    #[arg(long, default_value_t = 0)]
+    pub finetune_steps: u64,
 }
 
 #[cfg(feature = "full")]
@@ -276,6 +279,7 @@ impl IntersectionArgs {
             threads: self.threads,
             overrides: self.overrides.clone(),
             env_overrides: self.env_overrides.clone(),
+            finetune_steps: self.finetune_steps,
         }
     }
 }

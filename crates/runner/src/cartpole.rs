@@ -233,6 +233,7 @@ pub fn run(args: &CartPoleOptions, narrator: &dyn Narrator) -> Result<Summary<Ca
         context: json!({}),
         veto_reward: None,
         validation: None,
+        start_from: None,
     };
     let mut check = SolvedCheck {
         seed: args.seed,

@@ -31,7 +31,7 @@ const EXPECTED: &str = include_str!("../../../data/expected/intersection-best.js
 pub const ID: &str = "intersection-v0";
 
 /// Labels (policy steps of collection) per seed by default.
-pub const DEFAULT_LABELS: u64 = 20_000;
+pub const DEFAULT_LABELS: u64 = 48_000;
 
 /// Fresh evaluation episodes per seed by default (the issue's 3 seeds x 300).
 pub const DEFAULT_EVAL_EPISODES: u64 = 300;
@@ -62,6 +62,9 @@ pub struct IntersectionOptions {
     /// `key=value` changes of the env config the network trains and is evaluated on (an
     /// observation of its own; the fixed policies play the default config).
     pub env_overrides: Vec<String>,
+    /// Env steps of DQN after the imitation, from the imitated network ([`finetuning`]);
+    /// 0 for none.
+    pub finetune_steps: u64,
 }
 
 impl IntersectionOptions {
@@ -76,6 +79,7 @@ impl IntersectionOptions {
             threads: None,
             overrides: Vec::new(),
             env_overrides: Vec::new(),
+            finetune_steps: 0,
         }
     }
 }
@@ -115,6 +119,28 @@ pub fn network() -> DqnConfig {
 pub const FEATURES: [&str; 9] = [
     "presence", "x", "y", "vx", "vy", "cos_h", "sin_h", "cos_d", "sin_d",
 ];
+
+/// The DQN that fine-tunes the imitated network `network` on the env's own reward: its
+/// layers, with the planner's discount (0.8, so that the imitated values are already on
+/// the scale of its targets), Double DQN with a Huber loss and prioritized replay, a
+/// target network copied every 500 steps, a constant exploration of 5% after 1,000 steps
+/// of data.
+pub fn finetuning(network: &DqnConfig, steps: u64) -> DqnConfig {
+    DqnConfig {
+        gamma: 0.8,
+        learning_rate: 5e-5,
+        learning_starts: 1_000,
+        target_update_interval: 500,
+        buffer_size: 50_000,
+        exploration: agent_dqn::Exploration::Linear {
+            start: 0.05,
+            end: 0.05,
+            fraction: 1.0,
+        },
+        total_timesteps: steps.max(1),
+        ..network.clone()
+    }
+}
 
 /// The run's changes of intersection-v0's config: its default Kinematics of 15 vehicles
 /// (ranges of 100 m and 20 m/s) with [`FEATURES`], the others relative to the ego
@@ -243,6 +269,9 @@ pub fn run(
     let expected = Expected::parse(EXPECTED, "intersection-best")?;
     crate::count_within("seeds", args.seeds, crate::highway::MAX_SEEDS)?;
     crate::count_within("labels", args.labels, MAX_LABELS)?;
+    if args.finetune_steps > 0 {
+        crate::count_within("finetune_steps", args.finetune_steps, MAX_LABELS)?;
+    }
     crate::count_within(
         "eval_episodes",
         args.eval_episodes,
@@ -311,9 +340,26 @@ pub fn run(
                 Ok(())
             },
         )?;
-        train_seconds += out.seconds;
+        let mut kept = out.best.clone();
+        let mut seconds = out.seconds;
+        if args.finetune_steps > 0 {
+            let tuned = finetune(&dqn, &make_env, &kept.network, seed, args.finetune_steps)?;
+            seconds += tuned.seconds;
+            say!(
+                narrator,
+                "  seed {seed}, fine-tuned for {} steps: best validation return {:.2} \
+                 (imitated: {:.2})",
+                args.finetune_steps,
+                tuned.best.as_ref().map_or(f64::NAN, |b| b.score),
+                kept.score
+            );
+            if let Some(best) = tuned.best.filter(|b| b.score > kept.score) {
+                kept = best;
+            }
+        }
+        train_seconds += seconds;
         let mut agent = agent;
-        agent.set_networks(out.best.network.clone())?;
+        agent.set_networks(kept.network.clone())?;
         let model_dir = args.out.join(format!("model_seed{seed}"));
         agent.save(&model_dir).context("saving a model")?;
         write_sealed_json(
@@ -327,7 +373,7 @@ pub fn run(
             args.eval_episodes,
             first_eval_seed,
             threads,
-            &GreedyPolicy::new(out.best.network.clone()),
+            &GreedyPolicy::new(kept.network.clone()),
         )?;
         all_eval.extend(outcomes);
         say!(
@@ -340,9 +386,9 @@ pub fn run(
         per_seed.push(SeedMetrics {
             seed,
             labels: out.labels,
-            best_at: out.best.step,
-            best_validation_return: out.best.score,
-            train_seconds: out.seconds,
+            best_at: kept.step,
+            best_validation_return: kept.score,
+            train_seconds: seconds,
             eval,
         });
     }
@@ -381,6 +427,46 @@ pub fn run(
     summary.say_checks(narrator);
     say!(narrator, "results in {}", args.out.display());
     Ok(summary)
+}
+
+/// DQN from the imitated `network` for `steps` env steps, validated every 5,000 steps on
+/// the imitation's validation episodes (so their scores compare).
+fn finetune(
+    dqn: &DqnConfig,
+    make_env: &(impl Fn() -> env_highway::Result<AnyScenarioEnv> + Sync),
+    network: &agent_dqn::QNetwork,
+    seed: u64,
+    steps: u64,
+) -> Result<crate::train::Trained> {
+    let plan = crate::train::TrainPlan {
+        seeds: seeds::TrainSeeds::highway(seed),
+        steps,
+        max_episodes: None,
+        checkpoint: None,
+        context: json!({"experiment": "intersection-best", "finetune": steps}),
+        veto_reward: None,
+        validation: Some(crate::train::Validation {
+            every: 5_000,
+            episodes: imitation::ROUND_VALIDATION_EPISODES,
+            first_seed: seeds::highway_validation(seed),
+        }),
+        start_from: Some(network.clone()),
+    };
+    let hooks = crate::train::Hooks {
+        guard: crate::train::NoGuard,
+        measure: env_highway::scenarios::any::ScenarioDriving,
+        stop: crate::train::NoStop,
+    };
+    match crate::train::train(
+        &finetuning(dqn, steps),
+        || Ok(make_env()?),
+        &plan,
+        hooks,
+        &mut crate::train::Unobserved,
+    )? {
+        crate::train::Outcome::Finished(t) => Ok(*t),
+        crate::train::Outcome::Stopped { at } => bail!("fine-tuning stopped at step {at}"),
+    }
 }
 
 /// Seed `seed`'s collected episodes and validations as JSON lines in `metrics.jsonl`.
@@ -482,6 +568,24 @@ mod tests {
         assert_eq!(played.mean_return, m.per_seed[0].eval.eval.mean_return);
         assert_eq!(played.crash_rate, Some(m.per_seed[0].eval.eval.crash_rate));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn fine_tuning_starts_from_the_imitated_network() {
+        let config = env_config();
+        let make_env = || AnyScenarioEnv::new(ID, &config, 0);
+        let dqn = DqnConfig {
+            hidden_layers: vec![8],
+            encoder: Encoder::Flat,
+            ..network()
+        };
+        // Initialised from seed 0; the fine-tuning's own seed is 5.
+        let imitated = Dqn::new(dqn.clone(), 135, 3).unwrap().network().clone();
+        let before_updates = finetune(&dqn, &make_env, &imitated, 5, 30).unwrap();
+        assert_eq!(before_updates.agent.network().params(), imitated.params());
+        let updated = finetune(&dqn, &make_env, &imitated, 5, 1_050).unwrap();
+        assert_ne!(updated.agent.network().params(), imitated.params());
+        assert!(updated.best.is_some(), "validated at the end");
     }
 
     #[test]

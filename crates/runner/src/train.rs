@@ -87,6 +87,9 @@ pub struct TrainPlan {
     pub veto_reward: Option<f32>,
     /// Validation, if any.
     pub validation: Option<Validation>,
+    /// The network a fresh run starts from (online and target alike), such as one
+    /// imitated from the planner; `None` initialises one from the seeds.
+    pub start_from: Option<QNetwork>,
 }
 
 /// One finished training episode.
@@ -403,6 +406,9 @@ where
             config.seed = seed;
             let obs_dim = env.observation_space().flat_dim();
             let mut agent = Dqn::new(config, obs_dim, env.action_space().n)?;
+            if let Some(network) = &plan.start_from {
+                agent.set_networks(network.clone())?;
+            }
             agent.set_total_timesteps(plan.steps)?;
             let state = TrainerState {
                 format: TRAINER_FORMAT.into(),
@@ -705,6 +711,7 @@ mod tests {
             context: json!({}),
             veto_reward: None,
             validation: None,
+            start_from: None,
         };
         let outcome = train(
             &DqnConfig::study_cartpole(),

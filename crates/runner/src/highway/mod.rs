@@ -271,6 +271,7 @@ where
             episodes: DQN_VALIDATION_EPISODES,
             first_seed: seeds::highway_validation(seed),
         }),
+        start_from: None,
     };
     let guard = ShieldGuard {
         shield: SafetyShield::new(ShieldConfig::default())?,
