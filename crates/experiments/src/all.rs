@@ -496,7 +496,7 @@ fn render_scenarios(r: &mut String, m: &ScenariosMetrics) {
     r.push_str(&scenarios::table(m));
 }
 
-fn render_intersection(r: &mut String, m: &IntersectionMetrics) {
+fn render_intersection(r: &mut String, m: &IntersectionMetrics, attention: bool) {
     r.push_str("A network that reads intersection-v0's vehicles as a set (ego-attention), taught by the planner (imitation with data aggregation), measured against its goals on the env's default dynamics and reward, fresh evaluation seeds, beside its teacher and the fixed policies on the same episodes.\n\n| figure | goal | ours |\n| --- | --- | --- |\n");
     let arrival = m.eval.arrival_rate.unwrap_or(0.0);
     let _ = writeln!(r, "| arrival rate | >= 0.90 | {arrival:.3} |");
@@ -511,6 +511,18 @@ fn render_intersection(r: &mut String, m: &IntersectionMetrics) {
         m.eval.eval.crash_rate
     );
     r.push_str(&intersection::table(m));
+    figure(
+        r,
+        "One evaluation episode of the first seed's network",
+        "intersection-best/episode.gif",
+    );
+    if attention {
+        figure(
+            r,
+            "Where the network looks: a line from the ego to each vehicle per attention head, as thick as the weight",
+            "intersection-best/attention.png",
+        );
+    }
 }
 
 fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
@@ -563,7 +575,13 @@ fn render(out: &Path, done: &[Part], wall_seconds: f64) -> String {
             }
             Part::HighwayPlanner(s) => render_planner(&mut r, &s.metrics),
             Part::Scenarios(s) => render_scenarios(&mut r, &s.metrics),
-            Part::IntersectionBest(s) => render_intersection(&mut r, &s.metrics),
+            Part::IntersectionBest(s) => {
+                let attention = out
+                    .join("intersection-best")
+                    .join(runner::highway::output::ATTENTION_PICTURE)
+                    .exists();
+                render_intersection(&mut r, &s.metrics, attention)
+            }
         }
         r.push('\n');
         checks(&mut r, part.checks());

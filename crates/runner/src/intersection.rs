@@ -4,7 +4,8 @@
 //! uniform random actions and always IDLE: arrival rate, crash rate, return, speed.
 //!
 //! [`run`] reads top to bottom: checks, the plan, then per seed the imitation and the
-//! saved model, the fixed policies, every seed's evaluation, the table and the checks.
+//! saved model (the first seed's with a GIF of an episode and a picture of where it
+//! looks), its evaluation, then the fixed policies, the table and the checks.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -18,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use crate::highway::imitation::{self, Imitation, ImitationPlan, Labels};
+use crate::highway::output::{ATTENTION_PICTURE, scenario_attention_picture};
 use crate::highway::runs::best_network;
 use crate::narrate::{Narrator, say};
 use crate::report::{Expected, Summary, create_run_dir, write_json, write_sealed_json};
@@ -367,6 +369,9 @@ pub fn run(
             &probe.config_json(),
         )?;
         write_episodes(&args.out, seed, &out.episodes, &out.validations)?;
+        if seed == args.seed {
+            write_pictures(&args.out, &config, &kept.network, first_eval_seed, narrator)?;
+        }
         let (outcomes, eval) = play_network(
             ID,
             &config,
@@ -469,6 +474,35 @@ fn finetune(
     }
 }
 
+/// The first seed's network on the first evaluation episode: `episode.gif`, and where
+/// it looks ([`ATTENTION_PICTURE`], after a few decisions).
+fn write_pictures(
+    out: &std::path::Path,
+    config: &Value,
+    network: &agent_dqn::QNetwork,
+    seed: u64,
+    narrator: &dyn Narrator,
+) -> Result<()> {
+    let mut env = AnyScenarioEnv::new(ID, config, seed)?;
+    crate::rollout::record_scenario_gif(
+        &mut env,
+        &mut GreedyPolicy::new(network.clone()),
+        seed,
+        &mut rl_core::rng_from_seed(seed),
+        crate::evaluate::SCENARIO_EPISODE_CAP,
+        &out.join("episode.gif"),
+        narrator,
+    )?;
+    if let Some(frame) = scenario_attention_picture(ID, config, network, seed)? {
+        let path = out.join(ATTENTION_PICTURE);
+        frame
+            .save_png(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
+        say!(narrator, "wrote {}", path.display());
+    }
+    Ok(())
+}
+
 /// Seed `seed`'s collected episodes and validations as JSON lines in `metrics.jsonl`.
 fn write_episodes(
     out: &std::path::Path,
@@ -507,6 +541,8 @@ mod tests {
                 "hidden_layers=[16]".into(),
                 r#"encoder={"EgoAttention":{"features":9,"embedding_layers":[16],"heads":2,"presence_feature":0}}"#.into(),
             ],
+            // Small pictures: a debug build encodes a GIF slowly.
+            env_overrides: vec!["screen_width=120".into(), "screen_height=120".into()],
             ..IntersectionOptions::new(dir.to_path_buf())
         }
     }
@@ -546,6 +582,10 @@ mod tests {
         }
         assert_eq!(m.dqn.hidden_layers, vec![16]);
         assert_eq!(m.imitation.rounds, 2);
+        for picture in ["episode.gif", ATTENTION_PICTURE] {
+            let bytes = std::fs::read(dir.join(picture)).unwrap();
+            assert!(bytes.len() > 300, "{picture}: {} bytes", bytes.len());
+        }
         let table = std::fs::read_to_string(dir.join("table.md")).unwrap();
         assert!(table.contains("| planner (teacher) |"), "{table}");
         assert!(table.contains("| network, seed 1 |"), "{table}");

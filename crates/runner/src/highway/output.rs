@@ -100,11 +100,83 @@ pub fn attention_picture(
     network: &agent_dqn::QNetwork,
     seed: u64,
 ) -> Result<Option<env_highway::render::Frame>> {
-    use env_highway::{Feature, ObservationConfig};
-    use rl_core::{Env, Policy};
-    let (ObservationConfig::Kinematics(kin), agent_dqn::Encoder::EgoAttention(shape)) =
-        (&config.observation, &network.shape().encoder)
-    else {
+    let env_highway::ObservationConfig::Kinematics(kin) = &config.observation else {
+        return Ok(None);
+    };
+    let mut env = HighwayEnv::new(config.clone())?;
+    let Some(obs) = attention_moment(&mut env, network, seed)? else {
+        return Ok(None);
+    };
+    let ranges = kin
+        .features_range
+        .clone()
+        .unwrap_or_else(|| env_highway::observation::default_kinematics_ranges(config.lanes_count));
+    let frame = env_highway::render::render(&env);
+    draw_attention(frame, &env.view(), kin, &ranges, network, &obs)
+}
+
+/// The attention picture of a scenario env `id` with `config` (its observation relative
+/// Kinematics with ranges), as [`attention_picture`] draws highway-v0's.
+pub fn scenario_attention_picture(
+    id: &str,
+    config: &serde_json::Value,
+    network: &agent_dqn::QNetwork,
+    seed: u64,
+) -> Result<Option<env_highway::render::Frame>> {
+    let mut env = env_highway::scenarios::any::AnyScenarioEnv::new(id, config, seed)?;
+    let env_highway::ObservationConfig::Kinematics(kin) = env.observation_config().clone() else {
+        return Ok(None);
+    };
+    let Some(ranges) = kin.features_range.clone() else {
+        return Ok(None);
+    };
+    let Some(obs) = attention_moment(&mut env, network, seed)? else {
+        return Ok(None);
+    };
+    let view = env_highway::render::View::of_keys(env.common_keys());
+    draw_attention(env.render(), &view, &kin, &ranges, network, &obs)
+}
+
+/// The observation after [`ATTENTION_PICTURE_STEP`] greedy decisions of the episode from
+/// `seed` (or its last, if it ends before), the env left in that state.
+fn attention_moment<E>(
+    env: &mut E,
+    network: &agent_dqn::QNetwork,
+    seed: u64,
+) -> Result<Option<Vec<f32>>>
+where
+    E: rl_core::Env<Obs = Vec<f32>, Action = usize>,
+{
+    use rl_core::Policy;
+    if !matches!(network.shape().encoder, agent_dqn::Encoder::EgoAttention(_)) {
+        return Ok(None);
+    }
+    let mut rng = rng_from_seed(seed);
+    let mut greedy = GreedyPolicy::new(network.clone());
+    let mut obs = env.reset(Some(seed));
+    for _ in 0..ATTENTION_PICTURE_STEP {
+        let step = env.step(greedy.act(&obs, &mut rng))?;
+        if step.terminated || step.truncated {
+            break;
+        }
+        obs = step.obs;
+    }
+    Ok(Some(obs))
+}
+
+/// Draws on `frame` (seen through `view`) a line from the ego to each vehicle of `obs`
+/// (Kinematics `kin` with `ranges`) per head of `network`'s attention; `None` where the
+/// observation has no relative positions or the network no attention.
+fn draw_attention(
+    mut frame: env_highway::render::Frame,
+    view: &env_highway::render::View,
+    kin: &env_highway::KinematicsConfig,
+    ranges: &[(env_highway::Feature, [f64; 2])],
+    network: &agent_dqn::QNetwork,
+    obs: &[f32],
+) -> Result<Option<env_highway::render::Frame>> {
+    use env_highway::Feature;
+    let agent_dqn::Encoder::EgoAttention(shape) = &network.shape().encoder else {
         return Ok(None);
     };
     let column = |f: Feature| kin.features.iter().position(|&g| g == f);
@@ -118,24 +190,9 @@ pub fn attention_picture(
     if kin.absolute {
         return Ok(None);
     }
-    let mut env = HighwayEnv::new(config.clone())?;
-    let mut rng = rng_from_seed(seed);
-    let mut greedy = GreedyPolicy::new(network.clone());
-    let mut obs = env.reset(Some(seed));
-    for _ in 0..ATTENTION_PICTURE_STEP {
-        let step = env.step(greedy.act(&obs, &mut rng))?;
-        if step.terminated || step.truncated {
-            break;
-        }
-        obs = step.obs;
-    }
-    let Some(weights) = network.attention_weights(&obs)? else {
+    let Some(weights) = network.attention_weights(obs)? else {
         return Ok(None);
     };
-    let ranges = kin
-        .features_range
-        .clone()
-        .unwrap_or_else(|| env_highway::observation::default_kinematics_ranges(config.lanes_count));
     let metres = |f: Feature, v: f32| -> f64 {
         let v = f64::from(v);
         match ranges.iter().find(|(g, _)| *g == f) {
@@ -143,8 +200,6 @@ pub fn attention_picture(
             _ => v,
         }
     };
-    let view = env.view();
-    let mut frame = env_highway::render::render(&env);
     let ego = view.pixel_of_offset([0.0, 0.0]);
     let (rows, heads) = (shape.entities(obs.len()), shape.heads);
     for (h, head) in weights.chunks(rows).enumerate() {
