@@ -659,25 +659,7 @@ fn mlp_forward(
     for (l, layer) in layers.iter().enumerate() {
         let (done, rest) = outputs.split_at_mut(l);
         let input: &[f32] = if l == 0 { x } else { &done[l - 1] };
-        let out = &mut rest[0];
-        out.resize(rows * layer.fan_out, 0.0);
-        let bias = &params[layer.bias..layer.bias + layer.fan_out];
-        for row in out.chunks_exact_mut(layer.fan_out) {
-            row.copy_from_slice(bias);
-        }
-        matmul(
-            out,
-            true,
-            View::row_major(input, rows, layer.fan_in),
-            View::row_major(
-                &params[layer.weight..layer.weight + layer.fan_in * layer.fan_out],
-                layer.fan_in,
-                layer.fan_out,
-            ),
-        );
-        for v in out.iter_mut() {
-            *v = v.max(0.0);
-        }
+        layer.forward(params, input, rows, &mut rest[0], true);
     }
 }
 
@@ -704,29 +686,11 @@ fn mlp_backward(
             }
         }
         let input: &[f32] = if l == 0 { x } else { &outputs[l - 1] };
-        let w_range = layer.weight..layer.weight + layer.fan_in * layer.fan_out;
-        matmul(
-            &mut grads[w_range.clone()],
-            false,
-            View::row_major(input, rows, layer.fan_in).t(),
-            View::row_major(upstream, rows, layer.fan_out),
-        );
-        let db = &mut grads[layer.bias..layer.bias + layer.fan_out];
-        db.fill(0.0);
-        for row in upstream.chunks_exact(layer.fan_out) {
-            for (d, v) in db.iter_mut().zip(row) {
-                *d += v;
-            }
-        }
+        layer.param_grads(input, upstream, rows, grads);
         if l > 0 {
             downstream.clear();
             downstream.resize(rows * layer.fan_in, 0.0);
-            matmul(
-                downstream,
-                false,
-                View::row_major(upstream, rows, layer.fan_out),
-                View::row_major(&params[w_range], layer.fan_in, layer.fan_out).t(),
-            );
+            layer.input_grad(params, upstream, rows, downstream, false);
             std::mem::swap(upstream, downstream);
         }
     }

@@ -171,6 +171,77 @@ pub(crate) struct Dense {
     pub(crate) bias: usize,
 }
 
+impl Dense {
+    /// The weight's range in the parameters.
+    pub(crate) fn weight_range(&self) -> std::ops::Range<usize> {
+        self.weight..self.weight + self.fan_in * self.fan_out
+    }
+
+    /// `out = input W + b` for `rows` rows (`input` is `[rows, fan_in]`), then the ReLU
+    /// where `relu` says.
+    pub(crate) fn forward(
+        &self,
+        params: &[f32],
+        input: &[f32],
+        rows: usize,
+        out: &mut Vec<f32>,
+        relu: bool,
+    ) {
+        out.resize(rows * self.fan_out, 0.0);
+        let bias = &params[self.bias..self.bias + self.fan_out];
+        for row in out.chunks_exact_mut(self.fan_out) {
+            row.copy_from_slice(bias);
+        }
+        matmul(
+            out,
+            true,
+            View::row_major(input, rows, self.fan_in),
+            View::row_major(&params[self.weight_range()], self.fan_in, self.fan_out),
+        );
+        if relu {
+            for v in out.iter_mut() {
+                *v = v.max(0.0);
+            }
+        }
+    }
+
+    /// The gradients of the weight (`input^T g`) and the bias (the column sums of `g`)
+    /// from `g`, dLoss/d the layer's output before any activation, written into `grads`.
+    pub(crate) fn param_grads(&self, input: &[f32], g: &[f32], rows: usize, grads: &mut [f32]) {
+        matmul(
+            &mut grads[self.weight_range()],
+            false,
+            View::row_major(input, rows, self.fan_in).t(),
+            View::row_major(g, rows, self.fan_out),
+        );
+        let db = &mut grads[self.bias..self.bias + self.fan_out];
+        db.fill(0.0);
+        for row in g.chunks_exact(self.fan_out) {
+            for (d, v) in db.iter_mut().zip(row) {
+                *d += v;
+            }
+        }
+    }
+
+    /// dLoss/d the layer's input, `g W^T`, into `d_input[..rows * fan_in]` (added to
+    /// what is there with `accumulate`).
+    pub(crate) fn input_grad(
+        &self,
+        params: &[f32],
+        g: &[f32],
+        rows: usize,
+        d_input: &mut [f32],
+        accumulate: bool,
+    ) {
+        matmul(
+            &mut d_input[..rows * self.fan_in],
+            accumulate,
+            View::row_major(g, rows, self.fan_out),
+            View::row_major(&params[self.weight_range()], self.fan_in, self.fan_out).t(),
+        );
+    }
+}
+
 /// A stack of layers from the observation to an output: hidden layers with ReLU, then linear.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct Tower {
@@ -462,25 +533,7 @@ impl QNetwork {
             for (l, layer) in tower.layers.iter().enumerate() {
                 let (done, rest) = outputs.split_at_mut(l);
                 let input: &[f32] = if l == 0 { x } else { &done[l - 1] };
-                let out = &mut rest[0];
-                out.resize(rows * layer.fan_out, 0.0);
-                let bias = &self.params[layer.bias..layer.bias + layer.fan_out];
-                for row in out.chunks_exact_mut(layer.fan_out) {
-                    row.copy_from_slice(bias);
-                }
-                let weight =
-                    &self.params[layer.weight..layer.weight + layer.fan_in * layer.fan_out];
-                matmul(
-                    out,
-                    true,
-                    View::row_major(input, rows, layer.fan_in),
-                    View::row_major(weight, layer.fan_in, layer.fan_out),
-                );
-                if l < last {
-                    for v in out.iter_mut() {
-                        *v = v.max(0.0);
-                    }
-                }
+                layer.forward(&self.params, input, rows, &mut rest[0], l < last);
             }
         }
         let n = self.shape.n_actions;
@@ -602,31 +655,11 @@ impl QNetwork {
         for (l, layer) in tower.layers.iter().enumerate().rev() {
             let input: &[f32] = if l == 0 { x } else { &outputs[l - 1] };
             let g = &scratch.upstream[..rows * layer.fan_out];
-            // dW = input^T g, [fan_in, fan_out]
-            let w_range = layer.weight..layer.weight + layer.fan_in * layer.fan_out;
-            matmul(
-                &mut grads[w_range.clone()],
-                false,
-                View::row_major(input, rows, layer.fan_in).t(),
-                View::row_major(g, rows, layer.fan_out),
-            );
-            // db = column sums of g
-            let db = &mut grads[layer.bias..layer.bias + layer.fan_out];
-            db.fill(0.0);
-            for row in g.chunks_exact(layer.fan_out) {
-                for (d, v) in db.iter_mut().zip(row) {
-                    *d += v;
-                }
-            }
+            layer.param_grads(input, g, rows, grads);
             if l > 0 {
                 // d input = g W^T, then through the ReLU of the layer below.
                 scratch.downstream.resize(rows * layer.fan_in, 0.0);
-                matmul(
-                    &mut scratch.downstream,
-                    false,
-                    View::row_major(g, rows, layer.fan_out),
-                    View::row_major(&self.params[w_range], layer.fan_in, layer.fan_out).t(),
-                );
+                layer.input_grad(&self.params, g, rows, &mut scratch.downstream, false);
                 for (d, &a) in scratch
                     .downstream
                     .iter_mut()
@@ -639,12 +672,7 @@ impl QNetwork {
                 std::mem::swap(&mut scratch.upstream, &mut scratch.downstream);
             } else if let Some(d_input) = d_input {
                 // The encoding has no activation of its own: g W^T as it is.
-                matmul(
-                    &mut d_input[..rows * layer.fan_in],
-                    true,
-                    View::row_major(g, rows, layer.fan_out),
-                    View::row_major(&self.params[w_range], layer.fan_in, layer.fan_out).t(),
-                );
+                layer.input_grad(&self.params, g, rows, d_input, true);
                 return;
             }
         }
