@@ -22,7 +22,7 @@ use crate::highway::imitation::{self, Imitation, ImitationPlan, Labels};
 use crate::highway::output::{ATTENTION_PICTURE, scenario_attention_picture};
 use crate::highway::runs::best_network;
 use crate::narrate::{Narrator, say};
-use crate::report::{Expected, Summary, create_run_dir, write_json, write_sealed_json};
+use crate::report::{Expected, Summary, create_run_dir, write_sealed_json};
 use crate::scenarios::{PolicyMetrics, fixed_policies, play_network};
 use crate::seeds;
 use crate::train::EpisodeRecord;
@@ -420,18 +420,15 @@ pub fn run(
         threads,
     };
     let table = table(&metrics);
-    crate::report::write_atomic(&args.out.join("table.md"), table.as_bytes())?;
-    say!(narrator, "\n{table}");
-    let summary = Summary::new(
+    crate::report::conclude(
+        &args.out,
         "intersection-best",
         &expected,
         metrics,
-        started.elapsed().as_secs_f64(),
-    )?;
-    write_json(&args.out.join("summary.json"), &summary)?;
-    summary.say_checks(narrator);
-    say!(narrator, "results in {}", args.out.display());
-    Ok(summary)
+        &table,
+        started,
+        narrator,
+    )
 }
 
 /// DQN from the imitated `network` for `steps` env steps, validated every 5,000 steps on

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::highway::parallel::map_on_threads;
 use crate::narrate::{Narrator, say};
-use crate::report::{Expected, Summary, create_run_dir, write_atomic, write_json};
+use crate::report::{Expected, Summary, create_run_dir};
 use crate::rollout::{Measures, play};
 use crate::seeds;
 
@@ -264,16 +264,13 @@ pub fn run(args: &PlannerOptions, narrator: &dyn Narrator) -> Result<Summary<Pla
         always_slower,
     };
     let table = table(&metrics);
-    write_atomic(&args.out.join("table.md"), table.as_bytes())?;
-    say!(narrator, "\n{table}");
-    let summary = Summary::new(
+    crate::report::conclude(
+        &args.out,
         "highway-planner",
         &expected,
         metrics,
-        started.elapsed().as_secs_f64(),
-    )?;
-    write_json(&args.out.join("summary.json"), &summary)?;
-    summary.say_checks(narrator);
-    say!(narrator, "results in {}", args.out.display());
-    Ok(summary)
+        &table,
+        started,
+        narrator,
+    )
 }

@@ -26,6 +26,32 @@ fn pretty_json(value: &impl Serialize) -> Result<String> {
     Ok(text)
 }
 
+/// The end of a run that tables its metrics: `table` into `<out>/table.md` and told,
+/// the summary of `metrics` against `expected` (wall time since `started`) into
+/// `<out>/summary.json`, its checks told.
+pub fn conclude<M: Serialize>(
+    out: &Path,
+    experiment: &str,
+    expected: &Expected,
+    metrics: M,
+    table: &str,
+    started: std::time::Instant,
+    narrator: &dyn Narrator,
+) -> Result<Summary<M>> {
+    write_atomic(&out.join("table.md"), table.as_bytes())?;
+    say!(narrator, "\n{table}");
+    let summary = Summary::new(
+        experiment,
+        expected,
+        metrics,
+        started.elapsed().as_secs_f64(),
+    )?;
+    write_json(&out.join("summary.json"), &summary)?;
+    summary.say_checks(narrator);
+    say!(narrator, "results in {}", out.display());
+    Ok(summary)
+}
+
 /// Writes `value` as pretty JSON, atomically.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     write_atomic(path, pretty_json(value)?.as_bytes())

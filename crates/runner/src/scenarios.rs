@@ -25,7 +25,7 @@ use serde_json::json;
 use crate::evaluate::SCENARIO_EPISODE_CAP;
 use crate::highway::parallel::map_on_threads;
 use crate::narrate::{Narrator, say};
-use crate::report::{Expected, Summary, create_run_dir, write_atomic, write_json};
+use crate::report::{Expected, Summary, create_run_dir};
 use crate::rollout::{Measured, Measures};
 use crate::seeds;
 
@@ -411,18 +411,15 @@ pub fn run(args: &ScenariosOptions, narrator: &dyn Narrator) -> Result<Summary<S
         planner_decisions_over_budget: over_budget,
     };
     let table = table(&metrics);
-    write_atomic(&args.out.join("table.md"), table.as_bytes())?;
-    say!(narrator, "\n{table}");
-    let summary = Summary::new(
+    crate::report::conclude(
+        &args.out,
         "scenarios",
         &expected,
         metrics,
-        started.elapsed().as_secs_f64(),
-    )?;
-    write_json(&args.out.join("summary.json"), &summary)?;
-    summary.say_checks(narrator);
-    say!(narrator, "results in {}", args.out.display());
-    Ok(summary)
+        &table,
+        started,
+        narrator,
+    )
 }
 
 #[cfg(test)]

@@ -718,6 +718,28 @@ mod tests {
         move || Ok(HighwayEnv::new(config.clone())?)
     }
 
+    /// An imitation on the envs of `make_env`, without checkpoints or reports.
+    fn quiet<E: Classroom>(
+        net: QNetwork,
+        make_env: impl Fn() -> Result<E> + Sync,
+        plan: &ImitationPlan,
+        seed: u64,
+        threads: usize,
+    ) -> Result<Imitated>
+    where
+        for<'a> Collector<'a>: EnvPolicy<E>,
+    {
+        imitate(
+            net,
+            make_env,
+            plan,
+            seed,
+            threads,
+            None,
+            |_, _, _, _| Ok(()),
+        )
+    }
+
     fn tiny() -> (QNetwork, HighwayConfig, ImitationPlan) {
         let config = HighwayConfig::highway_fast_v0();
         let shape = NetworkShape {
@@ -763,16 +785,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(rounds, vec![0, 1]);
-        let two = imitate(
-            net.clone(),
-            highway(&config),
-            &plan,
-            7,
-            2,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap();
+        let two = quiet(net.clone(), highway(&config), &plan, 7, 2).unwrap();
         assert_eq!(one.last.params(), two.last.params());
         assert_eq!(one.validations, two.validations);
         assert_eq!(one.episodes.len(), 6);
@@ -780,16 +793,7 @@ mod tests {
         assert_eq!(one.labels, steps);
         assert_eq!(one.episodes.last().unwrap().step, steps);
         assert_ne!(one.last.params(), net.params(), "the network was fitted");
-        let other = imitate(
-            net,
-            highway(&config),
-            &plan,
-            8,
-            2,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap();
+        let other = quiet(net, highway(&config), &plan, 8, 2).unwrap();
         assert_ne!(
             one.last.params(),
             other.last.params(),
@@ -801,16 +805,7 @@ mod tests {
     fn a_run_stopped_after_a_round_resumes_from_its_checkpoint_to_the_same_result() {
         let (net, config, plan) = tiny();
         let plan = ImitationPlan { rounds: 3, ..plan };
-        let whole = imitate(
-            net.clone(),
-            highway(&config),
-            &plan,
-            7,
-            1,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap();
+        let whole = quiet(net.clone(), highway(&config), &plan, 7, 1).unwrap();
         let dir = std::env::temp_dir().join(format!("imitation-resume-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let mut checkpoints = RoundCheckpoints {
@@ -911,62 +906,27 @@ mod tests {
         };
         let net = QNetwork::new(shape, Init::GlorotUniform, &mut rng_from_seed(3)).unwrap();
         let (_, _, plan) = tiny();
-        let err = imitate(
-            net.clone(),
-            intersection,
-            &plan,
-            7,
-            1,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap_err()
-        .to_string();
+        let err = quiet(net.clone(), intersection, &plan, 7, 1)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("highway-v0's road"), "{err}");
         let plan = ImitationPlan {
             margins: None,
             ..plan
         };
-        let out = imitate(
-            net.clone(),
-            intersection,
-            &plan,
-            7,
-            2,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap();
+        let out = quiet(net.clone(), intersection, &plan, 7, 2).unwrap();
         assert_eq!(out.episodes.len(), 6);
         let steps: u64 = out.episodes.iter().map(|e| e.length).sum();
         assert_eq!(out.labels, steps);
         assert_ne!(out.last.params(), net.params(), "the network was fitted");
-        let one = imitate(
-            net.clone(),
-            intersection,
-            &plan,
-            7,
-            1,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap();
+        let one = quiet(net.clone(), intersection, &plan, 7, 1).unwrap();
         assert_eq!(one.last.params(), out.last.params(), "whatever the threads");
 
         // Labels planned over fresh futures: other labels, the same whatever the threads.
         let futures = ImitationPlan { futures: 3, ..plan };
-        let robust = imitate(
-            net.clone(),
-            intersection,
-            &futures,
-            7,
-            2,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap();
+        let robust = quiet(net.clone(), intersection, &futures, 7, 2).unwrap();
         assert_ne!(robust.last.params(), out.last.params());
-        let again = imitate(net, intersection, &futures, 7, 1, None, |_, _, _, _| Ok(())).unwrap();
+        let again = quiet(net, intersection, &futures, 7, 1).unwrap();
         assert_eq!(robust.last.params(), again.last.params());
         assert_eq!(robust.episodes, again.episodes);
     }
@@ -975,17 +935,9 @@ mod tests {
     fn several_futures_are_refused_on_highway_v0_whose_future_is_its_scene() {
         let (net, config, plan) = tiny();
         let plan = ImitationPlan { futures: 2, ..plan };
-        let err = imitate(
-            net,
-            highway(&config),
-            &plan,
-            7,
-            1,
-            None,
-            |_, _, _, _| Ok(()),
-        )
-        .unwrap_err()
-        .to_string();
+        let err = quiet(net, highway(&config), &plan, 7, 1)
+            .unwrap_err()
+            .to_string();
         assert!(
             err.contains("futures = 2") && err.contains("allowed: 1"),
             "{err}"
