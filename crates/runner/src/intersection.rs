@@ -146,9 +146,9 @@ pub fn finetuning(network: &DqnConfig, steps: u64) -> DqnConfig {
 
 /// The run's changes of intersection-v0's config: its default Kinematics of 15 vehicles
 /// (ranges of 100 m and 20 m/s) with [`FEATURES`], the others relative to the ego
-/// (`absolute` false) and their intentions observed. In trials of 8,000 labels (1 seed,
-/// 100 episodes) the default observation crashed in 26% of episodes, this one in 14%
-/// (`docs/reproduction.md`). The dynamics and the reward are the default.
+/// (`absolute` false) and their intentions observed. In trials of about 6,000 labels
+/// (1 seed, 100 episodes) the default observation crashed in 26% of episodes, this one
+/// in 14% (`docs/reproduction.md`). The dynamics and the reward are the default.
 pub fn env_config() -> Value {
     json!({"observation": {
         "type": "Kinematics", "vehicles_count": 15, "features": FEATURES,
