@@ -14,7 +14,6 @@ use std::time::Instant;
 use agent_dqn::{Dqn, DqnConfig, EgoAttentionShape, Encoder, GreedyPolicy};
 use anyhow::{Context, Result, bail};
 use env_highway::scenarios::any::{AnyScenarioEnv, default_config};
-use highway_planner::PlannerConfig;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
@@ -88,8 +87,8 @@ impl IntersectionOptions {
 
 /// The imitation of `intersection-best`: the planner at 100 env steps per decision (the
 /// budget of `reproduce scenarios`, 4% crashes and 91% arrivals there) labels the value of
-/// every action; it drives a step of round `k` with probability 0.8^k. The safety shield reads highway-v0's road only, so the teacher keeps no
-/// margins here.
+/// every action; it drives a step of round `k` with probability 0.8^k. The safety shield
+/// reads highway-v0's road only, so the teacher keeps no margins here.
 pub fn imitation() -> Imitation {
     Imitation {
         rounds: 8,
@@ -290,17 +289,11 @@ pub fn run(
     let probe = make_env()?;
     let obs_dim: usize = probe.observation_space().shape().iter().product();
     let n_actions = probe.action_count();
-    // Policy steps of an episode: intersection-v0's time limit from a reset.
-    let episode_steps = {
-        let mut p = probe.clone();
-        p.reset(Some(0));
-        highway_planner::Plannable::steps_left(&p) as u64
-    };
     // A network that cannot read the observation is refused before anything is written.
     Dqn::new(dqn.clone(), obs_dim, n_actions)?;
+    let episode_steps = imitation::episode_steps(probe.clone());
     let mut plan = ImitationPlan::new(&im, &dqn, args.labels, episode_steps)?;
     plan.margins = None;
-    PlannerConfig::with_budget(im.teacher_budget).validate()?;
     let threads = args.threads.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
@@ -398,7 +391,13 @@ pub fn run(
         });
     }
     let eval = crate::scenarios::metrics(&all_eval, 0.0);
-    let fixed = fixed_policies(ID, args.eval_episodes, first_eval_seed, threads, 100)?;
+    let fixed = fixed_policies(
+        ID,
+        args.eval_episodes,
+        first_eval_seed,
+        threads,
+        im.teacher_budget,
+    )?;
     let share = match (eval.arrival_rate, fixed.planner.arrival_rate) {
         (Some(a), Some(p)) if p > 0.0 => a / p,
         _ => 0.0,
@@ -500,7 +499,8 @@ fn write_pictures(
     Ok(())
 }
 
-/// Seed `seed`'s collected episodes and validations as JSON lines in `metrics.jsonl`.
+/// Seed `seed`'s collected episodes and validations as JSON lines in
+/// `metrics_seed<seed>.jsonl`.
 fn write_episodes(
     out: &std::path::Path,
     seed: u64,

@@ -191,6 +191,13 @@ impl ImitationPlan {
 /// well under a second, so there are more than a DQN run's validations have.
 pub const ROUND_VALIDATION_EPISODES: usize = 100;
 
+/// Policy steps of an episode of `env` from a reset, its time limit as the planner counts
+/// it: what [`ImitationPlan::new`] sizes a round's episodes by.
+pub fn episode_steps<E: Plannable>(mut env: E) -> u64 {
+    env.reset(Some(0));
+    env.steps_left() as u64
+}
+
 /// An env the planner teaches on: copies it plans on, and the crash and speed record of
 /// every episode.
 pub trait Classroom:
@@ -296,18 +303,22 @@ impl Teacher {
         if self.futures == 1 {
             return self.planner.plan(env);
         }
-        let mut mean = self.planner.plan(env);
+        let k = self.futures as f64;
+        // `imitate` refuses several futures on an env without draws.
+        let Some(first) = env.other_future(rng.random()) else {
+            return self.planner.plan(env);
+        };
+        let mut mean = self.planner.plan(&first);
         for v in &mut mean.values {
-            v.1 = 0.0;
+            v.1 /= k;
         }
-        for _ in 0..self.futures {
-            // `imitate` refuses several futures on an env without draws.
+        for _ in 1..self.futures {
             let Some(copy) = env.other_future(rng.random()) else {
                 return self.planner.plan(env);
             };
             for (m, (a, v)) in mean.values.iter_mut().zip(self.planner.plan(&copy).values) {
                 debug_assert_eq!(m.0, a, "the same scene offers the same actions");
-                m.1 += v / self.futures as f64;
+                m.1 += v / k;
             }
         }
         let mut best = f64::NEG_INFINITY;
@@ -942,6 +953,18 @@ mod tests {
             err.contains("futures = 2") && err.contains("allowed: 1"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn an_episode_lasts_the_env_s_time_limit_in_policy_steps() {
+        // highway-v0: 40 s at 1 Hz; intersection-v0: 13 s at 1 Hz.
+        let highway = HighwayEnv::new(HighwayConfig::highway_v0()).unwrap();
+        assert_eq!(episode_steps(highway), 40);
+        let fast = HighwayEnv::new(HighwayConfig::highway_fast_v0()).unwrap();
+        assert_eq!(episode_steps(fast), 30);
+        let intersection =
+            AnyScenarioEnv::new("intersection-v0", &serde_json::json!({}), 0).unwrap();
+        assert_eq!(episode_steps(intersection), 13);
     }
 
     #[test]

@@ -618,9 +618,7 @@ impl HighwayPlan {
                     &im,
                     &dqn,
                     steps,
-                    // highway-env truncates once `time >= duration`, a policy step
-                    // being 1 / policy_frequency s.
-                    (envs.train.duration * f64::from(envs.train.policy_frequency)).ceil() as u64,
+                    imitation::episode_steps(HighwayEnv::new(envs.train.clone())?),
                 )?;
                 (dqn, Trainer::Imitation(im), Some(rounds))
             }
